@@ -1,0 +1,615 @@
+"""A robot built from URDF + SRDF + profile: the Pinocchio model tasks never see.
+
+What the loader does, in order:
+
+1. Builds the Pinocchio model from the URDF. A ``planar`` base gets a root joint named
+   ``base`` made of x and y translations and a yaw rotation (three configuration entries
+   ``base_x``, ``base_y``, ``base_yaw``): walking is abstracted as the paper's kinematic Asimo
+   turned on its base. A ``fixed`` base gets no root joint.
+2. Holds the profile's ``locked`` groups or joints (a humanoid's legs) at the ``standing``
+   posture and removes them from the configuration (``pinocchio.buildReducedModel``), then
+   raises the base so that the ``soles`` touch the floor (z = 0).
+3. Resolves the SRDF's groups against the kinematic tree, gathers named postures (the SRDF's
+   group states, the profile's postures, and ``<side>_hand_open`` / ``<side>_hand_closed`` from
+   the finger limits), and builds the rest configuration from the profile's ``rest`` list.
+4. Builds the collision model: every pair of geometries, less the SRDF's disabled pairs and
+   the pairs that no joint can move relative to each other.
+
+Every frame, joint and group that the profile names must exist; otherwise a
+:class:`~taskmatrix.errors.RobotDescriptionError` names the profile field at fault.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from taskmatrix.errors import RobotDescriptionError
+from taskmatrix.robot.profile import FrameSpec, HandSpec, Profile, load_profile
+from taskmatrix.robot.srdf import Srdf, read_srdf
+from taskmatrix.world.pose import FloatArray, Pose
+
+BASE_JOINT = "base"
+BASE_COORDINATES = ("base_x", "base_y", "base_yaw")
+
+
+@dataclass(frozen=True)
+class Group:
+    """A set of joints moved together: names, configuration and velocity indices."""
+
+    name: str
+    joints: tuple[str, ...]
+    q_indices: np.ndarray  # shape (k,), int: positions in the configuration vector
+    v_indices: np.ndarray  # shape (k,), int: positions in the velocity vector
+
+    @property
+    def size(self) -> int:
+        """Number of configuration entries."""
+        return int(self.q_indices.size)
+
+
+@dataclass(frozen=True)
+class Hand:
+    """A hand as tasks know it, resolved against the model."""
+
+    side: str
+    arm: Group
+    grasp_frame: str
+    grasp_frame_id: int
+    approach_axis: FloatArray  # shape (3,), unit, in the grasp frame
+    fingers: Group
+    open: FloatArray  # shape (k,): finger values of the open hand
+    closed: FloatArray  # shape (k,): finger values of the closed hand
+    parent_joint: int  # Pinocchio joint the grasp frame moves with
+
+
+@dataclass(frozen=True)
+class Head:
+    """The head: its group, view frame and view axis (unit, in the view frame)."""
+
+    group: Group
+    view_frame: str
+    view_frame_id: int
+    view_axis: FloatArray
+
+
+def _lowest_z(geometry: Any, placement: pin.SE3) -> float:
+    """The lowest world z of a coal geometry placed at ``placement``."""
+    import coal
+
+    R, t = placement.rotation, placement.translation
+    if isinstance(geometry, coal.Sphere):
+        return float(t[2] - geometry.radius)
+    if isinstance(geometry, coal.Box):
+        h = geometry.halfSide
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1)
+                            for sz in (-1, 1)]) * h
+        return float(np.min(corners @ R.T[:, 2] + t[2]))
+    if isinstance(geometry, coal.Cylinder | coal.Capsule):
+        axis_z = abs(R[2, 2]) * geometry.halfLength
+        radial = geometry.radius * float(np.hypot(R[2, 0], R[2, 1]))
+        if isinstance(geometry, coal.Capsule):
+            radial = geometry.radius
+        return float(t[2] - axis_z - radial)
+    if hasattr(geometry, "vertices"):
+        v = np.asarray(geometry.vertices())
+        return float(np.min(v @ R.T[:, 2] + t[2]))
+    aabb = geometry.aabb_local
+    return float(t[2] - np.linalg.norm(aabb.max_ - aabb.min_) / 2)
+
+
+def pinocchio_quiet() -> contextlib.AbstractContextManager[Any]:
+    """Silence the warnings Pinocchio's URDF parser prints on standard output."""
+    return contextlib.redirect_stdout(io.StringIO())
+
+
+class Robot:
+    """A robot loaded from its profile: model, collision model, groups, postures, hands, head.
+
+    Use :func:`load_robot` (a bundled name or a profile path) rather than the constructor.
+    """
+
+    def __init__(self, profile: Profile) -> None:
+        self.profile = profile
+        self.name = profile.name
+        self.warnings: list[str] = []
+        self.srdf: Srdf | None = read_srdf(profile.srdf) if profile.srdf else None
+        if profile.groups:  # groups written in the profile add to (or replace) the SRDF's
+            if self.srdf is None:
+                self.srdf = Srdf(path=profile.path, robot_name=profile.name)
+            self.srdf.groups.update(profile.groups)
+        full, full_collision = self._build_full_model()
+        self._full_joint_names = [str(n) for n in full.names]
+        postures_full = self._gather_postures(full)
+        locked_ids, q_ref = self._locked_joints(full, postures_full)
+        if profile.base.type == "planar":
+            height = self._standing_height(full, q_ref, full_collision)
+            full.jointPlacements[1] = pin.SE3(np.eye(3), np.array([0.0, 0.0, height]))
+            self.standing_height = height
+        else:
+            self.standing_height = 0.0
+        self.locked_values = {
+            self._full_joint_names[j]: float(q_ref[full.joints[j].idx_q]) for j in locked_ids
+        }
+        if locked_ids:
+            model, geoms = pin.buildReducedModel(full, [full_collision], locked_ids, q_ref)
+            collision = geoms[0]
+        else:
+            model, collision = full, full_collision
+        self.model: pin.Model = model
+        self.collision_model: pin.GeometryModel = collision
+        self._check_joints()
+        self._set_velocity_limits()
+        self._set_base_limits()
+        self.coordinate_names = self._coordinate_names()
+        self._add_profile_frames()
+        self.groups = self._resolve_groups()
+        self.hands = {side: self._hand(spec) for side, spec in profile.hands.items()}
+        self.head = self._head()
+        self.postures = self._postures(postures_full)
+        self.q_rest = self.configuration(*profile.rest) if profile.rest else self.q_neutral
+        self._setup_collision_pairs()
+
+    # ---------------------------------------------------------------------------------------
+    # construction
+    def _build_full_model(self) -> tuple[pin.Model, pin.GeometryModel]:
+        urdf = self.profile.urdf
+        try:
+            with pinocchio_quiet():
+                if self.profile.base.type == "planar":
+                    root = pin.JointModelComposite()
+                    root.addJoint(pin.JointModelPX())
+                    root.addJoint(pin.JointModelPY())
+                    root.addJoint(pin.JointModelRZ())
+                    model = pin.buildModelFromUrdf(urdf, root, BASE_JOINT)
+                else:
+                    model = pin.buildModelFromUrdf(urdf)
+                collision = pin.buildGeomFromUrdf(
+                    model, urdf, pin.GeometryType.COLLISION,
+                    package_dirs=list(self.profile.package_dirs),
+                )
+        except (ValueError, RuntimeError) as exc:
+            raise RobotDescriptionError(f"the URDF cannot be loaded: {exc}", file=urdf) from exc
+        return model, collision
+
+    def _fail(self, field: str, message: str) -> RobotDescriptionError:
+        return RobotDescriptionError(message, file=self.profile.path, field=field)
+
+    def _gather_postures(self, full: pin.Model) -> dict[str, dict[str, float]]:
+        """Named postures over the full model's joints: SRDF states, then the profile's."""
+        out: dict[str, dict[str, float]] = {}
+        names = set(self._full_joint_names)
+        if self.srdf is not None:
+            for state in self.srdf.states.values():
+                values: dict[str, float] = {}
+                for joint, vals in state.values.items():
+                    if joint not in names:
+                        # SRDFs in the wild name joints their URDF lacks (Romeo's names toe
+                        # joints), and a free-flyer root pose is not used: note, go on.
+                        if len(vals) != 7:
+                            self.warnings.append(
+                                f"{self.srdf.path}: group state '{state.name}' names joint "
+                                f"'{joint}', which the URDF lacks; ignored")
+                        continue
+                    if len(vals) == 1:
+                        values[joint] = vals[0]
+                out[state.name] = values
+        for pname, values in self.profile.postures.items():
+            for joint in values:
+                if joint not in names:
+                    raise self._fail(f"postures.{pname}.{joint}",
+                                     f"joint '{joint}' is not in the URDF")
+            out[pname] = dict(values)
+        for side, hand in self.profile.hands.items():
+            for f in hand.fingers:
+                if f.joint not in names:
+                    raise self._fail(f"hands.{side}.fingers.{f.joint}",
+                                     f"joint '{f.joint}' is not in the URDF")
+            out[f"{side}_hand_open"] = {f.joint: f.open for f in hand.fingers}
+            out[f"{side}_hand_closed"] = {f.joint: f.closed for f in hand.fingers}
+        if self.profile.hands:
+            out["hands_open"] = {k: v for s in self.profile.hands
+                                 for k, v in out[f"{s}_hand_open"].items()}
+            out["hands_closed"] = {k: v for s in self.profile.hands
+                                   for k, v in out[f"{s}_hand_closed"].items()}
+        return out
+
+    def _group_joint_names(self, model: pin.Model, group: str, field: str,
+                           seen: frozenset[str] = frozenset()) -> list[str]:
+        """The joints of an SRDF group, in model order, against ``model``."""
+        if self.srdf is None or group not in self.srdf.groups:
+            known = ", ".join(sorted(self.srdf.groups)) if self.srdf else "none (no SRDF)"
+            raise self._fail(field, f"no group '{group}' in the SRDF; known groups: {known}")
+        if group in seen:
+            raise RobotDescriptionError(f"group '{group}' contains itself",
+                                        file=self.srdf.path)
+        g = self.srdf.groups[group]
+        names: list[str] = []
+        model_names = [str(n) for n in model.names]
+        for j in g.joints:
+            if model.existJointName(j):
+                names.append(j)
+            elif not model.existFrame(j):  # fixed joints are frames in Pinocchio
+                raise RobotDescriptionError(
+                    f"group '{group}' names joint '{j}', which the URDF lacks",
+                    file=self.srdf.path, field=f"group[{group}]")
+        for base_link, tip_link in g.chains:
+            for link in (base_link, tip_link):
+                if not model.existFrame(link):
+                    raise RobotDescriptionError(
+                        f"group '{group}' names link '{link}', which the URDF lacks",
+                        file=self.srdf.path, field=f"group[{group}]")
+            base_joint = model.frames[model.getFrameId(base_link)].parentJoint
+            j = model.frames[model.getFrameId(tip_link)].parentJoint
+            chain = []
+            while j != base_joint and j != 0:
+                chain.append(model_names[j])
+                j = model.parents[j]
+            names.extend(reversed(chain))
+        for sub in g.subgroups:
+            names.extend(self._group_joint_names(model, sub, field, seen | {group}))
+        order = {n: i for i, n in enumerate(model_names)}
+        return sorted(set(names), key=lambda n: order[n])
+
+    def _locked_joints(self, full: pin.Model, postures: dict[str, dict[str, float]]
+                       ) -> tuple[list[int], np.ndarray]:
+        spec = self.profile.base
+        q_ref = pin.neutral(full)
+        locked: set[str] = set()
+        for entry in spec.locked:
+            if full.existJointName(entry):
+                locked.add(entry)
+            else:
+                locked.update(self._group_joint_names(full, entry, "base.locked"))
+        for joint, value in self.profile.locked_joints.items():
+            if not full.existJointName(joint):
+                raise self._fail(f"locked_joints.{joint}", f"joint '{joint}' is not in the URDF")
+            locked.add(joint)
+        if spec.standing is not None:
+            if spec.standing not in postures:
+                raise self._fail("base.standing", f"no posture '{spec.standing}'; known: "
+                                 f"{', '.join(sorted(postures))}")
+            self._apply(full, q_ref, postures[spec.standing])
+        self._apply(full, q_ref, self.profile.locked_joints)
+        locked.discard(BASE_JOINT)
+        ids = sorted(full.getJointId(n) for n in locked)
+        return ids, q_ref
+
+    @staticmethod
+    def _apply(model: pin.Model, q: np.ndarray, values: dict[str, float]) -> None:
+        for joint, value in values.items():
+            if model.existJointName(joint):
+                jm = model.joints[model.getJointId(joint)]
+                if jm.nq == 1:
+                    q[jm.idx_q] = value
+
+    def _standing_height(self, full: pin.Model, q_ref: np.ndarray,
+                         collision: pin.GeometryModel) -> float:
+        """Base height that puts the soles on the floor (z = 0).
+
+        With ``soles`` frames named, their lowest origin; without, and with locked joints,
+        the lowest point of the collision geometry (the feet); else 0 (the URDF's root is on
+        the floor already, as a mobile base's ``base_footprint`` is).
+        """
+        spec = self.profile.base
+        if spec.height is not None:
+            return spec.height
+        data = full.createData()
+        pin.framesForwardKinematics(full, data, q_ref)
+        if not spec.soles:
+            if not spec.locked:
+                return 0.0
+            gdata = pin.GeometryData(collision)
+            pin.updateGeometryPlacements(full, data, collision, gdata, q_ref)
+            return -min(_lowest_z(g.geometry, gdata.oMg[i])
+                        for i, g in enumerate(collision.geometryObjects))
+        zs = []
+        for sole in spec.soles:
+            if not full.existFrame(sole):
+                raise self._fail("base.soles", f"frame '{sole}' is not in the URDF")
+            zs.append(float(data.oMf[full.getFrameId(sole)].translation[2]))
+        return -min(zs)
+
+    def _check_joints(self) -> None:
+        for j in range(1, self.model.njoints):
+            name = str(self.model.names[j])
+            jm = self.model.joints[j]
+            if name == BASE_JOINT:
+                continue
+            if jm.nq != 1 or jm.nv != 1:
+                raise self._fail(
+                    "locked_joints",
+                    f"joint '{name}' ({jm.shortname()}) has {jm.nq} configuration entries; "
+                    "only one-degree-of-freedom joints are driven: lock it in 'locked_joints'",
+                )
+
+    def _set_velocity_limits(self) -> None:
+        for joint, limit in self.profile.velocity_limits.items():
+            if not self.model.existJointName(joint):
+                raise self._fail(f"velocity_limits.{joint}",
+                                 f"joint '{joint}' is not a driven joint of the model")
+            self.model.velocityLimit[self.model.joints[self.model.getJointId(joint)].idx_v] = limit
+        for j in range(1, self.model.njoints):
+            jm = self.model.joints[j]
+            vel = self.model.velocityLimit[jm.idx_v : jm.idx_v + jm.nv]
+            if np.any(vel <= 0):
+                raise self._fail(
+                    "velocity_limits",
+                    f"joint '{self.model.names[j]}' has no velocity limit in the URDF; "
+                    "give one in 'velocity_limits'",
+                )
+
+    def _set_base_limits(self) -> None:
+        if self.profile.base.type != "planar":
+            return
+        lim = self.profile.base.xy_limit
+        self.model.lowerPositionLimit[:3] = [-lim, -lim, -2 * np.pi]
+        self.model.upperPositionLimit[:3] = [lim, lim, 2 * np.pi]
+        self.model.velocityLimit[:3] = [1.0, 1.0, 1.5]
+
+    def _coordinate_names(self) -> list[str]:
+        names: list[str] = []
+        for j in range(1, self.model.njoints):
+            name = str(self.model.names[j])
+            names.extend(BASE_COORDINATES if name == BASE_JOINT else [name])
+        return names
+
+    def _add_profile_frames(self) -> None:
+        specs: list[tuple[str, FrameSpec]] = [
+            (f"hands.{s}.grasp_frame", h.grasp_frame) for s, h in self.profile.hands.items()
+        ]
+        if self.profile.head is not None:
+            specs.append(("head.view_frame", self.profile.head.view_frame))
+        for field, spec in specs:
+            if spec.parent is None:
+                if not self.model.existFrame(spec.name):
+                    raise self._fail(field, f"frame '{spec.name}' is not in the URDF")
+                continue
+            if not self.model.existFrame(spec.parent):
+                raise self._fail(f"{field}.parent", f"frame '{spec.parent}' is not in the URDF")
+            if self.model.existFrame(spec.name):
+                raise self._fail(f"{field}.name", f"frame '{spec.name}' already exists")
+            parent_id = self.model.getFrameId(spec.parent)
+            parent = self.model.frames[parent_id]
+            T = parent.placement * pin.SE3(spec.T_parent_frame.rotation,
+                                           spec.T_parent_frame.translation)
+            self.model.addFrame(pin.Frame(spec.name, parent.parentJoint, parent_id, T,
+                                          pin.FrameType.OP_FRAME))
+
+    def _make_group(self, name: str, joints: Sequence[str]) -> Group:
+        q_idx: list[int] = []
+        v_idx: list[int] = []
+        names: list[str] = []
+        for j in joints:
+            jm = self.model.joints[self.model.getJointId(j)]
+            q_idx.extend(range(jm.idx_q, jm.idx_q + jm.nq))
+            v_idx.extend(range(jm.idx_v, jm.idx_v + jm.nv))
+            names.extend(BASE_COORDINATES if j == BASE_JOINT else [j])
+        return Group(name, tuple(names), np.array(q_idx, dtype=int), np.array(v_idx, dtype=int))
+
+    def _resolve_groups(self) -> dict[str, Group]:
+        groups: dict[str, Group] = {}
+        if self.srdf is not None:
+            for gname in self.srdf.groups:
+                joints = [j for j in self._group_joint_names(self.model, gname, "srdf")
+                          if j != BASE_JOINT]
+                if joints:
+                    groups[gname] = self._make_group(gname, joints)
+        if self.profile.base.type == "planar":
+            groups["base"] = self._make_group("base", [BASE_JOINT])
+        driven = [str(n) for n in self.model.names[1:]]
+        groups["all"] = self._make_group("all", driven)
+        return groups
+
+    def group(self, name: str) -> Group:
+        """The group ``name``; an unknown name raises RobotDescriptionError listing the known."""
+        if name not in self.groups:
+            raise RobotDescriptionError(
+                f"robot '{self.name}' has no group '{name}'; known: "
+                f"{', '.join(sorted(self.groups))}")
+        return self.groups[name]
+
+    def combine(self, name: str, groups: Iterable[str]) -> Group:
+        """A group made of several groups (e.g. ``base`` + ``torso`` + ``r_arm``)."""
+        joints: list[str] = []
+        for g in groups:
+            for j in self.group(g).joints:
+                jn = BASE_JOINT if j in BASE_COORDINATES else j
+                if jn not in joints:
+                    joints.append(jn)
+        return self._make_group(name, joints)
+
+    def _hand(self, spec: HandSpec) -> Hand:
+        field = f"hands.{spec.side}"
+        if spec.arm not in self.groups:
+            raise self._fail(f"{field}.arm", f"no group '{spec.arm}' with driven joints; known: "
+                             f"{', '.join(sorted(self.groups))}")
+        finger_joints = []
+        for f in spec.fingers:
+            if not self.model.existJointName(f.joint):
+                raise self._fail(f"{field}.fingers.{f.joint}",
+                                 f"joint '{f.joint}' is locked or not driven")
+            finger_joints.append(f.joint)
+        frame_id = self.model.getFrameId(spec.grasp_frame.name)
+        return Hand(
+            side=spec.side,
+            arm=self.groups[spec.arm],
+            grasp_frame=spec.grasp_frame.name,
+            grasp_frame_id=frame_id,
+            approach_axis=spec.approach_axis,
+            fingers=self._make_group(f"{spec.side}_fingers", finger_joints),
+            open=np.array([f.open for f in spec.fingers]),
+            closed=np.array([f.closed for f in spec.fingers]),
+            parent_joint=int(self.model.frames[frame_id].parentJoint),
+        )
+
+    def _head(self) -> Head | None:
+        spec = self.profile.head
+        if spec is None:
+            return None
+        if spec.group not in self.groups:
+            raise self._fail("head.group", f"no group '{spec.group}' with driven joints; known: "
+                             f"{', '.join(sorted(self.groups))}")
+        return Head(self.groups[spec.group], spec.view_frame.name,
+                    self.model.getFrameId(spec.view_frame.name), spec.view_axis)
+
+    def _postures(self, full_postures: dict[str, dict[str, float]]) -> dict[str, dict[str, float]]:
+        out = {}
+        for name, values in full_postures.items():
+            kept = {j: v for j, v in values.items() if self.model.existJointName(j)}
+            if kept:
+                out[name] = kept
+        for name in self.profile.rest:
+            if name not in out:
+                raise self._fail("rest", f"no posture '{name}'; known: {', '.join(sorted(out))}")
+        return out
+
+    def _setup_collision_pairs(self) -> None:
+        cm = self.collision_model
+        cm.addAllCollisionPairs()
+        link_of = [str(self.model.frames[g.parentFrame].name) for g in cm.geometryObjects]
+        disabled: set[frozenset[str]] = set()
+        if self.srdf is not None:
+            disabled = {frozenset((a, b)) for a, b, _ in self.srdf.disabled_pairs}
+        keep = []
+        for pair in cm.collisionPairs:
+            a, b = pair.first, pair.second
+            ga, gb = cm.geometryObjects[a], cm.geometryObjects[b]
+            if ga.parentJoint == gb.parentJoint:
+                continue
+            if frozenset((link_of[a], link_of[b])) in disabled:
+                continue
+            keep.append((a, b))
+        cm.removeAllCollisionPairs()
+        for a, b in keep:
+            cm.addCollisionPair(pin.CollisionPair(a, b))
+        self.geometry_links = link_of
+
+    # ---------------------------------------------------------------------------------------
+    # queries
+    @cached_property
+    def q_neutral(self) -> np.ndarray:
+        """The neutral configuration (zeros, clamped into the joint limits), shape (nq,)."""
+        return np.clip(pin.neutral(self.model), self.model.lowerPositionLimit,
+                       self.model.upperPositionLimit)
+
+    @property
+    def nq(self) -> int:
+        """Number of configuration entries (base x, y, yaw included for a planar base)."""
+        return int(self.model.nq)
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower joint limits, shape (nq,)."""
+        return np.asarray(self.model.lowerPositionLimit)
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper joint limits, shape (nq,)."""
+        return np.asarray(self.model.upperPositionLimit)
+
+    def configuration(self, *postures: str, q: np.ndarray | None = None) -> np.ndarray:
+        """A configuration with the named postures applied in order, on ``q`` or the neutral."""
+        out = np.array(self.q_neutral if q is None else q, dtype=float)
+        for name in postures:
+            if name not in self.postures:
+                raise RobotDescriptionError(
+                    f"robot '{self.name}' has no posture '{name}'; known: "
+                    f"{', '.join(sorted(self.postures))}")
+            self._apply(self.model, out, self.postures[name])
+        return out
+
+    def with_base(self, q: np.ndarray, placement: Pose) -> np.ndarray:
+        """``q`` with the planar base set from a floor pose (x, y, and yaw about z)."""
+        out = np.array(q, dtype=float)
+        if self.profile.base.type == "planar":
+            R = placement.rotation
+            out[0], out[1] = placement.translation[0], placement.translation[1]
+            out[2] = float(np.arctan2(R[1, 0], R[0, 0]))
+        return out
+
+    def frame_id(self, name: str) -> int:
+        """The Pinocchio id of frame ``name``; an unknown frame raises RobotDescriptionError."""
+        if not self.model.existFrame(name):
+            raise RobotDescriptionError(f"robot '{self.name}' has no frame '{name}'")
+        return int(self.model.getFrameId(name))
+
+    def hand(self, side: str) -> Hand:
+        """The hand ``side``; an unknown side raises RobotDescriptionError."""
+        if side not in self.hands:
+            raise RobotDescriptionError(
+                f"robot '{self.name}' has no hand '{side}'; hands: {', '.join(self.hands)}")
+        return self.hands[side]
+
+    def within_limits(self, q: np.ndarray, tol: float = 1e-9) -> bool:
+        """Whether ``q`` lies within the joint limits."""
+        return bool(np.all(q >= self.lower - tol) and np.all(q <= self.upper + tol))
+
+    def describe(self) -> dict[str, Any]:
+        """A JSON-friendly summary: degrees of freedom, hands, head, base."""
+        return {
+            "name": self.name,
+            "description": self.profile.description,
+            "profile": self.profile.path,
+            "urdf": self.profile.urdf,
+            "dof": self.nq,
+            "driven_joints": len(self.coordinate_names),
+            "base": self.profile.base.type,
+            "standing_height_m": round(self.standing_height, 4),
+            "locked_joints": len(self.locked_values),
+            "hands": {
+                side: {"arm": h.arm.name, "arm_dof": h.arm.size, "fingers": h.fingers.size,
+                       "grasp_frame": h.grasp_frame}
+                for side, h in self.hands.items()
+            },
+            "head": None if self.head is None else {
+                "group": self.head.group.name, "dof": self.head.group.size,
+                "view_frame": self.head.view_frame},
+            "torso": self.profile.torso,
+            "groups": sorted(self.groups),
+            "postures": sorted(self.postures),
+            "collision_geometries": len(self.collision_model.geometryObjects),
+            "collision_pairs": len(self.collision_model.collisionPairs),
+        }
+
+
+BUNDLED_DIR = Path(__file__).parent / "data"
+
+
+def bundled_robots() -> list[str]:
+    """Names of the robots shipped with taskmatrix."""
+    return sorted(p.parent.name for p in BUNDLED_DIR.glob("*/profile.yaml"))
+
+
+_CACHE: dict[str, Robot] = {}
+
+
+def load_robot(name_or_path: str | os.PathLike[str], *, cache: bool = True) -> Robot:
+    """Load a bundled robot by name (``talos``) or any robot from its profile path.
+
+    Loading is cached per resolved profile path; pass ``cache=False`` for a fresh copy.
+    """
+    text = str(name_or_path)
+    path = Path(text)
+    if text in bundled_robots():
+        path = BUNDLED_DIR / text / "profile.yaml"
+    elif not (path.suffix in (".yaml", ".yml") or path.exists()):
+        raise RobotDescriptionError(
+            f"unknown robot '{text}'; bundled robots: {', '.join(bundled_robots())}, "
+            "or give the path of a profile file")
+    key = str(path.resolve())
+    if cache and key in _CACHE:
+        return _CACHE[key]
+    robot = Robot(load_profile(path))
+    if cache:
+        _CACHE[key] = robot
+    return robot

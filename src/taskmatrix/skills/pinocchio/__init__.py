@@ -1,0 +1,1 @@
+"""The default skill set, on Pinocchio and coal (robot-dependent)."""
