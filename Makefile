@@ -1,0 +1,36 @@
+# Each target sets up its own virtual environment (.venv) the first time, then runs.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test test-quick lint bench bench-quick clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/taskmatrix demo reachability --robot talos --scene living_room
+
+lint: $(STAMP)
+	$(BIN)/ruff check src tests bench
+	$(BIN)/mypy
+	$(BIN)/lint-imports
+
+test: lint
+	$(BIN)/pytest
+
+test-quick: lint
+	$(BIN)/pytest -m "not slow"
+
+bench: $(STAMP)
+	$(BIN)/taskmatrix bench
+
+bench-quick: $(STAMP)
+	$(BIN)/taskmatrix bench --quick
+
+clean:
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache
