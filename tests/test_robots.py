@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import loadable_robots
 
+from conftest import loadable_robots
 from taskmatrix.errors import RobotDescriptionError
 from taskmatrix.robot.model import BUNDLED_DIR, bundled_robots, load_robot
 

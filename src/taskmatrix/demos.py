@@ -60,7 +60,7 @@ def reachability(robot_name: str, scene_name: str) -> tuple[dict[str, Any], str]
                     break  # reached standing: no need to walk
         objects[name] = entry
     placement = scene.placement_for(robot.name)
-    payload = {
+    payload: dict[str, Any] = {
         "ok": not report.in_collision,
         "robot": robot.name,
         "scene": scene.name,
@@ -73,8 +73,9 @@ def reachability(robot_name: str, scene_name: str) -> tuple[dict[str, Any], str]
         "objects": objects,
         "wall_s": round(time.perf_counter() - t0, 3),
     }
+    x, y = placement.translation[0], placement.translation[1]
     lines = [f"{robot.name} ({robot.nq} dof) in {scene.name}, standing at "
-             f"x={payload['stands_at']['x']:.2f} y={payload['stands_at']['y']:.2f}: "
+             f"x={x:.2f} y={y:.2f}: "
              + ("collision-free" if payload["rest_collision_free"] else
                 f"IN COLLISION {payload['contacts']}")]
     for name, entry in objects.items():

@@ -8,6 +8,7 @@ that filled in. Unknown keys are errors too, with the nearest known key suggeste
 
 from __future__ import annotations
 
+import builtins
 import difflib
 import math
 from collections.abc import Iterable, Iterator
@@ -61,15 +62,15 @@ class Node:
         return self.error(message, file=self.file, line=self.line, field=self.field or None)
 
     # -- structure --------------------------------------------------------------------------
-    def is_mapping(self) -> bool:
+    def is_mapping(self) -> builtins.bool:
         """Whether this node is a mapping."""
         return isinstance(self.value, dict)
 
-    def is_list(self) -> bool:
+    def is_list(self) -> builtins.bool:
         """Whether this node is a list."""
         return isinstance(self.value, list)
 
-    def mapping(self, allowed: Iterable[str] | None = None) -> dict[str, Node]:
+    def mapping(self, allowed: Iterable[builtins.str] | None = None) -> dict[builtins.str, Node]:
         """This node as a mapping; with ``allowed``, any other key is an error."""
         if not isinstance(self.value, dict):
             raise self.fail(f"expected a mapping, got {_type_name(self.plain())}")
@@ -84,28 +85,28 @@ class Node:
                     )
         return dict(self.value)
 
-    def items(self) -> Iterator[tuple[str, Node]]:
+    def items(self) -> Iterator[tuple[builtins.str, Node]]:
         """Key and child of a mapping node."""
         return iter(self.mapping().items())
 
-    def list(self) -> list[Node]:
+    def list(self) -> builtins.list[Node]:
         """This node as a list of nodes."""
         if not isinstance(self.value, list):
             raise self.fail(f"expected a list, got {_type_name(self.plain())}")
         return list(self.value)
 
-    def has(self, key: str) -> bool:
+    def has(self, key: builtins.str) -> builtins.bool:
         """Whether a mapping node has ``key``."""
         return isinstance(self.value, dict) and key in self.value
 
-    def child(self, key: str) -> Node:
+    def child(self, key: builtins.str) -> Node:
         """The child ``key`` of a mapping node; a missing key is an error."""
         m = self.mapping()
         if key not in m:
             raise self.fail(f"missing required field '{key}'")
         return m[key]
 
-    def get(self, key: str, default: Any = _NO_DEFAULT) -> Node | None:
+    def get(self, key: builtins.str, default: Any = _NO_DEFAULT) -> Node | None:
         """The child ``key``, or None when absent (and no default is given)."""
         m = self.mapping()
         if key in m:
@@ -116,7 +117,7 @@ class Node:
             default, file=self.file, line=self.line, field=self._sub(key), error=self.error
         )
 
-    def _sub(self, key: str | int) -> str:
+    def _sub(self, key: builtins.str | builtins.int) -> builtins.str:
         if isinstance(key, int):
             return f"{self.field}[{key}]"
         return f"{self.field}.{key}" if self.field else key
@@ -145,11 +146,11 @@ class Node:
     def float(
         self,
         *,
-        positive: bool = False,
-        nonnegative: bool = False,
-        minimum: float | None = None,
-        maximum: float | None = None,
-    ) -> float:
+        positive: builtins.bool = False,
+        nonnegative: builtins.bool = False,
+        minimum: builtins.float | None = None,
+        maximum: builtins.float | None = None,
+    ) -> builtins.float:
         """This node as a finite number, optionally bounded."""
         v = self.value
         if isinstance(v, bool) or not isinstance(v, int | float):
@@ -167,7 +168,7 @@ class Node:
             raise self.fail(f"must be at most {maximum}, got {v}")
         return x
 
-    def int(self, *, minimum: int | None = None) -> int:
+    def int(self, *, minimum: builtins.int | None = None) -> builtins.int:
         """This node as an integer."""
         v = self.value
         if isinstance(v, bool) or not isinstance(v, int):
@@ -176,14 +177,16 @@ class Node:
             raise self.fail(f"must be at least {minimum}, got {v}")
         return v
 
-    def floats(self, length: int | None = None, *, positive: bool = False) -> list[float]:
+    def floats(
+        self, length: builtins.int | None = None, *, positive: builtins.bool = False
+    ) -> builtins.list[builtins.float]:
         """This node as a list of numbers, of ``length`` items when given."""
         items = self.list()
         if length is not None and len(items) != length:
             raise self.fail(f"expected a list of {length} numbers, got {len(items)} items")
         return [item.float(positive=positive) for item in items]
 
-    def strs(self) -> list[str]:
+    def strs(self) -> builtins.list[builtins.str]:
         """This node as a list of non-empty strings."""
         return [item.str() for item in self.list()]
 

@@ -270,7 +270,7 @@ class Robot:
                 locked.add(entry)
             else:
                 locked.update(self._group_joint_names(full, entry, "base.locked"))
-        for joint, value in self.profile.locked_joints.items():
+        for joint in self.profile.locked_joints:
             if not full.existJointName(joint):
                 raise self._fail(f"locked_joints.{joint}", f"joint '{joint}' is not in the URDF")
             locked.add(joint)

@@ -28,8 +28,10 @@ class Kinematics(Protocol):
         ...
 
     def jacobian(self, q: FloatArray, frame: str, group: str | None = None) -> FloatArray:
-        """Frame Jacobian, shape (6, k): linear then angular velocity in world-aligned axes,
-        over the group's k velocity entries (all of them when ``group`` is None)."""
+        """Frame Jacobian, shape (6, k), linear then angular, in world-aligned axes.
+
+        Over the group's k velocity entries (all of them when ``group`` is None).
+        """
         ...
 
     def solve(
@@ -55,8 +57,10 @@ class ConfigurationChecker(Protocol):
     """Collision checking of robot configurations in one world (scene + held objects)."""
 
     def in_collision(self, q: FloatArray) -> bool:
-        """Whether configuration ``q`` is in collision (conservative: may say yes wrongly,
-        never no wrongly)."""
+        """Whether configuration ``q`` is in collision.
+
+        Conservative: it may say yes wrongly, never no wrongly.
+        """
         ...
 
     def in_collision_batch(self, qs: FloatArray) -> FloatArray:
@@ -78,7 +82,10 @@ class Collision(Protocol):
     def checker(
         self, state: WorldState, group: str | None = None, ignore: Sequence[str] = ()
     ) -> ConfigurationChecker:
-        """A checker for ``state``'s scene and held objects; with ``group``, only pairs
-        that the group's motion can change are checked (the rest held at ``state.q``);
-        ``ignore`` names objects left out (e.g. the one about to be grasped)."""
+        """A checker for ``state``'s scene and held objects.
+
+        With ``group``, only pairs that the group's motion can change are checked (the rest
+        held at ``state.q``); ``ignore`` names objects left out (e.g. the one about to be
+        grasped).
+        """
         ...

@@ -6,14 +6,14 @@ Free of Pinocchio, so that task programs can read them. Arrays say their shapes 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 
 from taskmatrix.world.pose import FloatArray, Pose
 
 
-class IKStatus(str, Enum):
+class IKStatus(StrEnum):
     """How an inverse-kinematics request ended."""
 
     SOLVED = "solved"

@@ -4,5 +4,47 @@ Robot-independent and free of Pinocchio: task programs and conditions read these
 """
 
 from taskmatrix.world.pose import Pose
+from taskmatrix.world.scene import (
+    Agent,
+    Bounds,
+    Color,
+    Motion,
+    Scene,
+    SceneObject,
+    interpolate_pose,
+    load_scene,
+)
+from taskmatrix.world.shapes import (
+    SHAPE_TYPES,
+    Box,
+    Capsule,
+    Cylinder,
+    Mesh,
+    Part,
+    Shape,
+    Sphere,
+    aabb,
+    read_mesh_vertices,
+)
 
-__all__ = ["Pose"]
+__all__ = [
+    "SHAPE_TYPES",
+    "Agent",
+    "Bounds",
+    "Box",
+    "Capsule",
+    "Color",
+    "Cylinder",
+    "Mesh",
+    "Motion",
+    "Part",
+    "Pose",
+    "Scene",
+    "SceneObject",
+    "Shape",
+    "Sphere",
+    "aabb",
+    "interpolate_pose",
+    "load_scene",
+    "read_mesh_vertices",
+]

@@ -54,7 +54,7 @@ def rotation_about_z(yaw: float) -> FloatArray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Pose:
     """A rigid transform: ``rotation`` shape (3, 3), ``translation`` shape (3,) in metres."""
 
