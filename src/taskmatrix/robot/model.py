@@ -150,6 +150,7 @@ class Robot:
         self._check_joints()
         self._set_velocity_limits()
         self._set_base_limits()
+        self.acceleration_limits = self._acceleration_limits()
         self.coordinate_names = self._coordinate_names()
         self._add_profile_frames()
         self.groups = self._resolve_groups()
@@ -347,6 +348,22 @@ class Robot:
                     f"joint '{self.model.names[j]}' has no velocity limit in the URDF; "
                     "give one in 'velocity_limits'",
                 )
+
+    DEFAULT_ACCELERATION = 4.0  # rad/s^2 or m/s^2, when neither URDF nor profile gives one
+
+    def _acceleration_limits(self) -> np.ndarray:
+        """Acceleration limits, shape (nv,): the profile's per joint, else its ``default``."""
+        limits = self.profile.acceleration_limits
+        default = limits.get("default", self.DEFAULT_ACCELERATION)
+        out = np.full(self.model.nv, default)
+        for joint, value in limits.items():
+            if joint == "default":
+                continue
+            if not self.model.existJointName(joint):
+                raise self._fail(f"acceleration_limits.{joint}",
+                                 f"joint '{joint}' is not a driven joint of the model")
+            out[self.model.joints[self.model.getJointId(joint)].idx_v] = value
+        return out
 
     def _set_base_limits(self) -> None:
         if self.profile.base.type != "planar":

@@ -117,6 +117,7 @@ class Profile:
     speed_factor: float
     gains: dict[str, float]
     groups: dict[str, SrdfGroup] = field(default_factory=dict)
+    acceleration_limits: dict[str, float] = field(default_factory=dict)
 
 
 def example_robot_data_share() -> Path:
@@ -225,7 +226,7 @@ def load_profile(path: str | Path, *, extra_package_dirs: list[str] | None = Non
     root = load_yaml(p, error=RobotDescriptionError)
     allowed = ["name", "description", "urdf", "srdf", "package_dirs", "base", "torso", "head",
                "hands", "postures", "rest", "locked_joints", "velocity_limits", "speed_factor",
-               "gains", "groups"]
+               "gains", "groups", "acceleration_limits"]
     m = root.mapping(allowed=allowed)
     base_dir = p.parent
     package_dirs = [base_dir]
@@ -301,4 +302,5 @@ def load_profile(path: str | Path, *, extra_package_dirs: list[str] | None = Non
         speed_factor=m["speed_factor"].float(positive=True, maximum=1.0)
         if "speed_factor" in m else 1.0,
         gains=float_map("gains", positive=True),
+        acceleration_limits=float_map("acceleration_limits", positive=True),
     )

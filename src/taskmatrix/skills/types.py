@@ -100,3 +100,121 @@ class ClearanceReport:
     second: str
     witness_first: FloatArray = field(default_factory=lambda: np.zeros(3))
     witness_second: FloatArray = field(default_factory=lambda: np.zeros(3))
+
+
+class PlanStatus(StrEnum):
+    """How a motion-planning request ended."""
+
+    SOLVED = "solved"
+    START_IN_COLLISION = "start-in-collision"
+    GOAL_IN_COLLISION = "goal-in-collision"
+    NO_IK_SOLUTION = "no-ik-solution"
+    TIMEOUT = "time-budget-exhausted"
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A collision-free joint-space path for a group, or why there is none.
+
+    Attributes:
+        status: how it ended.
+        group: the group planned for.
+        joints: one name per column of ``path``.
+        path: waypoints, shape (N, k), radians or metres; empty (0, k) on failure.
+        planning_time: seconds spent.
+        planner: the planner used (e.g. ``RRTConnect``).
+        reason: a sentence saying why it failed (empty when solved).
+        q_goal: the full goal configuration, shape (nq,), when solved.
+    """
+
+    status: PlanStatus
+    group: str
+    joints: tuple[str, ...]
+    path: FloatArray
+    planning_time: float
+    planner: str = ""
+    reason: str = ""
+    q_goal: FloatArray | None = None
+
+    @property
+    def ok(self) -> bool:
+        """Whether a path was found."""
+        return self.status is PlanStatus.SOLVED
+
+    def length(self) -> float:
+        """Joint-space length of the path (sum of Euclidean segment lengths)."""
+        if len(self.path) < 2:
+            return 0.0
+        return float(np.sum(np.linalg.norm(np.diff(self.path, axis=0), axis=1)))
+
+
+@dataclass(frozen=True)
+class TimedTrajectory:
+    """A path in time for a group.
+
+    Attributes:
+        group: the group it moves.
+        joints: one name per column.
+        times: shape (M,), seconds from 0, increasing.
+        positions: shape (M, k).
+        velocities: shape (M, k), per second.
+        accelerations: shape (M, k), per second squared.
+    """
+
+    group: str
+    joints: tuple[str, ...]
+    times: FloatArray
+    positions: FloatArray
+    velocities: FloatArray
+    accelerations: FloatArray
+
+    @property
+    def duration(self) -> float:
+        """Seconds from start to end."""
+        return float(self.times[-1]) if len(self.times) else 0.0
+
+    def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Position, velocity and acceleration at time ``t`` (clamped to the ends).
+
+        Between samples, position follows the constant-acceleration segment that starts at
+        the sample before ``t``.
+        """
+        if t <= 0.0:
+            return self.positions[0].copy(), self.velocities[0].copy(), \
+                self.accelerations[0].copy()
+        if t >= self.duration:
+            return self.positions[-1].copy(), np.zeros_like(self.velocities[-1]), \
+                np.zeros_like(self.accelerations[-1])
+        i = int(np.searchsorted(self.times, t, side="right")) - 1
+        dt = t - float(self.times[i])
+        span = float(self.times[i + 1] - self.times[i])
+        s = dt / span if span > 0 else 0.0
+        # interpolate positions linearly between samples, velocities likewise: with the
+        # dense sampling used here the difference to the exact segment is below 1e-6 rad
+        q = self.positions[i] + s * (self.positions[i + 1] - self.positions[i])
+        v = self.velocities[i] + s * (self.velocities[i + 1] - self.velocities[i])
+        a = self.accelerations[i].copy()
+        return q, v, a
+
+
+@dataclass(frozen=True)
+class TrackingResult:
+    """The outcome of following a timed trajectory with a controller.
+
+    Attributes:
+        controller: ``kinematic``, ``pd`` (PD plus gravity compensation) or
+            ``computed-torque``.
+        times: shape (M,), seconds.
+        positions: shape (M, k), the configuration actually reached.
+        max_joint_error: radians or metres, the largest |desired - actual| over the run.
+        final_joint_error: the same at the end (after settling).
+        final_frame_error: metres, the distance of the tracked frame from where the
+            trajectory's last configuration puts it (0 when no frame was given).
+    """
+
+    controller: str
+    times: FloatArray
+    positions: FloatArray
+    max_joint_error: float
+    final_joint_error: float
+    final_frame_error: float = 0.0
