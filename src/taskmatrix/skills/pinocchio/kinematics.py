@@ -18,14 +18,22 @@ Inverse kinematics moves one hand's grasp frame to a :class:`PoseTarget`:
   discarded. Its angle is the angle between the two axes, the geodesic distance from the
   frame's orientation to the set of allowed ones; its vector is perpendicular to ``a``.
 - **Tolerance region.** ``position_tolerance`` is a ball radius or a (3,) box of half-widths
-  in the target frame, ``angle_tolerance`` a cone of angles. The iterations aim at the region
-  shrunk by :attr:`PinocchioKinematics.aim` (so an answer does not sit on the boundary);
-  success is being inside the region itself.
-- **Iterations.** Levenberg–Marquardt (damping = error energy + a bias, after Sugihara,
-  2011) on the chain's columns of the frame Jacobian, with the error's exact derivative
-  (``Jlog3`` for the orientation), a cap on the step and the joints clamped to their limits
-  at every step. An attempt stops on success, after :attr:`max_iterations`, or when its error
-  has stopped falling.
+  in the target frame, ``angle_tolerance`` a cone of angles (zero tolerances are met to
+  :data:`POSITION_PRECISION` and :data:`ANGLE_PRECISION`). The residual is the error outside
+  an *aimed-at* region inside it: a tolerance up to :data:`PRECISE_POSITION` /
+  :data:`PRECISE_ANGLE` (the targets' defaults, a precision) shrinks to
+  :attr:`PinocchioKinematics.aim` of itself (a tenth by default), a larger one (a region the
+  hand may end anywhere in) loses only ``(1 - aim)`` of those precise values at its boundary.
+  An attempt ends as soon as it is a little beyond the aimed-at region (28 % of a precise
+  tolerance), or, when it stops, if it is inside the region itself. So a point target comes
+  back well inside its tolerance, and a region target near its boundary.
+- **Iterations.** Levenberg–Marquardt on the chain's columns of the frame Jacobian, with the
+  error's exact derivative (``Jlog3`` for the orientation, the swing's own for a free axis),
+  damping ``damping_scale * |residual|^2 + damping_bias`` (after Sugihara, 2011), a cap on the
+  step, and the joint limits: the joints a step would push out of a limit they sit on are
+  frozen for that step, and every step is clamped into the limits. An attempt stops on
+  success, after :attr:`max_iterations`, or when its error has not fallen by 2 % in
+  :attr:`patience` iterations.
 - **Restarts.** The first attempt starts from ``q_start``; the next ones from uniformly random
   chain configurations within the limits (the base stays where ``q_start`` has it), drawn from
   ``numpy.random.default_rng(seed)``: the same seed gives the same answer (``seed=None``
@@ -39,10 +47,12 @@ Inverse kinematics moves one hand's grasp frame to a :class:`PoseTarget`:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dposv
 
 from taskmatrix.errors import KinematicsError
 from taskmatrix.robot.model import BASE_JOINT, Group, Hand, Robot
@@ -51,6 +61,10 @@ from taskmatrix.world.pose import FloatArray, Pose, rotation_angle
 from taskmatrix.world.state import WorldState
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+POSITION_PRECISION = 1e-5  # metres: the least position tolerance (a zero one is this)
+ANGLE_PRECISION = 1e-4  # radians: the least angle tolerance
+PRECISE_POSITION = 1e-3  # metres: tolerances up to this are precision, larger ones regions
+PRECISE_ANGLE = 1e-2  # radians: the same for angles
 
 
 @dataclass(frozen=True)
@@ -68,16 +82,66 @@ class _Chain:
 
 
 @dataclass(frozen=True)
+class _Region:
+    """A tolerance region about the target: a ball (``box`` None) or a box, and a cone."""
+
+    box: FloatArray | None  # shape (3,), metres: half-widths in the target frame
+    radius: float  # metres: the ball's radius (the box's half-diagonal)
+    angle: float  # radians
+
+    def shrunk(self, fraction: float) -> _Region:
+        """The region less a margin of ``(1 - fraction) x min(tolerance, precise tolerance)``.
+
+        A tolerance up to the precise one (1 mm, 0.01 rad) shrinks to ``fraction`` of itself;
+        a larger one, a region the hand may end anywhere in, loses only that margin.
+        """
+
+        def less(size: FloatArray | float, precise: float) -> FloatArray:
+            size = np.asarray(size, dtype=float)
+            return size - (1.0 - fraction) * np.minimum(size, precise)
+
+        box = None if self.box is None else less(self.box, PRECISE_POSITION)
+        return _Region(box, float(less(self.radius, PRECISE_POSITION)),
+                       float(less(self.angle, PRECISE_ANGLE)))
+
+    def outside(self, e_p: FloatArray, angle: float | None) -> tuple[float, float]:
+        """Metres and radians outside the region (0, 0 inside); ``angle`` None: not checked."""
+        if self.box is None:
+            position = max(math.sqrt(float(e_p @ e_p)) - self.radius, 0.0)
+        else:
+            beyond = np.maximum(np.abs(e_p) - self.box, 0.0)
+            position = math.sqrt(float(beyond @ beyond))
+        return position, 0.0 if angle is None else max(angle - self.angle, 0.0)
+
+    def position_residual(self, e_p: FloatArray) -> FloatArray:
+        """The part of a position error (target axes, shape (3,)) outside the region."""
+        if self.box is None:
+            return _shrink(e_p, math.sqrt(float(e_p @ e_p)), self.radius)
+        return np.sign(e_p) * np.maximum(np.abs(e_p) - self.box, 0.0)
+
+
+@dataclass(frozen=True)
 class _Goal:
-    """A :class:`PoseTarget` checked and prepared for the iterations."""
+    """A :class:`PoseTarget` checked and prepared for the iterations.
+
+    ``region`` is the target's tolerance region, ``aimed`` the one the residual is taken
+    to, ``accepted`` the one that ends an attempt early (between the two).
+    """
 
     R_world_target: FloatArray  # shape (3, 3)
     p_world_target: FloatArray  # shape (3,)
-    box: FloatArray | None  # shape (3,), metres: half-widths, or None for a ball
-    radius: float  # metres (ball), or the box's half-diagonal
-    angle_tolerance: float  # radians
+    region: _Region
+    aimed: _Region
+    accepted: _Region
     position_only: bool
     free_axis: FloatArray | None  # shape (3,), unit, target frame
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """``a x b`` of two (3,) vectors (``numpy.cross`` is slow on small vectors)."""
+    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
+    b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
 def _projector_perpendicular(axis: FloatArray) -> FloatArray:
@@ -85,38 +149,49 @@ def _projector_perpendicular(axis: FloatArray) -> FloatArray:
     return np.eye(3) - np.outer(axis, axis)
 
 
-def _swing(R_target_frame: FloatArray, axis: FloatArray) -> tuple[FloatArray, float, FloatArray]:
-    """The swing part of a rotation about a free axis, and its derivative.
+def swing(R_target_frame: FloatArray, axis: FloatArray) -> tuple[FloatArray, float, FloatArray]:
+    """The swing part of a rotation, with the twist about a free axis discarded.
 
-    Returns the swing's rotation vector (shape (3,), perpendicular to ``axis``), its angle in
-    radians (the angle between ``axis`` and the frame's axis ``u = R_target_frame @ axis``) and
-    the matrix, shape (3, 3), that maps an angular velocity of the frame in target axes to the
-    rate of change of that vector. In the orthonormal basis ``n`` (swing axis), ``w = u x n``,
-    ``u``: ``n`` gives ``n``, ``w`` gives ``(angle / sin angle) (axis x n)``, ``u`` (a twist
-    about the frame's own axis) gives nothing.
+    ``R_target_frame = swing @ twist`` with ``twist`` a rotation about ``axis`` (unit, shape
+    (3,)) and ``swing`` the shortest rotation taking ``axis`` to the frame's axis
+    ``u = R_target_frame @ axis``.
+
+    Returns:
+        The swing's rotation vector, shape (3,), perpendicular to ``axis``; its angle in
+        radians (the angle between ``axis`` and ``u``, the geodesic distance from
+        ``R_target_frame`` to the rotations about ``axis``); and the matrix, shape (3, 3),
+        mapping an angular velocity of the frame in target axes to the rate of change of
+        the rotation vector. In the orthonormal basis ``n`` (the swing's axis),
+        ``w = u x n``, ``u``: ``n`` gives ``n``, ``w`` gives ``(angle / sin angle) (axis x n)``,
+        and ``u`` (a turn of the frame about its own axis) gives nothing.
     """
     u = R_target_frame @ axis
-    cross = np.cross(axis, u)
-    sine = float(np.linalg.norm(cross))
+    cross = _cross(axis, u)
+    sine = math.sqrt(float(cross @ cross))
     cosine = float(axis @ u)
-    angle = float(np.arctan2(sine, cosine))
+    angle = math.atan2(sine, cosine)
     if sine < 1e-9:
         if cosine > 0.0:
             return np.zeros(3), 0.0, _projector_perpendicular(axis)
-        # upside down: any axis perpendicular to ``axis`` is a shortest swing
-        helper = np.eye(3)[int(np.argmin(np.abs(axis)))]
-        n = np.cross(axis, helper)
-        n /= np.linalg.norm(n)
-        return np.pi * n, np.pi, _projector_perpendicular(axis)
+        # upside down: any axis perpendicular to ``axis`` gives a shortest swing
+        n = _cross(axis, np.eye(3)[int(np.argmin(np.abs(axis)))])
+        n /= math.sqrt(float(n @ n))
+        return math.pi * n, math.pi, _projector_perpendicular(axis)
     n = cross / sine
-    w = np.cross(u, n)
-    derivative = np.outer(n, n) + (angle / sine) * np.outer(np.cross(axis, n), w)
+    derivative = np.outer(n, n) + (angle / sine) * np.outer(_cross(axis, n), _cross(u, n))
     return angle * n, angle, derivative
 
 
-def _shrink(error: FloatArray, bound: float) -> FloatArray:
-    """The part of ``error`` (shape (3,)) outside a ball of radius ``bound``."""
-    norm = float(np.linalg.norm(error))
+def _solve_positive(matrix: FloatArray, vector: FloatArray) -> FloatArray:
+    """``matrix^-1 @ vector`` for a symmetric positive-definite (k, k) matrix (Cholesky)."""
+    _, solution, info = dposv(matrix, vector)
+    if info != 0:  # not positive definite after all (non-finite entries): least squares
+        return np.asarray(np.linalg.lstsq(matrix, vector, rcond=None)[0])
+    return np.asarray(solution)
+
+
+def _shrink(error: FloatArray, norm: float, bound: float) -> FloatArray:
+    """The part of ``error`` (shape (3,), of length ``norm``) outside a ball of radius ``bound``."""
     if norm <= bound:
         return np.zeros(3)
     return error * (1.0 - bound / norm)
@@ -134,7 +209,8 @@ class PinocchioKinematics:
         max_iterations: iterations of one attempt (the first, or a restart).
         rotation_weight: metres per radian: how an orientation error weighs against a
             position error in the least-squares problem.
-        aim: the fraction of the tolerance region the iterations aim at (0 < aim <= 1).
+        aim: the fraction of a precise tolerance (up to 1 mm, 0.01 rad) the iterations aim
+            at (0 < aim <= 1); see the module's docstring.
 
     Not thread-safe: it keeps one Pinocchio ``Data``.
     """
@@ -144,8 +220,8 @@ class PinocchioKinematics:
         robot: Robot,
         *,
         max_iterations: int = 100,
-        rotation_weight: float = 0.3,
-        aim: float = 0.5,
+        rotation_weight: float = 0.5,
+        aim: float = 0.1,
     ) -> None:
         if max_iterations < 1:
             raise KinematicsError(f"max_iterations must be at least 1, not {max_iterations}")
@@ -157,8 +233,10 @@ class PinocchioKinematics:
         self.max_iterations = max_iterations
         self.rotation_weight = rotation_weight
         self.aim = aim
+        self.damping_scale = 0.1  # damping = scale * squared residual + bias (Sugihara)
         self.damping_bias = 1e-4
-        self.max_step = 0.4  # radians or metres per iteration, per joint
+        self.max_step = 0.8  # radians or metres per iteration, per joint
+        self.patience = 8  # iterations without a 2 % fall of the error before giving up
         self._chains: dict[tuple[str, bool, bool], _Chain] = {}
         self._groups: dict[str, Group] = {}
 
@@ -290,10 +368,7 @@ class PinocchioKinematics:
             names.append(torso)
         if use_base:
             names.append(BASE_JOINT)
-        combined = self.robot.combine("+".join(names), names)
-        order = np.argsort(combined.v_indices, kind="stable")
-        group = Group(combined.name, tuple(combined.joints[i] for i in order),
-                      combined.q_indices[order], combined.v_indices[order])
+        group = self._group("+".join(names))
         model = self.model
         base_v = set()
         if use_base:
@@ -330,7 +405,7 @@ class PinocchioKinematics:
         return chain
 
     @staticmethod
-    def _goal(target: PoseTarget) -> _Goal:
+    def _goal(target: PoseTarget, aim: float) -> _Goal:
         if not isinstance(target, PoseTarget):
             raise KinematicsError(f"the IK target must be a PoseTarget, not {type(target)}")
         tolerance = np.asarray(target.position_tolerance, dtype=float)
@@ -358,8 +433,15 @@ class PinocchioKinematics:
                                       f"{target.free_axis}")
             axis = axis / norm
         T = target.T_world_target
-        return _Goal(np.array(T.rotation), np.array(T.translation), box, radius,
-                     float(target.angle_tolerance), bool(target.position_only), axis)
+        # a zero tolerance ("exactly in this plane") is met to the solver's precision
+        if box is not None:
+            box = np.maximum(box, POSITION_PRECISION)
+            radius = float(np.linalg.norm(box))
+        region = _Region(box, max(radius, POSITION_PRECISION),
+                         max(float(target.angle_tolerance), ANGLE_PRECISION))
+        return _Goal(np.array(T.rotation), np.array(T.translation), region,
+                     region.shrunk(aim), region.shrunk(aim + 0.2 * (1.0 - aim)),
+                     bool(target.position_only), axis)
 
     def _reach_gap(self, chain: _Chain, goal: _Goal, q: FloatArray) -> float:
         """Metres by which the target lies beyond the chain's reach (<= 0: maybe reachable)."""
@@ -381,108 +463,107 @@ class PinocchioKinematics:
             high = upper[base_q[:2]] + rho
             xy = goal.p_world_target[:2]
             offset = np.array([*(xy - np.clip(xy, low, high)), offset[2]])
-        return float(np.linalg.norm(offset)) - chain.length - goal.radius
+        return float(np.linalg.norm(offset)) - chain.length - goal.region.radius
 
     # ---------------------------------------------------------------------------------------
     # inverse kinematics: iterations
-    def _errors(self, R_f: FloatArray, p_f: FloatArray, goal: _Goal
-                ) -> tuple[FloatArray, FloatArray | None, float]:
-        """Position error (target axes, shape (3,)), orientation error vector or None, angle."""
-        e_p = goal.R_world_target.T @ (p_f - goal.p_world_target)
-        R_tf = goal.R_world_target.T @ R_f
-        if goal.position_only:
-            return e_p, None, rotation_angle(R_tf)
+    def _errors(self, q: FloatArray, frame_id: int, goal: _Goal) -> tuple[FloatArray, float]:
+        """Position error (target axes, shape (3,), metres) and angle error (radians) at ``q``.
+
+        The angle is the one the target constrains: to the target orientation, or with a free
+        axis between the two axes; for a position-only target, to the target orientation.
+        """
+        placement = self._placement(q, frame_id)
+        R_t = goal.R_world_target
+        e_p = R_t.T @ (np.array(placement.translation) - goal.p_world_target)
+        R_tf = R_t.T @ np.array(placement.rotation)
         if goal.free_axis is not None:
-            e_r, angle, _ = _swing(R_tf, goal.free_axis)
-            return e_p, e_r, angle
-        e_r = pin.log3(R_tf)
-        return e_p, e_r, float(np.linalg.norm(e_r))
-
-    def _inside(self, e_p: FloatArray, angle: float, goal: _Goal) -> bool:
-        if goal.box is not None:
-            inside = bool(np.all(np.abs(e_p) <= goal.box))
-        else:
-            inside = float(np.linalg.norm(e_p)) <= goal.radius
-        return inside and (goal.position_only or angle <= goal.angle_tolerance)
-
-    def _excess(self, e_p: FloatArray, angle: float, goal: _Goal) -> float:
-        """How far outside the tolerance region: metres, radians weighted as metres."""
-        if goal.box is not None:
-            out_p = float(np.linalg.norm(np.maximum(np.abs(e_p) - goal.box, 0.0)))
-        else:
-            out_p = max(float(np.linalg.norm(e_p)) - goal.radius, 0.0)
-        out_r = 0.0 if goal.position_only else max(angle - goal.angle_tolerance, 0.0)
-        return float(np.hypot(out_p, self.rotation_weight * out_r))
+            return e_p, swing(R_tf, goal.free_axis)[1]
+        return e_p, rotation_angle(R_tf)
 
     def _descend(self, q: FloatArray, chain: _Chain, frame_id: int, goal: _Goal
                  ) -> tuple[bool, int, float]:
-        """One attempt from ``q`` (changed in place): (solved, iterations, excess)."""
+        """One attempt from ``q`` (left at its best, in place): (solved, iterations, excess).
+
+        The residual is the error outside the aimed-at region; the attempt is solved once
+        inside the accepted region, or, when it ends (iterations spent, or the error no longer
+        falling), if its best configuration is inside the target's region. ``excess``: how far
+        outside the target's region the best configuration is (metres, radians weighted).
+        """
         model, data = self.model, self.data
         q_idx, v_idx = chain.q_indices, chain.v_indices
         lower, upper = chain.lower, chain.upper
-        R_t = goal.R_world_target
-        R_tT = R_t.T
+        R_tT = goal.R_world_target.T
         p_t = goal.p_world_target
-        aim = self.aim
-        w = self.rotation_weight
-        rows = 3 if goal.position_only else 6
-        k = q_idx.size
-        identity_k = np.eye(k)
-        residual = np.empty(rows)
-        J_err = np.empty((rows, k))
-        box = None if goal.box is None else aim * goal.box
-        radius = aim * goal.radius
-        angle_aim = aim * goal.angle_tolerance
-        best = np.inf
-        best_q = q[q_idx].copy()
-        stalled = 0
+        axis = goal.free_axis
+        weight = self.rotation_weight
+        region, aimed, accepted = goal.region, goal.aimed, goal.accepted
+        checked_angle = not goal.position_only
+        rows = 6 if checked_angle else 3
+        identity = np.eye(q_idx.size)
+        residual = np.zeros(rows)
+        J_error = np.zeros((rows, q_idx.size))
+        best, best_q, best_inside, stalled = math.inf, q[q_idx].copy(), False, 0
         iterations = 0
-        solved = False
         while True:
-            J = pin.computeFrameJacobian(model, data, q, frame_id, _LWA)[:, v_idx]
+            J = pin.computeFrameJacobian(model, data, q, frame_id, _LWA)
             placement = data.oMf[frame_id]
-            R_f = placement.rotation
             e_p = R_tT @ (placement.translation - p_t)
-            R_tf = R_tT @ R_f
-            angle = 0.0
-            if goal.position_only:
-                pass
-            elif goal.free_axis is not None:
-                e_r, angle, d_swing = _swing(R_tf, goal.free_axis)
-                J_err[3:] = w * (d_swing @ (R_tT @ J[3:]))
-                residual[3:] = w * _shrink(e_r, angle_aim)
-            else:
-                e_r = pin.log3(R_tf)
-                angle = float(np.linalg.norm(e_r))
-                J_err[3:] = w * (pin.Jlog3(R_tf) @ (R_f.T @ J[3:]))
-                residual[3:] = w * _shrink(e_r, angle_aim)
-            if self._inside(e_p, angle, goal):
-                solved = True
-                best = 0.0
-                best_q = q[q_idx].copy()
-                break
-            excess = self._excess(e_p, angle, goal)
+            angle: float | None = None
+            if checked_angle:
+                R_f = placement.rotation
+                R_tf = R_tT @ R_f
+                if axis is not None:
+                    e_r, angle, d_error = swing(R_tf, axis)
+                    d_error = d_error @ R_tT
+                else:
+                    e_r = pin.log3(R_tf)
+                    angle = math.sqrt(float(e_r @ e_r))
+                    d_error = pin.Jlog3(R_tf) @ R_f.T
+            if accepted.outside(e_p, angle) == (0.0, 0.0):
+                return True, iterations, 0.0
+            position_out, angle_out = aimed.outside(e_p, angle)
+            excess = math.hypot(position_out, weight * angle_out)
             if excess < 0.98 * best:
                 best, best_q, stalled = excess, q[q_idx].copy(), 0
+                best_inside = region.outside(e_p, angle) == (0.0, 0.0)
             else:
                 stalled += 1
-            if iterations >= self.max_iterations or stalled >= 8:
+            if iterations >= self.max_iterations or stalled >= self.patience:
                 break
-            J_err[:3] = R_tT @ J[:3]
-            if box is None:
-                residual[:3] = _shrink(e_p, radius)
-            else:
-                residual[:3] = np.sign(e_p) * np.maximum(np.abs(e_p) - box, 0.0)
-            energy = float(residual @ residual)
-            H = J_err.T @ J_err + (energy + self.damping_bias) * identity_k
-            step = np.linalg.solve(H, -(J_err.T @ residual))
-            largest = float(np.max(np.abs(step)))
+            J = J[:, v_idx]
+            J_error[:3] = R_tT @ J[:3]
+            residual[:3] = aimed.position_residual(e_p)
+            if angle is not None:
+                J_error[3:] = weight * (d_error @ J[3:])
+                residual[3:] = weight * _shrink(e_r, angle, aimed.angle)
+            damping = (self.damping_scale * float(residual @ residual)
+                       + self.damping_bias) * identity
+            x = q[q_idx]
+            step = _solve_positive(J_error.T @ J_error + damping, -(J_error.T @ residual))
+            at_lower, at_upper = x <= lower + 1e-10, x >= upper - 1e-10
+            if at_lower.any() or at_upper.any():
+                # joints at a limit that the step pushes out of it are frozen, and the step
+                # solved again for the others
+                J_free = J_error
+                for _ in range(3):
+                    blocked = (at_lower & (step < 0.0)) | (at_upper & (step > 0.0))
+                    if not blocked.any():
+                        break
+                    J_free = J_free * ~blocked
+                    step = _solve_positive(J_free.T @ J_free + damping,
+                                           -(J_free.T @ residual))
+            largest = max(float(step.max()), -float(step.min()))
             if largest > self.max_step:
                 step *= self.max_step / largest
-            q[q_idx] = np.clip(q[q_idx] + step, lower, upper)
+            q[q_idx] = np.clip(x + step, lower, upper)
             iterations += 1
         q[q_idx] = best_q
-        return solved, iterations, best
+        if best_inside:
+            return True, iterations, 0.0
+        e_p, angle_error = self._errors(q, frame_id, goal)
+        position_out, angle_out = region.outside(e_p, None if goal.position_only else angle_error)
+        return False, iterations, math.hypot(position_out, weight * angle_out)
 
     def solve(
         self,
@@ -518,37 +599,39 @@ class PinocchioKinematics:
         q0 = self._configuration(q_start, "q_start")
         if max_restarts < 0:
             raise KinematicsError(f"max_restarts must be >= 0, not {max_restarts}")
-        goal = self._goal(target)
+        goal = self._goal(target, self.aim)
         chain = self._chain(side, use_torso, use_base)
         frame_id = hand.grasp_frame_id
         q = np.array(q0)
         q[chain.q_indices] = np.clip(q0[chain.q_indices], chain.lower, chain.upper)
         gap = self._reach_gap(chain, goal, q)
         if gap > 0.0:
-            e_p, _, angle = self._result_errors(q, frame_id, goal)
+            e_p, angle = self._errors(q, frame_id, goal)
             return IKResult(
-                IKStatus.OUT_OF_REACH, q, e_p, angle,
+                IKStatus.OUT_OF_REACH, q, float(np.linalg.norm(e_p)), angle,
                 reason=f"the target is {gap:.3f} m beyond the reach of chain "
                        f"'{chain.group.name}' ({chain.length:.3f} m from joint "
                        f"'{self.model.names[chain.root_joint]}')")
         rng = np.random.default_rng(0 if seed is None else seed)
-        random_mask = ~chain.base_mask
-        best_q, best_excess = np.array(q), np.inf
+        moving = chain.q_indices[~chain.base_mask]  # restarts leave the base where it starts
+        low, high = chain.lower[~chain.base_mask], chain.upper[~chain.base_mask]
+        q_initial = np.array(q)
+        best_q, best_excess = np.array(q), math.inf
         total = 0
         for attempt in range(max_restarts + 1):
             if attempt:
-                q[chain.q_indices[random_mask]] = rng.uniform(chain.lower[random_mask],
-                                                              chain.upper[random_mask])
-                q[chain.q_indices[chain.base_mask]] = q0[chain.q_indices[chain.base_mask]]
+                q = np.array(q_initial)
+                q[moving] = rng.uniform(low, high)
             solved, iterations, excess = self._descend(q, chain, frame_id, goal)
             total += iterations
             if solved:
-                distance, _, angle = self._result_errors(q, frame_id, goal)
-                return IKResult(IKStatus.SOLVED, q, distance, angle, iterations=total,
-                                restarts=attempt)
+                e_p, angle = self._errors(q, frame_id, goal)
+                return IKResult(IKStatus.SOLVED, q, float(np.linalg.norm(e_p)), angle,
+                                iterations=total, restarts=attempt)
             if excess < best_excess:
                 best_q, best_excess = np.array(q), excess
-        distance, _, angle = self._result_errors(best_q, frame_id, goal)
+        e_p, angle = self._errors(best_q, frame_id, goal)
+        distance = float(np.linalg.norm(e_p))
         return IKResult(
             IKStatus.NOT_CONVERGED, best_q, distance, angle, iterations=total,
             restarts=max_restarts,
@@ -556,9 +639,41 @@ class PinocchioKinematics:
                    f"'{chain.group.name}': best position error {1000 * distance:.1f} mm, "
                    f"angle error {angle:.3f} rad")
 
-    def _result_errors(self, q: FloatArray, frame_id: int, goal: _Goal
-                       ) -> tuple[float, FloatArray | None, float]:
-        placement = self._placement(q, frame_id)
-        e_p, e_r, angle = self._errors(np.array(placement.rotation),
-                                       np.array(placement.translation), goal)
-        return float(np.linalg.norm(e_p)), e_r, angle
+
+def reachable_hand_poses(
+    robot: Robot, count: int, *, seed: int = 0, use_torso: bool = True,
+    kinematics: PinocchioKinematics | None = None,
+) -> list[tuple[str, Pose, FloatArray]]:
+    """Hand poses the robot can reach, for benchmarks and acceptance tests.
+
+    Each is the forward kinematics of a random configuration of one hand's arm (and torso)
+    chain, uniform within the joint limits, the other joints at ``robot.q_rest``, kept only
+    if free of self-collision (the robot's own collision model). The hands take turns.
+
+    Returns:
+        ``count`` triples: the hand side, ``T_world_grasp``, and the configuration (nq,).
+    """
+    kin = kinematics if kinematics is not None else PinocchioKinematics(robot)
+    rng = np.random.default_rng(seed)
+    data = robot.model.createData()
+    geometry_data = pin.GeometryData(robot.collision_model)
+    sides = list(robot.hands)
+    if not sides:
+        raise KinematicsError(f"robot '{robot.name}' has no hands")
+    out: list[tuple[str, Pose, FloatArray]] = []
+    tries = 0
+    while len(out) < count:
+        tries += 1
+        if tries > 100 * count + 1000:
+            raise KinematicsError(f"robot '{robot.name}': almost every random arm "
+                                  "configuration is in self-collision")
+        side = sides[len(out) % len(sides)]
+        chain = kin.chain(side, use_torso=use_torso)
+        q = np.array(robot.q_rest)
+        q[chain.q_indices] = rng.uniform(robot.lower[chain.q_indices],
+                                         robot.upper[chain.q_indices])
+        if pin.computeCollisions(robot.model, data, robot.collision_model, geometry_data, q,
+                                 True):
+            continue
+        out.append((side, kin.hand_pose(q, side), q))
+    return out

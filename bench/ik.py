@@ -1,0 +1,87 @@
+"""Inverse kinematics over random reachable hand poses, per bundled robot.
+
+The poses are the forward kinematics of random collision-free configurations of a hand's
+arm and torso (both hands in turn); each is solved from the robot's rest configuration with
+the default tolerances (1 mm, 0.01 rad), restarts seeded. Errors are measured again by
+forward kinematics. Run ``python -m bench.ik [--quick]`` or ``taskmatrix bench ik``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from typing import Any
+
+import numpy as np
+
+from bench.common import format_table, write_result
+from taskmatrix.errors import RobotDescriptionError
+from taskmatrix.robot.model import bundled_robots, load_robot
+from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics, reachable_hand_poses
+from taskmatrix.skills.types import PoseTarget
+
+
+def bench_robot(name: str, count: int, seed: int = 2024) -> dict[str, Any]:
+    """Solve ``count`` random reachable hand poses of robot ``name``; the figures."""
+    robot = load_robot(name)
+    kin = PinocchioKinematics(robot)
+    poses = reachable_hand_poses(robot, count, seed=seed, kinematics=kin)
+    kin.solve(poses[0][0], PoseTarget(poses[0][1]), robot.q_rest)  # warm the chain caches
+    times, position_errors, angle_errors = [], [], []
+    solved, iterations, restarts = 0, 0, 0
+    for side, target, _ in poses:
+        start = time.perf_counter()
+        result = kin.solve(side, PoseTarget(target), robot.q_rest, seed=0)
+        times.append(time.perf_counter() - start)
+        iterations += result.iterations
+        restarts += result.restarts
+        if result.ok:
+            solved += 1
+            distance, angle = kin.hand_pose(result.q, side).distance_to(target)
+            position_errors.append(distance)
+            angle_errors.append(angle)
+    ms = 1000 * np.array(times)
+    return {
+        "success_rate": solved / count,
+        "median_ms": float(np.median(ms)),
+        "p95_ms": float(np.percentile(ms, 95)),
+        "max_ms": float(np.max(ms)),
+        "position_error_max_mm": 1000 * float(max(position_errors, default=float("nan"))),
+        "angle_error_max_rad": float(max(angle_errors, default=float("nan"))),
+        "iterations_mean": iterations / count,
+        "restarts_mean": restarts / count,
+        "solves": count,
+    }
+
+
+def run(quick: bool) -> dict[str, Any]:
+    """The benchmark: 100 poses per robot when ``quick``, else 1000."""
+    count = 100 if quick else 1000
+    robots: dict[str, Any] = {}
+    skipped: dict[str, str] = {}
+    for name in bundled_robots():
+        try:
+            robots[name] = bench_robot(name, count)
+        except RobotDescriptionError as exc:
+            skipped[name] = str(exc)
+    result: dict[str, Any] = {"robots": robots, "poses_per_robot": count}
+    if skipped:
+        result["skipped"] = skipped
+    return result
+
+
+def main() -> None:
+    """Run, write ``bench/results/ik.json`` and print a table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="100 poses per robot")
+    args = parser.parse_args()
+    result = run(quick=args.quick)
+    path = write_result("ik", result)
+    print(format_table(result))
+    for name, reason in result.get("skipped", {}).items():
+        print(f"{name}: skipped ({reason})")
+    print(f"written to {path}")
+
+
+if __name__ == "__main__":
+    main()
