@@ -68,6 +68,7 @@ class ToppraTiming:
         checked; the returned trajectory should still be checked by the exact collision
         check, as every returned path is.
         """
+        vel, acc = self.limits(group, speed_factor)
         waypoints = np.asarray(path, dtype=float)
         if waypoints.ndim != 2 or waypoints.shape[1] != group.size:
             raise PlanningError(
@@ -83,10 +84,26 @@ class ToppraTiming:
             q = waypoints[:1]
             z = np.zeros_like(q)
             return TimedTrajectory(group.name, group.joints, np.zeros(1), q.copy(), z, z.copy())
-        vel, acc = self.limits(group, speed_factor)
         # Within the limits, not at them: the sampled trajectory stays under them.
         vel, acc = vel * LIMIT_MARGIN, acc * LIMIT_MARGIN
-        waypoints = densify(waypoints, max_step)
+        lower = self.robot.lower[group.q_indices]
+        upper = self.robot.upper[group.q_indices]
+        # A spline through waypoints that lie on a joint limit bulges past it: halve the
+        # step until it does not (a residual below 1e-4 is clipped).
+        for _ in range(4):
+            result = self._parameterize(group, densify(waypoints, max_step), vel, acc, dt,
+                                        grid_points)
+            over = max(float(np.max(lower - result.positions)),
+                       float(np.max(result.positions - upper)))
+            if over <= 1e-4:
+                break
+            max_step /= 2.0
+        np.clip(result.positions, lower, upper, out=result.positions)
+        return result
+
+    def _parameterize(self, group: Group, waypoints: FloatArray, vel: FloatArray,
+                      acc: FloatArray, dt: float, grid_points: int | None
+                      ) -> TimedTrajectory:
         seg = np.linalg.norm(np.diff(waypoints, axis=0), axis=1)
         ss = np.concatenate([[0.0], np.cumsum(seg)])
         ss /= ss[-1]
