@@ -1,0 +1,76 @@
+"""An exact collision check written apart from the collision skill, to check what it returns.
+
+Robot self pairs as the robot's collision model has them, plus every robot geometry against
+every scene part, built here from the scene with coal primitives; Pinocchio's
+``computeCollisions`` decides. Used to re-check paths at fine resolution.
+"""
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from taskmatrix.world.shapes import Box, Capsule, Cylinder, Sphere
+
+
+def _coal_shape(shape):
+    if isinstance(shape, Box):
+        return coal.Box(*np.asarray(shape.size, dtype=float))
+    if isinstance(shape, Sphere):
+        return coal.Sphere(float(shape.radius))
+    if isinstance(shape, Cylinder):
+        return coal.Cylinder(float(shape.radius), float(shape.length))
+    if isinstance(shape, Capsule):
+        return coal.Capsule(float(shape.radius), float(shape.length))
+    lo, hi = shape.local_aabb()  # a mesh: its bounding box (conservative)
+    return coal.Box(*(np.asarray(hi) - np.asarray(lo)))
+
+
+class IndependentCheck:
+    """Exact robot-vs-itself-and-scene check for one robot in one state (no held objects)."""
+
+    def __init__(self, robot, state, ignore=()):
+        self.robot = robot
+        model = robot.model
+        gm = robot.collision_model.copy()
+        n_robot = len(gm.geometryObjects)
+        self_pairs = [(p.first, p.second) for p in robot.collision_model.collisionPairs]
+        scene_ids = []
+        for name, obj in state.scene.objects.items():
+            if name in ignore or name in state.removed:
+                continue
+            T = state.object_poses[name]
+            for part in obj.parts:
+                Tp = T @ part.T_object_part
+                if not isinstance(part.shape, Box | Sphere | Cylinder | Capsule):
+                    lo, hi = part.shape.local_aabb()
+                    from taskmatrix.world.pose import Pose
+
+                    Tp = Tp @ Pose(np.eye(3), (np.asarray(lo) + np.asarray(hi)) / 2)
+                go = pin.GeometryObject(f"{name}/{part.name}", 0, 0,
+                                        pin.SE3(Tp.rotation, Tp.translation),
+                                        _coal_shape(part.shape))
+                scene_ids.append(gm.addGeometryObject(go))
+        gm.removeAllCollisionPairs()
+        for a, b in self_pairs:
+            gm.addCollisionPair(pin.CollisionPair(a, b))
+        for i in range(n_robot):
+            for j in scene_ids:
+                gm.addCollisionPair(pin.CollisionPair(i, j))
+        self.gm = gm
+        self.gd = pin.GeometryData(gm)
+        self.data = model.createData()
+
+    def hit(self, q) -> bool:
+        return bool(pin.computeCollisions(self.robot.model, self.data, self.gm, self.gd,
+                                          np.asarray(q, dtype=float), True))
+
+    def path_hits(self, q_base, group, waypoints, step=0.01) -> int:
+        """Configurations in collision along a path, sampled at max-norm ``step``."""
+        hits = 0
+        q = np.array(q_base, dtype=float)
+        for a, b in zip(waypoints[:-1], waypoints[1:], strict=True):
+            n = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
+            for s in np.linspace(0.0, 1.0, n + 1):
+                q[group.q_indices] = a + s * (b - a)
+                hits += self.hit(q)
+        return hits
