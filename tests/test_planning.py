@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from conftest import loadable_robots
-from independent_check import IndependentCheck
+from bench.naive import IndependentCheck
 from taskmatrix.errors import PlanningError
 from taskmatrix.robot.model import load_robot
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
@@ -123,7 +123,8 @@ def test_goal_set_reaches_one_of_the_goals(living_room):
 SAME_SEED_SCRIPT = """
 import sys, numpy as np
 sys.path.insert(0, {tests!r})
-from independent_check import IndependentCheck
+sys.path.insert(0, {root!r})
+from bench.naive import IndependentCheck
 from test_planning import random_queries
 from taskmatrix.robot.model import load_robot
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
@@ -147,6 +148,7 @@ def test_same_seed_same_paths_in_a_fresh_process(living_room_path):
     from pathlib import Path
 
     script = SAME_SEED_SCRIPT.format(tests=str(Path(__file__).parent),
+                                     root=str(Path(__file__).parents[1]),
                                      scene=str(living_room_path))
     runs = [subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                            check=True).stdout for _ in range(2)]

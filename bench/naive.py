@@ -1,8 +1,9 @@
-"""An exact collision check written apart from the collision skill, to check what it returns.
+"""The naive exact collision check, written apart from the collision skill.
 
 Robot self pairs as the robot's collision model has them, plus every robot geometry against
-every scene part, built here from the scene with coal primitives; Pinocchio's
-``computeCollisions`` decides. Used to re-check paths at fine resolution.
+every scene part (no pruning), built here from the scene with coal primitives; Pinocchio's
+``computeCollisions`` over the whole model decides. It is the baseline of the planning
+benchmark and, in the tests, the independent check of what the collision skill returns.
 """
 
 import coal
