@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
+from bench.naive import IndependentCheck
 
 from conftest import loadable_robots
-from bench.naive import IndependentCheck
 from taskmatrix.errors import PlanningError
 from taskmatrix.robot.model import load_robot
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
