@@ -155,6 +155,7 @@ class Robot:
         self._add_profile_frames()
         self.groups = self._resolve_groups()
         self.hands = {side: self._hand(spec) for side, spec in profile.hands.items()}
+        self._add_role_groups()
         self.head = self._head()
         self.postures = self._postures(postures_full)
         self.q_rest = self.configuration(*profile.rest) if profile.rest else self.q_neutral
@@ -468,6 +469,21 @@ class Robot:
             closed=np.array([f.closed for f in spec.fingers]),
             parent_joint=int(self.model.frames[frame_id].parentJoint),
         )
+
+    def _add_role_groups(self) -> None:
+        """Groups by role, the same names on every robot.
+
+        ``<side>_arm_torso`` (the arm, with the torso when the profile names one) and
+        ``<side>_fingers``.
+        """
+        torso = self.profile.torso
+        if torso is not None and torso not in self.groups:
+            raise self._fail("torso", f"no group '{torso}' with driven joints; known: "
+                             f"{', '.join(sorted(self.groups))}")
+        for side, hand in self.hands.items():
+            parts = ([torso] if torso else []) + [hand.arm.name]
+            self.groups[f"{side}_arm_torso"] = self.combine(f"{side}_arm_torso", parts)
+            self.groups[hand.fingers.name] = hand.fingers
 
     def _head(self) -> Head | None:
         spec = self.profile.head

@@ -9,9 +9,20 @@ Configurations are numpy arrays of shape (nq,) in radians or metres; poses are
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Protocol
 
-from taskmatrix.skills.types import ClearanceReport, CollisionReport, IKResult, PoseTarget
+from taskmatrix.skills.body import Body
+from taskmatrix.skills.grasp_types import FingerClosure, GraspCandidate
+from taskmatrix.skills.types import (
+    ClearanceReport,
+    CollisionReport,
+    IKResult,
+    Plan,
+    PoseTarget,
+    TimedTrajectory,
+    TrackingResult,
+)
 from taskmatrix.world.pose import FloatArray, Pose
 from taskmatrix.world.state import WorldState
 
@@ -89,3 +100,69 @@ class Collision(Protocol):
         grasped).
         """
         ...
+
+
+class MotionPlanner(Protocol):
+    """Collision-free joint-space paths for a group of the robot."""
+
+    def plan(
+        self,
+        state: WorldState,
+        group: str | Sequence[str],
+        goals: FloatArray | Sequence[FloatArray],
+        *,
+        planner: str = "RRTConnect",
+        time_budget: float = 1.0,
+        resolution: float = 0.01,
+        ignore: Sequence[str] = (),
+        shortcut: bool = True,
+    ) -> Plan:
+        """A path of ``group`` from ``state.q`` to one of ``goals``, or why there is none."""
+        ...
+
+
+class Timing(Protocol):
+    """Trajectory rescaling to the robot's velocity and acceleration limits."""
+
+    def rescale(self, group: str, path: FloatArray, *, speed_factor: float | None = None,
+                dt: float = 0.01) -> TimedTrajectory:
+        """A timed trajectory of the group named ``group`` through ``path`` (shape (N, k))."""
+        ...
+
+
+class Tracking(Protocol):
+    """Following a timed trajectory with the robot's controller."""
+
+    def track(self, trajectory: TimedTrajectory, q_start: FloatArray) -> TrackingResult:
+        """Follow ``trajectory`` from the full configuration ``q_start``."""
+        ...
+
+
+class Grasping(Protocol):
+    """Grasp configuration, finger closing and opening for the robot's hands."""
+
+    def candidates(self, state: WorldState, object_name: str, side: str | None = None
+                   ) -> list[GraspCandidate]:
+        """Hand poses that grasp ``object_name``, best first (reachable, clear)."""
+        ...
+
+    def close(self, state: WorldState, side: str, object_name: str) -> FingerClosure:
+        """Close the fingers of ``side`` on ``object_name``, segment by segment, to contact."""
+        ...
+
+    def open_trajectory(self, state: WorldState, side: str) -> TimedTrajectory:
+        """A joint-space trajectory of the fingers of ``side`` back to the open posture."""
+        ...
+
+
+@dataclass(frozen=True)
+class SkillSet:
+    """The common skill set of one robot, as task programs receive it."""
+
+    body: Body
+    kinematics: Kinematics
+    collision: Collision
+    planner: MotionPlanner
+    timing: Timing
+    tracking: Tracking
+    grasping: Grasping

@@ -302,3 +302,22 @@ def _read_obj(data: bytes, path: Path) -> FloatArray:
                 raise SceneError(f"OBJ vertex needs 3 coordinates: {line.strip()}", file=path,
                                  line=number)
     return np.array(rows, dtype=float).reshape(-1, 3)
+
+
+def point_distance(shape: Shape, T_world_shape: Pose, point: FloatArray) -> float:
+    """Distance in metres from a world point (3,) to a solid shape; 0 inside it.
+
+    A mesh counts as its bounding box (an upper bound of its volume).
+    """
+    p = T_world_shape.inverse().apply(np.asarray(point, dtype=float))
+    if isinstance(shape, Sphere):
+        return max(0.0, float(np.linalg.norm(p)) - shape.radius)
+    if isinstance(shape, Cylinder):
+        radial = max(0.0, float(np.hypot(p[0], p[1])) - shape.radius)
+        axial = max(0.0, abs(float(p[2])) - shape.length / 2)
+        return float(np.hypot(radial, axial))
+    if isinstance(shape, Capsule):
+        z = float(np.clip(p[2], -shape.length / 2, shape.length / 2))
+        return max(0.0, float(np.linalg.norm(p - np.array([0.0, 0.0, z]))) - shape.radius)
+    lo, hi = shape.local_aabb()
+    return float(np.linalg.norm(np.maximum(0.0, np.maximum(lo - p, p - hi))))

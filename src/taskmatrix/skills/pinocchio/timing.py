@@ -50,7 +50,7 @@ class ToppraTiming:
 
     def rescale(
         self,
-        group: Group,
+        group: Group | str,
         path: FloatArray,
         *,
         speed_factor: float | None = None,
@@ -68,6 +68,8 @@ class ToppraTiming:
         checked; the returned trajectory should still be checked by the exact collision
         check, as every returned path is.
         """
+        if isinstance(group, str):
+            group = self.robot.group(group)
         vel, acc = self.limits(group, speed_factor)
         waypoints = np.asarray(path, dtype=float)
         if waypoints.ndim != 2 or waypoints.shape[1] != group.size:

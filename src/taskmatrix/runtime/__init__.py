@@ -1,0 +1,1 @@
+"""The executor: clock, message routing, resource claims, trace."""

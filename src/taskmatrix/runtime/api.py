@@ -1,0 +1,42 @@
+"""The Python API: put a robot in a scene, run a task program on it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from taskmatrix.runtime.executor import Executor, RunResult
+from taskmatrix.tasks.base import TaskProgram
+from taskmatrix.world.state import WorldState
+
+
+@dataclass
+class World:
+    """A robot in a scene: the world state and the robot's skill set."""
+
+    state: WorldState
+    skills: Any  # a SkillSet
+
+    @staticmethod
+    def load(robot: str, scene: str, *, seed: int = 0) -> World:
+        """Load a bundled robot (or a profile path) into a scene file (or example name)."""
+        from taskmatrix.cli import resolve_scene_path
+        from taskmatrix.robot.model import load_robot
+        from taskmatrix.skills.pinocchio import make_skills
+        from taskmatrix.skills.pinocchio.world import initial_state
+        from taskmatrix.world.scene import load_scene
+
+        r = load_robot(robot)
+        state = initial_state(r, load_scene(resolve_scene_path(scene)))
+        return World(state, make_skills(r, seed=seed))
+
+
+def run(program: TaskProgram, world: World, *, dt: float = 0.01, max_time: float = 120.0,
+        record: bool = True) -> RunResult:
+    """Run ``program`` in ``world`` (its state changes in place) until it ends.
+
+    Returns a :class:`~taskmatrix.runtime.executor.RunResult`: status, reason, the messages,
+    the trace and per-task durations.
+    """
+    executor = Executor(world.state, world.skills.body, world.skills, dt=dt, record=record)
+    return executor.run(program, max_time=max_time)

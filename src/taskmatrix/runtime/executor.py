@@ -1,0 +1,206 @@
+"""The executor: a fixed-step clock that runs task programs and records everything.
+
+Each tick, in this order:
+
+1. the clock advances by ``dt``;
+2. scripted objects (those with a ``motion`` in the scene, unless a hand holds them) move to
+   their pose at the new time;
+3. every running program is stepped, in the order they started: its inconditions are
+   checked first (a false one fails it within this tick), then its ``on_step``;
+4. the kinematics skill recomputes the robot's frames and moves held objects;
+5. messages sent during the tick are delivered to the listeners (a machine, the run), in the
+   order they were sent; what a listener starts runs from the next tick on (it is started
+   at once, so a start failure is reported in this tick);
+6. the tick is recorded: time, configuration, object poses.
+
+Resources are claimed when a program starts: a program that asks for a body part another
+running program holds fails at once with ``task-failed`` naming the holder. Runs are
+deterministic: nothing depends on the wall clock except the reported wall time (and a
+planner that runs into its time budget).
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from taskmatrix.skills.body import Body
+from taskmatrix.tasks.base import TaskProgram, TaskStatus
+from taskmatrix.tasks.messages import PLANNING_STARTED, TASK_FAILED, Message
+from taskmatrix.world.state import WorldState
+
+
+@dataclass
+class TaskTiming:
+    """When a task instance ran, in simulated seconds, and how it ended."""
+
+    name: str
+    task: str
+    start: float
+    end: float | None = None
+    status: str = "running"
+    reason: str = ""
+
+    @property
+    def duration(self) -> float:
+        """Seconds from start to end (to now, while running)."""
+        return (self.end if self.end is not None else self.start) - self.start
+
+
+@dataclass
+class Trace:
+    """Everything a run did: per tick the time, configuration and object poses; messages."""
+
+    coordinate_names: tuple[str, ...]
+    times: list[float] = field(default_factory=list)
+    configurations: list[np.ndarray] = field(default_factory=list)
+    object_poses: list[dict[str, np.ndarray]] = field(default_factory=list)
+    messages: list[Message] = field(default_factory=list)
+    timings: dict[str, TaskTiming] = field(default_factory=dict)
+
+    def record(self, state: WorldState) -> None:
+        """Append one tick."""
+        self.times.append(state.time)
+        self.configurations.append(np.array(state.q, dtype=float))
+        self.object_poses.append({n: p.matrix() for n, p in state.object_poses.items()
+                                  if n not in state.removed})
+
+
+@dataclass
+class RunResult:
+    """How a run ended: status (``complete``, ``failed``, ``timeout``), why, and its trace."""
+
+    status: str
+    reason: str
+    trace: Trace
+    state: WorldState
+    simulated_time: float
+    wall_time: float
+
+    @property
+    def ok(self) -> bool:
+        """Whether the program completed."""
+        return self.status == "complete"
+
+    @property
+    def messages(self) -> list[Message]:
+        """Every message of the run, in order."""
+        return self.trace.messages
+
+    def durations(self) -> dict[str, float]:
+        """Simulated seconds per task instance."""
+        return {n: t.duration for n, t in self.trace.timings.items()}
+
+
+class Executor:
+    """Runs task programs on a world state with a skill set; is their :class:`TaskContext`."""
+
+    def __init__(self, state: WorldState, body: Body, skills: Any, *, dt: float = 0.01,
+                 record: bool = True) -> None:
+        if dt <= 0:
+            raise ValueError(f"the time step must be positive, got {dt}")
+        self.state = state
+        self.body = body
+        self.skills = skills
+        self.dt = dt
+        self.running: list[TaskProgram] = []
+        self.claims: dict[str, TaskProgram] = {}
+        self.listeners: list[Callable[[Message], None]] = []
+        self.trace = Trace(tuple(state.coordinate_names))
+        self._queue: list[Message] = []
+        self._record = record
+        if record:
+            self.trace.record(state)
+
+    # -- TaskContext ------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        """Simulated seconds since the start."""
+        return self.state.time
+
+    def planning_started(self, task: TaskProgram) -> None:
+        """Send ``planning-started`` for ``task``."""
+        self.send(Message(PLANNING_STARTED, task.name, self.time))
+
+    def send(self, message: Message) -> None:
+        """Queue a message for delivery at the end of the tick (and record it)."""
+        self.trace.messages.append(message)
+        timing = self.trace.timings.get(message.source)
+        if timing is not None and message.kind in ("task-complete", "task-failed",
+                                                   "force-quit"):
+            timing.end = message.time
+            timing.status = message.kind
+            timing.reason = message.reason
+        self._queue.append(message)
+
+    def claim(self, task: TaskProgram, resources: frozenset[str]) -> str | None:
+        """Claim ``resources`` for ``task``, all or none."""
+        for r in sorted(resources):
+            holder = self.claims.get(r)
+            if holder is not None and holder is not task:
+                return f"resource '{r}' is held by '{holder.name}' ({holder.task_name})"
+        for r in resources:
+            self.claims[r] = task
+        return None
+
+    def release(self, task: TaskProgram) -> None:
+        """Release every resource ``task`` holds; it stops being stepped."""
+        for r in [r for r, t in self.claims.items() if t is task]:
+            del self.claims[r]
+        if task in self.running:
+            self.running.remove(task)
+
+    # -- running ----------------------------------------------------------------------------
+    def start(self, task: TaskProgram) -> None:
+        """Start ``task`` now; it is stepped from the next tick on."""
+        self.trace.timings[task.name] = TaskTiming(task.name, task.task_name, self.time)
+        self.running.append(task)
+        task.start(self)
+        if task.status is not TaskStatus.RUNNING and task in self.running:
+            self.running.remove(task)
+        self._deliver()
+
+    def tick(self) -> None:
+        """Advance the clock one step (see the module's docstring for the order)."""
+        state = self.state
+        state.time = round(state.time + self.dt, 9)
+        for name, obj in state.scene.objects.items():
+            if obj.motion is not None and state.holder(name) is None \
+                    and name not in state.removed:
+                state.object_poses[name] = obj.motion.pose_at(state.time)
+        for task in list(self.running):
+            task.step(self)
+        self.skills.kinematics.update(state)
+        self._deliver()
+        if self._record:
+            self.trace.record(state)
+
+    def _deliver(self) -> None:
+        while self._queue:
+            message = self._queue.pop(0)
+            for listener in list(self.listeners):
+                listener(message)
+
+    def run(self, program: TaskProgram, *, max_time: float = 120.0) -> RunResult:
+        """Start ``program`` and tick until it ends or ``max_time`` simulated seconds pass."""
+        t0 = wallclock.perf_counter()
+        self.start(program)
+        while program.status is TaskStatus.RUNNING and self.time < max_time - 1e-9:
+            self.tick()
+        if program.status is TaskStatus.RUNNING:
+            program.force_quit(self, f"the run's time limit of {max_time:g} s was reached")
+            self._deliver()
+            status, reason = "timeout", program.reason
+        elif program.status is TaskStatus.COMPLETE:
+            status, reason = "complete", ""
+        else:
+            status, reason = "failed", program.reason
+        failed = [m for m in self.trace.messages if m.kind == TASK_FAILED]
+        if status == "failed" and not reason and failed:
+            reason = failed[-1].reason
+        return RunResult(status, reason, self.trace, self.state, self.time,
+                         wallclock.perf_counter() - t0)

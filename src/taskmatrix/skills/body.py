@@ -1,0 +1,73 @@
+"""What task programs may know of a body, without knowing the robot.
+
+A :class:`Body` names the robot's parts by role (hands ``left``/``right``, ``head``, ``base``,
+``torso``), the groups that move them, the resources a task claims to drive them, and the
+named postures as values per configuration entry. The robot layer builds it from a profile
+(:func:`taskmatrix.skills.pinocchio.make_skills`); another robot stack builds its own.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from taskmatrix.world.pose import FloatArray
+
+
+@dataclass(frozen=True)
+class HandInfo:
+    """A hand by role: the groups of its arm (with torso, when the robot has one) and fingers."""
+
+    side: str
+    arm: str
+    arm_torso: str
+    fingers: str
+    open: FloatArray
+    closed: FloatArray
+
+
+@dataclass(frozen=True)
+class Body:
+    """The robot as task programs see it.
+
+    Attributes:
+        name: the robot's name (for messages only: tasks never branch on it).
+        coordinates: one name per configuration entry.
+        groups: group name -> indices into the configuration.
+        postures: posture name -> (indices, values).
+        hands: by side.
+        head: the group that aims the view, or None.
+        torso: the torso group, or None.
+        base: the base group (``base``), or None for a fixed base.
+        resources: resource name -> the configuration indices it covers. A task claims
+            resources; two running tasks may not claim the same one.
+        view_axis: the axis the head looks along, in its view frame (``head.view``).
+        velocity_limits: per configuration entry, radians or metres per second.
+    """
+
+    name: str
+    coordinates: tuple[str, ...]
+    groups: dict[str, np.ndarray]
+    postures: dict[str, tuple[np.ndarray, FloatArray]]
+    hands: dict[str, HandInfo]
+    head: str | None
+    torso: str | None
+    base: str | None
+    resources: dict[str, np.ndarray] = field(default_factory=dict)
+    lower: FloatArray | None = None  # (nq,), joint lower limits
+    upper: FloatArray | None = None  # (nq,), joint upper limits
+    view_axis: FloatArray | None = None  # (3,), unit, in the head's view frame
+    velocity_limits: FloatArray | None = None  # (nq,), per second
+
+    def group_indices(self, group: str) -> np.ndarray:
+        """Indices of ``group`` in the configuration; KeyError names the known groups."""
+        if group not in self.groups:
+            raise KeyError(f"no group '{group}' on {self.name}; known: "
+                           f"{', '.join(sorted(self.groups))}")
+        return self.groups[group]
+
+    def resources_of(self, group: str) -> frozenset[str]:
+        """The resources a motion of ``group`` needs."""
+        idx = set(self.group_indices(group).tolist())
+        return frozenset(r for r, cover in self.resources.items() if idx & set(cover.tolist()))

@@ -1,0 +1,21 @@
+"""Primitive task programs (paper §IV-C), robot-independent.
+
+They use only the skill interfaces, the world state and the robot-independent body: the
+import rule of DESIGN.md, checked by import contracts in the test suite.
+"""
+
+from taskmatrix.tasks.base import Done, Fail, Parameter, TaskContext, TaskProgram, TaskStatus
+from taskmatrix.tasks.fixate import Fixate
+from taskmatrix.tasks.grasp import Grasp
+from taskmatrix.tasks.position import Position
+from taskmatrix.tasks.posture import Posture
+from taskmatrix.tasks.reach import Reach
+from taskmatrix.tasks.release import Release
+from taskmatrix.tasks.walk import Walk
+
+PRIMITIVES: dict[str, type[TaskProgram]] = {
+    t.task_name: t for t in (Reach, Grasp, Position, Release, Fixate, Posture, Walk)
+}
+
+__all__ = ["PRIMITIVES", "Done", "Fail", "Fixate", "Grasp", "Parameter", "Position", "Posture",
+           "Reach", "Release", "TaskContext", "TaskProgram", "TaskStatus", "Walk"]

@@ -1,0 +1,283 @@
+"""The task-program base (paper §IV-C): the lifecycle lives here, once.
+
+A task program is a function of time and state with parameters, run for a duration
+(possibly unlimited). Authors subclass :class:`TaskProgram` and fill in hooks; the base owns
+the lifecycle so that no task can forget a message or a resource (py_trees' ``tick()`` and
+BehaviorTree.CPP's ``StatefulActionNode`` are the models):
+
+- :meth:`TaskProgram.start` (final): checks the parameters' values against the world, then
+  the preconditions, then claims the resources; any of these failing ends the task with
+  ``task-failed`` naming the condition, the parameter or the holder of the resource. Then
+  :meth:`on_start` runs; it may plan (and say so with :meth:`TaskContext.planning_started`).
+- :meth:`TaskProgram.step` (final), once a tick while running: checks the inconditions
+  (a false one ends the task with ``task-failed`` within that tick), then :meth:`on_step`.
+- A hook returns :data:`RUNNING` (``None``), :class:`Done` or :class:`Fail`; the base sends
+  ``task-complete`` or ``task-failed``, calls :meth:`on_stop` and releases the resources.
+- :meth:`TaskProgram.force_quit` (final): ends a running task from outside (a machine's
+  ``terminate``, or an uncaught failure elsewhere) with ``force-quit``; :meth:`on_stop` runs.
+
+Tasks see only the skill interfaces, the world state and the robot-independent
+:class:`~taskmatrix.skills.body.Body` through :class:`TaskContext`: never a robot model.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any, ClassVar, Protocol
+
+from taskmatrix.conditions.base import Condition
+from taskmatrix.errors import ProgramError
+from taskmatrix.skills.body import Body
+from taskmatrix.tasks.messages import FORCE_QUIT, TASK_COMPLETE, TASK_FAILED, Message
+from taskmatrix.world.state import WorldState
+
+
+class TaskStatus(StrEnum):
+    """Where a task is in its lifecycle."""
+
+    READY = "ready"
+    RUNNING = "running"
+    COMPLETE = "complete"
+    FAILED = "failed"
+    QUIT = "force-quit"
+
+
+@dataclass(frozen=True)
+class Done:
+    """A hook's answer: the task has completed."""
+
+    data: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Fail:
+    """A hook's answer: the task has failed, and why."""
+
+    reason: str
+
+
+RUNNING = None
+Outcome = Done | Fail | None
+
+
+class TaskContext(Protocol):
+    """What a task program may use: the world, the body, the skills, the clock."""
+
+    state: WorldState
+    body: Body
+    skills: Any  # a SkillSet: kinematics, collision, planner, timing, tracking, grasping
+    dt: float
+
+    @property
+    def time(self) -> float:
+        """Simulated seconds since the start."""
+        ...
+
+    def planning_started(self, task: TaskProgram) -> None:
+        """Send ``planning-started`` for ``task``."""
+        ...
+
+    def send(self, message: Message) -> None:
+        """Send a message (a user message, or one of the system messages)."""
+        ...
+
+    def claim(self, task: TaskProgram, resources: frozenset[str]) -> str | None:
+        """Claim resources for ``task``; the holder's name when one is taken, else None."""
+        ...
+
+    def release(self, task: TaskProgram) -> None:
+        """Release every resource ``task`` holds."""
+        ...
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A task parameter: its type(s), whether it is required, its default, its meaning."""
+
+    types: tuple[type, ...]
+    required: bool = False
+    default: Any = None
+    help: str = ""
+    choices: tuple[Any, ...] = ()
+    check: Callable[[Any], str | None] | None = None  # a message when the value is wrong
+
+
+def _type_names(types: tuple[type, ...]) -> str:
+    names = {bool: "true/false", int: "a whole number", float: "a number", str: "a string",
+             list: "a list", dict: "a mapping", type(None): "nothing"}
+    return " or ".join(names.get(t, t.__name__) for t in types)
+
+
+class TaskProgram:
+    """Base of every task program.
+
+    Subclasses set ``task_name`` and ``parameters`` and fill in the hooks; they never
+    override :meth:`start`, :meth:`step` or :meth:`force_quit`.
+    """
+
+    task_name: ClassVar[str] = ""
+    parameters: ClassVar[dict[str, Parameter]] = {}
+
+    def __init__(self, name: str | None = None, **params: Any) -> None:
+        self.name = name or self.task_name
+        self.params = self.validate(params)
+        self.status = TaskStatus.READY
+        self.started_at: float | None = None
+        self.ended_at: float | None = None
+        self.reason = ""
+
+    # -- parameters -------------------------------------------------------------------------
+    @classmethod
+    def validate(cls, params: dict[str, Any]) -> dict[str, Any]:
+        """Parameters checked against :attr:`parameters`: unknown, missing, wrong type."""
+        out: dict[str, Any] = {}
+        for key in params:
+            if key not in cls.parameters:
+                known = ", ".join(cls.parameters) or "none"
+                raise ProgramError(f"{cls.task_name} has no parameter '{key}'; its "
+                                   f"parameters: {known}", field=key)
+        for key, spec in cls.parameters.items():
+            if key not in params or params[key] is None:
+                if spec.required:
+                    raise ProgramError(f"{cls.task_name} needs parameter '{key}' "
+                                       f"({spec.help})", field=key)
+                out[key] = spec.default
+                continue
+            value = params[key]
+            if float in spec.types and isinstance(value, int) and not isinstance(value, bool):
+                value = float(value)
+            if not isinstance(value, spec.types) or (isinstance(value, bool)
+                                                     and bool not in spec.types):
+                raise ProgramError(f"{cls.task_name}: parameter '{key}' must be "
+                                   f"{_type_names(spec.types)}, got {value!r}", field=key)
+            if spec.choices and value not in spec.choices:
+                raise ProgramError(f"{cls.task_name}: parameter '{key}' is one of "
+                                   f"{', '.join(map(str, spec.choices))}; got {value!r}",
+                                   field=key)
+            if spec.check is not None:
+                problem = spec.check(value)
+                if problem:
+                    raise ProgramError(f"{cls.task_name}: parameter '{key}' {problem}",
+                                       field=key)
+            out[key] = value
+        return out
+
+    # -- hooks for authors ------------------------------------------------------------------
+    def preconditions(self, ctx: TaskContext) -> list[Condition]:
+        """Conditions that must hold for the task to start."""
+        return []
+
+    def inconditions(self, ctx: TaskContext) -> list[Condition]:
+        """Conditions that must hold on every tick while the task runs."""
+        return []
+
+    def resources(self, ctx: TaskContext) -> frozenset[str]:
+        """The body parts the task drives (``right_arm``, ``head``, ``base``, ...)."""
+        return frozenset()
+
+    def check_world(self, ctx: TaskContext) -> str | None:
+        """A message when a parameter names something the world lacks (checked first)."""
+        return None
+
+    def on_start(self, ctx: TaskContext) -> Outcome:
+        """Called once when the task starts, after the checks; may plan."""
+        return RUNNING
+
+    def on_step(self, ctx: TaskContext) -> Outcome:
+        """Called once a tick while the task runs."""
+        return Done()
+
+    def on_stop(self, ctx: TaskContext) -> None:
+        """Called once when the task ends, however it ends."""
+        return None
+
+    # -- the lifecycle (final) --------------------------------------------------------------
+    @property
+    def running(self) -> bool:
+        """Whether the task is running."""
+        return self.status is TaskStatus.RUNNING
+
+    def start(self, ctx: TaskContext) -> None:
+        """Start the task: checks, preconditions, resources, then :meth:`on_start`."""
+        if self.status is not TaskStatus.READY:
+            raise ProgramError(f"task '{self.name}' was started twice")
+        self.status = TaskStatus.RUNNING
+        self.started_at = ctx.time
+        problem = self.check_world(ctx)
+        if problem:
+            self._end(ctx, Fail(problem))
+            return
+        for condition in self.preconditions(ctx):
+            result = condition.evaluate(ctx.state, ctx.body)
+            if not result:
+                self._end(ctx, Fail(f"precondition {condition.name} is false: "
+                                    f"{result.reason}"))
+                return
+        holder = ctx.claim(self, self.resources(ctx))
+        if holder is not None:
+            self._end(ctx, Fail(holder))
+            return
+        self._settle(ctx, self._guard(ctx, self.on_start))
+
+    def step(self, ctx: TaskContext) -> None:
+        """One tick: inconditions, then :meth:`on_step`."""
+        if self.status is not TaskStatus.RUNNING:
+            return
+        for condition in self.inconditions(ctx):
+            result = condition.evaluate(ctx.state, ctx.body)
+            if not result:
+                self._end(ctx, Fail(f"incondition {condition.name} became false: "
+                                    f"{result.reason}"))
+                return
+        self._settle(ctx, self._guard(ctx, self.on_step))
+
+    def force_quit(self, ctx: TaskContext, reason: str = "") -> None:
+        """End a running task from outside: ``force-quit``."""
+        if self.status is not TaskStatus.RUNNING:
+            return
+        self.status = TaskStatus.QUIT
+        self.reason = reason
+        self.ended_at = ctx.time
+        self._stop(ctx)
+        ctx.send(Message(FORCE_QUIT, self.name, ctx.time, reason))
+
+    def _guard(self, ctx: TaskContext, hook: Callable[[TaskContext], Outcome]) -> Outcome:
+        """Run a hook; a skill's typed error becomes a failure naming it."""
+        from taskmatrix.errors import TaskMatrixError
+
+        try:
+            return hook(ctx)
+        except ProgramError:
+            raise
+        except TaskMatrixError as exc:
+            return Fail(f"{type(exc).__name__}: {exc}")
+
+    def _settle(self, ctx: TaskContext, outcome: Outcome) -> None:
+        if outcome is not None and self.status is TaskStatus.RUNNING:
+            self._end(ctx, outcome)
+
+    def _end(self, ctx: TaskContext, outcome: Done | Fail) -> None:
+        self.ended_at = ctx.time
+        if isinstance(outcome, Fail):
+            self.status = TaskStatus.FAILED
+            self.reason = outcome.reason
+        else:
+            self.status = TaskStatus.COMPLETE
+        self._stop(ctx)
+        if isinstance(outcome, Fail):
+            ctx.send(Message(TASK_FAILED, self.name, ctx.time, outcome.reason))
+        else:
+            ctx.send(Message(TASK_COMPLETE, self.name, ctx.time, data=outcome.data))
+
+    def _stop(self, ctx: TaskContext) -> None:
+        try:
+            self.on_stop(ctx)
+        finally:
+            ctx.release(self)
+
+    def describe(self) -> dict[str, Any]:
+        """Name, task, parameters and status, JSON-friendly."""
+        return {"name": self.name, "task": self.task_name, "status": self.status.value,
+                "params": {k: v for k, v in self.params.items() if v is not None}}

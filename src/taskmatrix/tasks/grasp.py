@@ -1,0 +1,93 @@
+"""``grasp(object, hand)``: close the fingers until they touch (the pick-up grasp, §IV-C 3)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from taskmatrix.conditions.graspable import Graspable
+from taskmatrix.conditions.grasping import Grasping
+from taskmatrix.errors import GraspError
+from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
+from taskmatrix.tasks.motion import Follower
+from taskmatrix.world.state import Attachment
+
+
+class Grasp(TaskProgram):
+    """Close ``hand`` on ``object``: each segment of each finger moves toward its closed
+    limit independently until it touches (the grasp skill simulates it), then the fingers
+    move there and the object is held: it moves with the hand from then on.
+
+    Returns at once when ``grasping(object)`` holds. Precondition: ``graspable(object,
+    hand)`` (the hand is where it can grasp); a closing that does not hold the object from
+    opposing sides fails, naming the links that touched.
+    """
+
+    task_name = "grasp"
+    parameters = {
+        "object": Parameter((str,), required=True, help="the object to take hold of"),
+        "hand": Parameter((str,), default="auto", choices=("left", "right", "auto"),
+                          help="left, right, or auto (the hand that is there)"),
+    }
+
+    def check_world(self, ctx: TaskContext) -> str | None:
+        """The object must exist, the hand too."""
+        obj, hand = self.params["object"], self.params["hand"]
+        if obj not in ctx.state.object_poses or obj in ctx.state.removed:
+            return f"there is no object '{obj}' in the scene"
+        if hand != "auto" and hand not in ctx.body.hands:
+            return f"{ctx.body.name} has no {hand} hand"
+        return None
+
+    def _side(self, ctx: TaskContext) -> str:
+        if self.params["hand"] != "auto":
+            return str(self.params["hand"])
+        best = None
+        for side in sorted(ctx.body.hands):
+            r = Graspable(self.params["object"], side).evaluate(ctx.state, ctx.body)
+            if r and best is None:
+                best = side
+        return best or sorted(ctx.body.hands)[0]
+
+    def preconditions(self, ctx: TaskContext) -> list:
+        """The hand is where it can grasp (unless the object is held already)."""
+        if Grasping(self.params["object"]).evaluate(ctx.state, ctx.body):
+            return []
+        return [Graspable(self.params["object"], self._side(ctx))]
+
+    def resources(self, ctx: TaskContext) -> frozenset[str]:
+        """The fingers."""
+        return frozenset({f"{self._side(ctx)}_hand"})
+
+    def on_start(self, ctx: TaskContext) -> Outcome:
+        """Simulate the closing; animate it."""
+        obj = self.params["object"]
+        if Grasping(obj).evaluate(ctx.state, ctx.body):
+            return Done({"already": "grasping"})
+        self.side = self._side(ctx)
+        try:
+            closure = ctx.skills.grasping.close(ctx.state, self.side, obj)
+        except GraspError as exc:
+            return Fail(str(exc))
+        if not closure.grasped:
+            links = ", ".join(closure.links_in_contact) or "no link"
+            return Fail(f"the {self.side} hand does not hold {obj} ({links} touching): "
+                        f"{closure.reason}")
+        self.closure = closure
+        hand = ctx.body.hands[self.side]
+        idx = ctx.body.group_indices(hand.fingers)
+        path = np.array([ctx.state.q[idx], closure.q_fingers])
+        traj = ctx.skills.timing.rescale(hand.fingers, path)
+        self.follower = Follower(ctx, [traj])
+        return None
+
+    def on_step(self, ctx: TaskContext) -> Outcome:
+        """Close; then hold."""
+        if not self.follower.step(ctx):
+            return None
+        obj = self.params["object"]
+        ctx.skills.kinematics.update(ctx.state)
+        T_world_hand = ctx.state.frames[f"hand.{self.side}"]
+        ctx.state.attachments[self.side] = Attachment(
+            obj, self.side, T_world_hand.inverse() @ ctx.state.object_poses[obj],
+            tuple(self.closure.links_in_contact))
+        return Done({"hand": self.side, "contacts": list(self.closure.links_in_contact)})

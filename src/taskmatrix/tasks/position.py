@@ -1,0 +1,171 @@
+"""``position(object, target, hand)``: move a held object (or its task frame) to a target."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from taskmatrix.conditions.geometry import box_gap, object_box
+from taskmatrix.skills.types import PoseTarget
+from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
+from taskmatrix.tasks.motion import Follower, timed
+from taskmatrix.world.pose import Pose
+
+ABOVE_CLEARANCE = 0.01  # metres left under an object put on a surface, before release
+LIFT = 0.03  # metres a held object is lifted off what it rests on before it moves
+
+
+class Position(TaskProgram):
+    """Move the object held in ``hand`` so that it — or its task frame, written
+    ``vacuum.nozzle`` — reaches ``target``, collision-free (paper §IV-C 2: MTM-1 move and
+    position in one program, the object as the end-effector).
+
+    ``target`` is an object or fixture to put the held object on (its frame is brought
+    above the middle of the target's top, the object's bottom ``1 cm`` over it), a point
+    ``{xyz: [x, y, z]}`` with an optional ``tolerance`` (metres: a region) and ``rpy``, or a
+    list of these for a sweeping motion, visited in order. Without ``rpy`` the object keeps
+    its orientation, free to turn about the vertical. The held object moves with the hand
+    and is checked for collision as part of the robot. An object that rests on something
+    (a ball on the table) is first lifted straight up by 3 cm, what it rests on left out of
+    the collision check for that lift only.
+    """
+
+    task_name = "position"
+    parameters = {
+        "object": Parameter((str,), required=True,
+                            help="the held object, or its task frame (vacuum.nozzle)"),
+        "target": Parameter((str, dict, list), required=True,
+                            help="an object to put it on, {xyz, rpy, tolerance}, or a list"),
+        "hand": Parameter((str,), default="auto", choices=("left", "right", "auto"),
+                          help="the hand that holds it"),
+        "time_budget": Parameter((float,), default=2.0, help="planning seconds per target"),
+    }
+
+    def _names(self) -> tuple[str, str]:
+        name, _, frame = self.params["object"].partition(".")
+        return name, frame
+
+    def check_world(self, ctx: TaskContext) -> str | None:
+        """The object must be held (by ``hand``), targets must exist."""
+        name, frame = self._names()
+        holder = ctx.state.holder(name)
+        if holder is None:
+            return f"no hand holds {name}: grasp it first"
+        if self.params["hand"] != "auto" and holder != self.params["hand"]:
+            return f"{name} is in the {holder} hand, not the {self.params['hand']}"
+        if frame:
+            obj = ctx.state.scene.object(name)
+            if frame not in obj.frames:
+                return (f"{name} has no task frame '{frame}'; its frames: "
+                        f"{', '.join(obj.frames) or 'none'}")
+        targets = self.params["target"]
+        for t in targets if isinstance(targets, list) else [targets]:
+            if isinstance(t, str) and (t not in ctx.state.object_poses or t in ctx.state.removed):
+                return f"there is no target object '{t}' in the scene"
+            if isinstance(t, dict) and "xyz" not in t:
+                return "a target point needs 'xyz'"
+        self.side = holder
+        return None
+
+    def resources(self, ctx: TaskContext) -> frozenset[str]:
+        """The holding arm and the torso."""
+        return ctx.body.resources_of(ctx.body.hands[self.side].arm_torso)
+
+    def on_start(self, ctx: TaskContext) -> Outcome:
+        """Plan to the first target."""
+        targets = self.params["target"]
+        self.targets: list[Any] = list(targets) if isinstance(targets, list) else [targets]
+        self.reached = 0
+        ctx.planning_started(self)
+        supports = self._touching(ctx)
+        if supports:
+            return self._lift(ctx, supports)
+        self.lifting = False
+        return self._next(ctx)
+
+    def _touching(self, ctx: TaskContext) -> list[str]:
+        """Objects the held object rests on or touches (bounding boxes within 2 mm)."""
+        name, _ = self._names()
+        box = object_box(ctx.state, name)
+        return [o for o in ctx.state.present_objects()
+                if o != name and ctx.state.holder(o) is None
+                and box_gap(box, object_box(ctx.state, o)) < 0.002]
+
+    def _lift(self, ctx: TaskContext, supports: list[str]) -> Outcome:
+        """Lift the held object straight up off what it rests on (MTM-1: disengage)."""
+        T_hand = ctx.state.frames[f"hand.{self.side}"]
+        up = Pose(T_hand.rotation, T_hand.translation + np.array([0.0, 0.0, LIFT]))
+        res = ctx.skills.kinematics.solve(self.side, PoseTarget(up, angle_tolerance=0.02),
+                                          ctx.state.q, max_restarts=2)
+        if not res.ok:
+            return Fail(f"cannot lift {self._names()[0]} off {', '.join(supports)}: "
+                        f"{res.reason}")
+        group = ctx.body.hands[self.side].arm_torso
+        plan = ctx.skills.planner.plan(ctx.state, group, res.q, ignore=supports,
+                                       time_budget=self.params["time_budget"])
+        if not plan.ok:
+            return Fail(f"cannot lift {self._names()[0]} off {', '.join(supports)}: "
+                        f"{plan.reason}")
+        self.lifting = True
+        self.follower = Follower(ctx, [timed(ctx, plan)])
+        return None
+
+    def _frame_pose(self, ctx: TaskContext) -> tuple[Pose, Pose]:
+        """``T_world_frame`` now, and ``T_hand_frame``."""
+        name, frame = self._names()
+        T_object_frame = ctx.state.scene.object(name).frame(frame) if frame else Pose()
+        T_hand_frame = ctx.state.attachments[self.side].T_hand_object @ T_object_frame
+        return ctx.state.object_poses[name] @ T_object_frame, T_hand_frame
+
+    def _goal(self, ctx: TaskContext, target: Any) -> tuple[Pose, float, bool]:
+        """``T_world_frame`` wanted, its position tolerance, and whether yaw is free."""
+        T_world_frame, _ = self._frame_pose(ctx)
+        if isinstance(target, str):
+            name, _ = self._names()
+            lo, hi = ctx.state.scene.object(target).aabb(ctx.state.object_poses[target])
+            o_lo, _ = ctx.state.scene.object(name).aabb(ctx.state.object_poses[name])
+            lift = float(T_world_frame.translation[2] - o_lo[2])  # frame height over bottom
+            xyz = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2,
+                            hi[2] + lift + ABOVE_CLEARANCE])
+            return Pose(T_world_frame.rotation, xyz), 0.02, True
+        xyz = np.asarray(target["xyz"], dtype=float)
+        tol = float(target.get("tolerance", 0.005))
+        if "rpy" in target:
+            return Pose.from_xyz_rpy(xyz, target["rpy"]), tol, False
+        return Pose(T_world_frame.rotation, xyz), tol, True
+
+    def _next(self, ctx: TaskContext) -> Outcome:
+        target = self.targets[self.reached]
+        T_world_goal, tol, free_yaw = self._goal(ctx, target)
+        _, T_hand_frame = self._frame_pose(ctx)
+        T_world_hand = T_world_goal @ T_hand_frame.inverse()
+        free_axis = T_world_hand.rotation.T @ np.array([0.0, 0.0, 1.0]) if free_yaw else None
+        goal = PoseTarget(T_world_hand, position_tolerance=tol, angle_tolerance=0.05,
+                          free_axis=free_axis)
+        res = ctx.skills.kinematics.solve(self.side, goal, ctx.state.q)
+        if not res.ok:
+            return Fail(f"target {self.reached + 1} of {len(self.targets)} is out of the "
+                        f"{self.side} hand's reach: {res.reason}")
+        group = ctx.body.hands[self.side].arm_torso
+        plan = ctx.skills.planner.plan(ctx.state, group, res.q,
+                                       time_budget=self.params["time_budget"])
+        if not plan.ok:
+            return Fail(f"no collision-free path to target {self.reached + 1}: {plan.reason}")
+        self.follower = Follower(ctx, [timed(ctx, plan)])
+        return None
+
+    def on_step(self, ctx: TaskContext) -> Outcome:
+        """Follow; then the next target."""
+        if not self.follower.step(ctx):
+            return None
+        ctx.skills.kinematics.update(ctx.state)
+        if self.lifting:
+            self.lifting = False
+            return self._next(ctx)
+        self.reached += 1
+        if self.reached == len(self.targets):
+            T_world_frame, _ = self._frame_pose(ctx)
+            return Done({"targets": self.reached,
+                         "frame_xyz": [round(float(v), 4) for v in T_world_frame.translation]})
+        return self._next(ctx)

@@ -1,0 +1,66 @@
+"""``posture(chain, name)``: go to a named posture, collision-free."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
+from taskmatrix.tasks.motion import Follower, timed
+
+
+class Posture(TaskProgram):
+    """Move ``chain`` (a group) to the values posture ``name`` gives its joints.
+
+    The values live with the robot (SRDF group states, the profile's postures), so the same
+    call works on any robot that names the posture. Completes at once when already there.
+    """
+
+    task_name = "posture"
+    parameters = {
+        "chain": Parameter((str,), required=True, help="the group to move, e.g. right_arm_torso"),
+        "name": Parameter((str,), required=True, help="the posture, e.g. arms_rest"),
+        "time_budget": Parameter((float,), default=2.0, help="planning seconds"),
+    }
+
+    def check_world(self, ctx: TaskContext) -> str | None:
+        """The chain and posture must exist on this robot."""
+        body = ctx.body
+        if self.params["chain"] not in body.groups:
+            return (f"{body.name} has no group '{self.params['chain']}'; known: "
+                    f"{', '.join(sorted(body.groups))}")
+        if self.params["name"] not in body.postures:
+            return (f"{body.name} has no posture '{self.params['name']}'; known: "
+                    f"{', '.join(sorted(body.postures))}")
+        return None
+
+    def resources(self, ctx: TaskContext) -> frozenset[str]:
+        """The body parts of the chain."""
+        return ctx.body.resources_of(self.params["chain"])
+
+    def on_start(self, ctx: TaskContext) -> Outcome:
+        """Plan to the posture."""
+        chain = self.params["chain"]
+        idx = ctx.body.group_indices(chain)
+        p_idx, p_val = ctx.body.postures[self.params["name"]]
+        goal = ctx.state.q[idx].copy()
+        where = {int(i): k for k, i in enumerate(idx)}
+        touched = 0
+        for i, v in zip(p_idx, p_val, strict=True):
+            if int(i) in where:
+                goal[where[int(i)]] = v
+                touched += 1
+        if touched == 0:
+            return Fail(f"posture '{self.params['name']}' sets no joint of '{chain}'")
+        if np.max(np.abs(goal - ctx.state.q[idx])) < 1e-6:
+            return Done()
+        ctx.planning_started(self)
+        plan = ctx.skills.planner.plan(ctx.state, chain, goal,
+                                       time_budget=self.params["time_budget"])
+        if not plan.ok:
+            return Fail(f"no path to '{self.params['name']}': {plan.reason}")
+        self.follower = Follower(ctx, [timed(ctx, plan)])
+        return None
+
+    def on_step(self, ctx: TaskContext) -> Outcome:
+        """Follow the path."""
+        return Done() if self.follower.step(ctx) else None

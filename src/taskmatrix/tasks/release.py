@@ -1,0 +1,80 @@
+"""``release(hand)``: open the fingers back to the rest posture (§IV-C 4, MTM-1 RL1)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from taskmatrix.tasks.base import Done, Outcome, Parameter, TaskContext, TaskProgram
+from taskmatrix.tasks.motion import Follower
+from taskmatrix.world.pose import Pose
+from taskmatrix.world.state import WorldState
+
+
+def settle(state: WorldState, name: str) -> float:
+    """Put object ``name`` down on the support beneath it; return the drop in metres.
+
+    The support is the highest top, among the other objects and fixtures whose bounding
+    boxes overlap the object's footprint, that is not above the object's bottom (1 cm of
+    slack); when there is none, the floor. The object keeps its orientation and drops
+    straight down: there is no physics, so an object released over an edge does not tip.
+    """
+    obj = state.scene.objects[name]
+    lo, hi = obj.aabb(state.object_poses[name])
+    support = state.scene.floor_height
+    for other, pose in state.object_poses.items():
+        if other == name or other in state.removed or state.holder(other) is not None:
+            continue
+        o_lo, o_hi = state.scene.objects[other].aabb(pose)
+        overlap = np.all(lo[:2] < o_hi[:2]) and np.all(o_lo[:2] < hi[:2])
+        if overlap and o_hi[2] <= lo[2] + 0.01:
+            support = max(support, float(o_hi[2]))
+    drop = float(lo[2] - support)
+    T = state.object_poses[name]
+    state.object_poses[name] = Pose(T.rotation, T.translation - np.array([0.0, 0.0, drop]))
+    return drop
+
+
+class Release(TaskProgram):
+    """Open ``hand``'s fingers to their rest (open) posture along a joint-space trajectory.
+
+    The object it held stays where it was put, resting on the support beneath it (see
+    :func:`settle`). Releasing an empty, open hand completes at once.
+    """
+
+    task_name = "release"
+    parameters = {
+        "hand": Parameter((str,), required=True, choices=("left", "right"),
+                          help="the hand to open"),
+    }
+
+    def check_world(self, ctx: TaskContext) -> str | None:
+        """The hand must exist."""
+        if self.params["hand"] not in ctx.body.hands:
+            return f"{ctx.body.name} has no {self.params['hand']} hand"
+        return None
+
+    def resources(self, ctx: TaskContext) -> frozenset[str]:
+        """The fingers."""
+        return frozenset({f"{self.params['hand']}_hand"})
+
+    def on_start(self, ctx: TaskContext) -> Outcome:
+        """Let go of the object; plan the opening."""
+        side = self.params["hand"]
+        held = ctx.state.attachments.pop(side, None)
+        self.released = held.object if held is not None else None
+        self.drop = settle(ctx.state, self.released) if self.released else 0.0
+        hand = ctx.body.hands[side]
+        idx = ctx.body.group_indices(hand.fingers)
+        if np.max(np.abs(ctx.state.q[idx] - hand.open)) < 1e-6:
+            return Done(self._data())
+        traj = ctx.skills.grasping.open_trajectory(ctx.state, side)
+        self.follower = Follower(ctx, [traj])
+        return None
+
+    def _data(self) -> dict:
+        return {"released": self.released, "drop": round(self.drop, 4)} \
+            if self.released else {}
+
+    def on_step(self, ctx: TaskContext) -> Outcome:
+        """Open."""
+        return Done(self._data()) if self.follower.step(ctx) else None
