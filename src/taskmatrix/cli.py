@@ -131,6 +131,64 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def world_summary(state: Any) -> dict[str, Any]:
+    """Object positions, what each hand holds, objects removed: JSON-friendly."""
+    return {
+        "objects": {n: [round(float(v), 4) for v in state.object_poses[n].translation]
+                    for n in state.present_objects()},
+        "held": {side: att.object for side, att in state.attachments.items()},
+        "removed": sorted(state.removed),
+    }
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Run a task program file on a robot in a scene."""
+    import time
+
+    from taskmatrix.runtime.api import World, run
+    from taskmatrix.runtime.program_file import load_program
+
+    program_file = load_program(args.file)  # bad input is reported before any loading
+    if args.dt <= 0:
+        raise UsageError(f"--dt must be positive, got {args.dt}", field="--dt")
+    world = World.load(args.robot, args.scene, seed=args.seed)
+    t0 = time.perf_counter()
+    status, reason, tasks, messages = "complete", "", [], []
+    failed_at = None
+    for program in program_file.programs:
+        if not args.json:
+            sys.stderr.write(f"[{world.state.time:7.2f} s] {program.name} ...\n")
+        result = run(program, world, dt=args.dt, max_time=world.state.time + args.max_time)
+        messages += [m.to_dict() for m in result.messages]
+        for t in result.trace.timings.values():
+            tasks.append({"name": t.name, "task": t.task, "start": round(t.start, 4),
+                          "end": None if t.end is None else round(t.end, 4),
+                          "duration": round(t.duration, 4), "status": t.status,
+                          **({"reason": t.reason} if t.reason else {})})
+        if not result.ok:
+            status, reason, failed_at = result.status, result.reason, program.name
+            break
+    payload = {
+        "status": status,
+        "robot": world.skills.body.name,
+        "program": str(args.file),
+        "simulated_s": round(world.state.time, 4),
+        "wall_s": round(time.perf_counter() - t0, 4),
+        "tasks": tasks,
+        "messages": messages,
+        "world": world_summary(world.state),
+    }
+    if failed_at is not None:
+        payload["failed"] = {"state": failed_at, "reason": reason}
+    text = "\n".join(f"{t['name']:14s} {t['status']:14s} {t['duration']:7.2f} s"
+                     + (f"  {t['reason']}" if t.get("reason") else "") for t in tasks)
+    _emit(args, payload, text + f"\n{status} after {payload['simulated_s']} s simulated")
+    if failed_at is not None:
+        sys.stderr.write(f"taskmatrix run: {failed_at} failed: {reason}\n")
+        return EXIT_FAILED
+    return EXIT_OK
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     """Run a named demo on a robot."""
     from taskmatrix.demos import run_demo
@@ -159,6 +217,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("files", nargs="+", metavar="FILE")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("run", help="run a task program file on a robot in a scene")
+    p.add_argument("file", metavar="FILE", help="a task program file (YAML)")
+    p.add_argument("--robot", required=True, help="bundled robot name or profile path")
+    p.add_argument("--scene", required=True, help="scene file or example name")
+    p.add_argument("--seed", type=int, default=0, help="random seed (planning)")
+    p.add_argument("--dt", type=float, default=0.01, help="seconds per tick")
+    p.add_argument("--max-time", type=float, default=120.0,
+                   help="simulated seconds each program may run")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("demo", help="run a demo: reachability")
     p.add_argument("name", help="demo name (reachability)")
