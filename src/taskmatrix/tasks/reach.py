@@ -6,10 +6,13 @@ import numpy as np
 
 from taskmatrix.conditions.grasping import Grasping
 from taskmatrix.errors import GraspError, SceneError
-from taskmatrix.skills.types import PoseTarget
+from taskmatrix.skills.grasp_types import GraspCandidate
+from taskmatrix.skills.types import PoseTarget, TimedTrajectory
+from taskmatrix.tasks.approach import find_approach
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
 from taskmatrix.tasks.motion import Follower, timed
 from taskmatrix.world.pose import Pose
+from taskmatrix.world.state import WorldState
 
 HANDS = ("left", "right", "auto")
 
@@ -79,13 +82,13 @@ class Reach(TaskProgram):
         if not candidates:
             return Fail(f"no reachable, collision-free grasp of {target}")
         reasons = []
-        for cand in candidates:
-            outcome = self._plan_to(ctx, cand.side, cand.q, cand.T_world_pregrasp, target)
+        for n, cand in enumerate(candidates, start=1):
+            outcome = self._plan_grasp(ctx, cand)
             if outcome is None:
                 self.side = cand.side
                 return None
-            reasons.append(outcome.reason if isinstance(outcome, Fail) else "")
-        return Fail(f"no collision-free path to a grasp of {target}: {reasons[0]}")
+            reasons.append(f"candidate {n} ({cand.side} hand): {outcome.reason}")
+        return Fail(f"no collision-free path to a grasp of {target}: " + "; ".join(reasons))
 
     def _reach_pose(self, ctx: TaskContext, target: dict) -> Outcome:
         side = self.params["hand"]
@@ -95,34 +98,52 @@ class Reach(TaskProgram):
         if not res.ok:
             return Fail(f"the {side} hand cannot reach that pose: {res.reason}")
         self.side = side
-        return self._plan_to(ctx, side, res.q, None, None)
-
-    def _plan_to(self, ctx: TaskContext, side: str, q_goal: np.ndarray, pregrasp: Pose | None,
-                 obj: str | None) -> Outcome:
+        walk, state = self._walk(ctx, res.q)
+        if isinstance(walk, Fail):
+            return walk
         group = ctx.body.hands[side].arm_torso
-        if self.params["use_base"] and ctx.body.base:
-            group_list: list[str] | str = [ctx.body.base, group]
-        else:
-            group_list = group
-        budget = self.params["time_budget"]
-        q_pre = q_goal
-        if pregrasp is not None:
-            res = ctx.skills.kinematics.solve(side, PoseTarget(pregrasp), q_goal,
-                                              use_base=False, max_restarts=2)
-            if res.ok:
-                q_pre = res.q
-        plan = ctx.skills.planner.plan(ctx.state, group_list, q_pre, time_budget=budget)
+        plan = ctx.skills.planner.plan(state, group, res.q, time_budget=self.params["time_budget"])
         if not plan.ok:
             return Fail(plan.reason)
-        trajectories = [timed(ctx, plan)]
-        if q_pre is not q_goal:
-            after = ctx.state.copy()
-            after.q = plan.q_goal if plan.q_goal is not None else q_pre
-            approach = ctx.skills.planner.plan(after, group_list, q_goal, time_budget=budget,
-                                               ignore=[obj] if obj else ())
-            if not approach.ok:
-                return Fail(f"cannot approach from the pre-grasp: {approach.reason}")
-            trajectories.append(timed(ctx, approach))
+        self.follower = Follower(ctx, walk + [timed(ctx, plan)])
+        return None
+
+    def _walk(self, ctx: TaskContext, q_goal: np.ndarray
+              ) -> tuple[list[TimedTrajectory] | Fail, WorldState]:
+        """With ``use_base``: the base's path to where ``q_goal`` has it, arms as they are
+        (the reach walks first, then moves the arm), and the world as it will be then.
+        """
+        base = ctx.body.base
+        if not self.params["use_base"] or base is None:
+            return [], ctx.state
+        idx = ctx.body.group_indices(base)
+        if float(np.max(np.abs(q_goal[idx] - ctx.state.q[idx]))) < 1e-6:
+            return [], ctx.state
+        plan = ctx.skills.planner.plan(ctx.state, base, q_goal[idx],
+                                       time_budget=self.params["time_budget"])
+        if not plan.ok:
+            return Fail(f"no path for the base: {plan.reason}"), ctx.state
+        after = ctx.state.copy()
+        after.q[idx] = q_goal[idx]
+        return [timed(ctx, plan)], after
+
+    def _plan_grasp(self, ctx: TaskContext, cand: GraspCandidate) -> Fail | None:
+        """Walk (with ``use_base``), a collision-free path to the pre-grasp with the object
+        in the check, then the straight approach; None when all is planned.
+        """
+        walk, state = self._walk(ctx, np.asarray(cand.q))
+        if isinstance(walk, Fail):
+            return walk
+        group = ctx.body.hands[cand.side].arm_torso
+        approach = find_approach(ctx, state, group, cand)
+        if isinstance(approach, str):
+            return Fail(f"no straight approach: {approach}")
+        plan = ctx.skills.planner.plan(state, group, approach.q_pregrasp,
+                                       time_budget=self.params["time_budget"])
+        if not plan.ok:
+            return Fail(plan.reason)
+        trajectories = walk + [timed(ctx, plan)]
+        trajectories.append(ctx.skills.timing.rescale(group, approach.path))
         self.follower = Follower(ctx, trajectories)
         return None
 
