@@ -1,8 +1,9 @@
 """Demos run by ``taskmatrix demo NAME``.
 
 ``reachability``: load a robot into a scene, check that it stands collision-free, and report
-for every graspable object which hand reaches it — with the arm (and torso) alone from where
-the robot stands, or by moving the base too (whole-body reach).
+for every graspable object which hand can grasp it — a reachable, collision-free grasp from
+the grasp skill, with the arm and torso from where the robot stands, or else moving the base
+too (whole-body reach).
 """
 
 from __future__ import annotations
@@ -23,71 +24,63 @@ DEMOS = ("reachability",)
 
 
 def reachability(robot_name: str, scene_name: str) -> tuple[dict[str, Any], str]:
-    """Which hand of ``robot_name`` reaches each graspable object of the scene."""
-    from taskmatrix.cli import resolve_scene_path
-    from taskmatrix.robot.model import load_robot
-    from taskmatrix.skills.pinocchio.collision import PinocchioCollision
-    from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
-    from taskmatrix.skills.pinocchio.world import initial_state
-    from taskmatrix.skills.types import PoseTarget
-    from taskmatrix.world.scene import load_scene
+    """Which hand of ``robot_name`` can grasp each graspable object of the scene."""
+    from taskmatrix.errors import GraspError
+    from taskmatrix.runtime.api import World
 
     t0 = time.perf_counter()
-    robot = load_robot(robot_name)
-    scene = load_scene(resolve_scene_path(scene_name))
-    state = initial_state(robot, scene)
-    kin = PinocchioKinematics(robot)
-    collision = PinocchioCollision(robot)
-    report = collision.checker(state).report(state.q)
+    world = World.load(robot_name, scene_name)
+    state, skills = world.state, world.skills
+    report = skills.collision.checker(state).report(state.q)
     objects: dict[str, Any] = {}
-    for name, obj in scene.objects.items():
+    for name, obj in state.scene.objects.items():
         if not obj.graspable:
             continue
-        target = PoseTarget(state.pose(name), position_only=True, position_tolerance=0.01)
         entry: dict[str, Any] = {}
-        for side in robot.hands:
+        for side in sorted(skills.body.hands):
             for mode, use_base in (("standing", False), ("with_base", True)):
-                res = kin.solve(side, target, state.q, use_torso=True, use_base=use_base,
-                                seed=0, max_restarts=10)
-                free = res.ok and not collision.checker(state, ignore=[name]).report(res.q)
-                entry[f"{side}_{mode}"] = {
-                    "reached": bool(res.ok),
-                    "collision_free": bool(free),
-                    "position_error_mm": round(1000 * res.position_error, 2),
-                    "reason": res.reason,
-                }
-                if res.ok:
-                    break  # reached standing: no need to walk
+                try:
+                    found = skills.grasping.candidates(state, name, side, limit=1,
+                                                       use_base=use_base)
+                    reason = "" if found else "no reachable, collision-free grasp"
+                except GraspError as exc:
+                    found, reason = [], str(exc)
+                entry[side] = {"reaches": bool(found), "how": mode if found else None,
+                               "reason": reason}
+                if found:
+                    best = found[0]
+                    entry[side]["part"] = best.part
+                    entry[side]["clearance_m"] = round(float(best.clearance), 4)
+                    break
         objects[name] = entry
-    placement = scene.placement_for(robot.name)
+    placement = state.scene.placement_for(skills.body.name)
+    x, y = float(placement.translation[0]), float(placement.translation[1])
     payload: dict[str, Any] = {
         "ok": not report.in_collision,
-        "robot": robot.name,
-        "scene": scene.name,
-        "dof": robot.nq,
-        "stands_at": {"x": float(placement.translation[0]), "y": float(placement.translation[1]),
-                      "yaw": float(np.arctan2(placement.rotation[1, 0],
-                                              placement.rotation[0, 0]))},
+        "robot": skills.body.name,
+        "scene": state.scene.name,
+        "dof": len(skills.body.coordinates),
+        "stands_at": {"x": x, "y": y, "yaw": float(np.arctan2(placement.rotation[1, 0],
+                                                              placement.rotation[0, 0]))},
         "rest_collision_free": not report.in_collision,
         "contacts": [f"{c.first}~{c.second}" for c in report.contacts],
         "objects": objects,
         "wall_s": round(time.perf_counter() - t0, 3),
     }
-    x, y = placement.translation[0], placement.translation[1]
-    lines = [f"{robot.name} ({robot.nq} dof) in {scene.name}, standing at "
+    lines = [f"{payload['robot']} ({payload['dof']} dof) in {payload['scene']}, standing at "
              f"x={x:.2f} y={y:.2f}: "
              + ("collision-free" if payload["rest_collision_free"] else
                 f"IN COLLISION {payload['contacts']}")]
     for name, entry in objects.items():
         parts = []
-        for key, r in entry.items():
-            side, mode = key.split("_", 1)
-            if r["reached"]:
-                parts.append(f"{side} hand reaches it {mode.replace('_', ' ')}"
-                             + ("" if r["collision_free"] else " (but in collision)"))
-            elif mode == "with_base":
-                parts.append(f"{side} hand cannot: {r['reason']}")
-        lines.append(f"  {name:14s} " + "; ".join(parts))
+        for side, r in entry.items():
+            if r["reaches"]:
+                how = "from where it stands" if r["how"] == "standing" else "moving its base"
+                what = "it" if r["part"].startswith("part") else f"its {r['part']}"
+                parts.append(f"{side} hand grasps {what} {how}")
+            else:
+                parts.append(f"{side} hand cannot ({r['reason']})")
+        lines.append(f"  {name:10s} " + "; ".join(parts))
     lines.append(f"({payload['wall_s']} s)")
     return payload, "\n".join(lines)
 
