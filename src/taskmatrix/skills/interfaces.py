@@ -141,8 +141,9 @@ class Tracking(Protocol):
 class Grasping(Protocol):
     """Grasp configuration, finger closing and opening for the robot's hands."""
 
-    def candidates(self, state: WorldState, object_name: str, side: str | None = None
-                   ) -> list[GraspCandidate]:
+    def candidates(self, state: WorldState, object_name: str, side: str | None = None, *,
+                   limit: int = 4, use_base: bool = False, seed: int = 0,
+                   include_invalid: bool = False) -> list[GraspCandidate]:
         """Hand poses that grasp ``object_name``, best first (reachable, clear)."""
         ...
 

@@ -18,7 +18,7 @@ groups:
 hands:
   left:
     arm: left_arm
-    grasp_frame: {name: left_grasp, parent: left_hand_palm_link, xyz: [0.06, -0.03, 0.0]}
+    grasp_frame: {name: left_grasp, parent: left_hand_palm_link, xyz: [0.10, -0.05, 0.0]}
     approach_axis: [1, 0, 0]
     fingers:
       left_hand_index_0_joint: {open: 0.0, closed: -1.5}
@@ -30,7 +30,7 @@ hands:
       left_hand_thumb_2_joint: {open: 0.0, closed: 1.7}
   right:
     arm: right_arm
-    grasp_frame: {name: right_grasp, parent: right_hand_palm_link, xyz: [0.06, 0.03, 0.0]}
+    grasp_frame: {name: right_grasp, parent: right_hand_palm_link, xyz: [0.10, 0.05, 0.0]}
     approach_axis: [1, 0, 0]
     fingers:
       right_hand_index_0_joint: {open: 0.0, closed: 1.5}

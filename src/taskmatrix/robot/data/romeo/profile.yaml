@@ -25,7 +25,7 @@ head:
 hands:
   left:
     arm: l_arm
-    grasp_frame: {name: left_grasp, parent: l_gripper}
+    grasp_frame: {name: left_grasp, parent: l_gripper, xyz: [0.02, 0.025, 0.0]}
     approach_axis: [1, 0, 0]
     fingers:
       LHand: {open: 1.0, closed: 0.0}
@@ -42,7 +42,7 @@ hands:
       LThumb3: {open: 1.06, closed: 0.0}
   right:
     arm: r_arm
-    grasp_frame: {name: right_grasp, parent: r_gripper}
+    grasp_frame: {name: right_grasp, parent: r_gripper, xyz: [0.02, 0.025, 0.0]}
     approach_axis: [1, 0, 0]
     fingers:
       RHand: {open: 1.0, closed: 0.0}

@@ -15,7 +15,7 @@ head:
 hands:
   left:
     arm: l_arm
-    grasp_frame: {name: left_grasp, parent: gripper_left_base_link, xyz: [0, 0, -0.1]}
+    grasp_frame: {name: left_grasp, parent: gripper_left_base_link, xyz: [0, 0, -0.12]}
     approach_axis: [0, 0, -1]
     fingers:
       gripper_left_joint: {open: 0.0, closed: -0.96}
@@ -27,7 +27,7 @@ hands:
       gripper_left_motor_single_joint: {open: 0.0, closed: 1.0}
   right:
     arm: r_arm
-    grasp_frame: {name: right_grasp, parent: gripper_right_base_link, xyz: [0, 0, -0.1]}
+    grasp_frame: {name: right_grasp, parent: gripper_right_base_link, xyz: [0, 0, -0.12]}
     approach_axis: [0, 0, -1]
     fingers:
       gripper_right_joint: {open: 0.0, closed: -0.96}

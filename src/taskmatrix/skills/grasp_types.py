@@ -1,0 +1,153 @@
+"""Typed results of the grasp skill: grasp candidates, hand placements and finger closures.
+
+Free of Pinocchio, so that task programs can read them. Poses follow the project's
+convention (``T_world_grasp``: the pose of a hand's grasp frame in the world); lengths are in
+metres, angles in radians, finger values in radians or metres as their joints are.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from taskmatrix.world.pose import FloatArray, Pose
+
+
+@dataclass(frozen=True)
+class FingerContact:
+    """One link of the hand touching something at the end of a closing.
+
+    Attributes:
+        link: the robot link (a finger segment, or the palm).
+        body: the object touched (the grasped object, or an obstacle).
+        part: the object's part touched.
+        point: shape (3,), metres, the contact point on the object, in the world.
+        distance: metres between link and object (0 or a little more: touching).
+    """
+
+    link: str
+    body: str
+    part: str
+    point: FloatArray
+    distance: float
+
+
+@dataclass(frozen=True)
+class FingerClosure:
+    """The end of a simulated finger closing (paper §IV-C 3).
+
+    Attributes:
+        side: the hand.
+        object: the object closed on.
+        joints: the finger joints, one per entry of ``q_fingers``.
+        q_fingers: shape (k,), the finger values where the closing ended.
+        stopped: per finger joint, why it stopped: ``contact`` (a geometry it moves touched
+            something), ``limit`` (it reached its closed value) or ``blocked`` (it touched at
+            the start, so it did not move).
+        contacts: ``(link, body)`` pairs touching at the end, the object's and obstacles'.
+        contact_details: the same contacts with their points and distances.
+        opposition: radians, the largest angle between two contact directions on the object
+            (seen from its centre, or from its axis for a cylinder or capsule); 0 with fewer
+            than two contacts.
+        grasped: whether the object is held: contacts on opposing sides (see
+            :attr:`reason`, and :meth:`taskmatrix.skills.pinocchio.grasping.PinocchioGrasping.close`
+            for the rule).
+        reason: why the object is not held (empty when it is).
+    """
+
+    side: str
+    object: str
+    joints: tuple[str, ...]
+    q_fingers: FloatArray
+    stopped: tuple[str, ...]
+    contacts: tuple[tuple[str, str], ...]
+    contact_details: tuple[FingerContact, ...] = field(default_factory=tuple)
+    opposition: float = 0.0
+    grasped: bool = False
+    reason: str = ""
+
+    @property
+    def links_in_contact(self) -> tuple[str, ...]:
+        """The hand's links touching the grasped object (not obstacles), in hand order."""
+        return tuple(dict.fromkeys(link for link, body in self.contacts if body == self.object))
+
+
+@dataclass(frozen=True)
+class HandPlacement:
+    """Where a part sits in an open hand for the closing to hold it, found by simulation.
+
+    Attributes:
+        side: the hand.
+        shape: the part's shape, as a scene file names it (``sphere``, ``cylinder``, …).
+        T_grasp_part: the part's pose in the hand's grasp frame.
+        family: how the part lies in the hand (``centre`` for a sphere, ``across`` for a
+            cylinder or capsule lying across the palm, ``box:<approach>/<closing>`` naming the
+            box axes along the approach and the closing axis).
+        robustness: the fraction, in [0, 1], of the neighbouring placements (± one grid step
+            along the approach and the closing axes) where the closing holds the part too.
+        opposition: radians, the closing's contact opposition (see :class:`FingerClosure`).
+        contacts: the hand's links touching the part after the closing.
+        distance: metres from the grasp frame's origin to the part (0 when inside it).
+    """
+
+    side: str
+    shape: str
+    T_grasp_part: Pose
+    family: str
+    robustness: float
+    opposition: float
+    contacts: tuple[str, ...]
+    distance: float = 0.0
+
+
+@dataclass(frozen=True)
+class GraspCandidate:
+    """A hand pose to grasp an object from, checked for reach and collision.
+
+    Attributes:
+        side: the hand.
+        object: the object.
+        part: the part of the object held.
+        T_world_grasp: the grasp frame's pose to close the fingers at.
+        T_world_pregrasp: the pose to come from: ``T_world_grasp`` backed off along the
+            approach by :attr:`pregrasp_distance`.
+        approach: shape (3,), unit, world: the direction the hand moves in to grasp.
+        pregrasp_distance: metres.
+        placement: where the part sits in the hand at ``T_world_grasp``.
+        q: shape (nq,), the configuration inverse kinematics found for ``T_world_grasp``
+            (fingers open), or None when it found none.
+        reachable: whether inverse kinematics reached ``T_world_grasp``.
+        collision_free: whether the robot at ``q``, hand open, is free of collision with
+            itself and the scene (the object left out) and no link but a finger touches the
+            object.
+        clearance: metres, the smallest distance at ``q`` between the robot and the bodies
+            of the scene near the object (the object left out; hull of each link), measured
+            up to 0.1 m; ``-inf`` when not collision-free.
+        joint_distance: radians (or metres), the joint-space distance from the state's
+            configuration to ``q``; ``inf`` when not reachable.
+        score: the ranking key (higher is better): see
+            :meth:`taskmatrix.skills.pinocchio.grasping.PinocchioGrasping.candidates`.
+        reason: why the candidate is not valid (empty when it is).
+    """
+
+    side: str
+    object: str
+    part: str
+    T_world_grasp: Pose
+    T_world_pregrasp: Pose
+    approach: FloatArray
+    pregrasp_distance: float
+    placement: HandPlacement
+    q: FloatArray | None = None
+    reachable: bool = False
+    collision_free: bool = False
+    clearance: float = -np.inf
+    joint_distance: float = np.inf
+    score: float = -np.inf
+    reason: str = ""
+
+    @property
+    def valid(self) -> bool:
+        """Whether the hand can be put there: reachable and collision-free."""
+        return self.reachable and self.collision_free

@@ -1,0 +1,1283 @@
+"""Grasp configuration and finger closing on Pinocchio + coal: the default grasp skill.
+
+The paper's grasp (§IV-C 3) moves "each segment of each finger ... independently in
+simulation until contact is made". This module does that, and uses the same simulation to
+find where an object must sit in a hand before it chooses hand poses in the world.
+
+**The hand, from its files alone** (:meth:`PinocchioGrasping.hand_axes`). The profile gives the
+arm, the grasp frame, the approach axis ``a`` and the finger joints with their open and closed
+values. The rest is measured by forward kinematics of the robot's own collision model:
+
+- the *finger geometry*: every collision geometry a finger joint moves; the *palm*: the other
+  geometries carried by the grasp frame's joint or the joints below it. A palm geometry whose
+  bounding box holds most fingertips of the open hand is a safety envelope (TIAGo's
+  ``hand_safety_box``), not a palm, and is left out of the hand's own checks;
+- the *wrap axis* ``e``: the principal direction of the revolute finger joints' axes, made
+  perpendicular to ``a`` (a cylinder lies along it, the fingers curl about it); for a hand of
+  prismatic fingers only, the closing axis is their direction of motion instead. The *closing
+  axis* is ``c = e x a``, the direction the fingers close across;
+- the *opening*: the largest distance, in the open hand, between the centres of two fingertip
+  links (the last segments of their fingers) that come nearer each other as the hand closes.
+  A part wider than that across ``c`` is not grasped by the hand.
+
+**Where a part sits in the hand** (:meth:`PinocchioGrasping.placements`). For a part's shape
+and size, positions of the part in the open hand are tried on a grid of
+:attr:`~PinocchioGrasping.placement_step` over the plane of ``a`` and ``c`` through the
+fingers' centre along ``e``: a sphere (family ``centre``); a cylinder or capsule lying along
+``e`` (``across``); a box with one axis along ``a`` and, along ``c``, one no wider than the
+third (``box:<axis along a>/<axis along c>``). A position where the palm or an open finger
+penetrates the part, or outside the region the fingers sweep, is skipped; at the others the
+fingers are closed on the part (the closing below) and the position kept if the closing holds
+it. Kept positions rank by their *robustness* (the fraction of their eight grid neighbours
+where the closing holds the part too: margin for the inverse kinematics' millimetres), then
+by nearness to the grasp frame's origin (whole grid steps from it to the part: the profile's
+grasp frame is where it means a held object to be), then the links in contact, then the
+opposition; up to
+:attr:`~PinocchioGrasping.placements_per_family` of them, none next to another, are returned.
+The search runs once per hand and shape size, and is cached.
+
+**Grasp candidates in the world** (:meth:`PinocchioGrasping.candidates`). Each placement is put
+on the part in the world through the part's symmetries: for a sphere, hand orientations over
+the half-sphere of approach directions facing away from the arm's shoulder (27 directions, the
+horizontal one and straight down among them; four rolls about each); for a cylinder or capsule,
+approaches perpendicular to its axis every 30 degrees, either way along the axis, at a few
+points along a part much longer than the hand (a task frame of the object on the part's axis
+first, then the point nearest a comfortable one before the shoulder, then others 0.1 m apart);
+for a box, its four proper symmetries. Approaches from behind the part (as seen from the
+shoulder) or steeply from below are dropped. The pre-grasp pose is the grasp pose backed off
+along the approach by :attr:`~PinocchioGrasping.pregrasp_distance`. Poses are tried in order of
+a cheap prior cost (approach away from the shoulder, the part at about half an arm's length,
+the hand little turned from its current orientation, a robust placement, the hand's best
+placement before its others). A pose whose open hand alone would touch another body of the
+scene, or whose palm would penetrate the object, or whose pre-grasp hand would touch anything,
+is rejected at once. The others go to inverse kinematics (arm and torso, optionally the base;
+fingers open; a few restarts: :attr:`~PinocchioGrasping.ik_restarts`), and are valid when it
+reaches the pose, no link of the robot but a finger penetrates the object (coal, exact meshes),
+and the robot is free of collision with itself and the scene with the object left out (the
+collision skill: fast check, then exact). The search stops at ``limit`` valid candidates, at
+:attr:`~PinocchioGrasping.enough` tried with one valid, or at
+:attr:`~PinocchioGrasping.max_evaluations` tried. Valid candidates are ranked by ``score =
+robustness - distance / 0.02 m + min(clearance, 0.05 m) / 0.05 m - 0.1 * |q - state.q|``: the
+placement's robustness and distance from the grasp frame's origin to the part, the robot's
+clearance to the scene's bodies near the object, and how far it moves.
+
+**Closing** (:meth:`PinocchioGrasping.close`). Every finger joint moves from its current value
+toward its closed value in steps of ``step`` (radians or metres), all of them in turn, each
+independently: a joint stops when any geometry it moves (its link and the links distal to it)
+would touch the object or another body of the scene near the hand (its last step is bisected
+to within ``step / 32``); the joints distal to it go on until they touch too or reach their
+closed values. A joint that touches at the start does not move (``blocked``). The links in
+contact at the end are those within :data:`CONTACT_TOLERANCE` of a body, palm links included.
+Hand geometry is taken as the convex hull of each collision mesh: fast, and a little
+conservative (a finger stops a fraction of a millimetre early at a concave spot).
+
+**Held** (``grasped``): at least two of the hand's links touch the object, and two of the
+contacts are on opposing sides of it: the angle between their directions from the held part's
+centre (for a cylinder or capsule, from its axis, perpendicular to it) exceeds
+:attr:`~PinocchioGrasping.opposition_angle`, 100 degrees by default. A touch on one side only,
+or fingers closing in the air, is not a grasp.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any, NamedTuple
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from taskmatrix.errors import GraspError
+from taskmatrix.robot.model import Hand, Robot
+from taskmatrix.skills.grasp_types import (
+    FingerClosure,
+    FingerContact,
+    GraspCandidate,
+    HandPlacement,
+)
+from taskmatrix.skills.pinocchio.collision import PinocchioCollision
+from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
+from taskmatrix.skills.pinocchio.timing import ToppraTiming
+from taskmatrix.skills.types import PoseTarget, TimedTrajectory
+from taskmatrix.world.pose import FloatArray, Pose
+from taskmatrix.world.scene import SceneObject
+from taskmatrix.world.shapes import Box, Capsule, Cylinder, Part, Shape, Sphere, point_distance
+from taskmatrix.world.state import WorldState
+
+CONTACT_TOLERANCE = 1e-3
+"""Metres: a link this close to a body touches it."""
+
+CLEARANCE_CAP = 0.1
+"""Metres: a candidate's clearance is measured up to this distance."""
+
+BISECTIONS = 5
+"""Halvings of the step at which a finger joint touched: to within ``step / 32``."""
+
+GRASPABLE_SHAPES = (Sphere, Cylinder, Capsule, Box)
+
+
+# -------------------------------------------------------------------------------------------
+# coal helpers
+
+
+def _transform(placement: pin.SE3 | Pose) -> coal.Transform3s:
+    return coal.Transform3s(np.asarray(placement.rotation), np.asarray(placement.translation))
+
+
+def _hull(points: FloatArray) -> Any:
+    vector = coal.StdVec_Vec3s()
+    for p in points:
+        vector.append(np.asarray(p, dtype=float))
+    return coal.Convex.convexHull(vector, False, None)
+
+
+def _local_points(geometry: Any) -> FloatArray:
+    """Points whose convex hull bounds a coal geometry, shape (N, 3), in its own frame."""
+    if hasattr(geometry, "vertices"):
+        return np.asarray(geometry.vertices(), dtype=float)
+    if hasattr(geometry, "points"):
+        return np.asarray(geometry.points(), dtype=float)
+    geometry.computeLocalAABB()
+    low, high = np.asarray(geometry.aabb_local.min_), np.asarray(geometry.aabb_local.max_)
+    return np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1])
+                     for z in (low[2], high[2])])
+
+
+def _shape_geometry(shape: Shape) -> Any:
+    """The coal geometry of a scene shape (every shape is centred on its frame)."""
+    if isinstance(shape, Sphere):
+        return coal.Sphere(shape.radius)
+    if isinstance(shape, Box):
+        return coal.Box(*(float(v) for v in shape.size))
+    if isinstance(shape, Cylinder):
+        return coal.Cylinder(shape.radius, shape.length)
+    if isinstance(shape, Capsule):
+        return coal.Capsule(shape.radius, shape.length)
+    mesh = coal.MeshLoader().load(shape.path, np.asarray(shape.scale, dtype=float))
+    return mesh
+
+
+def _shape_radius(shape: Shape) -> float:
+    """Metres: the radius of a sphere about the shape's frame origin that holds it."""
+    if isinstance(shape, Sphere):
+        return shape.radius
+    if isinstance(shape, Box):
+        return float(np.linalg.norm(shape.half_extents))
+    if isinstance(shape, Cylinder):
+        return math.hypot(shape.radius, shape.length / 2.0)
+    if isinstance(shape, Capsule):
+        return shape.radius + shape.length / 2.0
+    return float(np.linalg.norm(shape.center) + np.linalg.norm(shape.half_extents))
+
+
+def _shape_key(shape: Shape) -> tuple[Any, ...]:
+    """A hashable key of a shape's type and size (tenths of millimetres)."""
+    def mm(v: float) -> int:
+        return int(round(v * 1e4))
+
+    if isinstance(shape, Sphere):
+        return ("sphere", mm(shape.radius))
+    if isinstance(shape, Box):
+        return ("box", *(mm(float(v)) for v in shape.size))
+    if isinstance(shape, Cylinder | Capsule):
+        return (type(shape).__name__.lower(), mm(shape.radius), mm(shape.length))
+    return ("mesh", shape.path, *(mm(float(v)) for v in shape.scale))
+
+
+@dataclass
+class _Body:
+    """One part of a scene object, placed in the world, as coal sees it."""
+
+    object: str
+    part: str
+    geometry: Any
+    transform: coal.Transform3s
+    centre: FloatArray  # shape (3,): its frame's origin in the world
+    radius: float  # metres: every point of it is this close to ``centre`` (or the segment)
+    axis: FloatArray | None = None  # shape (3,): a cylinder's or capsule's axis, world
+    half_length: float = 0.0  # metres: the segment ``centre +- half_length * axis``
+    _centre: tuple[float, ...] = field(init=False, repr=False)
+    _axis: tuple[float, ...] | None = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self._centre = tuple(float(v) for v in self.centre)
+        self._axis = None if self.axis is None else tuple(float(v) for v in self.axis)
+
+    def gap(self, point: FloatArray, radius: float) -> float:
+        """A lower bound of the distance from a ball (``point``, ``radius``) to the body."""
+        cx, cy, cz = self._centre
+        dx, dy, dz = float(point[0]) - cx, float(point[1]) - cy, float(point[2]) - cz
+        if self._axis is not None:
+            ux, uy, uz = self._axis
+            along = max(-self.half_length, min(self.half_length, dx * ux + dy * uy + dz * uz))
+            dx, dy, dz = dx - along * ux, dy - along * uy, dz - along * uz
+        return math.sqrt(dx * dx + dy * dy + dz * dz) - radius - self.radius
+
+
+def _make_body(name: str, part: str, shape: Shape, geometry: Any, T_world_part: Pose) -> _Body:
+    """A body for a part of ``shape`` placed at ``T_world_part``."""
+    centre = np.array(T_world_part.translation)
+    if isinstance(shape, Cylinder | Capsule):
+        return _Body(name, part, geometry, _transform(T_world_part), centre, shape.radius,
+                     np.array(T_world_part.rotation[:, 2]), shape.length / 2.0)
+    return _Body(name, part, geometry, _transform(T_world_part), centre, _shape_radius(shape))
+
+
+# -------------------------------------------------------------------------------------------
+# the hand
+
+
+@dataclass
+class _HandModel:
+    """A hand measured from the robot's model (see the module's docstring)."""
+
+    side: str
+    hand: Hand
+    joint_ids: list[int]  # Pinocchio joints of the fingers, profile order
+    moved: list[list[int]]  # per finger joint: the geometry indices it moves
+    finger_geometries: list[int]
+    palm_geometries: list[int]
+    envelopes: list[int]  # geometries around the fingers (a safety box): left out
+    axes: FloatArray  # shape (3, 3): columns a, c, e in the grasp frame
+    opening: float  # metres, along c
+    centre_e: float  # metres: the fingers' centre along e, grasp frame
+    extent_a: tuple[float, float]  # the hand's extent along a at open (grasp frame)
+    extent_c: tuple[float, float]
+    sweep_low: FloatArray  # shape (3,): finger sweep bounding box, grasp frame
+    sweep_high: FloatArray
+    half_width_e: float  # metres: half the fingers' extent along e
+    reach: float  # metres: radius about the grasp frame that holds the hand at any closing
+    T_grasp_geometry: dict[int, pin.SE3]  # finger and palm geometries of the open hand
+    arm_length: float  # metres: from the arm's first joint to the grasp frame, stretched
+
+
+class PinocchioGrasping:
+    """The grasp skill of one robot: placements, candidates, closing, opening.
+
+    Args:
+        robot: the robot.
+        kinematics: its kinematics skill (for inverse kinematics).
+        collision: its collision skill (``checker(state, group, ignore)``); by default the
+            Pinocchio collision skill of ``robot``.
+
+    Attributes:
+        step: radians or metres, a finger joint's closing step.
+        placement_step: metres, the grid step of the placement search.
+        opposition_angle: radians, how far apart two contact directions must be for a grasp.
+        pregrasp_distance: metres from the pre-grasp to the grasp pose, along the approach.
+        max_evaluations: candidates given to inverse kinematics at most, per call.
+        enough: candidates given to inverse kinematics, per call, after which one valid
+            candidate is enough (the search goes on to :attr:`max_evaluations` while none is).
+        placements_per_family: placements kept per family by the placement search.
+        ik_restarts: random restarts of each candidate's inverse kinematics.
+    """
+
+    def __init__(self, robot: Robot, kinematics: PinocchioKinematics,
+                 collision: Any | None = None) -> None:
+        self.robot = robot
+        self.kinematics = kinematics
+        self.collision = PinocchioCollision(robot) if collision is None else collision
+        self.model: pin.Model = robot.model
+        self.data: pin.Data = robot.model.createData()
+        self.geometry_model: pin.GeometryModel = robot.collision_model
+        self.step = 0.02
+        self.placement_step = 0.01
+        self.opposition_angle = math.radians(100.0)
+        self.pregrasp_distance = 0.10
+        self.max_evaluations = 48
+        self.enough = 24
+        self.placements_per_family = 3
+        self.ik_restarts = 2
+        self._hands: dict[str, _HandModel] = {}
+        self._query_geometry: dict[int, Any] = {}  # robot geometry index -> coal geometry
+        self._query_radius: dict[int, float] = {}
+        self._placements: dict[tuple[Any, ...], list[HandPlacement]] = {}
+        self._shape_geometries: dict[int, tuple[Shape, Any]] = {}
+        self._checkers: list[tuple[Any, Any, Any]] = []  # (key, checker, scene kept alive)
+
+    # ---------------------------------------------------------------------------------------
+    # the hand, measured
+    def _hand_model(self, side: str) -> _HandModel:
+        if side in self._hands:
+            return self._hands[side]
+        hand = self.robot.hand(side)
+        model, geometry_model = self.model, self.geometry_model
+        objects = geometry_model.geometryObjects
+        joint_ids = [int(model.getJointId(j)) for j in hand.fingers.joints]
+        moved = []
+        for j in joint_ids:
+            subtree = {int(k) for k in model.subtrees[j]}
+            moved.append([i for i, g in enumerate(objects) if int(g.parentJoint) in subtree])
+        finger = sorted({i for m in moved for i in m})
+        hand_joints = {int(k) for k in model.subtrees[hand.parent_joint]}
+        palm = [i for i, g in enumerate(objects)
+                if int(g.parentJoint) in hand_joints and i not in finger]
+        tips = self._fingertips(joint_ids, moved)
+
+        q_open = np.array(self.robot.q_rest)
+        q_open[hand.fingers.q_indices] = hand.open
+        pin.forwardKinematics(model, self.data, q_open)
+        T_world_grasp = pin.updateFramePlacement(model, self.data, hand.grasp_frame_id)
+        axes = self._measure_axes(hand, joint_ids, q_open, T_world_grasp)
+
+        def points_in_grasp(q: FloatArray, indices: Iterable[int]) -> FloatArray:
+            pin.forwardKinematics(model, self.data, q)
+            T_grasp_world = pin.updateFramePlacement(model, self.data,
+                                                     hand.grasp_frame_id).inverse()
+            out = []
+            for i in indices:
+                g = objects[i]
+                M = T_grasp_world * self.data.oMi[g.parentJoint] * g.placement
+                pts = _local_points(self._geometry(i))
+                out.append(pts @ np.asarray(M.rotation).T + np.asarray(M.translation))
+            return np.vstack(out) if out else np.zeros((0, 3))
+
+        sweep = []
+        for s in np.linspace(0.0, 1.0, 6):
+            q = np.array(q_open)
+            q[hand.fingers.q_indices] = hand.open + s * (hand.closed - hand.open)
+            sweep.append(points_in_grasp(q, finger))
+        swept = np.vstack(sweep)
+        along_c = swept @ axes[:, 1]
+        open_fingers = sweep[0]
+        open_all = np.vstack([open_fingers, points_in_grasp(q_open, palm)])
+        along_e = open_fingers @ axes[:, 2]
+        envelopes = self._envelopes(palm, tips, q_open)
+        palm = [i for i in palm if i not in envelopes]
+        opening = self._opening(hand, tips, q_open, points_in_grasp)
+        if opening is None:
+            opening = float(along_c.max() - along_c.min())
+        model_hand = _HandModel(
+            side=side, hand=hand, joint_ids=joint_ids, moved=moved,
+            finger_geometries=finger, palm_geometries=palm, envelopes=envelopes,
+            axes=axes,
+            opening=opening,
+            centre_e=float((along_e.max() + along_e.min()) / 2.0),
+            extent_a=(float((open_all @ axes[:, 0]).min()), float((open_all @ axes[:, 0]).max())),
+            extent_c=(float((open_all @ axes[:, 1]).min()), float((open_all @ axes[:, 1]).max())),
+            sweep_low=swept.min(axis=0), sweep_high=swept.max(axis=0),
+            half_width_e=float((along_e.max() - along_e.min()) / 2.0),
+            reach=float(np.max(np.linalg.norm(np.vstack([swept, open_all]), axis=1))),
+            T_grasp_geometry=self._open_placements(hand, finger + palm, q_open),
+            arm_length=self._arm_length(hand),
+        )
+        self._hands[side] = model_hand
+        return model_hand
+
+    def _arm_length(self, hand: Hand) -> float:
+        """Metres: the sum of the link lengths from the arm's first joint to the grasp frame."""
+        model = self.model
+        first = int(model.getJointId(hand.arm.joints[0]))
+        support = [int(j) for j in model.supports[hand.parent_joint]]
+        after = support[support.index(first) + 1:] if first in support else support[1:]
+        length = sum(float(np.linalg.norm(model.jointPlacements[j].translation)) for j in after)
+        return length + float(np.linalg.norm(model.frames[hand.grasp_frame_id].placement
+                                             .translation))
+
+    def _open_placements(self, hand: Hand, indices: list[int], q_open: FloatArray
+                         ) -> dict[int, pin.SE3]:
+        pin.forwardKinematics(self.model, self.data, q_open)
+        T_grasp_world = pin.updateFramePlacement(self.model, self.data,
+                                                 hand.grasp_frame_id).inverse()
+        objects = self.geometry_model.geometryObjects
+        return {i: T_grasp_world * self.data.oMi[objects[i].parentJoint] * objects[i].placement
+                for i in indices}
+
+    def _hand_blocked(self, hand: _HandModel, T_world_grasp: Pose, obstacles: list[_Body],
+                      target: list[_Body], label: str) -> str:
+        """Why the open hand alone at ``T_world_grasp`` cannot be there ('' if it can).
+
+        The hand must not touch an obstacle, and its palm must not penetrate the object.
+        """
+        T = pin.SE3(np.asarray(T_world_grasp.rotation), np.asarray(T_world_grasp.translation))
+        request = coal.CollisionRequest()
+        palm = set(hand.palm_geometries)
+        for i, T_grasp_geometry in hand.T_grasp_geometry.items():
+            M = T * T_grasp_geometry
+            origin = np.asarray(M.translation)
+            geometry = self._geometry(i)
+            radius = self._query_radius[i]
+            tf = None
+            for body in obstacles + (target if i in palm else []):
+                if body.gap(origin, radius) > 0.0:
+                    continue
+                if tf is None:
+                    tf = _transform(M)
+                if coal.collide(geometry, tf, body.geometry, body.transform, request,
+                                coal.CollisionResult()):
+                    return (f"the open hand at the {label} pose touches '{body.object}' "
+                            f"(link '{self.robot.geometry_links[i]}')")
+        return ""
+
+    def _fingertips(self, joint_ids: list[int], moved: list[list[int]]) -> list[list[int]]:
+        """The geometries of each finger's last segment (a finger joint with none below)."""
+        model = self.model
+        objects = self.geometry_model.geometryObjects
+        tips = []
+        for k, j in enumerate(joint_ids):
+            subtree = {int(i) for i in model.subtrees[j]}
+            if any(other in subtree for other in joint_ids if other != j):
+                continue  # not the last segment of its finger
+            own = [i for i in moved[k] if int(objects[i].parentJoint) == j]
+            if own:
+                tips.append(own)
+        return tips
+
+    def _envelopes(self, palm: list[int], tips: list[list[int]], q_open: FloatArray
+                   ) -> list[int]:
+        """Palm geometries whose bounding box holds most fingertips of the open hand.
+
+        Such a geometry is a safety envelope around the hand (TIAGo's ``hand_safety_box``),
+        not a palm: the object must be inside it to be grasped, so it is left out of the
+        hand's checks (the collision skill still checks it against the scene).
+        """
+        pin.forwardKinematics(self.model, self.data, q_open)
+        objects = self.geometry_model.geometryObjects
+
+        def placed(i: int) -> pin.SE3:
+            return self.data.oMi[objects[i].parentJoint] * objects[i].placement
+
+        centres = [np.mean([placed(i).act(np.asarray(_local_points(self._geometry(i))).mean(
+            axis=0)) for i in tip], axis=0) for tip in tips]
+        out = []
+        for i in palm:
+            geometry = objects[i].geometry
+            geometry.computeLocalAABB()
+            low, high = np.asarray(geometry.aabb_local.min_), np.asarray(geometry.aabb_local.max_)
+            M = placed(i)
+            inside = [bool(np.all((M.actInv(c) > low) & (M.actInv(c) < high))) for c in centres]
+            if centres and sum(inside) > len(inside) / 2:
+                out.append(i)
+        return out
+
+    def _opening(self, hand: Hand, tips: list[list[int]], q_open: FloatArray, points: Any
+                 ) -> float | None:
+        """Metres: the opening of the hand, or None when no two fingertips close together.
+
+        The largest distance, in the open hand, between the centres of two fingertip links
+        (the last segments of their fingers) that come nearer each other when the hand closes.
+        """
+        q_closed = np.array(q_open)
+        q_closed[hand.fingers.q_indices] = hand.closed
+        open_centres = [points(q_open, t).mean(axis=0) for t in tips]
+        closed_centres = [points(q_closed, t).mean(axis=0) for t in tips]
+        best = None
+        for m, n in itertools.combinations(range(len(tips)), 2):
+            before = float(np.linalg.norm(open_centres[m] - open_centres[n]))
+            after = float(np.linalg.norm(closed_centres[m] - closed_centres[n]))
+            if after < before - 1e-3:
+                best = before if best is None else max(best, before)
+        return best
+
+    def _measure_axes(self, hand: Hand, joint_ids: list[int], q: FloatArray,
+                      T_world_grasp: pin.SE3) -> FloatArray:
+        """Columns a, c, e (grasp frame) from the finger joints' axes (module docstring)."""
+        model, data = self.model, self.data
+        a = np.asarray(hand.approach_axis, dtype=float)
+        a = a / np.linalg.norm(a)
+        project = np.eye(3) - np.outer(a, a)
+        pin.computeJointJacobians(model, data, q)
+        R_grasp_world = np.asarray(T_world_grasp.rotation).T
+        revolute = np.zeros((3, 3))
+        prismatic = np.zeros((3, 3))
+        for j in joint_ids:
+            column = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)[
+                :, model.joints[j].idx_v]
+            angular, linear = R_grasp_world @ column[3:], R_grasp_world @ column[:3]
+            if np.linalg.norm(column[3:]) > 1e-9:
+                u = project @ angular
+                revolute += np.outer(u, u)
+            else:
+                u = project @ linear
+                prismatic += np.outer(u, u)
+
+        def principal(matrix: FloatArray) -> FloatArray | None:
+            values, vectors = np.linalg.eigh(matrix)
+            if values[-1] < 1e-12:
+                return None
+            v = vectors[:, -1]
+            return v if v[int(np.argmax(np.abs(v)))] > 0 else -v
+
+        wrap = principal(revolute)
+        if wrap is not None:
+            e = project @ wrap
+            e /= np.linalg.norm(e)
+            c = np.cross(e, a)
+        else:
+            motion = principal(prismatic)
+            if motion is None:  # no finger moves: any axis perpendicular to a
+                motion = np.eye(3)[int(np.argmin(np.abs(a)))]
+            c = project @ motion
+            c /= np.linalg.norm(c)
+            e = np.cross(a, c)
+        return np.column_stack([a, c, e])
+
+    def hand_axes(self, side: str) -> tuple[FloatArray, FloatArray, FloatArray, float]:
+        """The approach, closing and wrap axes of a hand (grasp frame) and its opening.
+
+        Returns:
+            ``a``, ``c``, ``e``, each shape (3,), unit, in the grasp frame (``a x c = e``),
+            and the opening in metres along ``c`` (see the module's docstring).
+        """
+        h = self._hand_model(side)
+        return h.axes[:, 0].copy(), h.axes[:, 1].copy(), h.axes[:, 2].copy(), h.opening
+
+    def _geometry(self, index: int) -> Any:
+        """The coal geometry queried for robot geometry ``index``: a mesh's convex hull."""
+        if index not in self._query_geometry:
+            geometry = self.geometry_model.geometryObjects[index].geometry
+            if hasattr(geometry, "vertices") or isinstance(geometry, coal.ConvexBase):
+                points = _local_points(geometry)
+                query = _hull(points) if len(points) >= 4 else geometry
+            else:
+                query = geometry
+                points = _local_points(geometry)
+            self._query_geometry[index] = query
+            self._query_radius[index] = float(np.max(np.linalg.norm(points, axis=1)))
+        return self._query_geometry[index]
+
+    # ---------------------------------------------------------------------------------------
+    # the world's bodies
+    def _part_geometry(self, shape: Shape) -> Any:
+        key = id(shape)
+        if key not in self._shape_geometries:
+            self._shape_geometries[key] = (shape, _shape_geometry(shape))
+        return self._shape_geometries[key][1]
+
+    def _bodies(self, state: WorldState, name: str) -> list[_Body]:
+        """The parts of object ``name`` where ``state`` has it."""
+        obj = state.scene.object(name)
+        T = state.pose(name)
+        out = []
+        for part in obj.parts:
+            T_world_part = T @ part.T_object_part
+            out.append(_make_body(name, part.name, part.shape,
+                                  self._part_geometry(part.shape), T_world_part))
+        return out
+
+    def _obstacles(self, state: WorldState, target: str, centre: FloatArray, radius: float
+                   ) -> list[_Body]:
+        """Parts of the other objects within ``radius`` of ``centre`` (bounding spheres)."""
+        out = []
+        for name in state.present_objects():
+            if name == target:
+                continue
+            for body in self._bodies(state, name):
+                if body.gap(centre, radius) <= 0.0:
+                    out.append(body)
+        return out
+
+    @staticmethod
+    def _graspable(state: WorldState, name: str) -> SceneObject:
+        obj = state.scene.object(name)  # SceneError when unknown
+        state.pose(name)  # SceneError when removed
+        if not obj.graspable:
+            why = "it is fixed" if obj.fixed else "it is not marked graspable"
+            raise GraspError(f"object '{name}' cannot be grasped: {why} in scene "
+                             f"'{state.scene.name}'")
+        return obj
+
+    # ---------------------------------------------------------------------------------------
+    # closing
+    def _hand_transforms(self, hand: _HandModel, q: FloatArray
+                       ) -> list[tuple[int, coal.Transform3s, FloatArray]]:
+        """Forward kinematics at ``q``; placements of the hand's geometries (index, tf, origin)."""
+        pin.forwardKinematics(self.model, self.data, q)
+        objects = self.geometry_model.geometryObjects
+        out = []
+        for i in hand.finger_geometries + hand.palm_geometries:
+            g = objects[i]
+            M = self.data.oMi[g.parentJoint] * g.placement
+            out.append((i, _transform(M), np.asarray(M.translation)))
+        return out
+
+    def _touches(self, indices: Sequence[int], bodies: Sequence[_Body],
+                 request: coal.CollisionRequest) -> bool:
+        """Whether any of the geometries ``indices`` (placed by the last FK) touches a body."""
+        objects = self.geometry_model.geometryObjects
+        for i in indices:
+            g = objects[i]
+            M = self.data.oMi[g.parentJoint] * g.placement
+            origin = np.asarray(M.translation)
+            geometry = self._geometry(i)
+            radius = self._query_radius[i]
+            tf = None
+            for body in bodies:
+                if body.gap(origin, radius) > 0.0:
+                    continue
+                if tf is None:
+                    tf = _transform(M)
+                result = coal.CollisionResult()
+                if coal.collide(geometry, tf, body.geometry, body.transform, request, result):
+                    return True
+        return False
+
+    def _close_fingers(self, hand: _HandModel, q: FloatArray, bodies: Sequence[_Body],
+                       step: float) -> tuple[FloatArray, list[str]]:
+        """The closing of the module's docstring, from ``q``.
+
+        Returns:
+            The configuration where it ended, and why each finger joint stopped.
+        """
+        model = self.model
+        q = np.array(q, dtype=float)
+        q_idx = hand.hand.fingers.q_indices
+        closed = hand.hand.closed
+        request = coal.CollisionRequest()
+        stopped = [""] * len(q_idx)
+        pin.forwardKinematics(model, self.data, q)
+        active = []
+        for k in range(len(q_idx)):
+            if q[q_idx[k]] == closed[k]:
+                stopped[k] = "limit"
+            elif self._touches(hand.moved[k], bodies, request):
+                stopped[k] = "blocked"
+            else:
+                active.append(k)
+        while active:
+            for k in list(active):
+                i = int(q_idx[k])
+                current = q[i]
+                target = float(closed[k])
+                nxt = current + float(np.clip(target - current, -step, step))
+                q[i] = nxt
+                pin.forwardKinematics(model, self.data, q)
+                if self._touches(hand.moved[k], bodies, request):
+                    free, hit = current, nxt
+                    for _ in range(BISECTIONS):
+                        middle = 0.5 * (free + hit)
+                        q[i] = middle
+                        pin.forwardKinematics(model, self.data, q)
+                        if self._touches(hand.moved[k], bodies, request):
+                            hit = middle
+                        else:
+                            free = middle
+                    q[i] = free
+                    stopped[k] = "contact"
+                    active.remove(k)
+                elif nxt == target:
+                    stopped[k] = "limit"
+                    active.remove(k)
+        return q, stopped
+
+    def _contacts(self, hand: _HandModel, q: FloatArray, bodies: Sequence[_Body]
+                  ) -> list[FingerContact]:
+        """The hand's links within :data:`CONTACT_TOLERANCE` of a body at ``q``."""
+        request = coal.DistanceRequest()
+        out: dict[tuple[str, str], FingerContact] = {}
+        for i, tf, origin in self._hand_transforms(hand, q):
+            geometry = self._geometry(i)
+            radius = self._query_radius[i]
+            link = self.robot.geometry_links[i]
+            for body in bodies:
+                if body.gap(origin, radius) > CONTACT_TOLERANCE:
+                    continue
+                result = coal.DistanceResult()
+                distance = coal.distance(geometry, tf, body.geometry, body.transform, request,
+                                         result)
+                if distance > CONTACT_TOLERANCE:
+                    continue
+                key = (link, body.object)
+                contact = FingerContact(link, body.object, body.part,
+                                        np.array(result.getNearestPoint2()), float(distance))
+                if key not in out or contact.distance < out[key].distance:
+                    out[key] = contact
+        return list(out.values())
+
+    def _opposition(self, contacts: Sequence[FingerContact], part: Part,
+                    T_world_part: Pose) -> float:
+        """Radians: the largest angle between contact directions on the held part."""
+        centre = np.asarray(T_world_part.translation)
+        axis = None
+        if isinstance(part.shape, Cylinder | Capsule):
+            axis = np.asarray(T_world_part.rotation)[:, 2]
+        directions = []
+        for c in contacts:
+            d = c.point - centre
+            if axis is not None:
+                d = d - float(d @ axis) * axis
+            n = float(np.linalg.norm(d))
+            if n > 1e-6:
+                directions.append((c.link, d / n))
+        best = 0.0
+        for (link_a, u), (link_b, v) in itertools.combinations(directions, 2):
+            if link_a != link_b:
+                best = max(best, math.acos(float(np.clip(u @ v, -1.0, 1.0))))
+        return best
+
+    @staticmethod
+    def _held_part(obj: SceneObject, contacts: Sequence[FingerContact]) -> Part:
+        """The graspable part most of the contacts are on (the first graspable one if none)."""
+        names = [c.part for c in contacts if c.body == obj.name]
+        graspable = [p for p in obj.parts if p.name in obj.graspable_parts] or list(obj.parts)
+        if names:
+            best = max(graspable, key=lambda p: names.count(p.name))
+            if names.count(best.name):
+                return best
+        return graspable[0]
+
+    def _closure(self, hand: _HandModel, obj: SceneObject, T_world_object: Pose,
+                 q_start: FloatArray, bodies: Sequence[_Body], step: float,
+                 part: Part | None = None) -> FingerClosure:
+        q, stopped = self._close_fingers(hand, q_start, bodies, step)
+        contacts = self._contacts(hand, q, bodies)
+        on_object = [c for c in contacts if c.body == obj.name]
+        if part is None:
+            part = self._held_part(obj, on_object)
+        opposition = self._opposition(on_object, part, T_world_object @ part.T_object_part)
+        links = {c.link for c in on_object}
+        reason = ""
+        if not on_object:
+            reason = f"no link of hand '{hand.side}' touches '{obj.name}'"
+        elif len(links) < 2:
+            reason = f"only link '{next(iter(links))}' touches '{obj.name}'"
+        elif opposition <= self.opposition_angle:
+            reason = (f"the contacts on '{obj.name}' are on one side: their directions span "
+                      f"{math.degrees(opposition):.0f} degrees, not more than "
+                      f"{math.degrees(self.opposition_angle):.0f}")
+        return FingerClosure(
+            side=hand.side, object=obj.name, joints=hand.hand.fingers.joints,
+            q_fingers=q[hand.hand.fingers.q_indices].copy(), stopped=tuple(stopped),
+            contacts=tuple((c.link, c.body) for c in contacts),
+            contact_details=tuple(contacts), opposition=opposition, grasped=not reason,
+            reason=reason)
+
+    def close(self, state: WorldState, side: str, object_name: str,
+              q: FloatArray | None = None, *, step: float | None = None) -> FingerClosure:
+        """Close hand ``side``'s fingers on an object, segment by segment, until contact.
+
+        Args:
+            state: the world (the object's pose and the scene's other bodies).
+            side: the hand.
+            object_name: the object to close on.
+            q: the configuration to close from, shape (nq,); ``state.q`` by default.
+            step: radians or metres, the closing step (:attr:`step` by default).
+
+        Returns:
+            The finger values where each joint stopped, why, the links in contact, and
+            whether the object is held (see the module's docstring for both rules).
+
+        Raises:
+            SceneError: no such object, or it was removed.
+            GraspError: the object is not graspable.
+            RobotDescriptionError: the robot has no hand ``side``.
+        """
+        hand = self._hand_model(side)
+        obj = self._graspable(state, object_name)
+        q0 = np.array(state.q if q is None else q, dtype=float)
+        if q0.shape != (self.robot.nq,):
+            raise GraspError(f"q has shape {q0.shape}; robot '{self.robot.name}' needs "
+                             f"({self.robot.nq},)")
+        step = self.step if step is None else float(step)
+        if not step > 0.0:
+            raise GraspError(f"the closing step must be positive, not {step}")
+        pin.forwardKinematics(self.model, self.data, q0)
+        grasp = pin.updateFramePlacement(self.model, self.data, hand.hand.grasp_frame_id)
+        centre = np.asarray(grasp.translation)
+        bodies = self._bodies(state, object_name)
+        bodies += self._obstacles(state, object_name, centre, hand.reach + CONTACT_TOLERANCE)
+        return self._closure(hand, obj, state.pose(object_name), q0, bodies, step)
+
+    # ---------------------------------------------------------------------------------------
+    # opening
+    def open_trajectory(self, state: WorldState, side: str) -> TimedTrajectory:
+        """A joint-space trajectory of hand ``side``'s fingers from ``state.q`` to open.
+
+        Timed by TOPP-RA to the fingers' velocity and acceleration limits; of zero duration
+        when the hand is open already.
+        """
+        hand = self.robot.hand(side)
+        start = np.asarray(state.q, dtype=float)[hand.fingers.q_indices]
+        path = np.array([start, hand.open])
+        return ToppraTiming(self.robot).rescale(hand.fingers, path)
+
+    # ---------------------------------------------------------------------------------------
+    # placements in the hand
+    def _families(self, hand: _HandModel, shape: Shape
+                  ) -> list[tuple[str, FloatArray, float]]:
+        """How a shape may lie in the hand: (family, R_grasp_part, width across c)."""
+        A = hand.axes
+        if isinstance(shape, Sphere):
+            return [("centre", np.eye(3), 2.0 * shape.radius)]
+        if isinstance(shape, Cylinder | Capsule):
+            return [("across", A.copy(), 2.0 * shape.radius)]
+        if isinstance(shape, Box):
+            out = []
+            size = np.asarray(shape.size)
+            names = "xyz"
+            for j, i in itertools.permutations(range(3), 2):  # j along a, i along c
+                k = 3 - i - j
+                # R maps box axes to hand axes: box j -> a, box i -> c, box k -> +-e
+                R = np.zeros((3, 3))
+                R[:, j], R[:, i] = A[:, 0], A[:, 1]
+                R[:, k] = A[:, 2]
+                if np.linalg.det(R) < 0:
+                    R[:, k] = -A[:, 2]
+                if size[i] > size[k] + 1e-9:  # close across the thinner of the two others
+                    continue
+                out.append((f"box:{names[j]}/{names[i]}", R, float(size[i])))
+            return out
+        return []
+
+    def placements(self, side: str, shape: Shape) -> list[HandPlacement]:
+        """Where a part of this shape and size sits in hand ``side`` to be held, best first.
+
+        Up to :attr:`placements_per_family` placements per family, none next to another on
+        the grid (see the module's docstring); an empty list when the part is too wide for
+        the hand or no placement lets the closing hold it.
+        """
+        key = (side, *_shape_key(shape))
+        if key in self._placements:
+            return self._placements[key]
+        hand = self._hand_model(side)
+        out = []
+        for family, R, width in self._families(hand, shape):
+            if width >= hand.opening:
+                continue
+            out.extend(self._search(hand, shape, family, R))
+        h = self.placement_step
+        out.sort(key=lambda p: (-p.robustness, round(p.distance / h), -len(p.contacts),
+                                -p.opposition))
+        self._placements[key] = out
+        return out
+
+    def _search(self, hand: _HandModel, shape: Shape, family: str, R_grasp_part: FloatArray
+                ) -> list[HandPlacement]:
+        """The grid search of the module's docstring for one family."""
+        h = self.placement_step
+        a, c, e = hand.axes[:, 0], hand.axes[:, 1], hand.axes[:, 2]
+        # multiples of the step: the grasp frame's own origin is on the grid
+        ts = h * np.arange(math.ceil(hand.extent_a[0] / h), math.floor(hand.extent_a[1] / h) + 1)
+        ss = h * np.arange(math.ceil(hand.extent_c[0] / h), math.floor(hand.extent_c[1] / h) + 1)
+        q_ref = np.array(self.robot.q_rest)
+        q_ref[hand.hand.fingers.q_indices] = hand.hand.open
+        pin.forwardKinematics(self.model, self.data, q_ref)
+        T_world_grasp_se3 = pin.updateFramePlacement(self.model, self.data,
+                                                     hand.hand.grasp_frame_id)
+        T_world_grasp = Pose(np.array(T_world_grasp_se3.rotation),
+                             np.array(T_world_grasp_se3.translation))
+        part = Part(shape, Pose.identity(), "part0")
+        obj = SceneObject(name="__placement__", kind="object", parts=(part,),
+                          pose=Pose.identity(), graspable=True, graspable_parts=("part0",))
+        geometry = self._part_geometry(shape)
+        request = coal.CollisionRequest()
+        margin = 0.5 * h
+        grid: dict[tuple[int, int], FingerClosure | None] = {}
+        for (it, t), (js, s) in itertools.product(enumerate(ts), enumerate(ss)):
+            p = t * a + s * c + hand.centre_e * e
+            if np.any(p < hand.sweep_low - margin) or np.any(p > hand.sweep_high + margin):
+                grid[it, js] = None
+                continue
+            T_grasp_part = Pose(R_grasp_part, p)
+            T_world_part = T_world_grasp @ T_grasp_part
+            body = _make_body("__placement__", "part0", shape, geometry, T_world_part)
+            pin.forwardKinematics(self.model, self.data, q_ref)
+            if (self._touches(hand.palm_geometries, [body], request)
+                    or self._touches(hand.finger_geometries, [body], request)):
+                grid[it, js] = None
+                continue
+            grid[it, js] = self._closure(hand, obj, T_world_part, q_ref, [body], self.step,
+                                         part)
+        ranked: list[tuple[tuple[float, int, int, float], tuple[int, int], HandPlacement]] = []
+        for (it, js), closure in grid.items():
+            if closure is None or not closure.grasped:
+                continue
+            neighbours = [grid.get((it + di, js + dj)) for di in (-1, 0, 1) for dj in (-1, 0, 1)
+                          if (di, dj) != (0, 0)]
+            robustness = sum(1 for n in neighbours if n is not None and n.grasped) / 8.0
+            links = closure.links_in_contact
+            p = ts[it] * a + ss[js] * c + hand.centre_e * e
+            # whole grid steps from the grasp frame's origin to the part (0: inside it)
+            distance = point_distance(shape, Pose(R_grasp_part, p), np.zeros(3))
+            rank = (robustness, -round(distance / h), len(links), closure.opposition)
+            ranked.append((rank, (it, js), HandPlacement(
+                side=hand.side, shape=type(shape).__name__.lower(),
+                T_grasp_part=Pose(R_grasp_part, p), family=family, robustness=robustness,
+                opposition=closure.opposition, contacts=links, distance=distance)))
+        ranked.sort(key=lambda r: r[0], reverse=True)
+        chosen: list[tuple[tuple[int, int], HandPlacement]] = []
+        for _, cell, placement in ranked:  # the best, then others not next to a chosen one
+            if all(max(abs(cell[0] - o[0]), abs(cell[1] - o[1])) > 1 for o, _ in chosen):
+                chosen.append((cell, placement))
+            if len(chosen) >= self.placements_per_family:
+                break
+        return [placement for _, placement in chosen]
+
+    # ---------------------------------------------------------------------------------------
+    # candidates in the world
+    def candidates(
+        self,
+        state: WorldState,
+        object_name: str,
+        side: str | None = None,
+        *,
+        limit: int = 4,
+        use_base: bool = False,
+        seed: int = 0,
+        include_invalid: bool = False,
+    ) -> list[GraspCandidate]:
+        """Hand poses to grasp an object from, reachable and collision-free, best first.
+
+        Args:
+            state: the world; the robot starts from ``state.q``.
+            object_name: the object to grasp (by one of its graspable parts).
+            side: the hand (``left``, ``right``), or None for any.
+            limit: stop once this many valid candidates are found, and return at most this
+                many (with ``include_invalid``, the invalid ones tried come after).
+            use_base: let the inverse kinematics move the planar base too.
+            seed: seed of the inverse kinematics' restarts.
+            include_invalid: also return the candidates that were tried and failed, with
+                their reasons.
+
+        Returns:
+            The candidates, valid ones first, ranked by :attr:`GraspCandidate.score` (see the
+            module's docstring); empty when none of those tried is valid.
+
+        Raises:
+            SceneError: no such object, or it was removed.
+            GraspError: the object is not graspable, is held already, or no graspable part
+                fits in any of the hands considered.
+            RobotDescriptionError: the robot has no hand ``side``.
+        """
+        obj = self._graspable(state, object_name)
+        holder = state.holder(object_name)
+        if holder is not None:
+            raise GraspError(f"object '{object_name}' is held by hand '{holder}' already")
+        sides = [side] if side is not None else list(self.robot.hands)
+        for s in sides:
+            self.robot.hand(s)
+        if limit < 1:
+            raise GraspError(f"limit must be at least 1, not {limit}")
+        T_world_object = state.pose(object_name)
+        parts = [p for p in obj.parts if p.name in obj.graspable_parts]
+        unsupported = [p.name for p in parts if not isinstance(p.shape, GRASPABLE_SHAPES)]
+        parts = [p for p in parts if isinstance(p.shape, GRASPABLE_SHAPES)]
+        if not parts:
+            raise GraspError(
+                f"object '{object_name}' has no graspable part of a shape the grasp skill "
+                f"handles (box, cylinder, sphere, capsule): {', '.join(unsupported)}")
+        q0 = np.array(state.q, dtype=float)
+        for s in sides:
+            hand = self.robot.hands[s]
+            q0[hand.fingers.q_indices] = hand.open
+        poses: list[_Pose] = []
+        widths = []
+        for s in sides:
+            hand_model = self._hand_model(s)
+            for part in parts:
+                found = self.placements(s, part.shape)
+                if not found:
+                    widths.append(f"part '{part.name}' in hand '{s}' (opening "
+                                  f"{hand_model.opening:.3f} m)")
+                for rank, placement in enumerate(found):
+                    poses.extend(self._poses(state, obj, T_world_object, part, s, placement,
+                                             q0, rank))
+        if not poses:
+            raise GraspError(
+                f"object '{object_name}' cannot be held by the hands tried: no placement of "
+                f"{'; '.join(widths)} lets the fingers close on it")
+        poses.sort(key=lambda x: x.cost)
+        checker = self._checker(state, object_name)
+        bodies = self._bodies(state, object_name)
+        lows, highs = obj.aabb(T_world_object)
+        middle = (lows + highs) / 2.0
+        reach = max(h.reach for h in self._hands.values()) + self.pregrasp_distance
+        obstacles = self._obstacles(state, object_name, middle,
+                                    reach + float(np.linalg.norm(highs - lows)) / 2.0)
+        valid: list[GraspCandidate] = []
+        invalid: list[GraspCandidate] = []
+        evaluated = 0
+        for pose in poses:
+            if evaluated >= self.max_evaluations or (valid and evaluated >= self.enough):
+                break
+            candidate = self._candidate(obj, pose)
+            hand_model = self._hands[candidate.side]
+            why = (self._hand_blocked(hand_model, candidate.T_world_grasp, obstacles, bodies,
+                                      "grasp")
+                   or self._hand_blocked(hand_model, candidate.T_world_pregrasp,
+                                         obstacles + bodies, [], "pre-grasp"))
+            if why:
+                if include_invalid:
+                    invalid.append(_replace(candidate, reason=why))
+                continue
+            evaluated += 1
+            checked = self._check(candidate, state, q0, checker, bodies, obstacles, use_base,
+                                  seed, include_invalid)
+            if checked.valid:
+                valid.append(checked)
+            elif include_invalid:
+                invalid.append(checked)
+            if len(valid) >= limit:
+                break
+        valid.sort(key=lambda c: -c.score)
+        out = valid[:limit]
+        if include_invalid:
+            out += invalid
+        return out
+
+    def _checker(self, state: WorldState, ignore: str) -> Any:
+        """The collision skill's checker of ``state`` less the object ``ignore``.
+
+        The last one is reused while the rest of the world (the other objects' poses, what
+        the hands hold, what was removed, the time the scene's agents move with) is the same;
+        it checks every joint, so the robot's configuration does not matter.
+        """
+        key = (id(state.scene), ignore, state.time, tuple(sorted(state.removed)),
+               tuple(sorted((side, a.object, a.T_hand_object.matrix().tobytes())
+                            for side, a in state.attachments.items())),
+               tuple((name, pose.matrix().tobytes()) for name, pose in
+                     sorted(state.object_poses.items()) if name != ignore))
+        if self._checkers and self._checkers[0][0] == key:
+            return self._checkers[0][1]
+        checker = self.collision.checker(state, ignore=[ignore])
+        self._checkers = [(key, checker, state.scene)]
+        return checker
+
+    def _shoulder(self, side: str, q: FloatArray) -> FloatArray:
+        """The world position of the first joint of the hand's arm at ``q``."""
+        hand = self.robot.hands[side]
+        first = self.model.getJointId(hand.arm.joints[0])
+        pin.forwardKinematics(self.model, self.data, q)
+        return np.array(self.data.oMi[first].translation)
+
+    def _poses(self, state: WorldState, obj: SceneObject, T_world_object: Pose, part: Part,
+               side: str, placement: HandPlacement, q0: FloatArray, rank: int
+               ) -> list[_Pose]:
+        """Candidate grasp poses of one placement on one part, with their prior costs.
+
+        ``rank`` is the placement's rank among the hand's placements for the part's shape.
+        """
+        hand = self._hand_model(side)
+        A_h = hand.axes
+        R_P = np.asarray(placement.T_grasp_part.rotation)
+        p_P = np.asarray(placement.T_grasp_part.translation)
+        T_world_part = T_world_object @ part.T_object_part
+        R_part = np.asarray(T_world_part.rotation)
+        centre = np.asarray(T_world_part.translation)
+        shoulder = self._shoulder(side, q0)
+        current = self.kinematics.hand_pose(q0, side).rotation
+        shape = part.shape
+        toward = centre - shoulder
+        toward /= max(float(np.linalg.norm(toward)), 1e-9)
+        # A_w: the hand's axes a, c, e in the world, shape (N, 3, 3); x_w: where the part's
+        # centre goes, shape (N, 3)
+        if isinstance(shape, Sphere):
+            level = np.array([toward[0], toward[1], 0.0])
+            level /= max(float(np.linalg.norm(level)), 1e-9)
+            extra = np.array([_frame_from_axis(a, roll * math.pi / 2.0)
+                              for a in (level, np.array([0.0, 0.0, -1.0])) for roll in range(4)])
+            A_w = np.concatenate([_frame_from_axis(toward, 0.0) @ _SPHERE_FRAMES, extra])
+            x_w = np.broadcast_to(centre, (len(A_w), 3))
+        elif isinstance(shape, Cylinder | Capsule):
+            slides = np.array(self._slides(obj, part, T_world_part, hand, shoulder))
+            A_w = np.broadcast_to(R_part @ _CYLINDER_TURNS @ R_P.T @ A_h,
+                                  (len(slides), len(_CYLINDER_TURNS), 3, 3)).reshape(-1, 3, 3)
+            x_w = np.repeat(centre + slides[:, None] * R_part[:, 2], len(_CYLINDER_TURNS),
+                            axis=0)
+        elif isinstance(shape, Box):
+            A_w = R_part @ _BOX_SYMMETRIES @ R_P.T @ A_h
+            x_w = np.broadcast_to(centre, (len(A_w), 3))
+        else:
+            return []
+        a_w = A_w[:, :, 0]
+        facing = a_w @ toward
+        keep = (facing >= 0.0) & (a_w[:, 2] <= 0.5)  # not from behind, nor steeply from below
+        A_w, x_w, a_w, facing = A_w[keep], x_w[keep], a_w[keep], facing[keep]
+        R = A_w @ A_h.T
+        p = x_w - R @ p_P
+        stretch = np.abs(np.linalg.norm(x_w - shoulder, axis=1) - 0.55 * hand.arm_length)
+        turn = np.arccos(np.clip((np.einsum("ij,nij->n", current, R) - 1.0) / 2.0, -1.0, 1.0))
+        cost = ((1.0 - facing) + stretch / hand.arm_length + 0.25 * turn / math.pi
+                + 0.5 * (1.0 - placement.robustness) + 0.25 * rank)
+        return [_Pose(float(cost[n]), side, part.name, placement, R[n], p[n], a_w[n])
+                for n in range(len(cost))]
+
+    def _candidate(self, obj: SceneObject, pose: _Pose) -> GraspCandidate:
+        """The unchecked candidate of a pose."""
+        return GraspCandidate(
+            side=pose.side, object=obj.name, part=pose.part,
+            T_world_grasp=Pose(pose.R, pose.p),
+            T_world_pregrasp=Pose(pose.R, pose.p - self.pregrasp_distance * pose.approach),
+            approach=np.array(pose.approach), pregrasp_distance=self.pregrasp_distance,
+            placement=pose.placement)
+
+    def _slides(self, obj: SceneObject, part: Part, T_world_part: Pose, hand: _HandModel,
+                shoulder: FloatArray) -> list[float]:
+        """Positions along a cylinder's axis to hold it at (metres from its centre)."""
+        shape = part.shape
+        assert isinstance(shape, Cylinder | Capsule)
+        usable = shape.length / 2.0 - hand.half_width_e - 0.005
+        if usable <= 0.02:
+            return [0.0]
+        u = np.asarray(T_world_part.rotation)[:, 2]
+        centre = np.asarray(T_world_part.translation)
+        wanted = []
+        T_part_object = part.T_object_part.inverse()
+        for T_object_frame in obj.frames.values():
+            local = (T_part_object @ T_object_frame).translation
+            if math.hypot(local[0], local[1]) <= shape.radius + 1e-6 and abs(local[2]) <= usable:
+                wanted.append(float(local[2]))
+        ahead = centre - shoulder
+        ahead[2] = 0.0
+        ahead /= max(float(np.linalg.norm(ahead)), 1e-9)
+        comfortable = shoulder + hand.arm_length * (0.5 * ahead - np.array([0.0, 0.0, 0.3]))
+        nearest = float(np.clip((comfortable - centre) @ u, -usable, usable))
+        step = 0.1
+        wanted += [nearest, nearest - step, nearest + step, nearest - 2 * step,
+                   nearest + 2 * step]
+        out: list[float] = []
+        for sigma in wanted:
+            sigma = float(np.clip(sigma, -usable, usable))
+            if all(abs(sigma - s) > 0.03 for s in out):
+                out.append(sigma)
+        return out
+
+    def _check(self, candidate: GraspCandidate, state: WorldState, q0: FloatArray,
+               checker: Any, bodies: Sequence[_Body], obstacles: Sequence[_Body],
+               use_base: bool, seed: int, explain: bool) -> GraspCandidate:
+        """Inverse kinematics and the collision checks of one candidate."""
+        side = candidate.side
+        result = self.kinematics.solve(side, PoseTarget(candidate.T_world_grasp), q0,
+                                       use_torso=True, use_base=use_base, seed=seed,
+                                       max_restarts=self.ik_restarts)
+        if not result.ok:
+            return _replace(candidate, reason=f"inverse kinematics: {result.reason}")
+        q = np.array(result.q)
+        joint_distance = float(np.linalg.norm(q - q0))
+        base = dict(q=q, reachable=True, joint_distance=joint_distance)
+        hit = self._penetrating_link(q, bodies)
+        if hit is not None:
+            return _replace(candidate, **base, reason=f"link '{hit}' penetrates "
+                            f"'{candidate.object}'")
+        # the fast check is conservative: the exact one decides
+        if checker.in_collision(q) and checker.exact_in_collision(q):
+            pairs = "the exact check"
+            if explain:
+                pairs = ", ".join(f"{c.first} ~ {c.second}"
+                                  for c in checker.report(q).contacts[:3])
+            return _replace(candidate, **base, reason=f"in collision: {pairs}")
+        clearance = self._clearance(q, obstacles)
+        score = (candidate.placement.robustness - candidate.placement.distance / 0.02
+                 + min(clearance, 0.05) / 0.05 - 0.1 * joint_distance)
+        return _replace(candidate, **base, collision_free=True, clearance=clearance,
+                        score=score)
+
+    def _clearance(self, q: FloatArray, obstacles: Sequence[_Body]) -> float:
+        """Metres: the robot's smallest distance at ``q`` to the bodies near the object.
+
+        :data:`CLEARANCE_CAP` when none is nearer than that.
+        """
+        pin.forwardKinematics(self.model, self.data, q)
+        objects = self.geometry_model.geometryObjects
+        request = coal.DistanceRequest()
+        best = CLEARANCE_CAP
+        for i, g in enumerate(objects):
+            M = self.data.oMi[g.parentJoint] * g.placement
+            origin = np.asarray(M.translation)
+            geometry = self._geometry(i)
+            radius = self._query_radius[i]
+            tf = None
+            for body in obstacles:
+                if body.gap(origin, radius) >= best:
+                    continue
+                if tf is None:
+                    tf = _transform(M)
+                distance = coal.distance(geometry, tf, body.geometry, body.transform, request,
+                                         coal.DistanceResult())
+                best = min(best, float(distance))
+        return best
+
+    def _penetrating_link(self, q: FloatArray, bodies: Sequence[_Body]) -> str | None:
+        """A robot link that is not a finger and penetrates the object at ``q``, or None."""
+        finger: set[int] = set()
+        for hand in self.robot.hands:
+            finger.update(self._hand_model(hand).finger_geometries)
+            finger.update(self._hand_model(hand).envelopes)
+        pin.forwardKinematics(self.model, self.data, q)
+        objects = self.geometry_model.geometryObjects
+        request = coal.CollisionRequest()
+        for i, g in enumerate(objects):
+            if i in finger:
+                continue
+            M = self.data.oMi[g.parentJoint] * g.placement
+            origin = np.asarray(M.translation)
+            self._geometry(i)
+            radius = self._query_radius[i]
+            for body in bodies:
+                if body.gap(origin, radius) > 0.0:
+                    continue
+                result = coal.CollisionResult()
+                if coal.collide(g.geometry, _transform(M), body.geometry, body.transform,
+                                request, result):
+                    return self.robot.geometry_links[i]
+        return None
+
+
+# -------------------------------------------------------------------------------------------
+# small geometry
+
+
+def _replace(candidate: GraspCandidate, **changes: Any) -> GraspCandidate:
+    return replace(candidate, **changes)
+
+
+def _rot_z(angle: float) -> FloatArray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+class _Pose(NamedTuple):
+    """A grasp pose to try: its prior cost, the hand, the part and placement, the pose."""
+
+    cost: float
+    side: str
+    part: str
+    placement: HandPlacement
+    R: FloatArray  # shape (3, 3): R_world_grasp
+    p: FloatArray  # shape (3,): the grasp frame's origin, world
+    approach: FloatArray  # shape (3,), unit, world
+
+
+def _frame_from_axis(a_w: FloatArray, roll: float) -> FloatArray:
+    """Columns a_w, c_w, e_w: a right-handed frame with first axis ``a_w``, rolled about it."""
+    helper = np.array([0.0, 0.0, 1.0]) if abs(a_w[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    c0 = np.cross(helper, a_w)
+    c0 /= np.linalg.norm(c0)
+    e0 = np.cross(a_w, c0)
+    c_w = math.cos(roll) * c0 + math.sin(roll) * e0
+    e_w = np.cross(a_w, c_w)
+    return np.column_stack([a_w, c_w, e_w])
+
+
+def _half_sphere(toward: FloatArray, count: int = 24) -> list[FloatArray]:
+    """About ``count`` unit directions over the half-sphere around ``toward``, nearest first."""
+    out = []
+    golden = math.pi * (3.0 - math.sqrt(5.0))
+    frame = _frame_from_axis(toward, 0.0)
+    for i in range(count):
+        z = 1.0 - (i + 0.5) / count  # cos of the angle from ``toward``, in (0, 1)
+        r = math.sqrt(max(0.0, 1.0 - z * z))
+        phi = i * golden
+        local = np.array([z, r * math.cos(phi), r * math.sin(phi)])
+        out.append(frame @ local)
+    return out
+
+
+_FLIP = np.diag([1.0, -1.0, -1.0])  # a half turn about x: z to -z
+_CYLINDER_TURNS = np.array([_rot_z(k * math.pi / 6.0) @ flip for k in range(12)
+                            for flip in (np.eye(3), _FLIP)])
+"""Rotations of a cylinder or capsule onto itself about its centre: every 30 degrees about
+its axis, either way up."""
+
+_BOX_SYMMETRIES = np.array([np.eye(3), _FLIP, np.diag([-1.0, 1.0, -1.0]),
+                            np.diag([-1.0, -1.0, 1.0])])
+"""The proper rotations of a box onto itself."""
+
+_SPHERE_FRAMES = np.array([_frame_from_axis(d, roll * math.pi / 2.0)
+                           for d in [np.array([1.0, 0.0, 0.0]),
+                                     *_half_sphere(np.array([1.0, 0.0, 0.0]))]
+                           for roll in range(4)])
+"""Hand axes over the half-sphere about x, four rolls each: turned onto the robot's side."""
