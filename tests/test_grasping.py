@@ -256,7 +256,7 @@ def test_a_touch_on_one_side_is_not_a_grasp(grasping, state):
     """The ball beside the gripper (along its wrap axis): one finger side alone reaches it."""
     a, c, e, _ = grasping.hand_axes("right")
     T = grasping.kinematics.hand_pose(state.q, "right")
-    state.object_poses["ball"] = Pose(np.eye(3), T.translation + T.rotation @ (0.03 * a
+    state.object_poses["ball"] = Pose(np.eye(3), T.translation + T.rotation @ (0.01 * a
                                                                                + 0.06 * e))
     closure = grasping.close(state, "right", "ball")
     assert len(closure.links_in_contact) >= 2
