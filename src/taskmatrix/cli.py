@@ -19,11 +19,20 @@ from taskmatrix.errors import InputError, TaskMatrixError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
-EXAMPLES_DIR = Path(__file__).resolve().parents[2] / "examples"
 
 
 class UsageError(InputError):
     """A command-line argument that cannot be used."""
+
+
+def resolve_scene_path(name_or_path: str) -> Path:
+    """A scene file from a path or an example name; an unknown one names ``--scene``."""
+    from taskmatrix.runtime.api import scene_path
+
+    try:
+        return scene_path(name_or_path)
+    except InputError as exc:
+        raise UsageError(exc.message, field="--scene") from exc
 
 
 def _emit(args: argparse.Namespace, payload: dict[str, Any], text: str) -> None:
@@ -31,19 +40,6 @@ def _emit(args: argparse.Namespace, payload: dict[str, Any], text: str) -> None:
         sys.stdout.write(json.dumps(payload, indent=None, sort_keys=False) + "\n")
     else:
         sys.stdout.write(text.rstrip("\n") + "\n")
-
-
-def resolve_scene_path(name_or_path: str) -> Path:
-    """A scene file from a path, or the name of an example scene (``living_room``)."""
-    p = Path(name_or_path)
-    if p.exists():
-        return p
-    candidate = EXAMPLES_DIR / "scenes" / f"{name_or_path}.yaml"
-    if candidate.exists():
-        return candidate
-    known = sorted(x.stem for x in (EXAMPLES_DIR / "scenes").glob("*.yaml"))
-    raise UsageError(f"no scene file '{name_or_path}'; example scenes: {', '.join(known)}",
-                     field="--scene")
 
 
 # -------------------------------------------------------------------------------------------

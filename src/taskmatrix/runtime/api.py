@@ -3,11 +3,27 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
+from taskmatrix.errors import SceneError
 from taskmatrix.runtime.executor import Executor, RunResult
 from taskmatrix.tasks.base import TaskProgram
 from taskmatrix.world.state import WorldState
+
+EXAMPLES_DIR = Path(__file__).resolve().parents[3] / "examples"
+
+
+def scene_path(name_or_path: str) -> Path:
+    """A scene file from a path, or the name of an example scene (``living_room``)."""
+    p = Path(name_or_path)
+    if p.exists():
+        return p
+    candidate = EXAMPLES_DIR / "scenes" / f"{name_or_path}.yaml"
+    if candidate.exists():
+        return candidate
+    known = sorted(x.stem for x in (EXAMPLES_DIR / "scenes").glob("*.yaml"))
+    raise SceneError(f"no scene file '{name_or_path}'; example scenes: {', '.join(known)}")
 
 
 @dataclass
@@ -20,14 +36,13 @@ class World:
     @staticmethod
     def load(robot: str, scene: str, *, seed: int = 0) -> World:
         """Load a bundled robot (or a profile path) into a scene file (or example name)."""
-        from taskmatrix.cli import resolve_scene_path
         from taskmatrix.robot.model import load_robot
         from taskmatrix.skills.pinocchio import make_skills
         from taskmatrix.skills.pinocchio.world import initial_state
         from taskmatrix.world.scene import load_scene
 
         r = load_robot(robot)
-        state = initial_state(r, load_scene(resolve_scene_path(scene)))
+        state = initial_state(r, load_scene(scene_path(scene)))
         return World(state, make_skills(r, seed=seed))
 
 

@@ -10,6 +10,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
 from typing import Protocol
 
 from taskmatrix.skills.body import Body
@@ -74,7 +77,7 @@ class ConfigurationChecker(Protocol):
         """
         ...
 
-    def in_collision_batch(self, qs: FloatArray) -> FloatArray:
+    def in_collision_batch(self, qs: FloatArray) -> NDArray[np.bool_]:
         """Per configuration of ``qs`` (shape (B, nq)), whether it is in collision: (B,) bool."""
         ...
 
