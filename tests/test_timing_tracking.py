@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from conftest import loadable_robots
 
+from conftest import loadable_robots
 from taskmatrix.errors import PlanningError
 from taskmatrix.robot.model import load_robot
 from taskmatrix.skills.pinocchio.timing import ToppraTiming

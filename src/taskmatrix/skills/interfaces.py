@@ -10,10 +10,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
-from typing import Protocol
 
 from taskmatrix.skills.body import Body
 from taskmatrix.skills.grasp_types import FingerClosure, GraspCandidate

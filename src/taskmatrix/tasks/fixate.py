@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from taskmatrix.tasks.base import Done, Outcome, Parameter, TaskContext, TaskProgram
@@ -34,14 +36,48 @@ def target_point(ctx: TaskContext, target: str | list) -> FloatArray:
     return (np.asarray(lo) + np.asarray(hi)) / 2
 
 
+TURN_FROM = np.radians(60.0)
+"""Radians: a target whose bearing is farther than this from the base's heading makes the
+base turn toward it."""
+TURN_UNTIL = np.radians(5.0)
+"""Radians: once the base turns toward the target, it turns until the target's bearing is
+within this of the base's heading (the head back near its middle)."""
+LOCKED = np.radians(1.0)
+"""Radians: a view error the head alone should close; beyond it, at a joint limit, the base
+turns."""
+RETURN_RATE = 2.0
+"""1/s: how fast the head's redundant joints are drawn back to where they were when the
+fixation started (in the null space of the gaze)."""
+NEAR = 1.0
+"""Metres: objects farther than this from every robot frame (the base on the floor, the
+hands, the head) are left out of fixation's collision check: nothing the head or a turn of
+the base moves reaches them within a tick."""
+
+
 class Fixate(TaskProgram):
     """Point the head's view axis at ``target`` every tick, turning the base when the head
-    alone cannot (paper §IV-C 5, Fig. 5); a moving target is tracked.
+    alone should not (paper §IV-C 5, Fig. 5); a moving target is tracked.
 
-    Each tick the head moves by a damped least-squares step on the view frame's angular
-    Jacobian, within the head's velocity limits; when the target lies beyond what the head
-    can turn to, the base turns toward it too (with ``turn_base``). Runs until terminated,
-    or for ``duration`` seconds.
+    Each tick, in this order:
+
+    - the base (with ``turn_base``, on a robot with a mobile base) turns toward the target's
+      bearing, within its velocity limit, while it is *turning*: it starts when the bearing
+      is more than :data:`TURN_FROM` off the base's heading, or when the head is at a joint
+      limit with the view more than :data:`LOCKED` off the target; it stops once the
+      bearing is within :data:`TURN_UNTIL` of the heading;
+    - the head moves by damped least-squares steps (three within the tick, for a tight
+      lock) on the view frame's angular Jacobian, less its part about the view axis (a roll
+      about it changes nothing seen), each within the head's velocity and joint limits, so
+      it makes up for the base's turn in the same tick; a head with more joints than the
+      gaze needs has them drawn back, in the gaze's null space, to where they were when the
+      fixation started (:data:`RETURN_RATE`);
+    - the new configuration is checked for collision (the collision skill, the world as it
+      is, less what is farther than :data:`NEAR`): if it collides, the head's step alone is
+      taken if it is clear, else the base's turn alone, else nothing (``blocked`` in the
+      result). Fixation never moves into collision.
+
+    Runs until terminated, or for ``duration`` seconds; the result gives the final view
+    error in degrees.
     """
 
     task_name = "fixate"
@@ -75,7 +111,15 @@ class Fixate(TaskProgram):
 
     def on_start(self, ctx: TaskContext) -> Outcome:
         """Nothing to plan: fixation is reactive."""
+        assert ctx.body.head is not None  # checked by check_world
+        self.head = ctx.body.group_indices(ctx.body.head)
+        self.home = ctx.state.q[self.head].copy()
         self.elapsed = 0.0
+        self.turning = False
+        self.at_limit = False  # the head at a joint limit after the last look
+        self.error = 0.0  # radians, the view error after the last look
+        self.blocked = False  # a step was not taken: it would have collided
+        self._checker_key: tuple | None = None
         return self._look(ctx)
 
     def on_step(self, ctx: TaskContext) -> Outcome:
@@ -84,16 +128,72 @@ class Fixate(TaskProgram):
         outcome = self._look(ctx)
         if outcome is None and self.params["duration"] is not None \
                 and self.elapsed >= self.params["duration"] - 1e-9:
-            return Done({"error_deg": round(float(np.degrees(self.error)), 3)})
+            return Done({"error_deg": round(float(np.degrees(self.error)), 3),
+                         "blocked": self.blocked})
         return outcome
 
+    # -- one tick ---------------------------------------------------------------------------
     def _look(self, ctx: TaskContext) -> Outcome:
-        body = ctx.body
-        head = body.group_indices(body.head or "")
         point = target_point(ctx, self.params["target"])
-        q = ctx.state.q
+        q0 = ctx.state.q.copy()
+        turn = self._base_turn(ctx, q0, point)
+        q_turned = q0.copy()
+        if turn:
+            q_turned[self._yaw(ctx)] += turn
+        head, at_limit = self._head_step(ctx, q_turned, point)
+        tries = [(turn, head, at_limit)]
+        if turn:
+            alone, alone_limit = self._head_step(ctx, q0, point)
+            tries += [(0.0, alone, alone_limit), (turn, q0[self.head], False)]
+        q, limit, taken = q0, False, -1
+        for k, (turn_k, head_k, limit_k) in enumerate(tries):
+            q_k = q0.copy()
+            if turn_k:
+                q_k[self._yaw(ctx)] += turn_k
+            q_k[self.head] = head_k
+            if not self._collides(ctx, q_k):
+                q, limit, taken = q_k, limit_k, k
+                break
+        self.blocked = self.blocked or taken != 0
+        ctx.state.q[:] = q
+        ctx.skills.kinematics.update(ctx.state)
+        self.at_limit = limit
+        self.error = view_error(ctx, point)
+        return None
+
+    def _yaw(self, ctx: TaskContext) -> int:
+        assert ctx.body.base is not None
+        return int(ctx.body.group_indices(ctx.body.base)[2])
+
+    def _base_turn(self, ctx: TaskContext, q: FloatArray, point: FloatArray) -> float:
+        """This tick's turn of the base, radians (see the class docstring)."""
+        body = ctx.body
+        if not self.params["turn_base"] or body.base is None:
+            return 0.0
+        x, y, yaw = q[body.group_indices(body.base)]
+        bearing = float(np.arctan2(point[1] - y, point[0] - x) - yaw)
+        bearing = float(np.arctan2(np.sin(bearing), np.cos(bearing)))
+        if not self.turning and (abs(bearing) > TURN_FROM
+                                 or (self.at_limit and self.error > LOCKED)):
+            self.turning = True
+        if self.turning and abs(bearing) <= TURN_UNTIL:
+            self.turning = False
+        if not self.turning:
+            return 0.0
+        rate = body.velocity_limits[self._yaw(ctx)] if body.velocity_limits is not None \
+            else 1.0
+        return float(np.clip(bearing, -rate * ctx.dt, rate * ctx.dt))
+
+    def _head_step(self, ctx: TaskContext, q_start: FloatArray, point: FloatArray
+                   ) -> tuple[FloatArray, bool]:
+        """The head's values after this tick's gaze steps from ``q_start``, and whether a
+        joint limit stopped one of them.
+        """
+        body = ctx.body
+        head = self.head
+        q = q_start.copy()
         kin = ctx.skills.kinematics
-        gain = self.params["gain"]
+        fraction = float(np.clip(self.params["gain"] * ctx.dt, 0.0, 1.0))
         vmax = body.velocity_limits[head] if body.velocity_limits is not None else None
         lower = body.lower[head] if body.lower is not None else None
         upper = body.upper[head] if body.upper is not None else None
@@ -104,28 +204,50 @@ class Fixate(TaskProgram):
             d = point - T.translation
             d = d / max(float(np.linalg.norm(d)), 1e-9)
             e = np.cross(axis, d)
-            J = kin.jacobian(q, "head.view", body.head)[3:]
-            dq = J.T @ np.linalg.solve(J @ J.T + 1e-4 * np.eye(3), e)
-            step = np.clip(gain * ctx.dt, 0.0, 1.0) * dq
+            across = np.eye(3) - np.outer(axis, axis)  # a roll about the view axis is free
+            J = across @ kin.jacobian(q, "head.view", body.head)[3:]
+            J_pinv = J.T @ np.linalg.inv(J @ J.T + 1e-4 * np.eye(3))
+            back = (RETURN_RATE * ctx.dt / 3.0) * (self.home - q[head])
+            dq = fraction * (J_pinv @ e) + (np.eye(len(head)) - J_pinv @ J) @ back
             if vmax is not None:
-                step = np.clip(step, -vmax * ctx.dt, vmax * ctx.dt)
-            wanted = q[head] + step
+                dq = np.clip(dq, -vmax * ctx.dt, vmax * ctx.dt)
+            wanted = q[head] + dq
             if lower is not None and upper is not None:
                 clipped = np.clip(wanted, lower, upper)
                 at_limit = at_limit or bool(np.any(np.abs(clipped - wanted) > 1e-12))
                 wanted = clipped
             q[head] = wanted
-        kin.update(ctx.state)
-        self.error = view_error(ctx, point)
-        if (self.params["turn_base"] and body.base is not None and at_limit
-                and self.error > np.radians(1.0)):
-            # the head alone cannot: the base turns toward the target's bearing
-            base = body.group_indices(body.base)
-            bearing = np.arctan2(point[1] - q[base[1]], point[0] - q[base[0]])
-            turn = float(np.arctan2(np.sin(bearing - q[base[2]]), np.cos(bearing - q[base[2]])))
-            limit = (body.velocity_limits[base[2]] if body.velocity_limits is not None
-                     else 1.0) * ctx.dt
-            q[base[2]] += float(np.clip(turn, -limit, limit))
-            kin.update(ctx.state)
-            self.error = view_error(ctx, point)
-        return None
+        return q[head], at_limit
+
+    # -- collision ----------------------------------------------------------------------------
+    def _checker(self, ctx: TaskContext) -> Any:
+        """The collision skill's checker of the world as it is now, less the objects farther
+        than :data:`NEAR` (every joint moves in it, so the robot's configuration does not
+        matter); made again when what it holds changes.
+        """
+        state = ctx.state
+        points = [np.asarray(p.translation) for p in state.frames.values()]
+        if ctx.body.base is not None:
+            x, y, _ = state.q[ctx.body.group_indices(ctx.body.base)]
+            points.append(np.array([x, y, state.scene.floor_height]))
+        near: list[str] = []
+        far: list[str] = []
+        for name in state.present_objects():
+            if state.holder(name) is not None:
+                continue
+            lo, hi = state.scene.object(name).aabb(state.object_poses[name])
+            gaps = [float(np.linalg.norm(np.maximum(0.0, np.maximum(lo - p, p - hi))))
+                    for p in points]
+            (near if not points or min(gaps) <= NEAR else far).append(name)
+        key = (id(state.scene), tuple(sorted(state.removed)), tuple(far),
+               tuple(sorted((s, a.object, a.T_hand_object.matrix().tobytes())
+                            for s, a in state.attachments.items())),
+               tuple((n, state.object_poses[n].matrix().tobytes()) for n in near))
+        if self._checker_key != key:
+            self._checker_key = key
+            self._world_checker = ctx.skills.collision.checker(state, ignore=far)
+        return self._world_checker
+
+    def _collides(self, ctx: TaskContext, q: FloatArray) -> bool:
+        checker = self._checker(ctx)
+        return bool(checker.in_collision(q) and checker.exact_in_collision(q))

@@ -11,6 +11,14 @@ from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, T
 from taskmatrix.tasks.motion import Follower
 from taskmatrix.world.state import Attachment
 
+REACH_TOLERANCE = 0.05
+"""Metres: how far a hand's grasp frame may be from the object's graspable part for the
+grasp to start. Looser than :class:`~taskmatrix.conditions.graspable.Graspable`'s default
+(2 cm): the grasp skill may place a part off the grasp frame (on G1 a tennis ball's surface
+sits 2.3 cm from it). Whether the fingers hold the object is decided by the closing itself,
+which fails the task when they do not.
+"""
+
 
 class Grasp(TaskProgram):
     """Close ``hand`` on ``object``: each segment of each finger moves toward its closed
@@ -18,8 +26,8 @@ class Grasp(TaskProgram):
     move there and the object is held: it moves with the hand from then on.
 
     Returns at once when ``grasping(object)`` holds. Precondition: ``graspable(object,
-    hand)`` (the hand is where it can grasp); a closing that does not hold the object from
-    opposing sides fails, naming the links that touched.
+    hand)`` within :data:`REACH_TOLERANCE` (the hand is where it can grasp); a closing
+    that does not hold the object from opposing sides fails, naming the links that touched.
     """
 
     task_name = "grasp"
@@ -38,21 +46,23 @@ class Grasp(TaskProgram):
             return f"{ctx.body.name} has no {hand} hand"
         return None
 
-    def _side(self, ctx: TaskContext) -> str:
+    def _side(self, ctx: TaskContext) -> str | None:
+        """The hand to close: the one asked for, else the first free hand placed for a
+        grasp (None when none is).
+        """
         if self.params["hand"] != "auto":
             return str(self.params["hand"])
-        best = None
         for side in sorted(ctx.body.hands):
-            r = Graspable(self.params["object"], side).evaluate(ctx.state, ctx.body)
-            if r and best is None:
-                best = side
-        return best or sorted(ctx.body.hands)[0]
+            if Graspable(self.params["object"], side, REACH_TOLERANCE).evaluate(ctx.state,
+                                                                              ctx.body):
+                return side
+        return None
 
     def preconditions(self, ctx: TaskContext) -> list:
         """The hand is where it can grasp (unless the object is held already)."""
         if Grasping(self.params["object"]).evaluate(ctx.state, ctx.body):
             return []
-        return [Graspable(self.params["object"], self._side(ctx))]
+        return [Graspable(self.params["object"], self._side(ctx), REACH_TOLERANCE)]
 
     def resources(self, ctx: TaskContext) -> frozenset[str]:
         """The fingers."""
@@ -63,7 +73,9 @@ class Grasp(TaskProgram):
         obj = self.params["object"]
         if Grasping(obj).evaluate(ctx.state, ctx.body):
             return Done({"already": "grasping"})
-        self.side = self._side(ctx)
+        side = self._side(ctx)
+        assert side is not None  # the precondition holds
+        self.side = side
         try:
             closure = ctx.skills.grasping.close(ctx.state, self.side, obj)
         except GraspError as exc:

@@ -7,7 +7,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from taskmatrix.skills.types import Plan, TimedTrajectory
-from taskmatrix.tasks.base import TaskContext
+from taskmatrix.tasks.base import Fail, TaskContext
+from taskmatrix.world.pose import FloatArray
+from taskmatrix.world.state import WorldState
 
 
 class Follower:
@@ -43,6 +45,65 @@ class Follower:
         return True
 
 
-def timed(ctx: TaskContext, plan: Plan, speed_factor: float | None = None) -> TimedTrajectory:
-    """The planned path of ``plan`` in time, at the robot's limits."""
-    return ctx.skills.timing.rescale(plan.group, plan.path, speed_factor=speed_factor)
+DENSE_STEP = 0.02
+"""Radians (or metres), max-norm: the step a path is cut into when its first timing leaves
+the checked path (the spline through a few far waypoints may cut a corner)."""
+
+
+def timed(ctx: TaskContext, plan: Plan, *, state: WorldState | None = None,
+          ignore: Sequence[str] = (), speed_factor: float | None = None
+          ) -> TimedTrajectory | Fail:
+    """The planned path of ``plan`` in time, at the robot's limits, checked for collision
+    (see :func:`timed_path`); ``state`` is the world it starts in (``ctx.state`` if None).
+    """
+    return timed_path(ctx, plan.group, plan.path, state=state or ctx.state, ignore=ignore,
+                      speed_factor=speed_factor)
+
+
+def timed_path(ctx: TaskContext, group: str, path: FloatArray, *, state: WorldState,
+               ignore: Sequence[str] = (), speed_factor: float | None = None
+               ) -> TimedTrajectory | Fail:
+    """A joint-space path (shape (N, k)) of ``group`` in time, checked for collision.
+
+    The timing skill interpolates the waypoints by a spline, which need not stay on the
+    straight segments the planner checked; so every sample of the timed trajectory is
+    checked in ``state``'s world (``ignore``: objects left out) with the collision skill
+    (the fast check, the exact one where it doubts). When a sample collides, the path is
+    cut into steps of :data:`DENSE_STEP` and timed again, which keeps the spline on the
+    segments; a failure names the pair when that collides too.
+    """
+    waypoints = np.asarray(path, dtype=float)
+    problem = ""
+    for attempt in range(2):
+        if attempt:
+            waypoints = densify(waypoints, DENSE_STEP)
+        trajectory = ctx.skills.timing.rescale(group, waypoints, speed_factor=speed_factor)
+        found = collision_of(ctx, state, trajectory, ignore)
+        if found is None:
+            return trajectory
+        problem = found
+    return Fail(f"the timed trajectory of '{group}' collides: {problem}")
+
+
+def densify(waypoints: FloatArray, max_step: float) -> FloatArray:
+    """The polyline through ``waypoints`` (N, k), cut into steps of at most ``max_step``."""
+    out = [waypoints[0]]
+    for a, b in zip(waypoints[:-1], waypoints[1:], strict=True):
+        n = max(1, int(np.ceil(float(np.max(np.abs(b - a))) / max_step)))
+        out.extend(a + (b - a) * (i / n) for i in range(1, n + 1))
+    return np.asarray(out)
+
+
+def collision_of(ctx: TaskContext, state: WorldState, trajectory: TimedTrajectory,
+                 ignore: Sequence[str] = ()) -> str | None:
+    """The first pair in collision along ``trajectory``'s samples at time ``t``, or None."""
+    checker = ctx.skills.collision.checker(state, group=trajectory.group, ignore=list(ignore))
+    idx = ctx.body.group_indices(trajectory.group)
+    qs = np.repeat(np.asarray(state.q, dtype=float)[None], len(trajectory.positions), axis=0)
+    qs[:, idx] = trajectory.positions
+    for i in np.flatnonzero(checker.in_collision_batch(qs)):
+        if checker.exact_in_collision(qs[i]):
+            contacts = checker.report(qs[i]).contacts[:2]
+            pairs = ", ".join(f"{c.first} ~ {c.second}" for c in contacts)
+            return f"{pairs} at {float(trajectory.times[i]):.2f} s"
+    return None

@@ -107,8 +107,11 @@ class Position(TaskProgram):
         if not plan.ok:
             return Fail(f"cannot lift {self._names()[0]} off {', '.join(supports)}: "
                         f"{plan.reason}")
+        trajectory = timed(ctx, plan, ignore=supports)
+        if isinstance(trajectory, Fail):
+            return trajectory
         self.lifting = True
-        self.follower = Follower(ctx, [timed(ctx, plan)])
+        self.follower = Follower(ctx, [trajectory])
         return None
 
     def _frame_pose(self, ctx: TaskContext) -> tuple[Pose, Pose]:
@@ -152,7 +155,10 @@ class Position(TaskProgram):
                                        time_budget=self.params["time_budget"])
         if not plan.ok:
             return Fail(f"no collision-free path to target {self.reached + 1}: {plan.reason}")
-        self.follower = Follower(ctx, [timed(ctx, plan)])
+        trajectory = timed(ctx, plan)
+        if isinstance(trajectory, Fail):
+            return trajectory
+        self.follower = Follower(ctx, [trajectory])
         return None
 
     def on_step(self, ctx: TaskContext) -> Outcome:

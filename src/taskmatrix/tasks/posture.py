@@ -1,4 +1,4 @@
-"""``posture(chain, name)``: go to a named posture, collision-free."""
+"""``posture(chain, posture)``: go to a named posture, collision-free."""
 
 from __future__ import annotations
 
@@ -9,16 +9,17 @@ from taskmatrix.tasks.motion import Follower, timed
 
 
 class Posture(TaskProgram):
-    """Move ``chain`` (a group) to the values posture ``name`` gives its joints.
+    """Move ``chain`` (a group) to the values the named ``posture`` gives its joints.
 
     The values live with the robot (SRDF group states, the profile's postures), so the same
     call works on any robot that names the posture. Completes at once when already there.
+    (The parameter is ``posture``, not ``name``: ``name`` is every program's instance name.)
     """
 
     task_name = "posture"
     parameters = {
         "chain": Parameter((str,), required=True, help="the group to move, e.g. right_arm_torso"),
-        "name": Parameter((str,), required=True, help="the posture, e.g. arms_rest"),
+        "posture": Parameter((str,), required=True, help="the posture, e.g. arms_rest"),
         "time_budget": Parameter((float,), default=2.0, help="planning seconds"),
     }
 
@@ -28,8 +29,8 @@ class Posture(TaskProgram):
         if self.params["chain"] not in body.groups:
             return (f"{body.name} has no group '{self.params['chain']}'; known: "
                     f"{', '.join(sorted(body.groups))}")
-        if self.params["name"] not in body.postures:
-            return (f"{body.name} has no posture '{self.params['name']}'; known: "
+        if self.params["posture"] not in body.postures:
+            return (f"{body.name} has no posture '{self.params['posture']}'; known: "
                     f"{', '.join(sorted(body.postures))}")
         return None
 
@@ -41,7 +42,7 @@ class Posture(TaskProgram):
         """Plan to the posture."""
         chain = self.params["chain"]
         idx = ctx.body.group_indices(chain)
-        p_idx, p_val = ctx.body.postures[self.params["name"]]
+        p_idx, p_val = ctx.body.postures[self.params["posture"]]
         goal = ctx.state.q[idx].copy()
         where = {int(i): k for k, i in enumerate(idx)}
         touched = 0
@@ -50,15 +51,18 @@ class Posture(TaskProgram):
                 goal[where[int(i)]] = v
                 touched += 1
         if touched == 0:
-            return Fail(f"posture '{self.params['name']}' sets no joint of '{chain}'")
+            return Fail(f"posture '{self.params['posture']}' sets no joint of '{chain}'")
         if np.max(np.abs(goal - ctx.state.q[idx])) < 1e-6:
             return Done()
         ctx.planning_started(self)
         plan = ctx.skills.planner.plan(ctx.state, chain, goal,
                                        time_budget=self.params["time_budget"])
         if not plan.ok:
-            return Fail(f"no path to '{self.params['name']}': {plan.reason}")
-        self.follower = Follower(ctx, [timed(ctx, plan)])
+            return Fail(f"no path to '{self.params['posture']}': {plan.reason}")
+        trajectory = timed(ctx, plan)
+        if isinstance(trajectory, Fail):
+            return trajectory
+        self.follower = Follower(ctx, [trajectory])
         return None
 
     def on_step(self, ctx: TaskContext) -> Outcome:

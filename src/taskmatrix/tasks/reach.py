@@ -8,9 +8,9 @@ from taskmatrix.conditions.grasping import Grasping
 from taskmatrix.errors import GraspError, SceneError
 from taskmatrix.skills.grasp_types import GraspCandidate
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
-from taskmatrix.tasks.approach import find_approach
+from taskmatrix.tasks.approach import Approach, find_approach
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
-from taskmatrix.tasks.motion import Follower, timed
+from taskmatrix.tasks.motion import Follower, timed, timed_path
 from taskmatrix.world.pose import Pose
 from taskmatrix.world.state import WorldState
 
@@ -21,12 +21,24 @@ class Reach(TaskProgram):
     """Drive the robot from where it is to a configuration from which ``hand`` can grasp
     ``target`` (an object), or to a pose (``{xyz: [...], rpy: [...]}``) of the hand.
 
-    The grasp skill proposes hand poses (with ``hand: auto``, for both hands, the best
-    first); the planner finds a collision-free path of the arm and torso to the pre-grasp
-    pose, and the hand then moves straight in along its approach, the object left out of
-    the collision check only for those last centimetres. Returns at once when
-    ``grasping(target)`` holds. Covers the MTM-1 reach cases A, B and D (a fixed, a
-    varying or a small object); not C (search and select) nor E (an indefinite location).
+    The grasp skill proposes hand poses (with ``hand: auto``, for both hands), best first.
+    Each is tried in turn until one can be planned:
+
+    - the grasp skill's closing, simulated there, must hold the object (so that ``grasp``
+      will succeed where the reach ends);
+    - a straight approach must be clear (:func:`~taskmatrix.tasks.approach.find_approach`):
+      the hand moves straight in from the pre-grasp, the object left out of the collision
+      check for those last centimetres only;
+    - with ``use_base``, the base walks first (one walk, planned to all the approaches'
+      base poses at once), the arms as they are;
+    - the planner finds a collision-free path of the arm and torso to the pre-grasp, the
+      object in the check;
+    - every timed trajectory is checked for collision again, sample by sample
+      (:func:`~taskmatrix.tasks.motion.timed_path`).
+
+    A failure names, candidate by candidate, why each was given up. Returns at once when
+    ``grasping(target)`` holds. Covers the MTM-1 reach cases A, B and D (a fixed, a varying
+    or a small object); not C (search and select) nor E (an indefinite location).
     """
 
     task_name = "reach"
@@ -34,7 +46,8 @@ class Reach(TaskProgram):
         "target": Parameter((str, dict), required=True,
                             help="an object name, or a hand pose {xyz, rpy}"),
         "hand": Parameter((str,), default="auto", choices=HANDS, help="left, right or auto"),
-        "use_base": Parameter((bool,), default=False, help="let the base move too"),
+        "use_base": Parameter((bool,), default=False,
+                              help="walk first to where the hand can grasp"),
         "time_budget": Parameter((float,), default=2.0, help="planning seconds"),
     }
 
@@ -81,70 +94,173 @@ class Reach(TaskProgram):
             return Fail(f"no grasp of {target}: {exc}")
         if not candidates:
             return Fail(f"no reachable, collision-free grasp of {target}")
-        reasons = []
+        return self._plan_candidates(ctx, candidates)
+
+    def _plan_candidates(self, ctx: TaskContext, candidates: list[GraspCandidate]) -> Outcome:
+        """The first candidate, best first, with a clear straight approach and a
+        collision-free path to its pre-grasp (after a walk, with ``use_base``).
+        """
+        use_base = bool(self.params["use_base"]) and ctx.body.base is not None
+        reasons: list[str] = []
+        options: list[tuple[int, GraspCandidate, Approach]] = []
         for n, cand in enumerate(candidates, start=1):
-            outcome = self._plan_grasp(ctx, cand)
-            if outcome is None:
-                self.side = cand.side
+            group = ctx.body.hands[cand.side].arm_torso
+            loose = self._loose(ctx, cand, use_base)
+            if loose:
+                reasons.append(f"candidate {n} ({cand.side} hand): closing the fingers there "
+                               f"would not hold {cand.object}: {loose}")
+                continue
+            approach = find_approach(ctx, ctx.state, group, cand, use_base=use_base)
+            if isinstance(approach, str):
+                reasons.append(f"candidate {n} ({cand.side} hand): no straight approach: "
+                               f"{approach}")
+                continue
+            if use_base:
+                options.append((n, cand, approach))
+                continue
+            failed = self._plan_arm(ctx, ctx.state, [], cand.side, approach)
+            if failed is None:
                 return None
-            reasons.append(f"candidate {n} ({cand.side} hand): {outcome.reason}")
-        return Fail(f"no collision-free path to a grasp of {target}: " + "; ".join(reasons))
+            reasons.append(f"candidate {n} ({cand.side} hand): {failed.reason}")
+        if options:
+            failed = self._walk_then_plan(ctx, options, reasons)
+            if failed is None:
+                return None
+            reasons.append(failed.reason)
+        return Fail(f"no collision-free path to a grasp of {self.params['target']}: "
+                    + "; ".join(reasons))
+
+    @staticmethod
+    def _loose(ctx: TaskContext, cand: GraspCandidate, use_base: bool) -> str:
+        """Why the grasp skill's closing, simulated at the candidate's configuration, would
+        not hold the object (empty when it would): the reach goes only where ``grasp``
+        will succeed.
+        """
+        moving = list(ctx.body.group_indices(ctx.body.hands[cand.side].arm_torso))
+        if use_base and ctx.body.base is not None:
+            moving += list(ctx.body.group_indices(ctx.body.base))
+        there = ctx.state.copy()
+        there.q[moving] = np.asarray(cand.q)[moving]
+        ctx.skills.kinematics.update(there)
+        closure = ctx.skills.grasping.close(there, cand.side, cand.object)
+        return "" if closure.grasped else closure.reason or "it does not hold"
+
+    def _walk_then_plan(self, ctx: TaskContext, options: list[tuple[int, GraspCandidate,
+                                                                     Approach]],
+                        reasons: list[str]) -> Fail | None:
+        """With ``use_base``: one walk, planned to all the approaches' base poses at once (a
+        goal set: the planner connects to whichever it can), then the arm; the approaches
+        that stand where the walk ends are tried first, the others each with its own walk.
+        """
+        assert ctx.body.base is not None
+        idx = ctx.body.group_indices(ctx.body.base)
+        here = ctx.state.q[idx]
+        bases = [np.asarray(a.q_pregrasp)[idx] for _, _, a in options]
+        away = [b for b in bases if float(np.max(np.abs(b - here))) >= 1e-6]
+        walks: list[tuple[np.ndarray, list[TimedTrajectory], WorldState]] = [
+            (here, [], ctx.state)]
+        if away:
+            found = self._walk_to(ctx, away)
+            if isinstance(found, Fail):
+                if len(away) == len(bases):
+                    return found
+            else:
+                walks.append(found)
+
+        def walk_for(base: np.ndarray) -> tuple[list[TimedTrajectory], WorldState] | Fail:
+            for reached, walk, after in walks:
+                if np.allclose(base, reached, atol=1e-9):
+                    return walk, after
+            found = self._walk_to(ctx, [base])
+            if isinstance(found, Fail):
+                return found
+            walks.append(found)
+            return found[1], found[2]
+
+        known = [reached for reached, _, _ in walks]
+        order = sorted(range(len(options)), key=lambda k: not any(
+            np.allclose(bases[k], r, atol=1e-9) for r in known))
+        for k in order:
+            n, cand, approach = options[k]
+            walked = walk_for(bases[k])
+            if isinstance(walked, Fail):
+                reasons.append(f"candidate {n} ({cand.side} hand): {walked.reason}")
+                continue
+            walk, after = walked
+            failed = self._plan_arm(ctx, after, walk, cand.side, approach)
+            if failed is None:
+                return None
+            reasons.append(f"candidate {n} ({cand.side} hand): {failed.reason}")
+        return Fail("no candidate left")
+
+    def _walk_to(self, ctx: TaskContext, bases: list[np.ndarray]
+                 ) -> tuple[np.ndarray, list[TimedTrajectory], WorldState] | Fail:
+        """The base's path to one of ``bases`` (x, y, yaw each), the arms as they are: where
+        it ends, the trajectory, and the world as it will be then.
+        """
+        assert ctx.body.base is not None
+        idx = ctx.body.group_indices(ctx.body.base)
+        plan = ctx.skills.planner.plan(ctx.state, ctx.body.base, bases,
+                                       time_budget=self.params["time_budget"])
+        if not plan.ok or plan.q_goal is None:
+            return Fail(f"no path for the base: {plan.reason}")
+        trajectory = timed(ctx, plan)
+        if isinstance(trajectory, Fail):
+            return trajectory
+        reached = np.asarray(plan.q_goal)[idx]
+        after = ctx.state.copy()
+        after.q[idx] = reached
+        return reached, [trajectory], after
+
+    def _plan_arm(self, ctx: TaskContext, state: WorldState, walk: list[TimedTrajectory],
+                  side: str, approach: Approach) -> Fail | None:
+        """A collision-free path of the arm and torso from ``state`` to the pre-grasp, the
+        object in the check, then the straight approach; None when all is planned.
+        """
+        plan = ctx.skills.planner.plan(state, approach.group, approach.q_pregrasp,
+                                       time_budget=self.params["time_budget"])
+        if not plan.ok:
+            return Fail(plan.reason)
+        to_pregrasp = timed(ctx, plan, state=state)
+        if isinstance(to_pregrasp, Fail):
+            return to_pregrasp
+        straight_in = timed_path(ctx, approach.group, approach.path, state=state,
+                                 ignore=[approach.object])
+        if isinstance(straight_in, Fail):
+            return straight_in
+        trajectories = [*walk, to_pregrasp, straight_in]
+        self.side = side
+        self.follower = Follower(ctx, trajectories)
+        return None
 
     def _reach_pose(self, ctx: TaskContext, target: dict) -> Outcome:
         side = self.params["hand"]
         pose = Pose.from_xyz_rpy(target.get("xyz", (0, 0, 0)), target.get("rpy", (0, 0, 0)))
+        use_base = bool(self.params["use_base"]) and ctx.body.base is not None
         res = ctx.skills.kinematics.solve(side, PoseTarget(pose), ctx.state.q,
-                                          use_base=self.params["use_base"])
+                                          use_base=use_base)
         if not res.ok:
             return Fail(f"the {side} hand cannot reach that pose: {res.reason}")
-        self.side = side
-        walk, state = self._walk(ctx, res.q)
-        if isinstance(walk, Fail):
-            return walk
+        walk: list[TimedTrajectory] = []
+        state = ctx.state
+        if use_base:
+            assert ctx.body.base is not None
+            base = np.asarray(res.q)[ctx.body.group_indices(ctx.body.base)]
+            if float(np.max(np.abs(base - state.q[ctx.body.group_indices(ctx.body.base)]))) \
+                    >= 1e-6:
+                found = self._walk_to(ctx, [base])
+                if isinstance(found, Fail):
+                    return found
+                _, walk, state = found
         group = ctx.body.hands[side].arm_torso
         plan = ctx.skills.planner.plan(state, group, res.q, time_budget=self.params["time_budget"])
         if not plan.ok:
             return Fail(plan.reason)
-        self.follower = Follower(ctx, walk + [timed(ctx, plan)])
-        return None
-
-    def _walk(self, ctx: TaskContext, q_goal: np.ndarray
-              ) -> tuple[list[TimedTrajectory] | Fail, WorldState]:
-        """With ``use_base``: the base's path to where ``q_goal`` has it, arms as they are
-        (the reach walks first, then moves the arm), and the world as it will be then.
-        """
-        base = ctx.body.base
-        if not self.params["use_base"] or base is None:
-            return [], ctx.state
-        idx = ctx.body.group_indices(base)
-        if float(np.max(np.abs(q_goal[idx] - ctx.state.q[idx]))) < 1e-6:
-            return [], ctx.state
-        plan = ctx.skills.planner.plan(ctx.state, base, q_goal[idx],
-                                       time_budget=self.params["time_budget"])
-        if not plan.ok:
-            return Fail(f"no path for the base: {plan.reason}"), ctx.state
-        after = ctx.state.copy()
-        after.q[idx] = q_goal[idx]
-        return [timed(ctx, plan)], after
-
-    def _plan_grasp(self, ctx: TaskContext, cand: GraspCandidate) -> Fail | None:
-        """Walk (with ``use_base``), a collision-free path to the pre-grasp with the object
-        in the check, then the straight approach; None when all is planned.
-        """
-        walk, state = self._walk(ctx, np.asarray(cand.q))
-        if isinstance(walk, Fail):
-            return walk
-        group = ctx.body.hands[cand.side].arm_torso
-        approach = find_approach(ctx, state, group, cand)
-        if isinstance(approach, str):
-            return Fail(f"no straight approach: {approach}")
-        plan = ctx.skills.planner.plan(state, group, approach.q_pregrasp,
-                                       time_budget=self.params["time_budget"])
-        if not plan.ok:
-            return Fail(plan.reason)
-        trajectories = walk + [timed(ctx, plan)]
-        trajectories.append(ctx.skills.timing.rescale(group, approach.path))
-        self.follower = Follower(ctx, trajectories)
+        trajectory = timed(ctx, plan, state=state)
+        if isinstance(trajectory, Fail):
+            return trajectory
+        self.side = side
+        self.follower = Follower(ctx, [*walk, trajectory])
         return None
 
     def on_step(self, ctx: TaskContext) -> Outcome:

@@ -51,7 +51,10 @@ class Walk(TaskProgram):
                                        time_budget=self.params["time_budget"])
         if not plan.ok:
             return Fail(f"no path for the base: {plan.reason}")
-        self.follower = Follower(ctx, [timed(ctx, plan)])
+        trajectory = timed(ctx, plan)
+        if isinstance(trajectory, Fail):
+            return trajectory
+        self.follower = Follower(ctx, [trajectory])
         return None
 
     def on_step(self, ctx: TaskContext) -> Outcome:
