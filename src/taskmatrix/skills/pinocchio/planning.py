@@ -10,8 +10,8 @@ everywhere else the conservative answer stands, so that the spheres' margin also
 what lies between two samples of an edge. Every edge is checked by sampling it at
 ``resolution`` (radians or metres, max-norm) in one batched call. After planning, the path
 is shortcut and each of its waypoints checked once more by the exact mesh check, the final
-word. A failure is a :class:`~taskmatrix.skills.types.Plan` with its status and reason: start in collision, goal
-in collision, no IK solution, time budget exhausted.
+word. A failure is a :class:`~taskmatrix.skills.types.Plan` with its status and reason:
+start in collision, goal in collision, no IK solution, time budget exhausted.
 
 Determinism: OMPL takes one random seed per process, before it draws its first number (the
 planner's ``seed``, set when the first planner is made); a process that makes the same
