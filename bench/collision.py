@@ -1,0 +1,195 @@
+"""The collision skill's fast sphere check against Pinocchio's exact mesh check, per robot.
+
+Every robot stands at its placement in ``examples/scenes/living_room.yaml``. The
+configurations are the robot's rest posture with the group's joints perturbed (normal, 0.2 rad
+standard deviation, clipped to the limits): where a planner works, near the body. On the same
+configurations it measures, as medians per configuration:
+
+- ``full_us``: the exact check as the reference states it: Pinocchio's ``computeCollisions``
+  over the whole model and the scene (every robot pair, every robot geometry against every
+  scene part), no broad phase, no early stop;
+- ``full_self_us``: the same over the robot's own pairs only (no scene);
+- ``exact_broadphase_us``: the checker's exact check (``exact_in_collision``: the same pairs
+  behind coal's broad phase, stopping at the first contact), for the whole model;
+- ``fast_single_us`` / ``fast_batched_us``: the fast check of the whole model, one
+  configuration a call / batches of 64;
+- ``group_single_us`` / ``group_batched_us``: the fast check of the group's checker (the rest
+  of the robot held at rest), and ``group_exact_us`` its exact check;
+- speedups of the group's fast check over ``full_us`` (and over ``exact_broadphase_us``);
+- ``false_positive_rate``: configurations the group's fast check calls a collision and the
+  exact check does not, over all configurations (``full_false_positive_rate`` for the whole
+  model's fast check); ``missed``: configurations in collision the fast checks call free
+  (must be 0).
+
+Run ``python -m bench.collision [--quick] [--json]`` or ``taskmatrix bench collision``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from bench.common import format_table, write_result
+from taskmatrix.errors import TaskMatrixError
+from taskmatrix.robot.model import Robot, bundled_robots, load_robot
+from taskmatrix.skills.pinocchio.collision import PinocchioChecker, PinocchioCollision
+from taskmatrix.world.scene import load_scene
+from taskmatrix.world.state import WorldState
+
+SCENE = Path(__file__).resolve().parents[1] / "examples" / "scenes" / "living_room.yaml"
+BATCH = 64
+SIGMA = 0.2  # radians: the near-rest perturbation's standard deviation
+ROBOTS = ("talos", "romeo", "tiago", "g1")
+
+
+def arm_torso_group(robot: Robot) -> str:
+    """The robot's right arm + torso group (``r_arm_torso`` or its equivalent)."""
+    for name in ("r_arm_torso", "right_arm_torso", "arm_torso", "arm_right_torso"):
+        if name in robot.groups:
+            return name
+    hand = robot.hands.get("right") or next(iter(robot.hands.values()), None)
+    if hand is None:
+        return "all"
+    return hand.arm.name
+
+
+def world_state(robot: Robot) -> WorldState:
+    """The robot at rest at its placement in the living room."""
+    scene = load_scene(SCENE)
+    q = robot.with_base(robot.q_rest, scene.placement_for(robot.name))
+    return WorldState(scene, q, tuple(robot.coordinate_names),
+                      {name: obj.pose for name, obj in scene.objects.items()})
+
+
+def near_rest(robot: Robot, state: WorldState, q_indices: np.ndarray, count: int,
+              seed: int = 7) -> np.ndarray:
+    """``count`` configurations (count, nq): rest with the given entries perturbed."""
+    rng = np.random.default_rng(seed)
+    qs = np.repeat(state.q[None], count, axis=0)
+    idx = q_indices[q_indices >= (3 if robot.profile.base.type == "planar" else 0)]
+    qs[:, idx] += rng.normal(0.0, SIGMA, size=(count, len(idx)))
+    return np.clip(qs, robot.lower, robot.upper)
+
+
+def _per_call(fn: Callable[[np.ndarray], object], qs: np.ndarray) -> float:
+    """Median µs of ``fn(q)`` over the configurations."""
+    fn(qs[0])
+    times = []
+    for q in qs:
+        start = time.perf_counter()
+        fn(q)
+        times.append(time.perf_counter() - start)
+    return 1e6 * float(np.median(times))
+
+
+def _per_config_batched(checker: PinocchioChecker, qs: np.ndarray) -> float:
+    """Median µs per configuration of ``in_collision_batch`` over batches of BATCH."""
+    checker.in_collision_batch(qs[:BATCH])
+    times = []
+    for i in range(0, len(qs) - BATCH + 1, BATCH):
+        start = time.perf_counter()
+        checker.in_collision_batch(qs[i:i + BATCH])
+        times.append((time.perf_counter() - start) / BATCH)
+    return 1e6 * float(np.median(times))
+
+
+def _self_only(robot: Robot) -> Callable[[np.ndarray], object]:
+    model, gm = robot.model, robot.collision_model
+    data, gd = model.createData(), pin.GeometryData(gm)
+    return lambda q: pin.computeCollisions(model, data, gm, gd, q, False)
+
+
+def bench_robot(name: str, count: int) -> dict[str, Any]:
+    """The figures of robot ``name`` on ``count`` near-rest configurations."""
+    robot = load_robot(name)
+    start = time.perf_counter()
+    skill = PinocchioCollision(robot)
+    setup_s = time.perf_counter() - start
+    state = world_state(robot)
+    group = arm_torso_group(robot)
+    full = skill.checker(state)
+    checker = skill.checker(state, group)
+    qs = near_rest(robot, state, checker.q_indices, count)
+    timed = qs[: min(len(qs), 1000 if count > 1000 else count)]
+    exact = np.array([full.exact_in_collision_all_pairs(q, True) for q in qs])
+    fast_full = np.concatenate([full.in_collision_batch(qs[i:i + BATCH])
+                                for i in range(0, len(qs), BATCH)])
+    fast_group = np.concatenate([checker.in_collision_batch(qs[i:i + BATCH])
+                                 for i in range(0, len(qs), BATCH)])
+    full_us = _per_call(lambda q: full.exact_in_collision_all_pairs(q, False), timed)
+    group_batched = _per_config_batched(checker, qs)
+    group_single = _per_call(checker.in_collision, timed[:300])
+    broadphase = _per_call(full.exact_in_collision, timed)
+    return {
+        "full_us": full_us,
+        "full_self_us": _per_call(_self_only(robot), timed),
+        "exact_broadphase_us": broadphase,
+        "fast_single_us": _per_call(full.in_collision, timed[:300]),
+        "fast_batched_us": _per_config_batched(full, qs),
+        "group": group,
+        "group_exact_us": _per_call(checker.exact_in_collision, timed),
+        "group_single_us": group_single,
+        "group_batched_us": group_batched,
+        "speedup_group_batched": full_us / group_batched,
+        "speedup_group_single": full_us / group_single,
+        "speedup_group_batched_vs_broadphase": broadphase / group_batched,
+        "false_positive_rate": float(np.mean(fast_group & ~exact)),
+        "full_false_positive_rate": float(np.mean(fast_full & ~exact)),
+        "collision_rate": float(np.mean(exact)),
+        "missed": int(np.sum(exact & ~fast_group) + np.sum(exact & ~fast_full)),
+        "configs": int(len(qs)),
+        "leaf_spheres": full.n_leaves,
+        "setup_s": setup_s,
+    }
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """The benchmark: 512 configurations per robot when ``quick``, else 4096."""
+    count = 512 if quick else 4096
+    robots: dict[str, Any] = {}
+    skipped: dict[str, str] = {}
+    for name in ROBOTS:
+        if name not in bundled_robots():
+            skipped[name] = "not bundled"
+            continue
+        try:
+            robots[name] = bench_robot(name, count)
+        except TaskMatrixError as exc:
+            skipped[name] = str(exc)
+    return {
+        "benchmark": "collision",
+        "scene": SCENE.name,
+        "perturbation_rad": SIGMA,
+        "batch": BATCH,
+        "robots": robots,
+        "skipped": skipped,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark, write ``bench/results/collision.json`` and print a table."""
+    parser = argparse.ArgumentParser(prog="python -m bench.collision", description=__doc__)
+    parser.add_argument("--quick", action="store_true", help="512 configurations a robot")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    args = parser.parse_args(argv)
+    result = run(args.quick)
+    path = write_result("collision", result)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(format_table(result))
+        for name, reason in result["skipped"].items():
+            print(f"skipped {name}: {reason}")
+        print(f"written to {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

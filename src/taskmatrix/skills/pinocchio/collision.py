@@ -1,0 +1,1589 @@
+"""The collision skill on Pinocchio and coal: an exact mesh check and a fast sphere check.
+
+:class:`PinocchioCollision` implements :class:`~taskmatrix.skills.interfaces.Collision` for
+one :class:`~taskmatrix.robot.model.Robot`; its :meth:`~PinocchioCollision.checker` returns a
+:class:`PinocchioChecker` (a :class:`~taskmatrix.skills.interfaces.ConfigurationChecker`) for
+one world: the scene's objects at their poses in a :class:`~taskmatrix.world.state.WorldState`,
+the objects the hands hold, less the objects named in ``ignore``.
+
+Two checks, one answer each:
+
+- **Exact** (:meth:`PinocchioChecker.exact_in_collision`, :meth:`~PinocchioChecker.report`,
+  :meth:`~PinocchioChecker.clearance`): Pinocchio's ``computeCollisions`` on a copy of the
+  robot's collision model to which the scene's parts are added (fixed to the universe) and
+  the held objects' parts (fixed to their hand's joint). Pairs: the robot's active self pairs
+  (the SRDF's disabled pairs and same-joint pairs already removed), every robot geometry
+  against every scene part, and every held part against the scene and against the robot less
+  the holding hand (the links of its finger joints and of the grasp frame's joint). This is
+  the final word on any path that is returned.
+- **Fast** (:meth:`PinocchioChecker.in_collision`, :meth:`~PinocchioChecker.in_collision_batch`):
+  the same pairs, for a whole batch of configurations in a few vectorized numpy passes:
+  batched forward kinematics of the joints that move, then a breadth-first descent of
+  bounding-ball trees over conservative sphere sets (:mod:`.spheres`) for the pairs whose
+  root balls meet. Primitives (the robot's boxes, cylinders, spheres, the held objects'
+  shapes, the scene's parts) are not approximated where they meet balls: ball-to-box,
+  ball-to-cylinder, ball-to-capsule and ball-to-sphere distances are exact (a mesh part of
+  the scene counts as its bounding box), and two boxes meet the separating-axis test. Pairs
+  of robot bodies one or two joints apart are first looked up in a joint-space table
+  (:class:`PairTable`) that certifies where they cannot touch. Everything that replaces a
+  geometry contains it, so the fast check may report a collision the meshes do not have,
+  never miss one they have.
+
+A checker for a ``group`` moves only that group's joints: every other joint is held at
+``state.q``. A configuration given in full (shape (nq,)) has its entries outside the group
+ignored and taken from ``state.q``; one of the group's size (k,) gives the group's values
+only. Pairs the group's motion cannot change (both bodies fixed relative to each other while
+the group moves) are checked once, exactly, when the checker is made: if any of them is in
+collision, :attr:`PinocchioChecker.static_contacts` names them and every configuration is
+reported in collision (the conservative answer). Pairs that can never meet (from the joint
+origins and the lengths of the links: every moving body stays in a ball) are left out of the
+fast check, and scene parts out of a body's reach out of both.
+
+The world is a snapshot: objects at their poses in the state (scripted motions are not
+followed), the scene's agents (other robots, e.g. a walking human) are not checked. A
+checker keeps buffers between calls: use one per thread.
+"""
+
+from __future__ import annotations
+
+import weakref
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from taskmatrix.errors import SceneError
+from taskmatrix.robot.model import BASE_COORDINATES, BASE_JOINT, Robot
+from taskmatrix.skills.pinocchio.spheres import (
+    DEFAULT_TOLERANCE,
+    SphereSet,
+    SphereTree,
+    geometry_spheres,
+    shape_spheres,
+)
+from taskmatrix.skills.types import ClearanceReport, CollisionReport, Contact
+from taskmatrix.world.pose import FloatArray, Pose
+from taskmatrix.world.shapes import Box, Capsule, Cylinder, Mesh, Sphere
+from taskmatrix.world.state import WorldState
+
+MARGIN = 2e-5
+"""Metres added to every sum of radii in the fast check: it runs in single precision, whose
+rounding at a few metres from the origin stays well below this."""
+TREE_ARITY = 4  # children per node of the bounding-ball trees
+SMALL_BATCH = 4  # batches up to this size get their kinematics from Pinocchio
+GRAND_STEPS = False  # batched descents: two tree levels a step instead of one
+DENSE_BATCH = 2  # batches up to this size place every ball, then descend two levels a step
+
+_BIG = 1e9
+_BOX, _CYLINDER, _CAPSULE = 0, 1, 2
+
+IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
+F32Array = NDArray[np.float32]
+
+
+# -- kinematics -----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Elementary:
+    """One degree of freedom: a fixed placement, then a motion about or along ``axis``."""
+
+    R: FloatArray  # (3, 3) placement rotation, in the previous frame
+    t: FloatArray  # (3,) placement translation
+    revolute: bool
+    axis: FloatArray  # (3,), unit
+    q_index: int
+
+
+def _axis_of(jm: Any) -> tuple[bool, FloatArray]:
+    name = jm.shortname()
+    unit = {"X": np.array([1.0, 0, 0]), "Y": np.array([0, 1.0, 0]), "Z": np.array([0, 0, 1.0])}
+    if name in ("JointModelRX", "JointModelRY", "JointModelRZ"):
+        return True, unit[name[-1]]
+    if name in ("JointModelPX", "JointModelPY", "JointModelPZ"):
+        return False, unit[name[-1]]
+    if name == "JointModelRevoluteUnaligned":
+        a = np.asarray(jm.extract().axis, dtype=float)
+        return True, a / np.linalg.norm(a)
+    if name == "JointModelPrismaticUnaligned":
+        a = np.asarray(jm.extract().axis, dtype=float)
+        return False, a / np.linalg.norm(a)
+    raise ValueError(f"joint type {name} is not supported by the fast collision check")
+
+
+def _elementaries(model: pin.Model, j: int) -> list[_Elementary]:
+    """The 1-dof motions making joint ``j``, the first one carrying the joint's placement."""
+    jm = model.joints[j]
+    placement = model.jointPlacements[j]
+    if jm.shortname() == "JointModelComposite":
+        comp = jm.extract()
+        out = []
+        q = jm.idx_q
+        for k, (sub, sub_placement) in enumerate(zip(comp.joints, comp.jointPlacements,
+                                                     strict=True)):
+            P = placement * sub_placement if k == 0 else sub_placement
+            revolute, axis = _axis_of(sub)
+            out.append(_Elementary(np.array(P.rotation), np.array(P.translation), revolute,
+                                   axis, q))
+            q += sub.nq
+        return out
+    revolute, axis = _axis_of(jm)
+    return [_Elementary(np.array(placement.rotation), np.array(placement.translation),
+                        revolute, axis, int(jm.idx_q))]
+
+
+def _skew(a: FloatArray) -> FloatArray:
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+class BatchKinematics:
+    """Vectorized forward kinematics of some joints of a model, the others held fixed.
+
+    The joints in ``moving`` (model joint ids) move; every other joint keeps its value in
+    ``q0``. For a batch of configurations, :meth:`compute` gives the world placement of every
+    moving joint in slots ``1..``; slot 0 is the identity (the world, for everything that the
+    moving joints do not carry).
+
+    Args:
+        model: a Pinocchio model whose joints are 1-dof revolute or prismatic, or composites
+            of them (the planar base).
+        moving: the joints that move.
+        q0: the configuration, shape (nq,), of every other joint.
+    """
+
+    def __init__(self, model: pin.Model, moving: Sequence[int], q0: FloatArray) -> None:
+        self.model = model
+        self.q0 = np.array(q0, dtype=float)
+        self.joints = sorted(int(j) for j in set(moving) if j > 0)
+        self.slot_of = {j: s + 1 for s, j in enumerate(self.joints)}
+        self.n_slots = len(self.joints) + 1
+        data = model.createData()
+        self._data = model.createData()
+        pin.forwardKinematics(model, data, self.q0)
+        self.oMi0 = [pin.SE3(data.oMi[j]) for j in range(model.njoints)]
+        self.mover = self._movers()
+        # per moving joint: parent slot, constant offset, and its elementary motions
+        self._steps: list[tuple[int, list[tuple[FloatArray, FloatArray, bool, FloatArray,
+                                                 FloatArray, FloatArray, int]]]] = []
+        for j in self.joints:
+            pm = self.mover[int(model.parents[j])]
+            offset = self.oMi0[pm].inverse() * self.oMi0[int(model.parents[j])]
+            elems = _elementaries(model, j)
+            R_prev, t_prev = np.array(offset.rotation), np.array(offset.translation)
+            chain = []
+            for e in elems:
+                R = R_prev @ e.R
+                t = R_prev @ e.t + t_prev
+                a = e.axis
+                # R(q) = R @ (c I + s K + (1 - c) a a^T) for a revolute motion
+                chain.append((R, t, e.revolute, R @ _skew(a), (R @ a)[:, None] * a[None, :],
+                              R @ a, e.q_index))
+                R_prev, t_prev = np.eye(3), np.zeros(3)
+            self._steps.append((self.slot_of[pm] if pm else 0, chain))
+
+    def _movers(self) -> list[int]:
+        """For every joint, the nearest moving joint at or above it (0: none)."""
+        moving = set(self.joints)
+        out = [0] * self.model.njoints
+        for j in range(1, self.model.njoints):
+            out[j] = j if j in moving else out[int(self.model.parents[j])]
+        return out
+
+    def local(self, joint: int, placement: pin.SE3) -> pin.SE3:
+        """A placement given in ``joint``'s frame, expressed in its mover's frame (at q0).
+
+        For a body that no moving joint carries, the result is its world placement.
+        """
+        mover = self.mover[joint]
+        return self.oMi0[mover].inverse() * self.oMi0[joint] * placement
+
+    def compute(self, qs: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """World rotations (B, S, 3, 3) and translations (B, S, 3) of the slots, for qs (B, nq).
+
+        ``qs`` must hold the held joints at ``q0`` (small batches are computed by Pinocchio on
+        the full configurations, larger ones by the vectorized chain).
+        """
+        B = qs.shape[0]
+        if B <= SMALL_BATCH:
+            return self._compute_pinocchio(qs)
+        return self.compute_vectorized(qs)
+
+    def _compute_pinocchio(self, qs: FloatArray) -> tuple[FloatArray, FloatArray]:
+        B = qs.shape[0]
+        R = np.empty((B, self.n_slots, 3, 3))
+        t = np.empty((B, self.n_slots, 3))
+        R[:, 0] = np.eye(3)
+        t[:, 0] = 0.0
+        data, oMi = self._data, self._data.oMi
+        for b in range(B):
+            pin.forwardKinematics(self.model, data, qs[b])
+            for s, j in enumerate(self.joints, start=1):
+                M = oMi[j]
+                R[b, s] = M.rotation
+                t[b, s] = M.translation
+        return R, t
+
+    def compute_vectorized(self, qs: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """:meth:`compute` by the vectorized chain, whatever the batch size."""
+        B = qs.shape[0]
+        R = np.empty((B, self.n_slots, 3, 3))
+        t = np.empty((B, self.n_slots, 3))
+        R[:, 0] = np.eye(3)
+        t[:, 0] = 0.0
+        for s, (ps, chain) in enumerate(self._steps, start=1):
+            Rp: FloatArray | None = None if ps == 0 else R[:, ps]
+            tp: FloatArray | None = None if ps == 0 else t[:, ps]
+            for (Rc, tc, revolute, RK, Raa, Ra, qi) in chain:
+                x = qs[:, qi]
+                if revolute:
+                    c = np.cos(x)[:, None, None]
+                    sn = np.sin(x)[:, None, None]
+                    N = c * (Rc - Raa) + sn * RK + Raa  # (B, 3, 3)
+                    tn = np.broadcast_to(tc, (B, 3))
+                else:
+                    N = np.broadcast_to(Rc, (B, 3, 3))
+                    tn = tc + x[:, None] * Ra
+                if Rp is None:
+                    Rn, tnew = N, tn
+                else:
+                    assert tp is not None
+                    Rn = Rp @ N
+                    tnew = np.einsum("bij,bj->bi", Rp, tn) + tp
+                Rp, tp = Rn, tnew
+            R[:, s] = Rp
+            t[:, s] = tp
+        return R, t
+
+
+# -- joint-space tables for pairs two joints apart ------------------------------------------
+
+TABLE_VERSION = 3
+_TABLE_TOP = 8  # cells per joint at the coarsest level
+_TABLE_DEPTH = 6  # halvings: 8 * 2**6 = 512 cells per joint at the finest level
+_TABLE_SLACK = 1e-4  # metres added to every certification margin
+_TABLE_HOT_BUDGET = 40_000  # most cells in contact refined at one level
+
+
+@dataclass(frozen=True, eq=False)
+class PairTable:
+    """Where in the joint space of the joints between two bodies they certainly do not touch.
+
+    The relative placement of two robot bodies separated by one or two joints (the joints on
+    the kinematic path between them) depends on those joints only. The joints' ranges are cut
+    into cells; a cell is marked free when, at its centre, the bodies' meshes are farther
+    apart than the most the cell lets them move (each joint's half-width times the largest
+    distance of the moved body from the joint's axis; the half-width itself for a prismatic
+    joint): then no configuration in the cell is in collision for this pair. Cells are
+    refined (quadtree) only near the boundary of collision.
+
+    Attributes:
+        first: geometry index of one body.
+        second: geometry index of the other.
+        q_indices: configuration entries of the path joints, shape (d,), d = 1 or 2.
+        lower: the joints' lower limits, shape (d,).
+        upper: the joints' upper limits, shape (d,).
+        free: shape (n,) or (n, n): the certified-free cells at the finest level.
+    """
+
+    first: int
+    second: int
+    q_indices: IntArray
+    lower: FloatArray
+    upper: FloatArray
+    free: BoolArray
+
+    def lookup(self, qs: FloatArray) -> BoolArray:
+        """Per configuration of ``qs`` (B, nq): certainly free of contact for this pair."""
+        if len(qs) == 1:  # one configuration: plain Python is faster than numpy here
+            cell = []
+            for i, qi in enumerate(self.q_indices):
+                v, lo, hi = float(qs[0, qi]), float(self.lower[i]), float(self.upper[i])
+                if not lo <= v <= hi:
+                    return np.zeros(1, dtype=bool)
+                n = self.free.shape[i]
+                cell.append(min(int((v - lo) / (hi - lo) * n), n - 1))
+            return np.array([bool(self.free[tuple(cell)])])
+        x = qs[:, self.q_indices]
+        n = np.array(self.free.shape)
+        inside = np.all((x >= self.lower) & (x <= self.upper), axis=1)
+        cell = np.floor((x - self.lower) / (self.upper - self.lower) * n).astype(np.int64)
+        cell = np.clip(cell, 0, n - 1)
+        return inside & self.free[tuple(cell.T)]
+
+
+def _path_joints(model: pin.Model, ja: int, jb: int) -> list[int]:
+    def up(j: int) -> set[int]:
+        out = set()
+        while j:
+            out.add(j)
+            j = int(model.parents[j])
+        return out
+
+    return sorted(up(ja) ^ up(jb))
+
+
+def _table_key(robot: Robot, a: int, b: int, joints: list[int], spheres: list[SphereSet]
+               ) -> str:
+    import hashlib
+
+    model, cm = robot.model, robot.collision_model
+    h = hashlib.sha256(f"pair-table:{TABLE_VERSION}:{_TABLE_TOP}:{_TABLE_DEPTH}".encode())
+    for g in (a, b):
+        go = cm.geometryObjects[g]
+        h.update(np.asarray(go.placement.homogeneous).tobytes())
+        h.update(spheres[g].centers.tobytes())
+        h.update(spheres[g].radii.tobytes())
+        geom = go.geometry
+        if hasattr(geom, "vertices"):
+            h.update(np.ascontiguousarray(np.asarray(geom.vertices(), dtype=float)).tobytes())
+        h.update(type(geom).__name__.encode())
+    kin = BatchKinematics(model, joints, robot.q_neutral)
+    rng = np.random.default_rng(7)
+    qs = np.repeat(robot.q_neutral[None], 4, axis=0)
+    for j in joints:
+        qi = int(model.joints[j].idx_q)
+        qs[:, qi] = rng.uniform(model.lowerPositionLimit[qi], model.upperPositionLimit[qi], 4)
+        h.update(np.array([model.lowerPositionLimit[qi], model.upperPositionLimit[qi]]).tobytes())
+    R, t = kin.compute(qs)
+    for g in (a, b):
+        go = cm.geometryObjects[g]
+        local = kin.local(int(go.parentJoint), go.placement)
+        s = kin.slot_of.get(kin.mover[int(go.parentJoint)], 0)
+        world_t = np.einsum("bij,j->bi", R[:, s], local.translation) + t[:, s]
+        h.update(np.round(world_t, 9).tobytes())
+    return h.hexdigest()[:32]
+
+
+def build_pair_table(robot: Robot, a: int, b: int, spheres: list[SphereSet],
+                     use_cache: bool = True) -> PairTable | None:
+    """The joint-space table of robot geometries ``a`` and ``b``, or None when not tabulable.
+
+    Tabulable: one or two 1-dof joints (with finite limits) between the bodies.
+    """
+    import coal
+
+    from taskmatrix.skills.pinocchio.spheres import cache_dir
+
+    model, cm = robot.model, robot.collision_model
+    ga, gb = cm.geometryObjects[a], cm.geometryObjects[b]
+    joints = _path_joints(model, int(ga.parentJoint), int(gb.parentJoint))
+    if not 1 <= len(joints) <= 2:
+        return None
+    for j in joints:
+        jm = model.joints[j]
+        if jm.nq != 1 or jm.shortname() == "JointModelComposite":
+            return None
+        qi = int(jm.idx_q)
+        if not (np.isfinite(model.lowerPositionLimit[qi])
+                and np.isfinite(model.upperPositionLimit[qi])):
+            return None
+    qidx = np.array([int(model.joints[j].idx_q) for j in joints], dtype=np.int64)
+    lower = np.array(model.lowerPositionLimit[qidx], dtype=float)
+    upper = np.array(model.upperPositionLimit[qidx], dtype=float)
+    if np.any(upper <= lower):
+        return None
+    path = cache_dir() / "pairs" / f"{_table_key(robot, a, b, joints, spheres)}.npz"
+    if use_cache and path.exists():
+        try:
+            with np.load(path) as data:
+                free = np.asarray(data["free"], dtype=bool)
+            if free.shape == (_TABLE_TOP << _TABLE_DEPTH,) * len(joints):
+                return PairTable(a, b, qidx, lower, upper, free)
+        except (OSError, KeyError, ValueError):
+            pass
+    kin = BatchKinematics(model, joints, robot.q_neutral)
+    # per path joint: how far a unit of its motion can move the body it carries
+    rate = []
+    for j in joints:
+        jm = model.joints[j]
+        revolute, _ = _axis_of(jm)
+        if not revolute:
+            rate.append(1.0)
+            continue
+        carried = a if j in _ancestors(model, int(ga.parentJoint)) else b
+        go = cm.geometryObjects[carried]
+        s = spheres[carried]
+        # the carried body's balls in joint j's frame bound, via the chain, its reach
+        local = kin.local(int(go.parentJoint), go.placement)
+        mover = kin.mover[int(go.parentJoint)]
+        c = s.centers @ local.rotation.T + local.translation  # in the mover's frame
+        reach = float(np.max(np.linalg.norm(c, axis=1) + s.radii))
+        k = mover
+        while k != j:  # the other path joint lies between j and the body
+            parent_mover = kin.mover[int(model.parents[k])]
+            offset = kin.oMi0[parent_mover].inverse() * kin.oMi0[k]
+            reach += float(np.linalg.norm(offset.translation))
+            k = parent_mover
+        rate.append(reach)
+    rates = np.array(rate)
+    d = len(joints)
+    top = np.array([_TABLE_TOP] * d)
+    fine = _TABLE_TOP << _TABLE_DEPTH
+    free = np.zeros((fine,) * d, dtype=bool)
+    width = (upper - lower) / top  # cell widths at level 0
+    geom_a, geom_b = ga.geometry, gb.geometry
+    la = kin.local(int(ga.parentJoint), ga.placement)
+    lb = kin.local(int(gb.parentJoint), gb.placement)
+    sa = kin.slot_of.get(kin.mover[int(ga.parentJoint)], 0)
+    sb = kin.slot_of.get(kin.mover[int(gb.parentJoint)], 0)
+    res = coal.CollisionResult()
+    req_margin = coal.CollisionRequest()
+    req_plain = coal.CollisionRequest()
+    cells = np.array(np.meshgrid(*[np.arange(n) for n in top], indexing="ij")).reshape(d, -1).T
+    for level in range(_TABLE_DEPTH + 1):
+        if len(cells) == 0:
+            break
+        w = width / (1 << level)
+        centre = lower + (cells + 0.5) * w
+        qs = np.repeat(robot.q_neutral[None], len(cells), axis=0)
+        qs[:, qidx] = centre
+        R, t = kin.compute(qs)
+        Ra = R[:, sa] @ la.rotation
+        ta = np.einsum("bij,j->bi", R[:, sa], la.translation) + t[:, sa]
+        Rb = R[:, sb] @ lb.rotation
+        tb = np.einsum("bij,j->bi", R[:, sb], lb.translation) + t[:, sb]
+        req_margin.security_margin = float(np.sum(rates * w / 2.0)) + _TABLE_SLACK
+        block = 1 << (_TABLE_DEPTH - level)
+        nxt = []
+        hot = []  # cells whose centre is in contact: refined too, within a budget
+        for i, cell in enumerate(cells):
+            Ta = coal.Transform3s(Ra[i], ta[i])
+            Tb = coal.Transform3s(Rb[i], tb[i])
+            res.clear()
+            if coal.collide(geom_a, Ta, geom_b, Tb, req_plain, res):
+                if level < _TABLE_DEPTH:
+                    hot.append(cell)
+                continue
+            res.clear()
+            if not coal.collide(geom_a, Ta, geom_b, Tb, req_margin, res):
+                sl = tuple(slice(int(c) * block, (int(c) + 1) * block) for c in cell)
+                free[sl] = True
+            elif level < _TABLE_DEPTH:
+                nxt.append(cell)
+        if hot:
+            nxt.extend(_boundary_cells(np.array(hot), nxt, free, level, d))
+        if not nxt:
+            break
+        base = np.array(nxt) * 2
+        offs = np.array(np.meshgrid(*[[0, 1]] * d, indexing="ij")).reshape(d, -1).T
+        cells = (base[:, None, :] + offs[None]).reshape(-1, d)
+    if use_cache:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(".tmp.npz")
+            np.savez_compressed(tmp, free=free)
+            tmp.replace(path)
+        except OSError:
+            pass
+    return PairTable(a, b, qidx, lower, upper, free)
+
+
+def _boundary_cells(hot: IntArray, boundary: list[IntArray], free: BoolArray, level: int,
+                    d: int) -> list[IntArray]:
+    """The cells in contact at their centre that touch a free or undecided neighbour.
+
+    Cells deep inside the region of contact are not refined: only the boundary of the free
+    region matters.
+    """
+    n = _TABLE_TOP << level
+    block = 1 << (_TABLE_DEPTH - level)
+    shape = (n, block) * d
+    near: BoolArray = np.asarray(free.reshape(shape).any(axis=tuple(range(1, 2 * d, 2))))
+    if boundary:
+        b = np.array(boundary)
+        near[tuple(b.T)] = True
+    out = []
+    for cell in hot:
+        for axis in range(d):
+            for step in (-1, 1):
+                nb = cell.copy()
+                nb[axis] += step
+                if 0 <= nb[axis] < n and near[tuple(nb)]:
+                    out.append(cell)
+                    break
+            else:
+                continue
+            break
+    if len(out) * 4 > _TABLE_HOT_BUDGET:
+        return []
+    return out
+
+
+def _ancestors(model: pin.Model, j: int) -> set[int]:
+    out = set()
+    while j:
+        out.add(j)
+        j = int(model.parents[j])
+    return out
+
+
+# -- scene parts ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Part:
+    """A scene part for the fast check: a box, a cylinder or a capsule (sphere) in the world."""
+
+    object: str
+    name: str
+    kind: int  # _BOX, _CYLINDER, _CAPSULE
+    R: FloatArray  # (3, 3) world rotation of the part's frame
+    t: FloatArray  # (3,)
+    params: FloatArray  # box: half extents; cylinder: (r, half length, -); capsule: (0, hl, -)
+    rounding: float  # capsule or sphere radius
+    bound: float  # radius of a ball about t holding the part
+    slot: int = 0  # the kinematic slot it moves with (0: fixed in the world)
+
+
+def _fast_part(obj: str, name: str, shape: Any, T: Pose) -> _Part:
+    if isinstance(shape, Box):
+        h = shape.half_extents
+        return _Part(obj, name, _BOX, T.rotation, T.translation, h, 0.0, float(np.linalg.norm(h)))
+    if isinstance(shape, Mesh):  # by its vertices' bounding box
+        T = T @ Pose(np.eye(3), shape.center)
+        h = shape.half_extents
+        return _Part(obj, name, _BOX, T.rotation, T.translation, h, 0.0, float(np.linalg.norm(h)))
+    if isinstance(shape, Cylinder):
+        hl = shape.length / 2.0
+        return _Part(obj, name, _CYLINDER, T.rotation, T.translation,
+                     np.array([shape.radius, hl, 0.0]), 0.0, float(np.hypot(shape.radius, hl)))
+    if isinstance(shape, Capsule):
+        hl = shape.length / 2.0
+        return _Part(obj, name, _CAPSULE, T.rotation, T.translation, np.array([0.0, hl, 0.0]),
+                     shape.radius, hl + shape.radius)
+    if isinstance(shape, Sphere):
+        return _Part(obj, name, _CAPSULE, T.rotation, T.translation, np.zeros(3),
+                     shape.radius, shape.radius)
+    raise TypeError(f"unsupported shape {type(shape).__name__}")
+
+
+def _coal_part(name: str, label: str, geometry: Any, T: Pose) -> _Part | None:
+    """A coal primitive as a part (in the frame ``T`` is given in), or None for a mesh."""
+    import coal
+
+    shape: Any
+    if isinstance(geometry, coal.Box):
+        shape = Box(2.0 * np.asarray(geometry.halfSide))
+    elif isinstance(geometry, coal.Capsule):
+        shape = Capsule(float(geometry.radius), 2.0 * float(geometry.halfLength))
+    elif isinstance(geometry, coal.Cylinder):
+        shape = Cylinder(float(geometry.radius), 2.0 * float(geometry.halfLength))
+    elif isinstance(geometry, coal.Sphere):
+        shape = Sphere(float(geometry.radius))
+    else:
+        return None
+    return _fast_part(name, label, shape, T)
+
+
+def _coal_geometry(shape: Any) -> Any:
+    import coal
+
+    if isinstance(shape, Box):
+        return coal.Box(*[float(v) for v in shape.size])
+    if isinstance(shape, Cylinder):
+        return coal.Cylinder(float(shape.radius), float(shape.length))
+    if isinstance(shape, Capsule):
+        return coal.Capsule(float(shape.radius), float(shape.length))
+    if isinstance(shape, Sphere):
+        return coal.Sphere(float(shape.radius))
+    if isinstance(shape, Mesh):
+        geom = coal.MeshLoader().load(shape.path, np.asarray(shape.scale, dtype=float))
+        geom.computeLocalAABB()
+        return geom
+    raise TypeError(f"unsupported shape {type(shape).__name__}")
+
+
+def _se3(T: Pose) -> pin.SE3:
+    return pin.SE3(np.array(T.rotation), np.array(T.translation))
+
+
+def boxes_overlap(At: FloatArray, ta: FloatArray, ha: FloatArray, Bt: FloatArray,
+                  tb: FloatArray, hb: FloatArray) -> BoolArray:
+    """Whether pairs of oriented boxes overlap (the separating-axis test on 15 axes).
+
+    Each box is given by its axes as the rows of ``At`` / ``Bt`` (F, 3, 3), its centre
+    ``ta`` / ``tb`` (F, 3) and half extents ``ha`` / ``hb`` (F, 3). Exact up to a 1e-9
+    allowance that keeps nearly parallel edges from hiding an overlap.
+    """
+    Rm = At @ Bt.transpose(0, 2, 1)  # Rm[i, j] = a_i . b_j
+    T = np.einsum("fij,fj->fi", At, tb - ta)  # B's centre in A's frame
+    Ra = np.abs(Rm) + 1e-9
+    apart = np.zeros(len(At), dtype=bool)
+    for i in range(3):  # A's axes
+        apart |= np.abs(T[:, i]) > ha[:, i] + (hb * Ra[:, i, :]).sum(1)
+    for j in range(3):  # B's axes
+        apart |= np.abs((T * Rm[:, :, j]).sum(1)) > (ha * Ra[:, :, j]).sum(1) + hb[:, j]
+    for i in range(3):  # the edges' cross products
+        i1, i2 = (i + 1) % 3, (i + 2) % 3
+        for j in range(3):
+            j1, j2 = (j + 1) % 3, (j + 2) % 3
+            lhs = np.abs(T[:, i2] * Rm[:, i1, j] - T[:, i1] * Rm[:, i2, j])
+            rhs = (ha[:, i1] * Ra[:, i2, j] + ha[:, i2] * Ra[:, i1, j]
+                   + hb[:, j1] * Ra[:, i, j2] + hb[:, j2] * Ra[:, i, j1])
+            apart |= lhs > rhs
+    return ~apart
+
+
+def part_distance(points: FloatArray, kind: IntArray, R: FloatArray, t: FloatArray,
+                  params: FloatArray, rounding: FloatArray) -> FloatArray:
+    """Signed distances (F,) from points (F, 3) to parts given per point (exact, metres).
+
+    ``kind``, ``R`` (F, 3, 3), ``t`` (F, 3), ``params`` (F, 3) and ``rounding`` (F,) describe
+    each point's part: a box (half extents), a cylinder along z (radius, half length) or a
+    capsule along z (half length; ``rounding`` its radius; a sphere has half length 0).
+    Negative inside.
+    """
+    d = points - t
+    p = np.einsum("fji,fj->fi", R, d)  # R^T (point - t)
+    ax = np.abs(p)
+    box = kind == _BOX
+    radial = np.sqrt(p[:, 0] ** 2 + p[:, 1] ** 2)
+    q0 = np.where(box, ax[:, 0], radial) - params[:, 0]
+    q1 = np.where(box, ax[:, 1], ax[:, 2]) - params[:, 1]
+    q2 = np.where(box, ax[:, 2] - params[:, 2], -_BIG)
+    outside = np.sqrt(np.maximum(q0, 0) ** 2 + np.maximum(q1, 0) ** 2 + np.maximum(q2, 0) ** 2)
+    inside = np.minimum(np.maximum(np.maximum(q0, q1), q2), 0.0)
+    return outside + inside - rounding
+
+
+# -- bodies ---------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Body:
+    """A rigid body of the fast check: a robot geometry or a held object's part."""
+
+    name: str  # robot link or object name, as reported
+    label: str  # unique label (geometry name, or object/part)
+    joint: int  # the model joint it moves with
+    placement: pin.SE3  # T_joint_body
+    spheres: SphereSet  # in the body's frame
+    tree: SphereTree  # over the spheres, in the body's frame
+    held: str | None  # the held object's name, for a held part
+    geometry: int  # index in the exact model
+
+
+_FIT_CACHE: weakref.WeakKeyDictionary[Robot, dict[float, list[SphereSet]]] = (
+    weakref.WeakKeyDictionary())
+
+
+def robot_spheres(robot: Robot, tolerance: float = DEFAULT_TOLERANCE,
+                  use_cache: bool = True) -> list[SphereSet]:
+    """The sphere set of every geometry of ``robot.collision_model``, in geometry frames."""
+    per_robot = _FIT_CACHE.setdefault(robot, {})
+    if tolerance not in per_robot:
+        per_robot[tolerance] = [
+            geometry_spheres(g.geometry, geometry_tolerance(g.geometry, tolerance), use_cache)
+            for g in robot.collision_model.geometryObjects]
+    return per_robot[tolerance]
+
+
+SMALL_FRACTION = 0.1
+"""A small geometry's balls may protrude by at most this fraction of its bounding radius."""
+SMALLEST_TOLERANCE = 0.002
+"""Metres: the tightest tolerance a small geometry gets."""
+
+
+def geometry_tolerance(geometry: Any, tolerance: float) -> float:
+    """The tolerance for one geometry: ``tolerance``, tighter for small ones (fingers).
+
+    Small links sit close to each other (the phalanges of a hand): they get balls that
+    protrude at most :data:`SMALL_FRACTION` of their size, down to
+    :data:`SMALLEST_TOLERANCE`.
+    """
+    geometry.computeLocalAABB()
+    radius = float(geometry.aabb_radius)
+    return float(min(tolerance, max(SMALLEST_TOLERANCE, SMALL_FRACTION * radius)))
+
+
+_TREE_CACHE: weakref.WeakKeyDictionary[Robot, dict[float, list[SphereTree]]] = (
+    weakref.WeakKeyDictionary())
+
+
+def robot_trees(robot: Robot, tolerance: float = DEFAULT_TOLERANCE,
+                use_cache: bool = True) -> list[SphereTree]:
+    """A bounding-ball tree over each geometry's sphere set, in geometry frames."""
+    per_robot = _TREE_CACHE.setdefault(robot, {})
+    if tolerance not in per_robot:
+        per_robot[tolerance] = [_tree(s) for s in robot_spheres(robot, tolerance, use_cache)]
+    return per_robot[tolerance]
+
+
+def _tree(spheres: SphereSet) -> SphereTree:
+    """The tree of a sphere set; an empty set (a geometry without triangles) gets a point."""
+    if len(spheres) == 0:
+        spheres = SphereSet(np.zeros((1, 3)), np.zeros(1))
+    return SphereTree.build(spheres, TREE_ARITY)
+
+
+_TABLE_CACHE: weakref.WeakKeyDictionary[Robot, dict[float, dict[tuple[int, int], PairTable]]] = (
+    weakref.WeakKeyDictionary())
+
+
+def robot_tables(robot: Robot, spheres: list[SphereSet], tolerance: float,
+                 use_cache: bool = True) -> dict[tuple[int, int], PairTable]:
+    """Joint-space tables of the robot's active pairs that one or two joints separate."""
+    per_robot = _TABLE_CACHE.setdefault(robot, {})
+    if tolerance not in per_robot:
+        cm = robot.collision_model
+        tables = {}
+        for p in cm.collisionPairs:
+            a, b = int(p.first), int(p.second)
+            table = build_pair_table(robot, a, b, spheres, use_cache)
+            if table is not None:
+                tables[(a, b)] = table
+        per_robot[tolerance] = tables
+    return per_robot[tolerance]
+
+
+class PinocchioCollision:
+    """The collision skill for one robot: makes checkers for worlds and groups.
+
+    Args:
+        robot: the robot.
+        tolerance: how far, in metres, the fast check's balls may reach beyond a mesh (fewer
+            balls when larger; more false positives too).
+        use_cache: read and write fitted sphere sets and pair tables under
+            ``~/.cache/taskmatrix``.
+        tables: use joint-space tables (:class:`PairTable`) for the pairs one or two joints
+            apart (they spare the fast check its closest, costliest pairs).
+    """
+
+    def __init__(self, robot: Robot, *, tolerance: float = DEFAULT_TOLERANCE,
+                 use_cache: bool = True, tables: bool = True) -> None:
+        self.robot = robot
+        self.tolerance = tolerance
+        self.spheres = robot_spheres(robot, tolerance, use_cache)
+        self.trees = robot_trees(robot, tolerance, use_cache)
+        self.tables = robot_tables(robot, self.spheres, tolerance, use_cache) if tables else {}
+
+    def checker(self, state: WorldState, group: str | None = None,
+                ignore: Sequence[str] = ()) -> PinocchioChecker:
+        """A checker for ``state``'s world; with ``group``, only that group's joints move.
+
+        Raises:
+            RobotDescriptionError: ``group`` is not a group of the robot.
+            SceneError: a name in ``ignore`` is not an object of the scene.
+        """
+        return PinocchioChecker(self, state, group, ignore)
+
+
+class PinocchioChecker:
+    """Collision checking of configurations in one world; see the module's documentation.
+
+    Attributes:
+        group: the moving group's name, or None (every joint moves).
+        q_indices: the configuration entries that move, shape (k,).
+        static_contacts: contacts, found once at construction, between bodies the group
+            cannot move relative to each other; when not empty every configuration is in
+            collision.
+        obstacles: the scene's objects the robot is checked against (not the held, ignored
+            or removed ones).
+        held_objects: the held objects, by name, with the hand side holding each.
+        n_self_pairs: robot (and held-object) pairs the fast check examines.
+        n_part_pairs: those of them where one body is a primitive, checked exactly against
+            the other's balls (or, two boxes, against each other).
+        n_scene_pairs: body-to-scene-part pairs the fast check examines.
+        n_leaves: leaf balls of all the bodies' trees.
+    """
+
+    def __init__(self, skill: PinocchioCollision, state: WorldState, group: str | None,
+                 ignore: Sequence[str]) -> None:
+        robot = skill.robot
+        self.robot = robot
+        self.model: pin.Model = robot.model
+        self.state = state
+        self.group = group
+        if group is None:
+            moving = list(range(1, self.model.njoints))
+            self.q_indices = np.arange(self.model.nq)
+        else:
+            g = robot.group(group)
+            names = [BASE_JOINT if n in BASE_COORDINATES else n for n in g.joints]
+            moving = sorted({int(self.model.getJointId(n)) for n in names})
+            self.q_indices = np.array(g.q_indices, dtype=np.int64)
+        self.q0 = np.array(state.q, dtype=float)
+        if self.q0.shape != (self.model.nq,):
+            raise ValueError(f"state.q has shape {self.q0.shape}, expected ({self.model.nq},)")
+        self.ignore = set(ignore)
+        known = set(state.object_poses) | set(state.scene.objects)
+        unknown = sorted(self.ignore - known)
+        if unknown:
+            raise SceneError(f"cannot ignore {', '.join(repr(u) for u in unknown)}: not in "
+                             f"scene '{state.scene.name}'; known: {', '.join(sorted(known))}")
+        self.kin = BatchKinematics(self.model, moving, self.q0)
+        self._build_world(skill)
+        self._build_exact()
+        self._build_fast(skill.tables)
+        self._check_static()
+
+    # ---------------------------------------------------------------------------------------
+    # the world: bodies, scene parts, pairs
+    def _build_world(self, skill: PinocchioCollision) -> None:
+        robot, state = self.robot, self.state
+        cm = robot.collision_model
+        bodies: list[_Body] = []
+        for i, go in enumerate(cm.geometryObjects):
+            bodies.append(_Body(robot.geometry_links[i], str(go.name), int(go.parentJoint),
+                                pin.SE3(go.placement), skill.spheres[i], skill.trees[i], None,
+                                i))
+        self.n_robot = len(bodies)
+        held_objects: dict[str, str] = {}  # object -> hand side
+        self._held_parts: list[tuple[str, Any, pin.SE3, int]] = []
+        for side, att in state.attachments.items():
+            if att.object in self.ignore or att.object in state.removed:
+                continue
+            hand = robot.hand(att.hand if att.hand in robot.hands else side)
+            obj = state.scene.object(att.object)
+            frame = self.model.frames[hand.grasp_frame_id]
+            T_joint_object = pin.SE3(frame.placement) * _se3(att.T_hand_object)
+            held_objects[att.object] = hand.side
+            for part in obj.parts:
+                T = T_joint_object * _se3(part.T_object_part)
+                spheres = shape_spheres(part.shape, skill.tolerance)
+                bodies.append(_Body(att.object, f"{att.object}/{part.name}", hand.parent_joint,
+                                    T, spheres, _tree(spheres), att.object, len(bodies)))
+                self._held_parts.append((att.object, part.shape, T, hand.parent_joint))
+        self.bodies = bodies
+        self.held_objects = held_objects
+        # the hand links a held object may touch: finger joints and below, the grasp joint
+        hand_joints: dict[str, set[int]] = {}
+        for held_name, side in held_objects.items():
+            hand = robot.hand(side)
+            roots = {int(self.model.getJointId(n)) for n in hand.fingers.joints}
+            joints = {hand.parent_joint}
+            for j in range(1, self.model.njoints):
+                k = j
+                while k > 0:
+                    if k in roots:
+                        joints.add(j)
+                        break
+                    k = int(self.model.parents[k])
+            hand_joints[held_name] = joints
+        # scene parts
+        parts: list[tuple[str, str, Any, Pose]] = []
+        for name in state.present_objects():
+            if name in self.ignore or name in held_objects:
+                continue
+            scene_object = state.scene.object(name)
+            T_world_object = state.object_poses[name]
+            for part in scene_object.parts:
+                parts.append((name, part.name, part.shape, T_world_object @ part.T_object_part))
+        self._scene_parts = parts
+        self.obstacles = tuple(dict.fromkeys(obj for obj, _, _, _ in parts))
+        # pairs between bodies: (a, b) indices into bodies, with a kind
+        pairs: list[tuple[int, int, str]] = []
+        for p in cm.collisionPairs:
+            pairs.append((int(p.first), int(p.second), "self"))
+        for a in range(self.n_robot, len(bodies)):
+            holder = bodies[a].held
+            assert holder is not None
+            for b in range(self.n_robot):
+                if bodies[b].joint not in hand_joints[holder]:
+                    pairs.append((b, a, "attached"))
+            for b in range(self.n_robot, a):
+                if bodies[b].held != holder:
+                    pairs.append((b, a, "attached"))
+        self._body_pairs = pairs
+
+    # ---------------------------------------------------------------------------------------
+    def _reach(self) -> tuple[FloatArray, FloatArray]:
+        """Per body, a world ball (centre (n, 3), radius (n,)) it never leaves; inf: unknown."""
+        model, kin = self.model, self.kin
+        n = len(self.bodies)
+        centre = np.zeros((n, 3))
+        radius = np.zeros(n)
+        for i, body in enumerate(self.bodies):
+            s = body.spheres
+            local = kin.local(body.joint, body.placement)
+            if len(s) == 0:
+                continue
+            c_body, r_body = s.bounding_sphere()
+            c_local = local.rotation @ c_body + local.translation
+            mover = kin.mover[body.joint]
+            if mover == 0:
+                centre[i], radius[i] = c_local, r_body
+                continue
+            # walk up the movers: the body stays within ext of the mover's origin, the mover's
+            # origin within |offset| (+ travel) of its parent mover's origin, ...
+            ext = float(np.linalg.norm(c_local)) + r_body
+            j = mover
+            top = j
+            while j:
+                jm = model.joints[j]
+                if jm.shortname() == "JointModelComposite":  # the planar base: anywhere
+                    ext = np.inf
+                    break
+                revolute, _ = _axis_of(jm)
+                if not revolute:  # its origin slides: by at most the joint's range
+                    qi = int(jm.idx_q)
+                    ext += float(model.upperPositionLimit[qi] - model.lowerPositionLimit[qi])
+                top = j
+                pm = kin.mover[int(model.parents[j])]
+                if pm == 0:
+                    break
+                offset = kin.oMi0[pm].inverse() * kin.oMi0[j]
+                ext += float(np.linalg.norm(offset.translation))
+                j = pm
+            centre[i] = kin.oMi0[top].translation
+            radius[i] = ext
+        return centre, radius
+
+    def _build_exact(self) -> None:
+        robot = self.robot
+        gm: pin.GeometryModel = robot.collision_model.copy()
+        gm.removeAllCollisionPairs()
+        names = [b.name for b in self.bodies[: self.n_robot]]
+        held_index: list[int] = []
+        for obj, shape, T, joint in self._held_parts:
+            go = pin.GeometryObject(f"held:{obj}:{len(held_index)}", int(joint), pin.SE3(T),
+                                    _coal_geometry(shape))
+            held_index.append(gm.addGeometryObject(go))
+            names.append(obj)
+        scene_index: list[int] = []
+        reach_c, reach_r = self._reach()
+        self._reach_c, self._reach_r = reach_c, reach_r
+        self._fast_parts: list[_Part] = []
+        for k, (obj, pname, shape, T) in enumerate(self._scene_parts):
+            go = pin.GeometryObject(f"scene:{obj}:{pname}:{k}", 0, _se3(T), _coal_geometry(shape))
+            scene_index.append(gm.addGeometryObject(go))
+            names.append(obj)
+            self._fast_parts.append(_fast_part(obj, pname, shape, T))
+        # body index -> exact geometry index
+        geom_of = list(range(self.n_robot)) + held_index
+        pair_list: list[tuple[int, int, str]] = []
+        for a, b, kind in self._body_pairs:
+            pair_list.append((geom_of[a], geom_of[b], kind))
+        # bodies against scene parts, unless the part is out of the body's reach
+        parts_of_body: list[list[int]] = [[] for _ in self.bodies]
+        for k, part in enumerate(self._fast_parts):
+            dist = self._point_part(reach_c, part)
+            for i, body in enumerate(self.bodies):
+                if np.isfinite(reach_r[i]) and dist[i] > reach_r[i] + 1e-6:
+                    continue  # the body can never reach this part
+                parts_of_body[i].append(k)
+                pair_list.append((geom_of[i], scene_index[k],
+                                  "scene" if body.held is None else "attached"))
+        self._parts_of_body = parts_of_body
+        for a, b, _ in pair_list:
+            gm.addCollisionPair(pin.CollisionPair(min(a, b), max(a, b)))
+        self._exact_kinds = {(min(a, b), max(a, b)): kind for a, b, kind in pair_list}
+        self.exact_model = gm
+        self.exact_data = pin.GeometryData(gm)
+        self.data = self.model.createData()
+        # the same pairs behind a broad phase (coal's dynamic AABB tree): same answers, faster
+        self._bp_data = pin.GeometryData(gm)
+        self._bp_model_data = self.model.createData()
+        self._broadphase = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
+            self.model, gm, self._bp_data)
+        self._geom_names = names
+        self._geom_of_body = geom_of
+        self._scene_geoms = scene_index
+
+    @staticmethod
+    def _point_part(points: FloatArray, part: _Part) -> FloatArray:
+        n = len(points)
+        return part_distance(points, np.full(n, part.kind), np.broadcast_to(part.R, (n, 3, 3)),
+                             np.broadcast_to(part.t, (n, 3)), np.broadcast_to(part.params,
+                                                                               (n, 3)),
+                             np.full(n, part.rounding))
+
+    # ---------------------------------------------------------------------------------------
+    # the fast check's arrays
+    def _build_fast(self, tables: dict[tuple[int, int], PairTable]) -> None:
+        kin = self.kin
+        slot_of_body = []
+        for body in self.bodies:
+            mover = kin.mover[body.joint]
+            slot_of_body.append(kin.slot_of[mover] if mover else 0)
+        # nodes grouped by slot (static first), each body's tree contiguous
+        order = sorted(range(len(self.bodies)), key=lambda i: (slot_of_body[i], i))
+        trees: list[SphereTree] = []
+        offsets = [0] * len(self.bodies)
+        tree_slots: list[int] = []
+        n = 0
+        for i in order:
+            body = self.bodies[i]
+            local = kin.local(body.joint, body.placement)
+            tree = body.tree.transformed(local.rotation, local.translation)
+            trees.append(tree)
+            offsets[i] = n
+            tree_slots.append(slot_of_body[i])
+            n += len(tree)
+        tree_offsets = [offsets[i] for i in order]
+        K = max(t.children.shape[1] for t in trees) if trees else 4
+        self.node_c = np.concatenate([t.centers for t in trees]) if trees else np.zeros((0, 3))
+        self.node_r = np.concatenate([t.radii for t in trees]) if trees else np.zeros(0)
+        kids = []
+        for t, off in zip(trees, tree_offsets, strict=True):
+            kid = np.full((len(t), K), -1, dtype=np.int64)
+            kid[:, :t.children.shape[1]] = np.where(t.children >= 0, t.children + off, -1)
+            kids.append(kid)
+        self.node_children = np.concatenate(kids) if kids else np.zeros((0, K), dtype=np.int64)
+        kid_ok = self.node_children >= 0
+        leaf_all = (np.concatenate([t.leaf for t in trees]) if trees
+                    else np.zeros(0, dtype=bool))
+        f32 = np.float32
+        # children's centres (3, N, K) in their mover's frame and radii (N, K), -1: no child
+        self.node_kc = np.ascontiguousarray(np.where(
+            kid_ok[..., None], self.node_c[self.node_children], 0.0).transpose(2, 0, 1),
+            dtype=f32)
+        self.node_kr = np.where(kid_ok, self.node_r[self.node_children], -1e4).astype(f32)
+        self.node_r32 = self.node_r.astype(f32)
+        # for small batches: two levels per step (a leaf child stands for itself)
+        ch = self.node_children
+        sub = np.where(ch[..., None] >= 0, ch[np.maximum(ch, 0)], -1)  # (N, K, K)
+        itself = np.full_like(sub, -1)
+        itself[..., 0] = ch
+        grand = np.where(leaf_all[np.maximum(ch, 0)][..., None] & (ch[..., None] >= 0), itself,
+                         sub).reshape(len(ch), -1)
+        self.node_grand = grand
+        self.node_grand_r = np.where(grand >= 0, self.node_r[grand], -1e4).astype(f32)
+        self.node_gc = np.ascontiguousarray(np.where(
+            (grand >= 0)[..., None], self.node_c[grand], 0.0).transpose(2, 0, 1), dtype=f32)
+        self.grand_steps = GRAND_STEPS
+        self.node_leaf = (np.concatenate([t.leaf for t in trees]) if trees
+                          else np.zeros(0, dtype=bool))
+        self.node_slot = np.concatenate([np.full(len(t), sl, dtype=np.int64)
+                                         for t, sl in zip(trees, tree_slots, strict=True)])
+        self.body_root = np.array(offsets, dtype=np.int64)
+        self.body_slot = np.array(slot_of_body, dtype=np.int64)
+        # small batches place every node at once: static ones once and for all, then slot by
+        # slot (each a contiguous range of nodes)
+        bounds = np.searchsorted(self.node_slot, np.arange(self.kin.n_slots + 1))
+        self._slot_nodes = [(sl, int(bounds[sl]), int(bounds[sl + 1]),
+                             self.node_c[bounds[sl]:bounds[sl + 1]].astype(f32))
+                            for sl in range(1, self.kin.n_slots) if bounds[sl + 1] > bounds[sl]]
+        self._W = np.empty((DENSE_BATCH, len(self.node_r), 3), dtype=f32)
+        self._W[:, : bounds[1]] = self.node_c[: bounds[1]].astype(f32)
+
+        self.n_leaves = int(self.node_leaf.sum())
+        # dynamic pairs: bodies that move relative to each other
+        dyn_a, dyn_b = [], []
+        self._static_pairs: list[tuple[int, int]] = []
+        rc, rr = self._reach_c, self._reach_r
+        for a, b, _ in self._body_pairs:
+            if self.body_slot[a] == self.body_slot[b]:
+                self._static_pairs.append((a, b))
+            elif np.linalg.norm(rc[a] - rc[b]) <= rr[a] + rr[b] + 1e-6 or not (
+                    np.isfinite(rr[a]) and np.isfinite(rr[b])):
+                dyn_a.append(a)
+                dyn_b.append(b)
+            # else: the two can never meet (each stays in a ball apart from the other's)
+        sa, sp = [], []
+        self._static_scene: list[tuple[int, int]] = []
+        for i, plist in enumerate(self._parts_of_body):
+            for k in plist:
+                if int(self.body_slot[i]) == 0:
+                    self._static_scene.append((i, k))
+                else:
+                    sa.append(i)
+                    sp.append(k)
+        # primitives of the robot and of held objects are checked exactly against balls
+        body_part = np.full(len(self.bodies), -1, dtype=np.int64)
+        for i, body in enumerate(self.bodies):
+            local = kin.local(body.joint, body.placement)
+            T = Pose(np.array(local.rotation), np.array(local.translation))
+            if body.held is None:
+                geometry = self.robot.collision_model.geometryObjects[i].geometry
+                part = _coal_part(body.name, body.label, geometry, T)
+            else:
+                shape = self._held_parts[i - self.n_robot][1]
+                part = _fast_part(body.name, body.label, shape, T)
+            if part is not None:
+                body_part[i] = len(self._fast_parts)
+                self._fast_parts.append(replace(part, slot=int(self.body_slot[i])))
+        tt_a, tt_b, tp_body, tp_part, bb_a, bb_b = [], [], [], [], [], []
+        for a, b in zip(dyn_a, dyn_b, strict=True):
+            pa_, pb_ = body_part[a], body_part[b]
+            if pa_ < 0 and pb_ < 0:
+                tt_a.append(a)
+                tt_b.append(b)
+                continue
+            if (pa_ >= 0 and pb_ >= 0 and self._fast_parts[pa_].kind == _BOX
+                    and self._fast_parts[pb_].kind == _BOX):
+                bb_a.append(int(pa_))  # two boxes: the separating-axis test, exactly
+                bb_b.append(int(pb_))
+                continue
+            # one side exact: the primitive (the larger one when both are)
+            exact_b = pb_ >= 0 and (pa_ < 0 or self._fast_parts[pb_].bound
+                                    >= self._fast_parts[pa_].bound)
+            tp_body.append(a if exact_b else b)
+            tp_part.append(int(pb_ if exact_b else pa_))
+        self.pair_a = np.array(tt_a, dtype=np.int64)
+        self.pair_b = np.array(tt_b, dtype=np.int64)
+        self.n_self_pairs = len(tt_a) + len(tp_body) + len(bb_a)
+        self.n_part_pairs = len(tp_body) + len(bb_a)
+        self._bb_a = np.array(bb_a, dtype=np.int64)
+        self._bb_b = np.array(bb_b, dtype=np.int64)
+        self.scene_body = np.array(sa + tp_body, dtype=np.int64)
+        self.scene_part = np.array(sp + tp_part, dtype=np.int64)
+        self.n_scene_pairs = len(sa)
+        parts = self._fast_parts
+        self.part_kind = np.array([p.kind for p in parts], dtype=np.int64)
+        self.part_box = self.part_kind == _BOX
+        self.part_params = np.array([p.params for p in parts], dtype=f32).reshape(-1, 3)
+        self.part_rounding = np.array([p.rounding for p in parts], dtype=f32)
+        self.part_slot = np.array([p.slot for p in parts], dtype=np.int64)
+        bound = np.array([p.bound for p in parts], dtype=float)
+        self._part_pair_thresh = (self.node_r[self.body_root[self.scene_body]]
+                                  + bound[self.scene_part] + MARGIN) ** 2
+        self._part_R = np.array([p.R for p in parts], dtype=float).reshape(-1, 3, 3)
+        self._part_t = np.array([p.t for p in parts], dtype=float).reshape(-1, 3)
+        self._moving_parts = np.flatnonzero(self.part_slot > 0)
+        # R^T rows (9) and translations of every part; moving ones are overwritten per batch
+        self._part_R9 = self._part_R.transpose(0, 2, 1).reshape(-1, 9).astype(f32)
+        self._part_T3 = self._part_t.astype(f32)
+        self._moving_bodies = np.flatnonzero(self.body_slot > 0)
+        self.root_c = np.ascontiguousarray(self.node_c[self.body_root].T)  # (3, n_bodies)
+        # root test thresholds, and the joint-space table of each pair (-1: none)
+        ra = self.node_r[self.body_root[self.pair_a]]
+        rb = self.node_r[self.body_root[self.pair_b]]
+        self.pair_thresh = (ra + rb + MARGIN) ** 2
+        self._pair_thresh32 = self.pair_thresh.astype(f32)
+        self._pair_root_a = self.body_root[self.pair_a]
+        self._pair_root_b = self.body_root[self.pair_b]
+        self._tables: list[PairTable] = []
+        tid = np.full(len(tt_a), -1, dtype=np.int64)
+        for k, (a, b) in enumerate(zip(tt_a, tt_b, strict=True)):
+            key = (min(a, b), max(a, b))
+            if a < self.n_robot and b < self.n_robot and key in tables:
+                tid[k] = len(self._tables)
+                self._tables.append(tables[key])
+        self.pair_tid = tid
+
+    def _check_static(self) -> None:
+        """Check once, exactly, the pairs that the moving joints cannot change."""
+        self.static_contacts: tuple[Contact, ...] = ()
+        q = self.q0
+        pin.updateGeometryPlacements(self.model, self.data, self.exact_model, self.exact_data, q)
+        index = {(int(p.first), int(p.second)): k
+                 for k, p in enumerate(self.exact_model.collisionPairs)}
+        contacts = []
+        geom_of = self._geom_of_body
+        pairs = [(geom_of[a], geom_of[b]) for a, b in self._static_pairs]
+        pairs += [(geom_of[i], self._scene_geoms[k]) for i, k in self._static_scene]
+        for a, b in pairs:
+            key = (min(a, b), max(a, b))
+            if pin.computeCollision(self.exact_model, self.exact_data, index[key]):
+                contacts.append(self._contact(*key))
+        self.static_contacts = tuple(contacts)
+        self._static_collision = bool(contacts)
+
+    # ---------------------------------------------------------------------------------------
+    # configurations
+    def full(self, qs: FloatArray) -> FloatArray:
+        """Full configurations (B, nq) for configurations given in full or for the group."""
+        q = np.asarray(qs, dtype=float)
+        single = q.ndim == 1
+        q2 = q[None] if single else q
+        if q2.ndim != 2:
+            raise ValueError(f"configurations must have shape (nq,) or (B, nq), got {q.shape}")
+        nq, k = self.model.nq, len(self.q_indices)
+        if q2.shape[1] == nq:
+            if k == nq:
+                out = np.array(q2, dtype=float)
+            else:
+                out = np.repeat(self.q0[None], len(q2), axis=0)
+                out[:, self.q_indices] = q2[:, self.q_indices]
+        elif q2.shape[1] == k:
+            out = np.repeat(self.q0[None], len(q2), axis=0)
+            out[:, self.q_indices] = q2
+        else:
+            raise ValueError(f"a configuration has {nq} entries (or {k} for group "
+                             f"'{self.group}'), got {q2.shape[1]}")
+        return out[0] if single else out
+
+    # ---------------------------------------------------------------------------------------
+    # fast check
+    def in_collision(self, q: FloatArray) -> bool:
+        """The fast check (conservative) of one configuration."""
+        return bool(self.in_collision_batch(np.asarray(q, dtype=float)[None])[0])
+
+    def in_collision_batch(self, qs: FloatArray) -> BoolArray:
+        """The fast check (conservative) of configurations ``qs`` (B, nq) or (B, k): (B,) bool."""
+        q = self.full(np.atleast_2d(np.asarray(qs, dtype=float)))
+        B = q.shape[0]
+        if self._static_collision:
+            return np.ones(B, dtype=bool)
+        R, t = self.kin.compute(q)
+        S = self.kin.n_slots
+        hit = np.zeros(B, dtype=bool)
+        poses = self._part_poses(R, t)
+        if len(self._bb_a):
+            self._box_box(poses, B, hit)
+        if B <= DENSE_BATCH:
+            self._check_dense(q, R, t, poses, hit)
+            return hit
+        R9 = R.reshape(B * S, 9).astype(np.float32)  # row-major rotations
+        T3 = t.reshape(B * S, 3).astype(np.float32)
+        X = self._roots(R9, T3, S, B)
+        self._self_check(q, X, R9, T3, S, B, hit)
+        self._scene_check(X, R9, T3, S, B, poses, hit)
+        return hit
+
+    def _box_box(self, poses: tuple[F32Array, F32Array], B: int, hit: BoolArray) -> None:
+        """Pairs of boxes, by the separating-axis test (15 axes), half extents + MARGIN."""
+        P = len(self._fast_parts)
+        a = (np.arange(B)[:, None] * P + self._bb_a[None, :]).ravel()
+        b = (np.arange(B)[:, None] * P + self._bb_b[None, :]).ravel()
+        At = poses[0][a].reshape(-1, 3, 3).astype(float)  # rows: A's axes in the world
+        Bt = poses[0][b].reshape(-1, 3, 3).astype(float)
+        ha = self.part_params[np.tile(self._bb_a, B)].astype(float) + MARGIN
+        hb = self.part_params[np.tile(self._bb_b, B)].astype(float) + MARGIN
+        apart = ~boxes_overlap(At, poses[1][a].astype(float), ha, Bt,
+                               poses[1][b].astype(float), hb)
+        touching = ~apart.reshape(B, -1)
+        hit |= touching.any(1)
+
+    def _part_poses(self, R: FloatArray, t: FloatArray) -> tuple[F32Array, F32Array]:
+        """Every part's R^T rows (B * P, 9) and translation (B * P, 3) for a batch."""
+        B, P = R.shape[0], len(self._fast_parts)
+        R9 = np.repeat(self._part_R9[None], B, axis=0)
+        T3 = np.repeat(self._part_T3[None], B, axis=0)
+        m = self._moving_parts
+        if len(m):
+            Rs = R[:, self.part_slot[m]]  # (B, m, 3, 3)
+            Rw = Rs @ self._part_R[m]
+            tw = np.einsum("bmij,mj->bmi", Rs, self._part_t[m]) + t[:, self.part_slot[m]]
+            R9[:, m] = Rw.transpose(0, 1, 3, 2).reshape(B, len(m), 9)
+            T3[:, m] = tw
+        return R9.reshape(B * P, 9), T3.reshape(B * P, 3)
+
+    def _check_dense(self, q: FloatArray, R: FloatArray, t: FloatArray,
+                     poses: tuple[F32Array, F32Array], hit: BoolArray) -> None:
+        B = q.shape[0]
+        W = self._W[:B]
+        for b in range(B):
+            for sl, start, end, c in self._slot_nodes:
+                W[b, start:end] = c @ R[b, sl].T + t[b, sl]
+        if len(self.pair_a):
+            pa, pb = self._pair_root_a, self._pair_root_b
+            d = W[:, pa] - W[:, pb]
+            fb, p = np.nonzero(np.einsum("bpi,bpi->bp", d, d) <= self._pair_thresh32)
+            if self._tables and len(fb):
+                tid = self.pair_tid[p]
+                tabled = np.flatnonzero(tid >= 0)
+                if len(tabled):
+                    free = np.stack([tb.lookup(q) for tb in self._tables])
+                    keep = np.ones(len(fb), dtype=bool)
+                    keep[tabled[free[tid[tabled], fb[tabled]]]] = False
+                    fb, p = fb[keep], p[keep]
+            self._descend_dense(W, fb, pa[p], pb[p], hit)
+        if len(self.scene_body) and not hit.all():
+            sb = self.body_root[self.scene_body]
+            P = len(self._fast_parts)
+            pc = poses[1].reshape(B, P, 3)[:, self.scene_part]
+            d = W[:, sb] - pc
+            fb, k = np.nonzero(np.einsum("bpi,bpi->bp", d, d) <= self._part_pair_thresh)
+            keep = ~hit[fb]
+            fb, k = fb[keep], k[keep]
+            self._descend_scene_dense(W, fb, sb[k], self.scene_part[k], poses, hit)
+
+    def _descend_dense(self, W: F32Array, fb: IntArray, n1: IntArray, n2: IntArray,
+                       hit: BoolArray) -> None:
+        r, gr, leaf, grand = self.node_r32, self.node_grand_r, self.node_leaf, self.node_grand
+        margin = np.float32(MARGIN)
+        while len(fb):
+            l1, l2 = leaf[n1], leaf[n2]
+            both = l1 & l2
+            if both.any():
+                hit[fb[both]] = True
+                keep = ~hit[fb]
+                fb, n1, n2, l1, l2 = fb[keep], n1[keep], n2[keep], l1[keep], l2[keep]
+                if not len(fb):
+                    return
+            s1 = ~l1 & (l2 | (r[n1] >= r[n2]))
+            split = np.where(s1, n1, n2)
+            other = np.where(s1, n2, n1)
+            g = grand[split]
+            d = W[fb[:, None], g] - W[fb, other][:, None, :]
+            rr = gr[split] + (r[other] + margin)[:, None]
+            ok = (np.einsum("fgi,fgi->fg", d, d) <= rr * rr) & (rr > 0)
+            fi, gi = np.nonzero(ok)
+            fb = fb[fi]
+            n1 = g[fi, gi]
+            n2 = other[fi]
+
+    def _descend_scene_dense(self, W: F32Array, fb: IntArray, nodes: IntArray,
+                             parts: IntArray, poses: tuple[F32Array, F32Array],
+                             hit: BoolArray) -> None:
+        r, gr, leaf, grand = self.node_r32, self.node_grand_r, self.node_leaf, self.node_grand
+        margin = np.float32(MARGIN)
+        P = len(self._fast_parts)
+        c = W[fb, nodes]
+        ok = (self._part_distance(c[:, 0], c[:, 1], c[:, 2], parts, fb * P + parts, poses)
+              <= r[nodes] + margin)
+        fb, nodes, parts = fb[ok], nodes[ok], parts[ok]
+        while len(fb):
+            lf = leaf[nodes]
+            if lf.any():
+                hit[fb[lf]] = True
+                keep = ~hit[fb] & ~lf
+                fb, nodes, parts = fb[keep], nodes[keep], parts[keep]
+                if not len(fb):
+                    return
+            g = grand[nodes]
+            G = g.shape[1]
+            c = W[fb[:, None], g].reshape(-1, 3)
+            pf = np.repeat(parts, G)
+            pose = np.repeat(fb * P + parts, G)
+            rr = gr[nodes].ravel()
+            d = self._part_distance(c[:, 0], c[:, 1], c[:, 2], pf, pose, poses)
+            sel = np.flatnonzero((d <= rr + margin) & (rr > 0))
+            fi, gi = np.divmod(sel, G)
+            fb = fb[fi]
+            nodes = g[fi, gi]
+            parts = pf[sel]
+
+    def _roots(self, R9: F32Array, T3: F32Array, S: int, B: int) -> FloatArray:
+        """World centres (3, B, n_bodies) of every body's root ball, float64."""
+        idx = np.arange(B)[:, None] * S + self.body_slot[None, :]
+        Rg = R9[idx].astype(float)  # (B, n, 9)
+        tg = T3[idx].astype(float)
+        cx, cy, cz = self.root_c
+        return np.stack([Rg[..., 3 * i] * cx + Rg[..., 3 * i + 1] * cy + Rg[..., 3 * i + 2] * cz
+                         + tg[..., i] for i in range(3)])
+
+    def _children(self, R9: F32Array, T3: F32Array, S: int, fb: IntArray, nodes: IntArray,
+                  local: F32Array | None = None) -> tuple[F32Array, F32Array, F32Array]:
+        """World centres (three (F, K) arrays) of the children of ``nodes``.
+
+        ``local`` (3, N, K) gives other descendants instead (the grandchildren).
+        """
+        idx = fb * S + self.node_slot[nodes]
+        Rg = R9[idx]
+        tg = T3[idx]
+        kx, ky, kz = (self.node_kc if local is None else local)[:, nodes]
+        out = []
+        for i in range(3):
+            w = kx * Rg[:, 3 * i, None]
+            w += ky * Rg[:, 3 * i + 1, None]
+            w += kz * Rg[:, 3 * i + 2, None]
+            w += tg[:, i, None]
+            out.append(w)
+        return out[0], out[1], out[2]
+
+    def _self_check(self, q: FloatArray, X: FloatArray, R9: F32Array, T3: F32Array, S: int,
+                    B: int, hit: BoolArray) -> None:
+        if not len(self.pair_a):
+            return
+        pa, pb = self.pair_a, self.pair_b
+        d2 = ((X[0][:, pa] - X[0][:, pb]) ** 2 + (X[1][:, pa] - X[1][:, pb]) ** 2
+              + (X[2][:, pa] - X[2][:, pb]) ** 2)
+        fb, p = np.nonzero(d2 <= self.pair_thresh + 1e-9)
+        if self._tables and len(fb):
+            tid = self.pair_tid[p]
+            tabled = np.flatnonzero(tid >= 0)
+            if len(tabled):
+                free = np.stack([t.lookup(q) for t in self._tables])  # (T, B)
+                keep = np.ones(len(fb), dtype=bool)
+                keep[tabled[free[tid[tabled], fb[tabled]]]] = False
+                fb, p = fb[keep], p[keep]
+        a, b = pa[p], pb[p]
+        c1 = X[:, fb, a].astype(np.float32)
+        c2 = X[:, fb, b].astype(np.float32)
+        self._descend_self(R9, T3, S, fb, self.body_root[a], self.body_root[b], c1, c2, hit)
+
+    def _descend_self(self, R9: F32Array, T3: F32Array, S: int, fb: IntArray,
+                      n1: IntArray, n2: IntArray, c1: F32Array, c2: F32Array,
+                      hit: BoolArray) -> None:
+        """Descend the trees of pairs of nodes whose balls meet (all given ones do).
+
+        ``c1`` and ``c2`` (3, F) are the nodes' world centres.
+        """
+        r, leaf = self.node_r32, self.node_leaf
+        if self.grand_steps:
+            kr, kids_of, local = self.node_grand_r, self.node_grand, self.node_gc
+        else:
+            kr, kids_of, local = self.node_kr, self.node_children, self.node_kc
+        margin = np.float32(MARGIN)
+        while len(fb):
+            l1, l2 = leaf[n1], leaf[n2]
+            both = l1 & l2
+            if both.any():
+                hit[fb[both]] = True
+                keep = ~hit[fb]
+                fb, n1, n2, l1, l2 = fb[keep], n1[keep], n2[keep], l1[keep], l2[keep]
+                c1, c2 = c1[:, keep], c2[:, keep]
+                if not len(fb):
+                    return
+            # split the larger ball that has children; keep the other
+            s1 = ~l1 & (l2 | (r[n1] >= r[n2]))
+            split = np.where(s1, n1, n2)
+            other = np.where(s1, n2, n1)
+            co = np.where(s1, c2, c1)
+            wx, wy, wz = self._children(R9, T3, S, fb, split, local)
+            dx = wx - co[0][:, None]
+            dy = wy - co[1][:, None]
+            dz = wz - co[2][:, None]
+            rr = kr[split] + (r[other] + margin)[:, None]
+            ok = (dx * dx + dy * dy + dz * dz <= rr * rr) & (rr > 0)
+            fi, ki = np.nonzero(ok)
+            fb = fb[fi]
+            n1 = kids_of[split[fi], ki]
+            c1 = np.stack([wx[fi, ki], wy[fi, ki], wz[fi, ki]])
+            n2 = other[fi]
+            c2 = co[:, fi]
+
+    def _part_distance(self, x: F32Array, y: F32Array, z: F32Array, parts: IntArray,
+                       pose: IntArray, poses: tuple[F32Array, F32Array]) -> F32Array:
+        """Signed distances from world points (x, y, z) to parts ``parts`` at ``pose`` rows."""
+        Rt = poses[0][pose]  # rows of R^T
+        t = poses[1][pose]
+        dx, dy, dz = x - t[:, 0], y - t[:, 1], z - t[:, 2]
+        px = Rt[:, 0] * dx + Rt[:, 1] * dy + Rt[:, 2] * dz
+        py = Rt[:, 3] * dx + Rt[:, 4] * dy + Rt[:, 5] * dz
+        pz = np.abs(Rt[:, 6] * dx + Rt[:, 7] * dy + Rt[:, 8] * dz)
+        prm = self.part_params[parts]
+        box = self.part_box[parts]
+        radial = np.sqrt(px * px + py * py)
+        q0 = np.where(box, np.abs(px), radial) - prm[:, 0]
+        q1 = np.where(box, np.abs(py), pz) - prm[:, 1]
+        q2 = np.where(box, pz - prm[:, 2], -_BIG)
+        o0, o1, o2 = np.maximum(q0, 0), np.maximum(q1, 0), np.maximum(q2, 0)
+        inside = np.minimum(np.maximum(np.maximum(q0, q1), q2), 0)
+        return np.sqrt(o0 * o0 + o1 * o1 + o2 * o2) + inside - self.part_rounding[parts]
+
+    def _scene_check(self, X: FloatArray, R9: F32Array, T3: F32Array, S: int, B: int,
+                     poses: tuple[F32Array, F32Array], hit: BoolArray) -> None:
+        """Balls of bodies against parts: the scene's, and the primitives of the robot."""
+        if not len(self.scene_body):
+            return
+        sb, sp = self.scene_body, self.scene_part
+        P = len(self._fast_parts)
+        r, kr, leaf, kids_of = self.node_r32, self.node_kr, self.node_leaf, self.node_children
+        margin = np.float32(MARGIN)
+        # first the bodies' root balls against the parts' bounding balls
+        pc = poses[1].reshape(B, P, 3)[:, sp].astype(float)  # (B, n, 3)
+        d2 = ((X[0][:, sb] - pc[..., 0]) ** 2 + (X[1][:, sb] - pc[..., 1]) ** 2
+              + (X[2][:, sb] - pc[..., 2]) ** 2)
+        fb, k = np.nonzero(d2 <= self._part_pair_thresh)
+        keep = ~hit[fb]
+        fb, k = fb[keep], k[keep]
+        parts = sp[k]
+        x, y, z = (X[i][fb, sb[k]].astype(np.float32) for i in range(3))
+        d = self._part_distance(x, y, z, parts, fb * P + parts, poses)
+        sel = np.flatnonzero(d <= r[self.body_root[sb[k]]] + margin)
+        fb, parts = fb[sel], parts[sel]
+        nodes = self.body_root[sb[k[sel]]]
+        while len(fb):
+            lf = leaf[nodes]
+            if lf.any():
+                hit[fb[lf]] = True
+                keep = ~hit[fb]
+                fb, nodes, parts, lf = fb[keep], nodes[keep], parts[keep], lf[keep]
+            inner = ~lf
+            fb, nodes, parts = fb[inner], nodes[inner], parts[inner]
+            if not len(fb):
+                return
+            wx, wy, wz = self._children(R9, T3, S, fb, nodes)
+            K = wx.shape[1]
+            pf = np.repeat(parts, K)
+            d = self._part_distance(wx.ravel(), wy.ravel(), wz.ravel(), pf,
+                                    np.repeat(fb * P + parts, K), poses)
+            rr = kr[nodes].ravel()
+            sel = np.flatnonzero((d <= rr + margin) & (rr > 0))
+            fi, ki = np.divmod(sel, K)
+            fb = fb[fi]
+            parts = pf[sel]
+            nodes = kids_of[nodes[fi], ki]
+
+    # ---------------------------------------------------------------------------------------
+    # exact check
+    def _contact(self, a: int, b: int) -> Contact:
+        kind = self._exact_kinds.get((min(a, b), max(a, b)), "self")
+        return Contact(self._geom_names[a], self._geom_names[b], kind)
+
+    def exact_in_collision(self, q: FloatArray) -> bool:
+        """The exact mesh check of one configuration (every pair, the static ones too).
+
+        Pinocchio's ``computeCollisions`` over the checker's collision model, behind coal's
+        broad phase (which only skips pairs whose bounding boxes are apart).
+        """
+        qf = self.full(np.asarray(q, dtype=float))
+        return bool(pin.computeCollisions(self.model, self._bp_model_data, self._broadphase,
+                                          qf, True))
+
+    def exact_in_collision_batch(self, qs: FloatArray) -> BoolArray:
+        """The exact mesh check of configurations (B, nq) or (B, k): (B,) bool."""
+        q = self.full(np.atleast_2d(np.asarray(qs, dtype=float)))
+        return np.array([pin.computeCollisions(self.model, self._bp_model_data,
+                                               self._broadphase, qi, True) for qi in q],
+                        dtype=bool)
+
+    def exact_in_collision_all_pairs(self, q: FloatArray, stop_at_first: bool = False) -> bool:
+        """The exact check without broad phase: ``computeCollisions`` over every pair."""
+        qf = self.full(np.asarray(q, dtype=float))
+        return bool(pin.computeCollisions(self.model, self.data, self.exact_model,
+                                          self.exact_data, qf, stop_at_first))
+
+    def report(self, q: FloatArray) -> CollisionReport:
+        """The exact check of ``q``: every pair in collision, by link or object name."""
+        qf = self.full(np.asarray(q, dtype=float))
+        pin.computeCollisions(self.model, self.data, self.exact_model, self.exact_data, qf,
+                              False)
+        contacts = []
+        for k, res in enumerate(self.exact_data.collisionResults):
+            if res.isCollision():
+                p = self.exact_model.collisionPairs[k]
+                contacts.append(self._contact(int(p.first), int(p.second)))
+        return CollisionReport(bool(contacts), tuple(contacts))
+
+    def clearance(self, q: FloatArray) -> ClearanceReport:
+        """The smallest exact distance between the robot and itself, held objects or scene.
+
+        Pairs are examined in increasing order of a lower bound (their bounding balls'
+        distance); the search stops when the bound exceeds the best distance found.
+        """
+        qf = self.full(np.asarray(q, dtype=float))
+        gm, gd = self.exact_model, self.exact_data
+        pin.updateGeometryPlacements(self.model, self.data, gm, gd, qf)
+        n_pairs = len(gm.collisionPairs)
+        if n_pairs == 0:
+            return ClearanceReport(float("inf"), "", "")
+        centres = np.zeros((len(gm.geometryObjects), 3))
+        radii = np.zeros(len(gm.geometryObjects))
+        for i, go in enumerate(gm.geometryObjects):
+            geom = go.geometry
+            M = gd.oMg[i]
+            geom.computeLocalAABB()
+            centres[i] = M.act(np.asarray(geom.aabb_center))
+            radii[i] = float(geom.aabb_radius)
+        first = np.array([p.first for p in gm.collisionPairs])
+        second = np.array([p.second for p in gm.collisionPairs])
+        bound = (np.linalg.norm(centres[first] - centres[second], axis=1)
+                 - radii[first] - radii[second])
+        best, best_k, best_res = np.inf, -1, None
+        for k in np.argsort(bound, kind="stable"):
+            if bound[k] > best:
+                break
+            res = pin.computeDistance(gm, gd, int(k))
+            if res.min_distance < best:
+                best, best_k, best_res = float(res.min_distance), int(k), res
+        assert best_res is not None
+        p = gm.collisionPairs[best_k]
+        a, b = int(p.first), int(p.second)
+        return ClearanceReport(best, self._geom_names[a], self._geom_names[b],
+                               np.array(best_res.getNearestPoint1()),
+                               np.array(best_res.getNearestPoint2()))
+
+    # ---------------------------------------------------------------------------------------
+    def describe(self) -> dict[str, Any]:
+        """Sizes of the check: bodies, leaf balls, pairs, parts (JSON-friendly)."""
+        return {
+            "group": self.group,
+            "bodies": len(self.bodies),
+            "moving_bodies": int(len(self._moving_bodies)),
+            "leaf_spheres": self.n_leaves,
+            "self_pairs": self.n_self_pairs,
+            "scene_pairs": self.n_scene_pairs,
+            "primitive_pairs": self.n_part_pairs,
+            "scene_parts": len(self._fast_parts),
+            "exact_pairs": len(self.exact_model.collisionPairs),
+            "static_contacts": [(c.first, c.second) for c in self.static_contacts],
+        }

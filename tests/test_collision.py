@@ -1,0 +1,497 @@
+"""The collision skill: sphere sets, kinematics, the fast check against the exact one."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from taskmatrix.errors import RobotDescriptionError, SceneError
+from taskmatrix.robot.model import Robot, load_robot
+from taskmatrix.skills.pinocchio import spheres as sp
+from taskmatrix.skills.pinocchio.collision import (
+    BatchKinematics,
+    PinocchioChecker,
+    PinocchioCollision,
+    boxes_overlap,
+    part_distance,
+)
+from taskmatrix.world.pose import Pose
+from taskmatrix.world.scene import Scene, load_scene
+from taskmatrix.world.state import Attachment, WorldState
+
+SCENES = Path(__file__).resolve().parents[1] / "examples" / "scenes"
+ROBOTS = ["talos", "romeo", "tiago", "g1"]
+
+
+def robot_or_skip(name: str) -> Robot:
+    try:
+        return load_robot(name)
+    except Exception as exc:  # a profile still being written elsewhere
+        pytest.skip(f"robot '{name}' does not load: {exc}")
+
+
+@pytest.fixture(scope="module")
+def living_room() -> Scene:
+    return load_scene(SCENES / "living_room.yaml")
+
+
+def state_for(robot: Robot, scene: Scene, **kw: object) -> WorldState:
+    q = robot.with_base(robot.q_rest, scene.placement_for(robot.name))
+    return WorldState(scene, q, tuple(robot.coordinate_names),
+                      {n: o.pose for n, o in scene.objects.items()}, **kw)  # type: ignore[arg-type]
+
+
+def arm_torso(robot: Robot) -> str:
+    for name in ("r_arm_torso", "right_arm_torso", "arm_torso"):
+        if name in robot.groups:
+            return name
+    return next(h.arm.name for h in robot.hands.values())
+
+
+def driven(robot: Robot) -> np.ndarray:
+    """Configuration entries of every driven joint except the planar base."""
+    start = 3 if robot.profile.base.type == "planar" else 0
+    return np.arange(start, robot.nq)
+
+
+def uniform(robot: Robot, q0: np.ndarray, idx: np.ndarray, n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    qs = np.repeat(q0[None], n, axis=0)
+    lo, hi = robot.lower[idx], robot.upper[idx]
+    qs[:, idx] = rng.uniform(lo, hi, size=(n, len(idx)))
+    return qs
+
+
+def near_rest(robot: Robot, q0: np.ndarray, idx: np.ndarray, n: int, seed: int,
+              sigma: float = 0.2) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    qs = np.repeat(q0[None], n, axis=0)
+    qs[:, idx] += rng.normal(0.0, sigma, size=(n, len(idx)))
+    return np.clip(qs, robot.lower, robot.upper)
+
+
+def check_conservative(checker: PinocchioChecker, qs: np.ndarray, label: str) -> float:
+    """Zero missed collisions against Pinocchio's full computeCollisions; the FP rate."""
+    fast = np.concatenate([checker.in_collision_batch(qs[i:i + 64])
+                           for i in range(0, len(qs), 64)])
+    # the reference: computeCollisions over every pair, no broad phase
+    exact = np.array([checker.exact_in_collision_all_pairs(q, True) for q in qs])
+    missed = np.flatnonzero(exact & ~fast)
+    fp = float(np.mean(fast & ~exact))
+    print(f"\n{label}: {len(qs)} configurations, {exact.mean():.1%} in collision, "
+          f"false positives {fp:.2%} of configurations "
+          f"({np.sum(fast & ~exact) / max(np.sum(~exact), 1):.2%} of the free ones)")
+    assert not len(missed), (f"{label}: {len(missed)} missed collisions, e.g. "
+                             f"{checker.report(qs[missed[0]]).contacts}")
+    return fp
+
+
+# -- sphere sets ---------------------------------------------------------------------------
+
+
+def test_primitive_spheres_cover_the_solid() -> None:
+    rng = np.random.default_rng(0)
+    h = np.array([0.3, 0.05, 0.02])
+    pts = rng.uniform(-h, h, size=(20000, 3))
+    assert sp.box_spheres(h).contains(pts).all()
+    r, length = 0.04, 0.5
+    p = rng.uniform([-r, -r, -length / 2], [r, r, length / 2], size=(20000, 3))
+    p = p[np.hypot(p[:, 0], p[:, 1]) <= r]
+    assert sp.cylinder_spheres(r, length).contains(p).all()
+    # capsule: segment plus radius
+    seg = rng.uniform(-length / 2, length / 2, size=len(p))
+    cap = np.column_stack([p[:, 0], p[:, 1], seg])
+    cap = np.vstack([cap, [0, 0, length / 2 + r * 0.999], [0, 0, -length / 2 - r * 0.999]])
+    assert sp.capsule_spheres(r, length).contains(cap).all()
+    assert sp.sphere_spheres(0.1).contains(np.array([[0.0, 0.0, 0.0999]])).all()
+
+
+def _cube() -> tuple[np.ndarray, np.ndarray]:
+    v = np.array([[x, y, z] for x in (0, 0.2) for y in (0, 0.1) for z in (0, 0.05)])
+    f = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+                  [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])
+    return v, f
+
+
+def test_mesh_spheres_cover_every_triangle_of_small_meshes() -> None:
+    v, f = _cube()
+    s = sp.mesh_spheres(v, f, tolerance=0.005)
+    pts = sp.triangle_points(v, f, 2000)
+    assert s.contains(np.vstack([v, pts])).all()
+    assert len(s) < 600  # a box is the worst case for balls: its edges and corners
+    # an open surface (one long thin triangle) and a lone triangle far from the rest
+    tri = np.array([[0.0, 0, 0], [1.0, 0, 0], [0.0, 0.01, 0]])
+    s = sp.mesh_spheres(tri, np.array([[0, 1, 2]]), tolerance=0.005)
+    assert s.contains(np.vstack([tri, sp.triangle_points(tri, np.array([[0, 1, 2]]), 5000)])).all()
+
+
+@pytest.mark.parametrize("name", ["talos", "romeo"])
+def test_robot_spheres_cover_every_vertex_and_triangle(name: str) -> None:
+    robot = robot_or_skip(name)
+    skill = PinocchioCollision(robot)
+    for i, go in enumerate(robot.collision_model.geometryObjects):
+        geom = go.geometry
+        s = skill.spheres[i]
+        if hasattr(geom, "tri_indices"):
+            v, f = sp._mesh_arrays(geom)
+            pts = np.vstack([v, sp.triangle_points(v, f, 6, seed=i)])
+        else:
+            pts = _primitive_points(geom, i)
+        inside = s.contains(pts)
+        assert inside.all(), (f"{name} {robot.geometry_links[i]}: {np.sum(~inside)} points "
+                              f"outside the spheres")
+
+
+def _primitive_points(geom: object, seed: int) -> np.ndarray:
+    import coal
+
+    rng = np.random.default_rng(seed)
+    if isinstance(geom, coal.Box):
+        h = np.asarray(geom.halfSide)
+        return rng.uniform(-h, h, size=(5000, 3))
+    if isinstance(geom, coal.Cylinder):
+        r, hl = geom.radius, geom.halfLength
+        p = rng.uniform([-r, -r, -hl], [r, r, hl], size=(5000, 3))
+        return p[np.hypot(p[:, 0], p[:, 1]) <= r]
+    if isinstance(geom, coal.Sphere):
+        p = rng.uniform(-geom.radius, geom.radius, size=(5000, 3))
+        return p[np.linalg.norm(p, axis=1) <= geom.radius]
+    raise AssertionError(f"unexpected geometry {type(geom).__name__}")
+
+
+def test_sphere_tree_nodes_contain_their_leaves() -> None:
+    v, f = _cube()
+    s = sp.mesh_spheres(v, f, tolerance=0.003)
+    tree = sp.SphereTree.build(s, 4)
+    assert int(tree.leaf.sum()) == len(s)
+
+    def leaves_under(i: int) -> list[int]:
+        if tree.leaf[i]:
+            return [i]
+        return [j for c in tree.children[i] if c >= 0 for j in leaves_under(int(c))]
+
+    for i in range(len(tree)):
+        for j in leaves_under(i):
+            gap = np.linalg.norm(tree.centers[i] - tree.centers[j]) + tree.radii[j]
+            assert gap <= tree.radii[i] + 1e-12
+
+
+def test_sphere_cache_tolerates_a_read_only_or_broken_directory(tmp_path: Path,
+                                                                monkeypatch: pytest.MonkeyPatch
+                                                                ) -> None:
+    import coal
+
+    v, f = _cube()
+    mesh = coal.BVHModelOBBRSS()
+    mesh.beginModel(len(f), len(v))
+    mesh.addVertices(v)
+    mesh.addTriangles(f)
+    mesh.endModel()
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    monkeypatch.setenv("TASKMATRIX_CACHE", str(locked / "inside"))
+    s = sp.geometry_spheres(mesh, 0.005)
+    assert s.contains(v).all()
+    monkeypatch.setenv("TASKMATRIX_CACHE", str(tmp_path / "cache"))
+    first = sp.geometry_spheres(mesh, 0.005)
+    files = list((tmp_path / "cache" / "spheres").glob("*.npz"))
+    assert len(files) == 1
+    files[0].write_bytes(b"not a numpy file")  # a broken entry is refitted
+    again = sp.geometry_spheres(mesh, 0.005)
+    assert np.allclose(again.radii, first.radii)
+
+
+# -- kinematics ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_batch_kinematics_matches_pinocchio(name: str) -> None:
+    robot = robot_or_skip(name)
+    model = robot.model
+    data = model.createData()
+    rng = np.random.default_rng(1)
+    lo = np.maximum(robot.lower, -3.0)
+    hi = np.minimum(robot.upper, 3.0)
+    qs = rng.uniform(lo, hi, size=(25, model.nq))
+    kin = BatchKinematics(model, range(1, model.njoints), robot.q_rest)
+    for compute in (kin.compute, kin.compute_vectorized):
+        R, t = compute(qs)
+        for b, q in enumerate(qs):
+            pin.forwardKinematics(model, data, q)
+            for j in range(1, model.njoints):
+                s = kin.slot_of[j]
+                assert np.abs(R[b, s] - data.oMi[j].rotation).max() < 1e-9
+                assert np.abs(t[b, s] - data.oMi[j].translation).max() < 1e-9
+    # a group: the other joints held at q0
+    group = robot.group(arm_torso(robot))
+    joints = [model.getJointId(j) for j in group.joints]
+    q0 = qs[0]
+    kin = BatchKinematics(model, joints, q0)
+    full = np.repeat(q0[None], 10, axis=0)
+    full[:, group.q_indices] = qs[1:11, group.q_indices]
+    R, t = kin.compute_vectorized(full)
+    for b, q in enumerate(full):
+        pin.forwardKinematics(model, data, q)
+        for j in joints:
+            s = kin.slot_of[j]
+            assert np.abs(R[b, s] - data.oMi[j].rotation).max() < 1e-9
+            assert np.abs(t[b, s] - data.oMi[j].translation).max() < 1e-9
+
+
+def test_part_distance_is_exact_for_each_shape() -> None:
+    R = np.eye(3)[None].repeat(4, 0)
+    t = np.zeros((4, 3))
+    kind = np.array([0, 1, 2, 2])
+    params = np.array([[0.1, 0.2, 0.3], [0.1, 0.5, 0], [0, 0.5, 0], [0, 0, 0]])
+    rounding = np.array([0.0, 0.0, 0.1, 0.2])
+    pts = np.array([[0.4, 0, 0], [0, 0.3, 0], [0, 0, 0.8], [0, 0.5, 0]])
+    d = part_distance(pts, kind, R, t, params, rounding)
+    assert np.allclose(d, [0.3, 0.2, 0.2, 0.3])
+    inside = part_distance(np.zeros((1, 3)), kind[:1], R[:1], t[:1], params[:1], rounding[:1])
+    assert np.isclose(inside[0], -0.1)
+
+
+def test_boxes_overlap_agrees_with_coal() -> None:
+    import coal
+
+    rng = np.random.default_rng(8)
+    n = 3000
+    ha = rng.uniform(0.01, 0.3, (n, 3))
+    hb = rng.uniform(0.01, 0.3, (n, 3))
+    Ra = np.array([pin.exp3(rng.normal(size=3)) for _ in range(n)])
+    Rb = np.array([pin.exp3(rng.normal(size=3)) for _ in range(n)])
+    ta = np.zeros((n, 3))
+    tb = rng.uniform(-0.45, 0.45, (n, 3))
+    fast = boxes_overlap(Ra.transpose(0, 2, 1), ta, ha, Rb.transpose(0, 2, 1), tb, hb)
+    req, res = coal.CollisionRequest(), coal.CollisionResult()
+    exact = []
+    for i in range(n):
+        res.clear()
+        exact.append(coal.collide(coal.Box(*(2 * ha[i])), coal.Transform3s(Ra[i], ta[i]),
+                                  coal.Box(*(2 * hb[i])), coal.Transform3s(Rb[i], tb[i]),
+                                  req, res))
+    exact_arr = np.array(exact, dtype=bool)
+    assert 0.2 < exact_arr.mean() < 0.8
+    assert not np.any(exact_arr & ~fast)  # never misses
+    assert np.mean(fast != exact_arr) < 0.005  # and is exact but for grazing contacts
+
+
+# -- the checker ---------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def talos() -> Robot:
+    return load_robot("talos")
+
+
+@pytest.fixture(scope="module")
+def talos_skill(talos: Robot) -> PinocchioCollision:
+    return PinocchioCollision(talos)
+
+
+def test_unknown_group_is_a_clear_error(talos_skill: PinocchioCollision, talos: Robot,
+                                        living_room: Scene) -> None:
+    with pytest.raises(RobotDescriptionError, match="no group 'tentacle'.*r_arm_torso"):
+        talos_skill.checker(state_for(talos, living_room), group="tentacle")
+    with pytest.raises(SceneError, match="cannot ignore 'unicorn'"):
+        talos_skill.checker(state_for(talos, living_room), ignore=["unicorn"])
+
+
+def test_rest_is_free_and_reports_names(talos_skill: PinocchioCollision, talos: Robot,
+                                        living_room: Scene) -> None:
+    state = state_for(talos, living_room)
+    checker = talos_skill.checker(state)
+    assert not checker.report(state.q).in_collision
+    assert not checker.exact_in_collision(state.q)
+    c = checker.clearance(state.q)
+    links = set(talos.geometry_links)
+    assert 0.0 < c.distance < 0.1
+    assert c.first in links | set(living_room.objects)
+    assert c.second in links | set(living_room.objects)
+    assert np.linalg.norm(c.witness_first - c.witness_second) == pytest.approx(c.distance,
+                                                                               abs=1e-6)
+    # the right arm swung about: contacts by link name, no clearance
+    qs = near_rest(talos, state.q, talos.group("r_arm").q_indices, 400, seed=3, sigma=0.5)
+    hits = [x for x in qs if checker.exact_in_collision(x)]
+    assert hits
+    report = checker.report(hits[0])
+    assert report.in_collision and report.contacts
+    for contact in report.contacts:
+        assert contact.kind in ("self", "scene", "attached")
+        assert {contact.first, contact.second} <= links | set(living_room.objects)
+    assert checker.clearance(hits[0]).distance <= 1e-9
+    assert checker.in_collision(hits[0])
+
+
+def test_group_checker_takes_full_or_group_configurations(talos_skill: PinocchioCollision,
+                                                          talos: Robot,
+                                                          living_room: Scene) -> None:
+    state = state_for(talos, living_room)
+    checker = talos_skill.checker(state, "r_arm_torso")
+    g = talos.group("r_arm_torso")
+    qs = near_rest(talos, state.q, g.q_indices, 128, seed=4, sigma=0.4)
+    full = checker.in_collision_batch(qs)
+    assert np.array_equal(full, checker.in_collision_batch(qs[:, g.q_indices]))
+    # entries outside the group are ignored: taken from the state
+    noisy = qs.copy()
+    other = np.setdiff1d(np.arange(3, talos.nq), g.q_indices)
+    noisy[:, other] += 0.3
+    assert np.array_equal(full, checker.in_collision_batch(noisy))
+    # one at a time (the small-batch path) gives the same answers as batches
+    single = np.array([checker.in_collision(q) for q in qs])
+    assert np.array_equal(single, full)
+    with pytest.raises(ValueError, match="entries"):
+        checker.in_collision(np.zeros(5))
+
+
+def test_static_contacts_make_every_configuration_a_collision(talos_skill: PinocchioCollision,
+                                                              talos: Robot,
+                                                              living_room: Scene) -> None:
+    state = state_for(talos, living_room)
+    # the left arm (held fixed by a right-arm checker) folded into the torso
+    rng = np.random.default_rng(5)
+    left = talos.group("l_arm").q_indices
+    full = talos_skill.checker(state)
+    for _ in range(500):
+        q = state.q.copy()
+        q[left] = rng.uniform(talos.lower[left], talos.upper[left])
+        report = full.report(q)
+        if any("left" in c.first or "left" in c.second for c in report.contacts):
+            break
+    else:
+        pytest.fail("no left-arm self-collision found")
+    bent = WorldState(state.scene, q, state.coordinate_names, state.object_poses)
+    checker = talos_skill.checker(bent, "r_arm")
+    assert checker.static_contacts
+    assert checker.in_collision(bent.q)
+    assert checker.in_collision_batch(np.repeat(bent.q[None], 3, axis=0)).all()
+
+
+def test_held_ball_collides_with_the_table_not_with_its_hand(talos_skill: PinocchioCollision,
+                                                             talos: Robot,
+                                                             living_room: Scene) -> None:
+    held = state_for(talos, living_room,
+                     attachments={"right": Attachment("ball", "right", Pose.identity())})
+    checker = talos_skill.checker(held, "r_arm_torso")
+    assert "ball" in checker.held_objects
+    # at rest the ball sits between the fingers: no contact reported with the hand
+    report = checker.report(held.q)
+    assert not any("ball" in (c.first, c.second) for c in report.contacts)
+    assert not report.in_collision
+    # lower the hand until the ball is in the table top (found by sampling the group)
+    model, data = talos.model, talos.model.createData()
+    frame = talos.hand("right").grasp_frame_id
+    idx = checker.q_indices
+    rng = np.random.default_rng(0)
+    table = living_room.object("table")
+    low, high = table.aabb()
+    found = None
+    for _ in range(40000):
+        q = held.q.copy()
+        q[idx] = rng.uniform(talos.lower[idx], talos.upper[idx])
+        pin.framesForwardKinematics(model, data, q)
+        p = data.oMf[frame].translation
+        if (low[0] + 0.05 < p[0] < high[0] - 0.05 and low[1] + 0.05 < p[1] < high[1] - 0.05
+                and 0.72 < p[2] < 0.75):
+            found = q
+            break
+    assert found is not None
+    contacts = checker.report(found).contacts
+    assert any({c.first, c.second} == {"ball", "table"} and c.kind == "attached"
+               for c in contacts)
+    assert checker.in_collision(found)
+    # the ball's own pose on the table is no obstacle once it is held
+    assert "ball" not in checker.obstacles and "table" in checker.obstacles
+
+
+def test_ignore_leaves_an_object_out(talos_skill: PinocchioCollision, talos: Robot,
+                                     living_room: Scene) -> None:
+    # move the ball into the right hand at rest: a contact with the ball, unless ignored
+    state = state_for(talos, living_room)
+    model, data = talos.model, talos.model.createData()
+    pin.framesForwardKinematics(model, data, state.q)
+    hand = data.oMf[talos.hand("right").grasp_frame_id]
+    for depth in np.linspace(0.0, 0.12, 25):  # slide it from the grasp point to the palm
+        poses = dict(state.object_poses)
+        poses["ball"] = Pose(np.eye(3), hand.translation + depth * hand.rotation[:, 2])
+        touching = WorldState(state.scene, state.q, state.coordinate_names, poses)
+        checker = talos_skill.checker(touching)
+        contacts = checker.report(touching.q).contacts
+        if any("ball" in (c.first, c.second) for c in contacts):
+            break
+    else:
+        pytest.fail("the ball never touches the hand")
+    assert checker.in_collision(touching.q)
+    ignoring = talos_skill.checker(touching, ignore=["ball"])
+    assert not ignoring.report(touching.q).in_collision
+    assert not any("ball" in (c.first, c.second)
+                   for c in ignoring.report(touching.q).contacts)
+
+
+def test_pair_tables_only_certify_free_configurations(talos_skill: PinocchioCollision,
+                                                      talos: Robot) -> None:
+    assert talos_skill.tables, "TALOS has pairs two joints apart"
+    model, cm = talos.model, talos.collision_model
+    data, gd = model.createData(), pin.GeometryData(cm)
+    index = {(int(p.first), int(p.second)): k for k, p in enumerate(cm.collisionPairs)}
+    rng = np.random.default_rng(6)
+    for (a, b), table in talos_skill.tables.items():
+        qs = np.repeat(talos.q_rest[None], 400, axis=0)
+        qs[:, table.q_indices] = rng.uniform(table.lower, table.upper, (400, len(table.lower)))
+        free = table.lookup(qs)
+        for q in qs[free][:150]:
+            pin.updateGeometryPlacements(model, data, cm, gd, q)
+            assert not pin.computeCollision(cm, gd, index[(a, b)])
+
+
+# -- conservativeness: ≥ 10,000 configurations per robot ------------------------------------
+
+
+def _robot_checkers(name: str, scene: Scene) -> tuple[Robot, PinocchioChecker, PinocchioChecker]:
+    robot = robot_or_skip(name)
+    skill = PinocchioCollision(robot)
+    state = state_for(robot, scene)
+    return robot, skill.checker(state), skill.checker(state, arm_torso(robot))
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_fast_check_is_conservative_quick(name: str, living_room: Scene) -> None:
+    robot, full, group = _robot_checkers(name, living_room)
+    q0 = full.q0
+    check_conservative(full, uniform(robot, q0, driven(robot), 150, 10), f"{name} uniform")
+    check_conservative(full, near_rest(robot, q0, driven(robot), 150, 11), f"{name} rest")
+    check_conservative(group, near_rest(robot, q0, group.q_indices, 150, 12),
+                       f"{name} {group.group} rest")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_fast_check_is_conservative_uniform(name: str, living_room: Scene) -> None:
+    robot, full, _ = _robot_checkers(name, living_room)
+    check_conservative(full, uniform(robot, full.q0, driven(robot), 4000, 20),
+                       f"{name} uniform in the limits")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_fast_check_is_conservative_near_rest(name: str, living_room: Scene) -> None:
+    robot, full, _ = _robot_checkers(name, living_room)
+    check_conservative(full, near_rest(robot, full.q0, driven(robot), 4000, 21),
+                       f"{name} near rest")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_fast_check_is_conservative_for_the_arm_torso_group(name: str,
+                                                            living_room: Scene) -> None:
+    robot, _, group = _robot_checkers(name, living_room)
+    idx = group.q_indices
+    check_conservative(group, uniform(robot, group.q0, idx, 1000, 22),
+                       f"{name} {group.group} uniform")
+    fp = check_conservative(group, near_rest(robot, group.q0, idx, 1000, 23),
+                            f"{name} {group.group} near rest")
+    assert fp < 0.10  # a check that calls everything a collision is useless to a planner

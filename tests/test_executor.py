@@ -1,0 +1,391 @@
+"""The executor and the task-program lifecycle, tick by tick (py_trees' test_sequences style).
+
+Most tests run small programs written here on a handmade world and body (no robot model):
+they script time and assert every message, its time and its order. The last ones run the
+primitives on a bundled robot: parameter validation, and determinism.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import subprocess
+import sys
+import textwrap
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from taskmatrix.conditions import Condition, ConditionResult, Near
+from taskmatrix.errors import PlanningError, ProgramError
+from taskmatrix.runtime.api import World, run
+from taskmatrix.runtime.executor import Executor
+from taskmatrix.skills.body import Body
+from taskmatrix.tasks import (
+    PRIMITIVES,
+    Done,
+    Fail,
+    Fixate,
+    Grasp,
+    Parameter,
+    Position,
+    Posture,
+    Reach,
+    Release,
+    TaskProgram,
+    TaskStatus,
+    Walk,
+)
+from taskmatrix.world.scene import load_scene
+from taskmatrix.world.state import WorldState
+
+
+class Count(TaskProgram):
+    """Completes after ``ticks`` steps (never, when None); records its hooks."""
+
+    task_name = "count"
+    parameters = {
+        "ticks": Parameter((int, type(None)), default=None, help="steps to take"),
+        "claims": Parameter((list,), default=[], help="resources"),
+        "plans": Parameter((bool,), default=False, help="send planning-started"),
+        "fail_at": Parameter((int,), default=-1, help="fail at this step"),
+    }
+
+    def __init__(self, name=None, **params):
+        super().__init__(name, **params)
+        self.calls: list[str] = []
+        self.steps = 0
+
+    def resources(self, ctx):
+        return frozenset(self.params["claims"])
+
+    def on_start(self, ctx):
+        self.calls.append(f"start@{ctx.time:.2f}")
+        if self.params["plans"]:
+            ctx.planning_started(self)
+        return Done({"steps": 0}) if self.params["ticks"] == 0 else None
+
+    def on_step(self, ctx):
+        self.steps += 1
+        self.calls.append(f"step@{ctx.time:.2f}")
+        if self.steps == self.params["fail_at"]:
+            return Fail(f"it failed at step {self.steps}")
+        if self.params["ticks"] is not None and self.steps >= self.params["ticks"]:
+            return Done({"steps": self.steps})
+        return None
+
+    def on_stop(self, ctx):
+        self.calls.append(f"stop@{ctx.time:.2f}")
+
+
+@pytest.fixture(scope="module")
+def scene(living_room_path):
+    return load_scene(living_room_path)
+
+
+@pytest.fixture
+def executor(scene) -> Executor:
+    coordinates = ("base_x", "base_y", "base_yaw", "arm", "neck")
+    body = Body("handmade", coordinates, {"base": np.array([0, 1, 2]), "arm": np.array([3]),
+                                          "head": np.array([4])},
+                {}, {}, head="head", torso=None, base="base",
+                resources={"base": np.array([0, 1, 2]), "right_arm": np.array([3]),
+                           "head": np.array([4])})
+    state = WorldState(scene=scene, q=np.zeros(len(coordinates)), coordinate_names=coordinates,
+                       object_poses={n: o.pose for n, o in scene.objects.items()})
+    skills = SimpleNamespace(kinematics=SimpleNamespace(update=lambda state: None))
+    ex = Executor(state, body, skills, dt=0.01)
+    ex.heard = []  # type: ignore[attr-defined]
+    ex.listeners.append(lambda m: ex.heard.append(m))  # type: ignore[attr-defined]
+    return ex
+
+
+def kinds(messages) -> list[tuple[str, str, float]]:
+    return [(m.kind, m.source, round(m.time, 6)) for m in messages]
+
+
+# -- the lifecycle, tick by tick ----------------------------------------------------------------
+def test_messages_in_order_with_their_times(executor):
+    a = Count(name="a", ticks=3, plans=True)
+    executor.start(a)
+    assert kinds(executor.heard) == [("planning-started", "a", 0.0)]
+    assert a.status is TaskStatus.RUNNING and a.calls == ["start@0.00"]
+    for n in range(1, 3):
+        executor.tick()
+        assert a.running and a.steps == n
+        assert len(executor.heard) == 1, "nothing new is said while it runs"
+    executor.tick()
+    assert kinds(executor.heard) == [("planning-started", "a", 0.0),
+                                     ("task-complete", "a", 0.03)]
+    assert executor.heard[-1].data == {"steps": 3}
+    assert a.status is TaskStatus.COMPLETE and (a.started_at, a.ended_at) == (0.0, 0.03)
+    assert a.calls == ["start@0.00", "step@0.01", "step@0.02", "step@0.03", "stop@0.03"]
+    assert executor.trace.times == pytest.approx([0.0, 0.01, 0.02, 0.03])
+    timing = executor.trace.timings["a"]
+    assert (timing.start, timing.end, timing.status) == (0.0, 0.03, "task-complete")
+    executor.tick()
+    assert a.steps == 3, "an ended program is not stepped"
+
+
+def test_programs_are_stepped_in_the_order_they_started(executor):
+    b, a = Count(name="b", ticks=2), Count(name="a", ticks=1)
+    executor.start(b)
+    executor.start(a)
+    order = []
+    b.on_step = lambda ctx, f=b.on_step: order.append("b") or f(ctx)  # type: ignore[method-assign]
+    a.on_step = lambda ctx, f=a.on_step: order.append("a") or f(ctx)  # type: ignore[method-assign]
+    executor.tick()
+    executor.tick()
+    assert order == ["b", "a", "b"]
+    assert kinds(executor.heard) == [("task-complete", "a", 0.01), ("task-complete", "b", 0.02)]
+
+
+def test_a_program_done_at_its_start_completes_at_once(executor):
+    a = Count(name="a", ticks=0)
+    executor.start(a)
+    assert a.status is TaskStatus.COMPLETE
+    assert kinds(executor.heard) == [("task-complete", "a", 0.0)]
+    assert a.calls == ["start@0.00", "stop@0.00"] and executor.running == []
+
+
+def test_a_failing_step_sends_task_failed_and_releases(executor):
+    a = Count(name="a", fail_at=2, claims=["right_arm"])
+    executor.start(a)
+    assert executor.claims == {"right_arm": a}
+    executor.tick()
+    executor.tick()
+    assert kinds(executor.heard) == [("task-failed", "a", 0.02)]
+    assert executor.heard[-1].reason == "it failed at step 2"
+    assert a.status is TaskStatus.FAILED and a.reason == "it failed at step 2"
+    assert executor.claims == {} and executor.running == []
+    assert a.calls[-1] == "stop@0.02"
+
+
+class Flag(Condition):
+    """A condition read from a mutable flag."""
+
+    def __init__(self, flag: list[bool]):
+        self.flag = flag
+
+    @property
+    def name(self) -> str:
+        return "flag"
+
+    def evaluate(self, state, body):
+        return ConditionResult(self.flag[0], "the flag is " + ("up" if self.flag[0] else "down"))
+
+
+def test_incondition_fails_the_program_in_the_tick_it_turns_false(executor):
+    flag = [True]
+
+    class Guarded(Count):
+        def inconditions(self, ctx):
+            return [Flag(flag)]
+
+    a = Guarded(name="a", claims=["head"])
+    executor.start(a)
+    for _ in range(4):
+        executor.tick()
+    flag[0] = False
+    executor.tick()
+    assert kinds(executor.heard) == [("task-failed", "a", 0.05)]
+    assert executor.heard[-1].reason == "incondition flag became false: the flag is down"
+    assert a.steps == 4, "on_step does not run in the tick its incondition fails"
+    assert executor.claims == {}
+
+
+def test_precondition_and_world_checks_fail_before_claiming(executor):
+    class Needs(Count):
+        def preconditions(self, ctx):
+            return [Near("ball", "vacuum", 0.1)]
+
+    class Missing(Count):
+        def check_world(self, ctx):
+            return "there is no object 'unicorn' in the scene"
+
+    a = Needs(name="a", claims=["head"])
+    executor.start(a)
+    b = Missing(name="b", claims=["head"])
+    executor.start(b)
+    assert kinds(executor.heard) == [("task-failed", "a", 0.0), ("task-failed", "b", 0.0)]
+    assert executor.heard[0].reason.startswith("precondition near(ball, vacuum, 0.1) is false: "
+                                               "ball is ")
+    assert executor.heard[1].reason == "there is no object 'unicorn' in the scene"
+    assert a.calls == b.calls == ["stop@0.00"], "on_start never ran"
+    assert executor.claims == {}
+
+
+def test_second_claim_of_a_resource_fails_naming_the_holder(executor):
+    first = Count(name="first", ticks=3, claims=["right_arm", "head"])
+    second = Count(name="second", claims=["head"])
+    other = Count(name="other", ticks=1, claims=["base"])
+    executor.start(first)
+    executor.start(second)
+    executor.start(other)
+    assert kinds(executor.heard) == [("task-failed", "second", 0.0)]
+    assert executor.heard[0].reason == "resource 'head' is held by 'first' (count)"
+    assert second.calls == ["stop@0.00"] and first.running and other.running
+    assert executor.claims == {"right_arm": first, "head": first, "base": other}
+    for _ in range(3):
+        executor.tick()
+    assert not first.running and executor.claims == {}
+    third = Count(name="third", claims=["head"])
+    executor.start(third)
+    assert third.running and executor.claims == {"head": third}
+
+
+def test_force_quit_ends_a_running_program(executor):
+    a = Count(name="a", claims=["head", "base"])
+    executor.start(a)
+    for _ in range(5):
+        executor.tick()
+    a.force_quit(executor, "the machine terminated it")
+    assert kinds(executor.trace.messages) == [("force-quit", "a", 0.05)]
+    assert executor.heard == [], "sent outside a tick: delivered with the next one"
+    executor.tick()
+    assert kinds(executor.heard) == [("force-quit", "a", 0.05)]
+    assert executor.trace.messages[0].reason == "the machine terminated it"
+    assert a.status is TaskStatus.QUIT and a.ended_at == 0.05
+    assert a.calls[-1] == "stop@0.05" and a.steps == 5
+    assert executor.claims == {} and executor.running == []
+    a.force_quit(executor, "again")
+    assert len(executor.trace.messages) == 1, "quitting an ended program does nothing"
+    timing = executor.trace.timings["a"]
+    assert (timing.end, timing.status, timing.reason) == (0.05, "force-quit",
+                                                          "the machine terminated it")
+
+
+def test_run_stops_at_the_time_limit_with_force_quit(executor):
+    a = Count(name="a")
+    result = executor.run(a, max_time=0.1)
+    assert result.status == "timeout"
+    assert result.reason == "the run's time limit of 0.1 s was reached"
+    assert kinds(result.messages) == [("force-quit", "a", 0.1)]
+    assert result.simulated_time == pytest.approx(0.1)
+
+
+def test_a_skills_error_fails_the_program_and_a_program_error_is_raised(executor):
+    class Raises(Count):
+        def on_start(self, ctx):
+            raise PlanningError("goal 0 is outside the joint limits of arm")
+
+    class Broken(Count):
+        def on_start(self, ctx):
+            raise ProgramError("bad program")
+
+    a = Raises(name="a", claims=["head"])
+    executor.start(a)
+    assert executor.heard[-1].reason == "PlanningError: goal 0 is outside the joint limits of arm"
+    assert executor.claims == {}
+    with pytest.raises(ProgramError, match="bad program"):
+        executor.start(Broken(name="b"))
+    with pytest.raises(ProgramError, match="started twice"):
+        a.start(executor)
+
+
+# -- parameters ---------------------------------------------------------------------------------
+@pytest.mark.parametrize(("make", "message"), [
+    (lambda: Reach(target="ball", colour="red"),
+     "reach has no parameter 'colour'; its parameters: target, hand, use_base, time_budget"),
+    (lambda: Reach(), "reach needs parameter 'target'"),
+    (lambda: Reach(target=3), "reach: parameter 'target' must be a string or a mapping, got 3"),
+    (lambda: Reach(target="ball", hand="middle"),
+     "reach: parameter 'hand' is one of left, right, auto; got 'middle'"),
+    (lambda: Reach(target="ball", use_base="yes"), "parameter 'use_base' must be true/false"),
+    (lambda: Fixate(target="vacuum", duration="long"), "parameter 'duration' must be a number"),
+    (lambda: Fixate(target="vacuum", duration=True), "parameter 'duration' must be a number"),
+    (lambda: Grasp(), "grasp needs parameter 'object'"),
+    (lambda: Release(), "release needs parameter 'hand'"),
+    (lambda: Posture(chain="right_arm_torso"), "posture needs parameter 'posture'"),
+    (lambda: Walk(x=1.0), "walk needs parameter 'y'"),
+    (lambda: Position(object="ball", target=5), "parameter 'target' must be a string or a "
+                                                 "mapping or a list"),
+])
+def test_parameter_errors(make, message):
+    with pytest.raises(ProgramError) as info:
+        make()
+    assert message in str(info.value)
+
+
+def test_parameter_errors_name_the_field():
+    with pytest.raises(ProgramError) as info:
+        Walk(x=0.0, y=0.0, speed=2.0)
+    assert info.value.field == "speed"
+    with pytest.raises(ProgramError) as info:
+        Reach()
+    assert info.value.field == "target"
+
+
+def test_parameters_get_defaults_and_whole_numbers_become_floats():
+    walk = Walk(x=1, y=2)
+    assert walk.params == {"x": 1.0, "y": 2.0, "yaw": None, "time_budget": 2.0}
+    assert isinstance(walk.params["x"], float)
+    assert Reach(target="ball").params["hand"] == "auto"
+    assert Fixate(target=[1, 2, 3]).describe() == {
+        "name": "fixate", "task": "fixate", "status": "ready",
+        "params": {"target": [1, 2, 3], "turn_base": True, "gain": 20.0}}
+
+
+@pytest.mark.parametrize("task", sorted(PRIMITIVES))
+def test_every_primitive_names_its_required_parameters(task):
+    cls = PRIMITIVES[task]
+    sample = {str: "right", float: 0.0, dict: {}, list: [], bool: False, int: 0}
+    required = {k: sample[spec.types[0]] for k, spec in cls.parameters.items() if spec.required}
+    cls(**required)
+    for key, spec in cls.parameters.items():
+        assert spec.help, f"{task}.{key} says what it is"
+        if spec.required:
+            with pytest.raises(ProgramError, match=f"needs parameter '{key}'"):
+                cls(**{k: v for k, v in required.items() if k != key})
+
+
+# -- on a robot: determinism ----------------------------------------------------------------------
+def trace_digest(result) -> str:
+    digest = hashlib.sha256()
+    for t, q, poses in zip(result.trace.times, result.trace.configurations,
+                           result.trace.object_poses, strict=True):
+        digest.update(np.float64(t).tobytes() + np.asarray(q).tobytes())
+        for name in sorted(poses):
+            digest.update(name.encode() + poses[name].tobytes())
+    for m in result.messages:
+        digest.update(repr(m.to_dict()).encode())
+    return digest.hexdigest()
+
+
+def test_the_same_programs_on_fresh_worlds_give_identical_traces():
+    """Programs that plan without a search (a walk along a clear straight line) and
+    reactive ones, in one process."""
+    digests = []
+    for _ in range(2):
+        w = World.load("romeo", "living_room")
+        parts = [run(Walk(x=-0.2, y=-0.3), w), run(Fixate(target="vacuum", duration=1.0), w),
+                 run(Posture(chain="right_arm_torso", posture="half_sitting"), w)]
+        assert all(r.ok for r in parts), [r.reason for r in parts]
+        digests.append([trace_digest(r) for r in parts])
+    assert digests[0] == digests[1]
+
+
+DETERMINISM_SCRIPT = textwrap.dedent("""
+    import sys
+    sys.path[:0] = {paths!r}
+    from test_executor import trace_digest
+    from taskmatrix.runtime.api import World, run
+    from taskmatrix.tasks import Grasp, Reach
+    w = World.load("romeo", "living_room", seed=3)
+    print(trace_digest(run(Reach(target="ball"), w)), trace_digest(run(Grasp(object="ball"), w)))
+""")
+
+
+@pytest.mark.slow
+def test_a_reach_planned_in_two_fresh_processes_gives_identical_traces():
+    """OMPL draws from one random stream per process (seeded once), so a planning search
+    repeats exactly in a fresh process with the same seed."""
+    from conftest import ROOT
+
+    script = DETERMINISM_SCRIPT.format(paths=[str(ROOT / "tests"), str(ROOT)])
+    outs = [subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                           timeout=300) for _ in range(2)]
+    for out in outs:
+        assert out.returncode == 0, out.stderr[-2000:]
+    assert outs[0].stdout.split() == outs[1].stdout.split()
+    assert len(outs[0].stdout.split()) == 2
