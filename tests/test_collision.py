@@ -374,16 +374,26 @@ def test_static_contacts_make_every_configuration_a_collision(talos_skill: Pinoc
 def test_held_ball_collides_with_the_table_not_with_its_hand(talos_skill: PinocchioCollision,
                                                              talos: Robot,
                                                              living_room: Scene) -> None:
+    # a ball pressed into the right hand: as a loose object it touches the hand's links...
+    state = state_for(talos, living_room)
+    model, data = talos.model, talos.model.createData()
+    pin.framesForwardKinematics(model, data, state.q)
+    grasp = data.oMf[talos.hand("right").grasp_frame_id]
+    depth = next(d for d in np.linspace(0.0, 0.12, 25) if talos_skill.checker(
+        WorldState(state.scene, state.q, state.coordinate_names,
+                   dict(state.object_poses, ball=Pose(np.eye(3), grasp.translation
+                                                      + d * grasp.rotation[:, 2])))
+    ).report(state.q).in_collision)
+    # ...held there, it is part of the hand: no contact with the hand is reported
+    T_hand_ball = Pose(np.eye(3), np.array([0.0, 0.0, depth]))
     held = state_for(talos, living_room,
-                     attachments={"right": Attachment("ball", "right", Pose.identity())})
+                     attachments={"right": Attachment("ball", "right", T_hand_ball)})
     checker = talos_skill.checker(held, "r_arm_torso")
     assert "ball" in checker.held_objects
-    # at rest the ball sits between the fingers: no contact reported with the hand
     report = checker.report(held.q)
     assert not any("ball" in (c.first, c.second) for c in report.contacts)
     assert not report.in_collision
     # lower the hand until the ball is in the table top (found by sampling the group)
-    model, data = talos.model, talos.model.createData()
     frame = talos.hand("right").grasp_frame_id
     idx = checker.q_indices
     rng = np.random.default_rng(0)
@@ -394,7 +404,7 @@ def test_held_ball_collides_with_the_table_not_with_its_hand(talos_skill: Pinocc
         q = held.q.copy()
         q[idx] = rng.uniform(talos.lower[idx], talos.upper[idx])
         pin.framesForwardKinematics(model, data, q)
-        p = data.oMf[frame].translation
+        p = data.oMf[frame].act(T_hand_ball.translation)  # the ball's centre
         if (low[0] + 0.05 < p[0] < high[0] - 0.05 and low[1] + 0.05 < p[1] < high[1] - 0.05
                 and 0.72 < p[2] < 0.75):
             found = q

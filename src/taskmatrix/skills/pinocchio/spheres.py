@@ -56,7 +56,7 @@ from numpy.typing import NDArray
 
 from taskmatrix.world.pose import FloatArray
 
-ALGORITHM_VERSION = 4
+ALGORITHM_VERSION = 5
 """Bumped whenever the fitting changes, so that stale cache entries are not reused."""
 
 DEFAULT_TOLERANCE = 0.006
@@ -418,6 +418,11 @@ def mesh_spheres(vertices: FloatArray, triangles: NDArray[np.integer[Any]],
                                                  + _COVER_SLACK]))
     rng = np.random.default_rng(0)
     tris = v[f]
+    # the voxels cannot steer balls finer than about two of them: a large mesh whose grid
+    # is capped gets a coarser tolerance rather than a swarm of tiny balls
+    spacing = float(np.ptp(tris.reshape(-1, 3), axis=0).max()) / (max_cells - 8)
+    if 2.0 * spacing > 1.2 * tolerance:
+        tolerance = 2.0 * spacing
     origin, h, solid, reach = _voxel_fields(tris, tolerance, max_cells)
     dims = np.array(solid.shape)
     pieces = _split_long_triangles(tris, 4.0 * tolerance)
@@ -497,11 +502,31 @@ def mesh_spheres(vertices: FloatArray, triangles: NDArray[np.integer[Any]],
         for b in np.flatnonzero(used):
             out_c.append(centers[b])
             out_r.append(float(radius[b]) + _COVER_SLACK)
-    for t in pieces[unheld]:
-        c, r = _ball_of_triangle(t)
+    for c, r in _surface_cover(pieces[unheld], tolerance):
         out_c.append(c)
         out_r.append(r + _COVER_SLACK)
     return SphereSet(np.array(out_c).reshape(-1, 3), np.array(out_r))
+
+
+def _surface_cover(pieces: FloatArray, radius: float) -> list[tuple[FloatArray, float]]:
+    """Balls for pieces (T, 3, 3) no interior ball could hold, centred on the surface.
+
+    Greedy: a ball of ``radius`` (or the piece's own, if larger) about the first piece left
+    takes every piece it holds whole; its radius then shrinks to its pieces' farthest vertex.
+    Such a ball protrudes by about its radius, so ``radius`` is the tolerance.
+    """
+    out: list[tuple[FloatArray, float]] = []
+    left = np.ones(len(pieces), dtype=bool)
+    while left.any():
+        i = int(np.argmax(left))
+        c, r = _ball_of_triangle(pieces[i])
+        R = max(r, radius)
+        far = np.sqrt(((pieces - c) ** 2).sum(-1)).max(1)
+        mine = left & (far <= R)
+        mine[i] = True
+        out.append((c, float(max(far[mine].max(), r))))
+        left &= ~mine
+    return out
 
 
 def _far_vertex(centers: FloatArray, pieces: FloatArray) -> FloatArray:
