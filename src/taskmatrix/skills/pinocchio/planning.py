@@ -3,12 +3,12 @@
 A query plans the joints of one group (an arm, arm + torso, the head, base + arm); every
 other joint stays where the world state has it. The goal is a configuration of the group or a
 goal set (several, e.g. IK solutions: the planner connects to whichever it can). Validity is
-the collision skill's fast conservative check for the group (spheres). The start and the
-goals are judged by the exact mesh check (the spheres may touch where the meshes do not, as
-when a hand is about to grasp), and so is every configuration within 0.05 rad of them;
-everywhere else the conservative answer stands, so that the spheres' margin also covers
-what lies between two samples of an edge. Every edge is checked by sampling it at
-``resolution`` (radians or metres, max-norm) in one batched call. After planning, the path
+the collision skill's fast conservative check for the group (spheres); where it says
+"collision", the exact mesh check decides, so the fast check only ever accepts quickly.
+Every edge is checked by sampling it at ``resolution`` (radians or metres, max-norm) in one
+batched call, and every edge of the returned path has been checked whole (shortcutting
+checks the pieces it cuts too), so a check at the same resolution samples exactly the
+configurations the planner checked. After planning, the path
 is shortcut and each of its waypoints checked once more by the exact mesh check, the final
 word. A failure is a :class:`~taskmatrix.skills.types.Plan` with its status and reason:
 start in collision, goal in collision, no IK solution, time budget exhausted.
@@ -47,7 +47,6 @@ PLANNERS = {
 }
 
 ou.setLogLevel(ou.LOG_WARN)
-ANCHOR_RADIUS = 0.05  # rad (max-norm): around the start and goals the exact check decides
 _SEEDED: list[int] = []
 
 
@@ -76,7 +75,6 @@ class _Query:
 
     def __init__(self, robot: Robot, group: Group, q_base: FloatArray, checker: object,
                  resolution: float) -> None:
-        self.anchors: list[FloatArray] = []  # start and goals: exact-checked configurations
         self.robot = robot
         self.group = group
         self.q_base = np.array(q_base, dtype=float)
@@ -101,8 +99,6 @@ class _Query:
         q = self.full(x)
         if not self.checker.in_collision(q):  # type: ignore[attr-defined]
             return True
-        if not self.near_anchor(x):
-            return False
         return not self.checker.exact_in_collision(q)  # type: ignore[attr-defined]
 
     def endpoint_free(self, x: FloatArray) -> bool:
@@ -121,18 +117,11 @@ class _Query:
         xs = self.edge_samples(a, b)
         qs = self.fulls(xs)
         hits = self.checker.in_collision_batch(qs)  # type: ignore[attr-defined]
-        for i in np.flatnonzero(hits):
-            # Near the start or a goal (which the exact check accepted although the spheres
-            # touch), the exact check decides; elsewhere the conservative answer stands, so
-            # that the spheres' margin covers what lies between two samples.
-            if not self.near_anchor(xs[i]):
-                return False
+        for i in np.flatnonzero(hits):  # the exact check decides where the spheres doubt
             if self.checker.exact_in_collision(qs[i]):  # type: ignore[attr-defined]
                 return False
         return True
 
-    def near_anchor(self, x: FloatArray) -> bool:
-        return any(float(np.max(np.abs(x - a))) <= ANCHOR_RADIUS for a in self.anchors)
 
 
 def shortcut_path(waypoints: FloatArray, edge_free: Callable[[FloatArray, FloatArray], bool],
@@ -162,7 +151,9 @@ def shortcut_path(waypoints: FloatArray, edge_free: Callable[[FloatArray, FloatA
         sa, sb = rng.uniform(), rng.uniform()
         pa = path[a] + sa * (path[a + 1] - path[a])
         pb = path[b] + sb * (path[b + 1] - path[b])
-        if edge_free(pa, pb):
+        # the two cut segments are checked too: every edge of the result is sampled at
+        # exactly the points a check at the same resolution samples
+        if edge_free(pa, pb) and edge_free(path[a], pa) and edge_free(pb, path[b + 1]):
             path = path[: a + 1] + [pa, pb] + path[b + 1 :]
     # drop vertices that sit on a straight line already
     out = [path[0]]
@@ -230,7 +221,6 @@ class OmplPlanner:
                           f"the start configuration of '{g.name}' is in collision: "
                           f"{self._contacts(checker, query.full(start))}")
         free_goals = [x for x in goal_list if query.endpoint_free(x)]
-        query.anchors = [start, *free_goals]
         if not free_goals:
             return failed(PlanStatus.GOAL_IN_COLLISION,
                           f"every goal of '{g.name}' is in collision ({len(goal_list)} "
