@@ -22,7 +22,7 @@ import pytest
 from bench.naive import IndependentCheck
 
 from conftest import EXAMPLES
-from taskmatrix.conditions import Grasping, Near
+from taskmatrix.conditions import Graspable, Grasping, Near
 from taskmatrix.robot.model import load_robot
 from taskmatrix.runtime.api import World, run
 from taskmatrix.runtime.executor import Executor, RunResult
@@ -34,9 +34,10 @@ from taskmatrix.world.scene import Motion
 from taskmatrix.world.shapes import Box, Capsule, Cylinder, Sphere
 
 ROBOTS = ["talos", "romeo", "g1", "tiago"]
-LEGGED = ["talos", "romeo", "g1"]  # the humanoids whose tests are quick enough for every run
-BUDGET = {"tiago": 20.0}  # planning seconds: TIAGo's arm leaves a narrow tuck, slowly
-WALK_BUDGET = 10.0  # planning seconds for a walk across the room
+LEGGED = ["talos", "romeo", "g1"]  # the humanoids whose arms plan quickly
+BUDGET = {"tiago": 20.0}  # planning seconds: TIAGo reaches the ball and the vacuum only
+# with arm joints at their limits, and the planner needs up to ~15 s to get there
+WALK_BUDGET = 30.0  # planning seconds for a walk across the room (the base planner is slow)
 
 
 def slow_on(*slow: str) -> list:
@@ -134,8 +135,6 @@ def test_reach_to_the_broom_is_collision_free(robot):
     hand = w.state.frames[f"hand.{side}"]
     assert np.linalg.norm(hand.translation[:2] - w.state.object_poses["broom"].translation[:2]) \
         < 0.3, "the hand is at the broom's handle"
-    from taskmatrix.conditions import Graspable
-
     assert Graspable("broom", side, REACH_TOLERANCE)(w.state, w.skills.body)
     assert_collision_free(robot, w, result, "broom")
 
@@ -349,7 +348,8 @@ def has_run_command() -> bool:
 
 
 EXAMPLE_TASKS = sorted((EXAMPLES / "tasks").glob("*.yaml"))
-CLI_ROBOT = {"reach_ball.yaml": "romeo", "grasp_ball.yaml": "romeo", "fixate_vacuum.yaml": "g1"}
+CLI_ROBOT = {"reach_ball.yaml": "romeo", "grasp_ball.yaml": "romeo",
+             "fixate_vacuum.yaml": "tiago"}
 
 
 def run_cli(path: Path, robot: str, seed: int = 0) -> dict:

@@ -187,6 +187,7 @@ def find_approach(ctx: TaskContext, state: WorldState, group: str, candidate: Gr
         if found is not None:
             return found
     target = PoseTarget(candidate.T_world_pregrasp)
+    tried: list[FloatArray] = []
     for torso in (False, True):
         for seed in range(PREGRASP_SEEDS):
             how = f"pre-grasp ({'arm and torso' if torso else 'arm'}, seed {seed})"
@@ -196,6 +197,9 @@ def find_approach(ctx: TaskContext, state: WorldState, group: str, candidate: Gr
             if not res.ok:
                 reasons.append(f"{how}: {res.reason}")
                 continue
+            if any(float(np.max(np.abs(res.q - q))) < 1e-6 for q in tried):
+                continue  # the seed changes only the restarts: the same solution again
+            tried.append(np.asarray(res.q))
             if not checks_at(res.q).free(res.q):
                 reasons.append(f"{how}: in collision")
                 continue

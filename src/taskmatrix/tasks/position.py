@@ -14,6 +14,7 @@ from taskmatrix.world.pose import Pose
 
 ABOVE_CLEARANCE = 0.01  # metres left under an object put on a surface, before release
 LIFT = 0.03  # metres a held object is lifted off what it rests on before it moves
+IK_STARTS = 4  # inverse-kinematics starts per target; the planner connects to a clear one
 
 
 class Position(TaskProgram):
@@ -146,12 +147,27 @@ class Position(TaskProgram):
         free_axis = T_world_hand.rotation.T @ np.array([0.0, 0.0, 1.0]) if free_yaw else None
         goal = PoseTarget(T_world_hand, position_tolerance=tol, angle_tolerance=0.05,
                           free_axis=free_axis)
-        res = ctx.skills.kinematics.solve(self.side, goal, ctx.state.q)
-        if not res.ok:
-            return Fail(f"target {self.reached + 1} of {len(self.targets)} is out of the "
-                        f"{self.side} hand's reach: {res.reason}")
         group = ctx.body.hands[self.side].arm_torso
-        plan = ctx.skills.planner.plan(ctx.state, group, res.q,
+        # inverse kinematics from here, then from a few random configurations of the arm:
+        # the planner connects to whichever solution is clear (the solver does not check)
+        idx = ctx.body.group_indices(group)
+        rng = np.random.default_rng(self.reached)
+        solutions: list[np.ndarray] = []
+        first = ""
+        for attempt in range(IK_STARTS):
+            q_start = np.array(ctx.state.q, dtype=float)
+            if attempt and ctx.body.lower is not None and ctx.body.upper is not None:
+                q_start[idx] = rng.uniform(ctx.body.lower[idx], ctx.body.upper[idx])
+            res = ctx.skills.kinematics.solve(self.side, goal, q_start)
+            if not res.ok:
+                first = first or res.reason
+                continue
+            if all(float(np.max(np.abs(res.q - q))) > 1e-6 for q in solutions):
+                solutions.append(np.asarray(res.q))
+        if not solutions:
+            return Fail(f"target {self.reached + 1} of {len(self.targets)} is out of the "
+                        f"{self.side} hand's reach: {first}")
+        plan = ctx.skills.planner.plan(ctx.state, group, solutions,
                                        time_budget=self.params["time_budget"])
         if not plan.ok:
             return Fail(f"no collision-free path to target {self.reached + 1}: {plan.reason}")
