@@ -107,3 +107,18 @@ def collision_of(ctx: TaskContext, state: WorldState, trajectory: TimedTrajector
             pairs = ", ".join(f"{c.first} ~ {c.second}" for c in contacts)
             return f"{pairs} at {float(trajectory.times[i]):.2f} s"
     return None
+
+
+def plan_motion(ctx: TaskContext, group: str, goal: FloatArray, budget: float,
+                what: str) -> Follower | Fail:
+    """Plan ``group`` from where it is to ``goal``, time it, and return its follower.
+
+    ``what`` names the goal in the failure (``"the base"``, ``"'arms_rest'"``).
+    """
+    plan = ctx.skills.planner.plan(ctx.state, group, goal, time_budget=budget)
+    if not plan.ok:
+        return Fail(f"no path for {what}: {plan.reason}")
+    trajectory = timed(ctx, plan)
+    if isinstance(trajectory, Fail):
+        return trajectory
+    return Follower(ctx, [trajectory])

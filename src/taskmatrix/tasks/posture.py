@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
-from taskmatrix.tasks.motion import Follower, timed
+from taskmatrix.tasks.motion import plan_motion
 
 
 class Posture(TaskProgram):
@@ -55,14 +55,11 @@ class Posture(TaskProgram):
         if np.max(np.abs(goal - ctx.state.q[idx])) < 1e-6:
             return Done()
         ctx.planning_started(self)
-        plan = ctx.skills.planner.plan(ctx.state, chain, goal,
-                                       time_budget=self.params["time_budget"])
-        if not plan.ok:
-            return Fail(f"no path to '{self.params['posture']}': {plan.reason}")
-        trajectory = timed(ctx, plan)
-        if isinstance(trajectory, Fail):
-            return trajectory
-        self.follower = Follower(ctx, [trajectory])
+        follower = plan_motion(ctx, chain, goal, self.params["time_budget"],
+                               f"'{self.params['posture']}'")
+        if isinstance(follower, Fail):
+            return follower
+        self.follower = follower
         return None
 
     def on_step(self, ctx: TaskContext) -> Outcome:

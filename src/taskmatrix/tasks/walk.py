@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
-from taskmatrix.tasks.motion import Follower, timed
+from taskmatrix.tasks.motion import plan_motion
 
 
 class Walk(TaskProgram):
@@ -47,14 +47,10 @@ class Walk(TaskProgram):
         if np.max(np.abs(goal - current)) < 1e-6:
             return Done()
         ctx.planning_started(self)
-        plan = ctx.skills.planner.plan(ctx.state, "base", goal,
-                                       time_budget=self.params["time_budget"])
-        if not plan.ok:
-            return Fail(f"no path for the base: {plan.reason}")
-        trajectory = timed(ctx, plan)
-        if isinstance(trajectory, Fail):
-            return trajectory
-        self.follower = Follower(ctx, [trajectory])
+        follower = plan_motion(ctx, "base", goal, self.params["time_budget"], "the base")
+        if isinstance(follower, Fail):
+            return follower
+        self.follower = follower
         return None
 
     def on_step(self, ctx: TaskContext) -> Outcome:
