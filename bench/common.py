@@ -48,3 +48,17 @@ def format_table(result: dict[str, Any]) -> str:
     widths = [max(len(r[i]) for r in table) for i in range(len(table[0]))]
     return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True))
                      for r in table)
+
+
+def per_robot(names: Any, measure: Any, *args: Any) -> tuple[dict[str, Any], dict[str, str]]:
+    """``measure(name, *args)`` for each robot; robots that cannot be loaded, with why."""
+    from taskmatrix.errors import RobotDescriptionError
+
+    robots: dict[str, Any] = {}
+    skipped: dict[str, str] = {}
+    for name in names:
+        try:
+            robots[name] = measure(name, *args)
+        except RobotDescriptionError as exc:
+            skipped[name] = str(exc)
+    return robots, skipped

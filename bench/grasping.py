@@ -26,8 +26,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from bench.common import format_table, write_result
-from taskmatrix.errors import GraspError, RobotDescriptionError
+from bench.common import format_table, per_robot, write_result
+from taskmatrix.errors import GraspError
 from taskmatrix.robot.model import Robot, load_robot
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
 from taskmatrix.skills.pinocchio.grasping import PinocchioGrasping
@@ -224,13 +224,7 @@ def bench_robot(name: str, count: int, seed: int = 2024,
 def run(quick: bool) -> dict[str, Any]:
     """The benchmark: 10 poses per robot and object when ``quick``, else 50."""
     count = 10 if quick else 50
-    robots: dict[str, Any] = {}
-    skipped: dict[str, str] = {}
-    for name in ROBOTS:
-        try:
-            robots[name] = bench_robot(name, count)
-        except RobotDescriptionError as exc:
-            skipped[name] = str(exc)
+    robots, skipped = per_robot(ROBOTS, bench_robot, count)
     total = sum(f["success_rate"] * f["grasps"] for f in robots.values())
     grasps = sum(f["grasps"] for f in robots.values())
     result: dict[str, Any] = {"robots": robots, "poses_per_object": count,

@@ -14,8 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from bench.common import format_table, write_result
-from taskmatrix.errors import RobotDescriptionError
+from bench.common import format_table, per_robot, write_result
 from taskmatrix.robot.model import bundled_robots, load_robot
 from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics, reachable_hand_poses
 from taskmatrix.skills.types import PoseTarget
@@ -57,13 +56,7 @@ def bench_robot(name: str, count: int, seed: int = 2024) -> dict[str, Any]:
 def run(quick: bool) -> dict[str, Any]:
     """The benchmark: 100 poses per robot when ``quick``, else 1000."""
     count = 100 if quick else 1000
-    robots: dict[str, Any] = {}
-    skipped: dict[str, str] = {}
-    for name in bundled_robots():
-        try:
-            robots[name] = bench_robot(name, count)
-        except RobotDescriptionError as exc:
-            skipped[name] = str(exc)
+    robots, skipped = per_robot(bundled_robots(), bench_robot, count)
     result: dict[str, Any] = {"robots": robots, "poses_per_robot": count}
     if skipped:
         result["skipped"] = skipped
