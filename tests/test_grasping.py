@@ -124,6 +124,83 @@ def test_a_cylinder_or_capsule_lies_along_the_wrap_axis(grasping):
             assert abs(p.T_grasp_part.rotation[:, 2] @ e) == pytest.approx(1.0)
 
 
+def test_a_short_cylinder_may_stand_along_the_approach_a_long_one_not(grasping):
+    a, _, e, _ = grasping.hand_axes("right")
+    cup = grasping.placements("right", Cylinder(0.038, 0.10))
+    along = [p for p in cup if p.family.split("@")[0] == "along"]
+    assert along, [p.family for p in cup]
+    for p in along:  # the cup's axis along a, and it stands out past the fingertips
+        assert abs(p.T_grasp_part.rotation[:, 2] @ a) == pytest.approx(1.0)
+    assert max(p.T_grasp_part.translation @ a for p in along) > 0.03
+    stick = grasping.placements("right", Cylinder(0.015, 0.3))
+    assert stick and not [p for p in stick if p.family.startswith("along")]
+
+
+def test_a_short_part_is_also_held_off_the_fingers_centre_along_e(grasping):
+    _, _, e, _ = grasping.hand_axes("right")
+    hand = grasping._hand_model("right")
+    shifted = [p for p in grasping.placements("right", Box([0.05, 0.055, 0.09]))
+               if "@e+" in p.family]
+    assert shifted
+    for p in shifted:
+        wanted = float(p.family.split("@e+")[1].removesuffix("cm")) / 100
+        assert p.T_grasp_part.translation @ e - hand.centre_e == pytest.approx(wanted,
+                                                                                abs=1e-9)
+
+
+def test_contacts_on_opposite_faces_of_a_box_held_by_its_end_oppose(grasping):
+    """A box held by one end: the contacts' directions from its centre point the same way,
+    their faces' normals oppose; a contact on an edge may push along either face's normal."""
+    from taskmatrix.skills.grasp_types import FingerContact
+    box = Part(Box([0.05, 0.05, 0.20]), Pose.identity(), "part0")
+
+    def contact(link, xyz):
+        return FingerContact(link=link, body="box", part="part0", point=np.array(xyz),
+                             distance=0.0)
+
+    opposite = [contact("a", [0.025, 0.0, 0.09]), contact("b", [-0.025, 0.0, 0.09])]
+    assert math.degrees(grasping._opposition(opposite, box, Pose.identity())) == \
+        pytest.approx(180.0)
+    adjacent = [contact("a", [0.025, 0.0, 0.05]), contact("b", [0.0, 0.025, 0.05])]
+    assert math.degrees(grasping._opposition(adjacent, box, Pose.identity())) == \
+        pytest.approx(90.0)
+    edge = [contact("a", [0.025, 0.0, 0.1]), contact("b", [0.0, 0.0, 0.1]),
+            contact("c", [-0.025, 0.01, 0.03])]
+    assert math.degrees(grasping._opposition(edge, box, Pose.identity())) == \
+        pytest.approx(180.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, seeds", [("talos", (1, 16, 19)), ("tiago", (1, 4, 19))])
+def test_a_cup_and_a_carton_low_on_a_table_have_valid_candidates(name, seeds, tmp_path):
+    """Before the hand stood out past a short part's end and took cups from above, neither
+    TALOS's gripper nor TIAGo's Hey5 hand found a grasp of a cup or a carton on a table
+    whose open hand cleared the table (these trials among them)."""
+    import yaml
+
+    from taskmatrix.skills.pinocchio import make_skills
+    from taskmatrix.trials import TrialKey, generate
+
+    robot = load_robot(name)
+    skills = make_skills(robot)
+    for seed in seeds:
+        trial = generate(TrialKey(name, "reach", seed, feasible=True))
+        path = tmp_path / f"scene_{seed}.yaml"
+        path.write_text(yaml.safe_dump(trial.scene, sort_keys=False))
+        state = initial_state(robot, load_scene(path))
+        assert trial.tags["shape"] in ("cup", "carton")
+        found = skills.grasping.candidates(state, "target", use_base=True)
+        assert found and all(c.valid for c in found), (seed, trial.description)
+        closure = skills.grasping.close(_at(state, found[0]), found[0].side, "target")
+        assert closure.grasped, (seed, closure.reason)
+
+
+def _at(state, candidate):
+    there = state.copy()
+    there.q[:] = candidate.q
+    return there
+
+
 def test_a_safety_box_around_the_fingers_is_not_a_palm():
     tiago = load_robot("tiago")
     grasping = PinocchioGrasping(tiago, PinocchioKinematics(tiago), PinocchioCollision(tiago))

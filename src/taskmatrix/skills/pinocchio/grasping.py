@@ -24,16 +24,25 @@ values. The rest is measured by forward kinematics of the robot's own collision 
 and size, positions of the part in the open hand are tried on a grid of
 :attr:`~PinocchioGrasping.placement_step` over the plane of ``a`` and ``c`` through the
 fingers' centre along ``e``: a sphere (family ``centre``); a cylinder or capsule lying along
-``e`` (``across``); a box with one axis along ``a`` and, along ``c``, one no wider than the
-third (``box:<axis along a>/<axis along c>``). A position where the palm or an open finger
-penetrates the part, or outside the region the fingers sweep, is skipped; at the others the
-fingers are closed on the part (the closing below) and the position kept if the closing holds
-it. Kept positions rank by their *robustness* (the fraction of their eight grid neighbours
+``e`` (``across``) and, when it is no longer than :data:`STANDING_RATIO` times its diameter (a
+cup), standing along ``a`` too, to be taken from its end (``along``); a box with one axis
+along ``a`` and, along ``c``, one no wider than the third (``box:<axis along a>/<axis along
+c>``). A part no longer along ``e`` than one and a half times the hand's half-width is also
+searched with its centre off the fingers' centre along ``e``, every :data:`SHIFT_STEP` up to
+the half-width (family ``<family>@e+<cm>cm``): such a hand stands out past the part's upper
+end, and takes a short part off a table without its lower fingers touching the table. A
+position where the palm or an open finger penetrates the part, or whose part lies outside the
+region the fingers sweep, is skipped (the part may stand out past the fingertips along ``a``
+by up to half its length: a cup taken by its rim); at the others the fingers are closed on
+the part (the closing below) and the position kept if the closing holds it. Kept positions
+rank by their *robustness* (the fraction of their eight grid neighbours
 where the closing holds the part too: margin for the inverse kinematics' millimetres), then
 by nearness to the grasp frame's origin (whole grid steps from it to the part: the profile's
 grasp frame is where it means a held object to be), then the links in contact, then the
 opposition; up to
-:attr:`~PinocchioGrasping.placements_per_family` of them, none next to another, are returned.
+:attr:`~PinocchioGrasping.placements_per_family` of them, none next to another, are returned,
+and the held position farthest out along ``a`` (nearest the fingertips: the one that keeps the
+fingers highest over a table under a part taken from above) when it is not among them.
 The search runs once per hand and shape size, and is cached.
 
 **Grasp candidates in the world** (:meth:`PinocchioGrasping.candidates`). Each placement is put
@@ -44,7 +53,8 @@ approaches perpendicular to its axis every 30 degrees, either way along the axis
 points along a part much longer than the hand (a task frame of the object on the part's axis
 first, then the point nearest a comfortable one before the shoulder, then others 0.1 m apart);
 for a box, its four proper symmetries. Approaches from behind the part (as seen from the
-shoulder) or steeply from below are dropped. The pre-grasp pose is the grasp pose backed off
+shoulder; an approach from above is kept whatever the shoulder's height) or steeply from below
+are dropped. The pre-grasp pose is the grasp pose backed off
 along the approach by :attr:`~PinocchioGrasping.pregrasp_distance`. Poses are tried in order of
 a cheap prior cost (approach away from the shoulder, the part at about half an arm's length,
 the hand little turned from its current orientation, a robust placement, the hand's best
@@ -53,9 +63,10 @@ scene, or whose palm would penetrate the object, or whose pre-grasp hand would t
 is rejected at once. The others go to inverse kinematics (arm and torso, optionally the base;
 fingers open; a few restarts: :attr:`~PinocchioGrasping.ik_restarts`), and are valid when it
 reaches the pose, no link of the robot but a finger penetrates the object (coal, exact meshes),
-and the robot is free of collision with itself and the scene with the object left out (the
-collision skill: fast check, then exact). The search stops at ``limit`` valid candidates, at
-:attr:`~PinocchioGrasping.enough` tried with one valid, or at
+the robot is free of collision with itself and the scene with the object left out (the
+collision skill: fast check, then exact), and the fingers closed there (the closing below, on
+the object and the bodies near it) hold the object. The search stops at ``limit`` valid
+candidates, at :attr:`~PinocchioGrasping.enough` tried with one valid, or at
 :attr:`~PinocchioGrasping.max_evaluations` tried. Valid candidates are ranked by ``score =
 robustness - distance / 0.02 m + min(clearance, 0.05 m) / 0.05 m - 0.1 * |q - state.q|``: the
 placement's robustness and distance from the grasp frame's origin to the part, the robot's
@@ -117,6 +128,13 @@ BISECTIONS = 5
 """Halvings of the step at which a finger joint touched: to within ``step / 32``."""
 
 GRASPABLE_SHAPES = (Sphere, Cylinder, Capsule, Box)
+
+STANDING_RATIO = 2.0
+"""A cylinder or capsule no longer than this many times its diameter (a cup, a can) may also
+stand along the approach, taken from its end (family ``along``)."""
+
+SHIFT_STEP = 0.02
+"""Metres between the offsets along ``e`` at which a short part is placed in the hand."""
 
 
 # -------------------------------------------------------------------------------------------
@@ -689,23 +707,40 @@ class PinocchioGrasping:
 
     def _opposition(self, contacts: Sequence[FingerContact], part: Part,
                     T_world_part: Pose) -> float:
-        """Radians: the largest angle between contact directions on the held part."""
+        """Radians: the largest angle between contact directions on the held part.
+
+        A contact's direction is from the part's centre (a sphere), from its axis (a cylinder
+        or capsule), or the outward normal of the face it is on (a box: one held by one end,
+        away from its centre, is still held between two opposite faces); a contact on a box's
+        edge or corner may push along the normal of any face it is on.
+        """
         centre = np.asarray(T_world_part.translation)
+        R = np.asarray(T_world_part.rotation)
         axis = None
         if isinstance(part.shape, Cylinder | Capsule):
-            axis = np.asarray(T_world_part.rotation)[:, 2]
-        directions = []
+            axis = R[:, 2]
+        directions: list[tuple[str, list[FloatArray]]] = []
         for c in contacts:
             d = c.point - centre
+            if isinstance(part.shape, Box):  # the faces the point is on (two or three at an
+                half = np.asarray(part.shape.size) / 2.0  # edge or a corner)
+                local = R.T @ d
+                depth = half - np.abs(local)
+                on = [k for k in range(3) if depth[k] <= CONTACT_TOLERANCE] or [
+                    int(np.argmin(depth))]
+                directions.append((c.link, [R[:, k] * math.copysign(1.0, float(local[k]))
+                                            for k in on]))
+                continue
             if axis is not None:
                 d = d - float(d @ axis) * axis
             n = float(np.linalg.norm(d))
             if n > 1e-6:
-                directions.append((c.link, d / n))
+                directions.append((c.link, [d / n]))
         best = 0.0
-        for (link_a, u), (link_b, v) in itertools.combinations(directions, 2):
+        for (link_a, us), (link_b, vs) in itertools.combinations(directions, 2):
             if link_a != link_b:
-                best = max(best, math.acos(float(np.clip(u @ v, -1.0, 1.0))))
+                best = max([best] + [math.acos(float(np.clip(u @ v, -1.0, 1.0)))
+                                     for u in us for v in vs])
         return best
 
     @staticmethod
@@ -803,7 +838,11 @@ class PinocchioGrasping:
         if isinstance(shape, Sphere):
             return [("centre", np.eye(3), 2.0 * shape.radius)]
         if isinstance(shape, Cylinder | Capsule):
-            return [("across", A.copy(), 2.0 * shape.radius)]
+            out = [("across", A.copy(), 2.0 * shape.radius)]
+            if shape.length <= STANDING_RATIO * 2.0 * shape.radius:
+                # standing along a, taken from its end: part z -> a, x -> c, y -> e
+                out.append(("along", A[:, [1, 2, 0]].copy(), 2.0 * shape.radius))
+            return out
         if isinstance(shape, Box):
             out = []
             size = np.asarray(shape.size)
@@ -837,21 +876,60 @@ class PinocchioGrasping:
         for family, R, width in self._families(hand, shape):
             if width >= hand.opening:
                 continue
-            out.extend(self._search(hand, shape, family, R))
+            for shift in self._shifts(hand, shape, family, R):
+                name = family if shift == 0.0 else f"{family}@e{shift * 100:+.0f}cm"
+                out.extend(self._search(hand, shape, name, R, shift))
         h = self.placement_step
         out.sort(key=lambda p: (-p.robustness, round(p.distance / h), -len(p.contacts),
                                 -p.opposition))
         self._placements[key] = out
         return out
 
-    def _search(self, hand: _HandModel, shape: Shape, family: str, R_grasp_part: FloatArray
-                ) -> list[HandPlacement]:
-        """The grid search of the module's docstring for one family."""
+    def _shifts(self, hand: _HandModel, shape: Shape, family: str, R_grasp_part: FloatArray
+                ) -> list[float]:
+        """Offsets along ``e`` of the part from the fingers' centre to search at (metres).
+
+        0, and for a part no longer along ``e`` than the hand is wide, every
+        :data:`SHIFT_STEP` up to half the hand's width: the hand then stands out past one end
+        of the part (the part's symmetries put that end either way in the world), so that it
+        can hold a short part low on a table by its upper half.
+        """
+        if isinstance(shape, Sphere):
+            return [0.0]
+        half_e = self._extent(hand, shape, R_grasp_part)[2]
+        if half_e > 1.5 * hand.half_width_e:
+            return [0.0]
+        count = int(math.floor(hand.half_width_e / SHIFT_STEP + 1e-9))
+        return [0.0] + [SHIFT_STEP * k for k in range(1, count + 1)]
+
+    @staticmethod
+    def _extent(hand: _HandModel, shape: Shape, R_grasp_part: FloatArray) -> FloatArray:
+        """Half the part's extents along the hand's axes a, c, e, shape (3,), metres."""
+        if isinstance(shape, Sphere):
+            return np.full(3, shape.radius)
+        if isinstance(shape, Box):
+            half = np.asarray(shape.size) / 2.0
+        elif isinstance(shape, Cylinder):
+            half = np.array([shape.radius, shape.radius, shape.length / 2.0])
+        else:
+            assert isinstance(shape, Capsule)
+            half = np.array([shape.radius, shape.radius, shape.length / 2.0 + shape.radius])
+        # row i of A^T R: hand axis i in the part's frame
+        return np.abs(hand.axes.T @ R_grasp_part) @ half
+
+    def _search(self, hand: _HandModel, shape: Shape, family: str, R_grasp_part: FloatArray,
+                shift: float = 0.0) -> list[HandPlacement]:
+        """The grid search of the module's docstring for one family and offset along e."""
         h = self.placement_step
         a, c, e = hand.axes[:, 0], hand.axes[:, 1], hand.axes[:, 2]
-        # multiples of the step: the grasp frame's own origin is on the grid
-        ts = h * np.arange(math.ceil(hand.extent_a[0] / h), math.floor(hand.extent_a[1] / h) + 1)
+        half_a = float(self._extent(hand, shape, R_grasp_part)[0])
+        # multiples of the step: the grasp frame's own origin is on the grid; the part may
+        # stand out past the fingertips along a by up to half its length
+        ts = h * np.arange(math.ceil(hand.extent_a[0] / h),
+                           math.floor((hand.extent_a[1] + half_a) / h) + 1)
         ss = h * np.arange(math.ceil(hand.extent_c[0] / h), math.floor(hand.extent_c[1] / h) + 1)
+        # how far (grasp frame) the part's centre may be outside the finger sweep
+        slack = half_a * np.abs(a) + abs(shift) * np.abs(e)
         q_ref = np.array(self.robot.q_rest)
         q_ref[hand.hand.fingers.q_indices] = hand.hand.open
         pin.forwardKinematics(self.model, self.data, q_ref)
@@ -867,8 +945,9 @@ class PinocchioGrasping:
         margin = 0.5 * h
         grid: dict[tuple[int, int], FingerClosure | None] = {}
         for (it, t), (js, s) in itertools.product(enumerate(ts), enumerate(ss)):
-            p = t * a + s * c + hand.centre_e * e
-            if np.any(p < hand.sweep_low - margin) or np.any(p > hand.sweep_high + margin):
+            p = t * a + s * c + (hand.centre_e + shift) * e
+            if (np.any(p < hand.sweep_low - margin - slack)
+                    or np.any(p > hand.sweep_high + margin + slack)):
                 grid[it, js] = None
                 continue
             T_grasp_part = Pose(R_grasp_part, p)
@@ -889,7 +968,7 @@ class PinocchioGrasping:
                           if (di, dj) != (0, 0)]
             robustness = sum(1 for n in neighbours if n is not None and n.grasped) / 8.0
             links = closure.links_in_contact
-            p = ts[it] * a + ss[js] * c + hand.centre_e * e
+            p = ts[it] * a + ss[js] * c + (hand.centre_e + shift) * e
             # whole grid steps from the grasp frame's origin to the part (0: inside it)
             distance = point_distance(shape, Pose(R_grasp_part, p), np.zeros(3))
             rank = (robustness, -round(distance / h), len(links), closure.opposition)
@@ -904,6 +983,10 @@ class PinocchioGrasping:
                 chosen.append((cell, placement))
             if len(chosen) >= self.placements_per_family:
                 break
+        if ranked:  # and the hold nearest the fingertips: for a part low on a support
+            _, cell, placement = max(ranked, key=lambda r: (r[1][0], r[0]))
+            if all(cell != o for o, _ in chosen):
+                chosen.append((cell, placement))
         return [placement for _, placement in chosen]
 
     # ---------------------------------------------------------------------------------------
@@ -965,17 +1048,19 @@ class PinocchioGrasping:
             q0[hand.fingers.q_indices] = hand.open
         poses: list[_Pose] = []
         widths = []
+        found_any = False  # some part has placements (its poses may all face away)
         for s in sides:
             hand_model = self._hand_model(s)
             for part in parts:
                 found = self.placements(s, part.shape)
+                found_any = found_any or bool(found)
                 if not found:
                     widths.append(f"part '{part.name}' in hand '{s}' (opening "
                                   f"{hand_model.opening:.3f} m)")
                 for rank, placement in enumerate(found):
                     poses.extend(self._poses(state, obj, T_world_object, part, s, placement,
                                              q0, rank))
-        if not poses:
+        if not poses and not found_any:
             raise GraspError(
                 f"object '{object_name}' cannot be held by the hands tried: no placement of "
                 f"{'; '.join(widths)} lets the fingers close on it")
@@ -1084,7 +1169,9 @@ class PinocchioGrasping:
             return []
         a_w = A_w[:, :, 0]
         facing = a_w @ toward
-        keep = (facing >= 0.0) & (a_w[:, 2] <= 0.5)  # not from behind, nor steeply from below
+        # not from behind (but from above, whatever the shoulder's height), nor steeply from
+        # below
+        keep = ((facing >= 0.0) | (a_w[:, 2] <= -0.7)) & (a_w[:, 2] <= 0.5)
         A_w, x_w, a_w, facing = A_w[keep], x_w[keep], a_w[keep], facing[keep]
         R = A_w @ A_h.T
         p = x_w - R @ p_P
@@ -1159,6 +1246,14 @@ class PinocchioGrasping:
                 pairs = ", ".join(f"{c.first} ~ {c.second}"
                                   for c in checker.report(q).contacts[:3])
             return _replace(candidate, **base, reason=f"in collision: {pairs}")
+        # the closing there, as the grasp will do it: the placement was found for the part
+        # alone in the hand, and the inverse kinematics reaches the pose to within millimetres
+        closure = self._closure(self._hands[side], self._graspable(state, candidate.object),
+                                state.pose(candidate.object), q,
+                                [*bodies, *obstacles], self.step)
+        if not closure.grasped:
+            return _replace(candidate, **base, reason=f"the fingers closed there would not "
+                            f"hold it: {closure.reason}")
         clearance = self._clearance(q, obstacles)
         score = (candidate.placement.robustness - candidate.placement.distance / 0.02
                  + min(clearance, 0.05) / 0.05 - 0.1 * joint_distance)
