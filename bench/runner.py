@@ -79,11 +79,13 @@ def table_of(name: str, result: dict[str, Any]) -> str:
 
 
 def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int | None = None,
-        ray: str | None = None, results_dir: Path = RESULTS_DIR, report: Path | None = REPORT,
+        ray: str | None = None, counts: tuple[int, int] | None = None,
+        results_dir: Path = RESULTS_DIR, report: Path | None = REPORT,
         plots_dir: Path | None = None, echo: Callable[[str], Any] | None = None
         ) -> dict[str, Any]:
     """Run the benchmarks ``names`` (:data:`DEFAULT` when empty); write each result to
     ``results_dir`` and, unless ``report`` is None, the report from every result there.
+    ``counts`` (feasible, infeasible) sets the trials per robot and task of ``trials``.
     ``echo`` (e.g. ``sys.stdout.write``) hears each table as it is ready. Returns the
     results by name.
     """
@@ -97,6 +99,8 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
             kwargs["workers"] = workers
         if "ray" in accepted and ray is not None:
             kwargs["ray"] = ray
+        if "counts" in accepted and counts is not None:
+            kwargs["counts"] = counts
         t0 = time.perf_counter()
         result = module.run(**kwargs)
         result.setdefault("bench_wall_s", round(time.perf_counter() - t0, 1))

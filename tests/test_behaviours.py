@@ -129,10 +129,12 @@ TIAGO_SKIPS = {
                "the demo's recovery reaches with a second hand it does not have",
 }
 KNOWN_SHORTFALLS = {
-    ("vacuum", "g1"): "G1 has no neck: its head is fixed to the torso, so fixating on the "
-                      "debris takes the waist the arm hangs from; the arm alone, the waist "
-                      "turning under it, brings the nozzle within reach of two or three of the "
-                      "four pieces and stops 6 cm over the others",
+    ("vacuum", "g1"): "G1 has no neck: fixating on the debris takes the waist the arm hangs "
+                      "from, so the arm moves alone, once the waist is still, after a walk of "
+                      "its own. Every sweep then ends within its 2 cm of the spot's goal, but "
+                      "that goal (as high over the debris as the nozzle is over the vacuum's "
+                      "lowest point, plus 1 cm) is 8-11 cm up in G1's grip, over the 6 cm "
+                      "suction radius: one piece of four is taken in",
 }
 
 

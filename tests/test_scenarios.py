@@ -26,7 +26,7 @@ from taskmatrix.conditions import Graspable, Grasping, Near
 from taskmatrix.robot.model import load_robot
 from taskmatrix.runtime.api import World, run
 from taskmatrix.runtime.executor import Executor, RunResult
-from taskmatrix.tasks import Fixate, Grasp, Reach, Release, TaskProgram, Walk
+from taskmatrix.tasks import Fixate, Grasp, Position, Reach, Release, TaskProgram, Walk
 from taskmatrix.tasks.base import Done
 from taskmatrix.tasks.grasp import REACH_TOLERANCE
 from taskmatrix.world.pose import Pose
@@ -341,6 +341,43 @@ def test_two_programs_claiming_the_same_arm(robot):
     while first.running:
         executor.tick()
     assert first.status.value == "complete"
+
+
+class Nudge(TaskProgram):
+    """A scripted disturbance: moves one coordinate a little every tick, claiming nothing."""
+
+    task_name = "nudge"
+
+    def __init__(self, joint: int, rate: float):
+        super().__init__("nudge")
+        self.joint, self.rate = joint, rate
+
+    def on_step(self, ctx):
+        ctx.state.q[self.joint] += self.rate * ctx.dt
+        return None
+
+
+def test_position_that_ends_off_its_target_fails_and_never_reports_it_reached():
+    """The base drifts (pushed) while the arm moves, and on after each correction:
+    ``position`` must fail naming the distance and the tolerance, not complete with the ball
+    off its target."""
+    w = world("talos")
+    perform(w, Reach(target="ball", hand="right"))
+    perform(w, Grasp(object="ball", hand="right"))
+    start = w.state.object_poses["ball"].translation
+    goal = [float(start[0]), float(start[1]), float(start[2]) + 0.15]
+    executor = Executor(w.state, w.skills.body, w.skills)
+    place = Position(name="place", object="ball", target={"xyz": goal, "tolerance": 0.02})
+    base_x = int(w.skills.body.group_indices(w.skills.body.base)[0])
+    executor.start(place)
+    executor.start(Nudge(base_x, 0.05))
+    while place.running and w.state.time < 60.0:
+        executor.tick()
+    failed = [m for m in executor.trace.messages if m.kind == "task-failed"]
+    assert [m.source for m in failed] == ["place"], executor.trace.messages
+    assert "cm from it, its tolerance 2.0 cm, after 2 corrections" in failed[0].reason
+    off = np.linalg.norm(w.state.object_poses["ball"].translation - np.asarray(goal))
+    assert off > 0.02
 
 
 # -- examples from the command line -------------------------------------------------------------

@@ -391,3 +391,12 @@ def test_an_unknown_benchmark_is_bad_input():
     for name in ("juggling", "common", "../etc"):
         with pytest.raises(InputError, match="unknown benchmark"):
             runner.run([name], report=None)
+
+
+@pytest.mark.parametrize("value", ["x,1", "3", "-1,2", "0,0", "1,2,3"])
+def test_bad_trial_counts_on_the_command_line_exit_2_naming_the_option(value, capsys):
+    from taskmatrix.cli import main
+
+    assert main(["bench", "trials", f"--trials={value}"]) == 2
+    err = capsys.readouterr().err
+    assert "--trials" in err and value in err and len(err.strip().splitlines()) == 1

@@ -119,8 +119,19 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be at least 1, got {args.workers}", field="--workers")
+    counts = None
+    if args.trials is not None:
+        try:
+            feasible, infeasible = (int(v) for v in args.trials.split(","))
+        except ValueError:
+            raise UsageError(f"--trials must be two whole numbers F,I, got {args.trials!r}",
+                             field="--trials") from None
+        if feasible < 0 or infeasible < 0 or feasible + infeasible == 0:
+            raise UsageError(f"--trials must be two counts, not negative, not both 0, got "
+                             f"{args.trials!r}", field="--trials")
+        counts = (feasible, infeasible)
     out = runner.run(args.names, quick=args.quick, workers=args.workers, ray=args.ray,
-                     echo=None if args.json else sys.stdout.write)
+                     counts=counts, echo=None if args.json else sys.stdout.write)
     if args.json:
         payload = out[args.names[0]] if len(args.names) == 1 else out
         sys.stdout.write(json.dumps(payload) + "\n")
@@ -352,6 +363,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ray", metavar="ADDRESS",
                    help="run the trials on the Ray cluster at ADDRESS (pip install "
                         "'taskmatrix[ray]')")
+    p.add_argument("--trials", metavar="F,I",
+                   help="feasible and infeasible trials per robot and task (default 50,12)")
     p.set_defaults(func=cmd_bench)
     return parser
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -28,11 +29,16 @@ IK_TRIES = 12  # inverse-kinematics attempts per target, at most
 TUCK = 0.15  # metres a held object is drawn in and up before a walk that needs it
 STRAIGHT_UP_TO = 0.3  # metres: a move this short is tried as a straight line of the hand first
 STRAIGHT_STEP = 0.01  # metres between the poses solved along that line
-OFF_TARGET = 0.02  # metres: a frame farther than this from its target when the motion ends
-CORRECTIONS = 2  # ... is corrected at most this many times (another task moved the body)
+OFF_TARGET = 0.002  # metres: a frame farther than this beyond its tolerance when the motion
+CORRECTIONS = 2  # ends is corrected at most this many times (another task moved the body
+# meanwhile, or the inverse kinematics stopped at the region's edge), then the task fails
 BACK_OFF = 0.4  # metres short of its place the base stops before the arm moves too
 WHOLE_BODY_TRIES = 16  # whole-body IK attempts (seeds), for up to IK_STARTS clear solutions
 NEAR_HAND = 0.05  # metres: a frame this close to the hand turns about the hand
+DRIVEN_WALKS = 2  # walks per target before the arm moves, when other tasks drive its torso
+SETTLE_TICKS = 3  # ticks the joints an arm-only motion hangs from must be still first
+SETTLE_MAX = 3.0  # seconds waited for them at most
+STILL = 1e-4  # radians a tick: still
 YAWS = (0.0, 0.4, -0.4, 0.8, -0.8, 1.2, -1.2, 1.6, -1.6, 2.4, -2.4, np.pi)
 """Radians: turns about the vertical tried, in order, for a task frame far from the hand."""
 
@@ -63,6 +69,13 @@ class Position(TaskProgram):
     3 cm, what it rests on left out of the collision check for that lift only. With
     ``use_base``, a target the arm cannot reach from where the robot stands is reached by
     walking first (whole-body inverse kinematics picks where to stand).
+
+    A target is reached when the frame ends within its tolerance (plus 2 mm). One that ends
+    farther (another task moved the body meanwhile) is moved to again, at most
+    :data:`CORRECTIONS` times; then the task fails, saying how far off it is: it never
+    reports a target reached that was not. When another task drives the joints the arm hangs
+    from (a ``fixate`` turning G1's waist), the arm moves alone, each of its motions planned
+    once those joints are still, and a walk comes first, on its own.
     """
 
     task_name = "position"
@@ -128,12 +141,56 @@ class Position(TaskProgram):
         self.targets: list[Any] = list(targets) if isinstance(targets, list) else [targets]
         self.reached = 0
         self.corrections = 0
+        self.lifting = False
+        self.walking_first = False  # following a walk before the arm's motion is planned
+        self.walks = 0  # such walks for the current target
+        self.pending: Callable[[], Outcome] | None = None
         ctx.planning_started(self)
+        return self._when_still(ctx, lambda: self._begin(ctx))
+
+    def _begin(self, ctx: TaskContext) -> Outcome:
         supports = self._touching(ctx)
         if supports:
             return self._lift(ctx, supports)
-        self.lifting = False
         return self._next(ctx)
+
+    def _driven(self, ctx: TaskContext) -> np.ndarray | None:
+        """The joints the arm hangs from that another task drives (G1's waist, turned by a
+        ``fixate``: then :meth:`resources` left them out of the group), or None.
+        """
+        hand = ctx.body.hands[self.side]
+        if self.group != hand.arm:
+            return None
+        arm = set(int(i) for i in ctx.body.group_indices(hand.arm))
+        idx = sorted(set(int(i) for i in ctx.body.group_indices(hand.arm_torso)) - arm)
+        return np.array(idx, dtype=int) if idx else None
+
+    def _when_still(self, ctx: TaskContext, action: Callable[[], Outcome]) -> Outcome:
+        """``action`` (a motion to plan) now, or, when another task drives the joints the arm
+        hangs from, once they have been still for :data:`SETTLE_TICKS` ticks (at most
+        :data:`SETTLE_MAX` seconds from now): an arm motion planned while they turn would
+        end elsewhere, or in collision.
+        """
+        idx = self._driven(ctx)
+        if idx is None:
+            return action()
+        self.pending = action
+        self.still = 0
+        self.watched = ctx.state.q[idx].copy()
+        self.wait_until = ctx.time + SETTLE_MAX
+        return None
+
+    def _settling(self, ctx: TaskContext) -> bool:
+        """One tick of waiting for :meth:`_when_still`; False once it is time to act."""
+        idx = self._driven(ctx)
+        if idx is not None:
+            q = ctx.state.q[idx]
+            moved = float(np.max(np.abs(q - self.watched)))
+            self.still = self.still + 1 if moved <= STILL else 0
+            self.watched = q.copy()
+            if self.still < SETTLE_TICKS and ctx.time < self.wait_until:
+                return True
+        return False
 
     def _touching(self, ctx: TaskContext) -> list[str]:
         """Objects the held object rests on or touches (bounding boxes within 2 mm)."""
@@ -300,22 +357,32 @@ class Position(TaskProgram):
         Places to stand are tried around the goal, facing it
         (:func:`~taskmatrix.tasks.motion.stand_spots`); at each, inverse kinematics of the
         arm (and torso); then whole-body inverse kinematics from here.
-        Up to :data:`IK_STARTS` solutions; else the first reason none was found.
+        Up to :data:`IK_STARTS` solutions; else why none was found: a collision when some
+        place reached the goal only in collision (the held object's own collision first, the
+        pair met most often else: what is at the goal, not what the robot bumped into
+        somewhere), the first inverse kinematics failure when none reached it.
         """
         assert ctx.body.base is not None
         base_idx = ctx.body.group_indices(ctx.body.base)
         found: list[np.ndarray] = []
-        reason = ""
+        unreached = ""
+        held = self._names()[0]
+        hits: dict[str, int] = {}
 
         def keep(q: np.ndarray) -> bool:
-            nonlocal reason
             if checker.in_collision(q) and checker.exact_in_collision(q):
-                pairs = checker.report(q).contacts[:1]
-                reason = reason or "in collision there: " + ", ".join(
-                    f"{c.first} ~ {c.second}" for c in pairs)
+                for c in checker.report(q).contacts:
+                    pair = f"{c.first} ~ {c.second}"
+                    hits[pair] = hits.get(pair, 0) + (1000 if held in (c.first, c.second)
+                                                      else 1)
                 return False
             found.append(np.asarray(q))
             return len(found) >= IK_STARTS
+
+        def why() -> str:
+            if hits:
+                return "in collision there: " + max(hits, key=lambda p: hits[p])
+            return unreached
 
         arm_only = group == ctx.body.hands[self.side].arm
         spots = stand_spots(ctx, T_world_goal.translation[:2], self.side)
@@ -328,21 +395,21 @@ class Position(TaskProgram):
                                                   use_torso=not arm_only)
                 if res.ok:
                     if keep(np.asarray(res.q)):
-                        return found, reason
+                        return found, why()
                     break
-                reason = reason or res.reason
+                unreached = unreached or res.reason
             if found and per_bearing and (k + 1) % per_bearing == 0:
-                return found, reason  # the best bearing with a solution
+                return found, why()  # the best bearing with a solution
         if found:
-            return found, reason
+            return found, why()
         for seed in range(WHOLE_BODY_TRIES):
             res = ctx.skills.kinematics.solve(self.side, goals[seed % len(goals)], ctx.state.q,
                                               use_base=True, seed=seed, max_restarts=4)
             if not res.ok:
-                reason = reason or res.reason
+                unreached = unreached or res.reason
             elif keep(np.asarray(res.q)):
                 break
-        return found, reason
+        return found, why()
 
     def _walk_and_place(self, ctx: TaskContext, group: str, whole_body: list[np.ndarray],
                         checker: Any) -> Outcome:
@@ -356,6 +423,20 @@ class Position(TaskProgram):
         assert ctx.body.base is not None
         base_idx = ctx.body.group_indices(ctx.body.base)
         budget = self.params["time_budget"]
+        if self._driven(ctx) is not None and self.walks < DRIVEN_WALKS:
+            # the arm hangs from joints another task turns as the base moves (a fixation
+            # turning G1's waist): walk, the arm as it is; let them settle; plan from there
+            reason = ""
+            for q_goal in whole_body:
+                found = walk_to(ctx, [np.asarray(q_goal)[base_idx]], budget)
+                if isinstance(found, Fail):
+                    reason = reason or found.reason
+                    continue
+                self.walks += 1
+                self.walking_first = True
+                self.follower = Follower(ctx, found[1])
+                return None
+            return Fail(f"cannot walk to reach target {self.reached + 1}: {reason}")
         walk: list[TimedTrajectory] = []
         state = ctx.state
         x, y, yaw = np.asarray(whole_body[0])[base_idx]
@@ -484,25 +565,37 @@ class Position(TaskProgram):
         return clear, colliding, first
 
     def on_step(self, ctx: TaskContext) -> Outcome:
-        """Follow; check the frame is where it should be (correct it, at most
-        :data:`CORRECTIONS` times, when another task moved the body it hangs from meanwhile,
-        e.g. a fixation turning G1's waist); then the next target.
+        """Follow; check the frame is within its tolerance of the target (correct it, at
+        most :data:`CORRECTIONS` times, when it is not: another task moved the body it hangs
+        from meanwhile, e.g. a fixation turning G1's waist); fail when it still is not, never
+        report a target reached that was not; then the next target.
         """
+        if self.pending is not None:
+            if self._settling(ctx):
+                return None
+            action, self.pending = self.pending, None
+            return action()
         if not self.follower.step(ctx):
             return None
         ctx.skills.kinematics.update(ctx.state)
-        if self.lifting:
-            self.lifting = False
-            return self._next(ctx)
+        if self.lifting or self.walking_first:
+            self.lifting = self.walking_first = False
+            return self._when_still(ctx, lambda: self._next(ctx))
         T_world_frame, _ = self._frame_pose(ctx)
         goal, tol = self.goal  # as it was when this target's motion was planned
         off = float(np.linalg.norm(T_world_frame.translation - goal.translation))
-        if off > max(2 * tol, OFF_TARGET) and self.corrections < CORRECTIONS:
-            self.corrections += 1
-            return self._next(ctx, goal=self.goal)
+        if off > tol + OFF_TARGET:
+            if self.corrections < CORRECTIONS:
+                self.corrections += 1
+                goal_then = self.goal
+                return self._when_still(ctx, lambda: self._next(ctx, goal=goal_then))
+            return Fail(f"target {self.reached + 1} of {len(self.targets)}: the frame ended "
+                        f"{100 * off:.1f} cm from it, its tolerance {100 * tol:.1f} cm, after "
+                        f"{CORRECTIONS} corrections")
         self.reached += 1
+        self.walks = 0
         if self.reached == len(self.targets):
             T_world_frame, _ = self._frame_pose(ctx)
             return Done({"targets": self.reached,
                          "frame_xyz": [round(float(v), 4) for v in T_world_frame.translation]})
-        return self._next(ctx)
+        return self._when_still(ctx, lambda: self._next(ctx))

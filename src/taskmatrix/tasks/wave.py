@@ -16,6 +16,9 @@ SWING = 0.10
 """Metres: how far the hand swings to each side of the raised spot."""
 REGION = 0.08
 """Metres: the raised spot is a ball of this radius (arms differ in length)."""
+PLAN_TRIES = 3
+"""Plans of the raise at most, when the timed form of one collides (its spline leaves the
+segments the planner checked, and densifying it does not help)."""
 
 
 class Wave(TaskProgram):
@@ -87,16 +90,23 @@ class Wave(TaskProgram):
         if isinstance(raised, str):
             return Fail(f"the {self.side} hand cannot be raised beside the head: {raised}")
         self.spots.append(raised)
-        plan = ctx.skills.planner.plan(ctx.state, hand.arm, raised,
-                                       time_budget=self.params["time_budget"])
-        if not plan.ok:
-            return Fail(f"no path to raise the {self.side} hand: {plan.reason}")
-        up = timed(ctx, plan)
-        if isinstance(up, Fail):
-            return up
-        trajectories: list[TimedTrajectory] = [up]
         after = ctx.state.copy()
         after.q[:] = raised
+        for _ in range(PLAN_TRIES):  # a path whose timed (spline) form collides: plan anew
+            plan = ctx.skills.planner.plan(ctx.state, hand.arm, raised,
+                                           time_budget=self.params["time_budget"])
+            if not plan.ok:
+                return Fail(f"no path to raise the {self.side} hand: {plan.reason}")
+            up = timed(ctx, plan)
+            down = (timed_path(ctx, hand.arm, np.asarray(plan.path)[::-1], state=after)
+                    if not isinstance(up, Fail) else up)
+            if not isinstance(down, Fail):
+                break
+        if isinstance(up, Fail):
+            return up
+        if isinstance(down, Fail):
+            return down
+        trajectories: list[TimedTrajectory] = [up]
         # swings: small moves about the raised spot, each from the one before (precise)
         path = [raised[idx]]
         q = raised
@@ -113,9 +123,6 @@ class Wave(TaskProgram):
         if isinstance(swings, Fail):
             return swings
         trajectories.append(swings)
-        down = timed_path(ctx, hand.arm, np.asarray(plan.path)[::-1], state=after)
-        if isinstance(down, Fail):
-            return down
         trajectories.append(down)
         self.follower = Follower(ctx, trajectories)
         self.wave_start = ctx.time + up.duration
