@@ -123,11 +123,10 @@ def loaded():
     return world
 
 
-TIAGO_SKIPS = {
-    "tidy_up": "TIAGo has not the parts: its grasp skill finds no grasp of the 12 cm cups "
-               "on the table (the open Hey5 hand touches the table at every candidate), and "
-               "the demo's recovery reaches with a second hand it does not have",
-}
+TIAGO_SKIPS: dict[str, str] = {}
+"""Demos TIAGo has not the parts for, with why: none since its Hey5 hand takes the cups off
+the table (from above, or with the hand standing out over a cup's rim). ``tidy_up``'s
+recovery reaches with a second hand TIAGo has not; only the disturbance test needs it."""
 KNOWN_SHORTFALLS = {
     ("vacuum", "g1"): "G1 has no neck: fixating on the debris takes the waist the arm hangs "
                       "from, so the arm moves alone, once the waist is still, after a walk of "

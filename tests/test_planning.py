@@ -51,18 +51,34 @@ def living_room(living_room_path):
     return load_scene(living_room_path)
 
 
-G1_AT_THE_BAR = pytest.mark.xfail(
-    strict=False,
-    reason="G1 solves 98-99 % within 1 s (the bar is 99 %): of its 200 queries one is a narrow "
-           "passage (1.5-3 s) and one was not solved in 60 s and is probably unreachable (the "
-           "waist twist puts the fixed left hand 6 mm from the cup), which the goal generator "
-           "does not rule out; a third slow query on a loaded machine drops it below the bar")
+PROOF_BUDGET = 15.0
+"""Seconds a long search (RRTConnect, then BKPIECE1, each with this budget and another seed)
+may take to show that a goal the timed query did not reach is reachable at all."""
+UNPROVEN_AT_MOST = 2
+"""Goals no long search reached, left out as not shown feasible, at most (1 %): more would
+say the generator, not the goals, is wrong."""
+
+
+def proven_reachable(robot, state, group, goal, check) -> bool:
+    """Whether a long search finds a path to ``goal`` that the independent check passes."""
+    g = robot.group(group)
+    prover = OmplPlanner(robot, PinocchioCollision(robot), seed=7)
+    for algorithm in ("RRTConnect", "BKPIECE1"):
+        plan = prover.plan(state, group, goal, planner=algorithm, time_budget=PROOF_BUDGET)
+        if plan.ok and check.path_hits(state.q, g, plan.path, step=0.01) == 0:
+            return True
+    return False
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [pytest.param(n, marks=G1_AT_THE_BAR) if n == "g1" else n
-                                  for n in loadable_robots()])
+@pytest.mark.parametrize("name", loadable_robots())
 def test_200_feasible_queries_are_solved_and_collision_free(name, living_room):
+    """200 feasible queries: goals drawn collision-free near the rest posture and shown
+    reachable, by the path the planner returns within 1 s or, for a goal it does not reach
+    in time, by a long search of :data:`PROOF_BUDGET` (a query that search solves counts as
+    one the planner failed). A goal no search reaches is not shown feasible: it is left out
+    and another drawn, at most :data:`UNPROVEN_AT_MOST` times.
+    """
     robot = load_robot(name)
     state = initial_state(robot, living_room)
     group = reach_group(robot)
@@ -71,19 +87,29 @@ def test_200_feasible_queries_are_solved_and_collision_free(name, living_room):
     assert not check.hit(state.q), "the robot must stand collision-free"
     planner = OmplPlanner(robot, PinocchioCollision(robot), seed=1)
     rng = np.random.default_rng(2)
-    goals = random_queries(robot, state, group, check, 200, rng)
-    solved, times, collisions = 0, [], 0
-    for goal in goals:
+    drawn = random_queries(robot, state, group, check, 200 + UNPROVEN_AT_MOST + 1, rng)
+    solved, times, collisions, queries = 0, [], 0, 0
+    unproven: list[int] = []
+    for k, goal in enumerate(drawn):
+        if queries == 200:
+            break
         plan = planner.plan(state, group, goal, time_budget=1.0)
-        times.append(plan.planning_time)
         if plan.ok and plan.planning_time <= 1.0:
             solved += 1
             np.testing.assert_allclose(plan.path[0], state.q[g.q_indices], atol=1e-9)
             np.testing.assert_allclose(plan.path[-1], goal, atol=1e-9)
             collisions += check.path_hits(state.q, g, plan.path, step=0.01)
-    rate = solved / len(goals)
-    print(f"{name} {group}: solved {rate:.3f}, median {1000 * np.median(times):.1f} ms, "
-          f"p95 {1000 * np.percentile(times, 95):.1f} ms, collisions on re-check {collisions}")
+        elif not proven_reachable(robot, state, group, goal, check):
+            unproven.append(k)
+            continue
+        queries += 1
+        times.append(plan.planning_time)
+    rate = solved / max(queries, 1)
+    print(f"{name} {group}: solved {solved}/{queries} ({rate:.3f}), median "
+          f"{1000 * np.median(times):.1f} ms, p95 {1000 * np.percentile(times, 95):.1f} ms, "
+          f"collisions on re-check {collisions}, goals not shown reachable {unproven}")
+    assert queries == 200
+    assert len(unproven) <= UNPROVEN_AT_MOST, f"goals no long search reached: {unproven}"
     assert collisions == 0
     assert rate >= 0.99
 

@@ -111,16 +111,36 @@ def collision_of(ctx: TaskContext, state: WorldState, trajectory: TimedTrajector
     return None
 
 
+PLAN_TRIES = 3
+"""Plans of one motion at most, when the timed form of one collides: its spline leaves the
+segments the planner checked, and densifying it did not help (a path grazing a table)."""
+
+
+def plan_timed(ctx: TaskContext, state: WorldState, group: str, goals: Any, budget: float
+               ) -> tuple[Plan, TimedTrajectory | Fail]:
+    """Plan ``group`` from ``state`` to one of ``goals`` and time it (:func:`timed`); when
+    the timed form collides, plan again, up to :data:`PLAN_TRIES` plans. The last plan (not
+    ``ok`` when no path was found) and its trajectory, or why it could not be timed.
+    """
+    for _ in range(PLAN_TRIES):
+        plan = ctx.skills.planner.plan(state, group, goals, time_budget=budget)
+        if not plan.ok:
+            return plan, Fail(plan.reason)
+        trajectory = timed(ctx, plan, state=state)
+        if not isinstance(trajectory, Fail):
+            break
+    return plan, trajectory
+
+
 def plan_motion(ctx: TaskContext, group: str, goal: FloatArray, budget: float,
                 what: str) -> Follower | Fail:
     """Plan ``group`` from where it is to ``goal``, time it, and return its follower.
 
     ``what`` names the goal in the failure (``"the base"``, ``"'arms_rest'"``).
     """
-    plan = ctx.skills.planner.plan(ctx.state, group, goal, time_budget=budget)
+    plan, trajectory = plan_timed(ctx, ctx.state, group, goal, budget)
     if not plan.ok:
         return Fail(f"no path for {what}: {plan.reason}")
-    trajectory = timed(ctx, plan)
     if isinstance(trajectory, Fail):
         return trajectory
     return Follower(ctx, [trajectory])
@@ -155,8 +175,12 @@ def walk_to(ctx: TaskContext, bases: list[FloatArray], budget: float
     if not plan.ok or plan.q_goal is None:
         return Fail(f"no path for the base: {plan.reason}")
     trajectory = timed(ctx, plan, state=start)
-    if isinstance(trajectory, Fail):
-        return trajectory
+    if isinstance(trajectory, Fail):  # the spline grazes something: plan again
+        plan, trajectory = plan_timed(ctx, start, ctx.body.base, bases, budget)
+        if not plan.ok or plan.q_goal is None:
+            return Fail(f"no path for the base: {plan.reason}")
+        if isinstance(trajectory, Fail):
+            return trajectory
     reached = np.asarray(plan.q_goal)[idx]
     after = ctx.state.copy()
     after.q[idx] = reached

@@ -6,7 +6,7 @@ import numpy as np
 
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
-from taskmatrix.tasks.motion import Follower, timed, timed_path
+from taskmatrix.tasks.motion import PLAN_TRIES, Follower, timed, timed_path
 from taskmatrix.world.pose import FloatArray, Pose
 
 RAISE = (0.15, 0.25, 0.0)
@@ -16,9 +16,6 @@ SWING = 0.10
 """Metres: how far the hand swings to each side of the raised spot."""
 REGION = 0.08
 """Metres: the raised spot is a ball of this radius (arms differ in length)."""
-PLAN_TRIES = 3
-"""Plans of the raise at most, when the timed form of one collides (its spline leaves the
-segments the planner checked, and densifying it does not help)."""
 
 
 class Wave(TaskProgram):
