@@ -202,16 +202,13 @@ def disturbed_scene(tmp_path: Path, at: float) -> Path:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="with this session's planner changes (exact check "
-                   "first, coarse search) the right arm finds no path to the rolled ball from "
-                   "where the failed left hand backed off (it passed before them); the machine "
-                   "catches the failure and backs off as it should, the second reach fails")
 def test_a_disturbed_grasp_is_caught_and_the_other_hand_takes_over(tmp_path):
     behaviour = tmp_path / "catch.yaml"
     behaviour.write_text(DISTURBED)
-    # the left reach ends at 2.72 s on TALOS; the ball rolls while the fingers close
+    # the left reach ends at 2.83 s on TALOS, the closing at about 4.1 s: the ball rolls
+    # while the fingers close (a ball that rolls during the reach is reached for again)
     out = taskmatrix("run", str(behaviour), "--robot", "talos", "--scene",
-                     str(disturbed_scene(tmp_path, 2.8)), "--json")
+                     str(disturbed_scene(tmp_path, 3.2)), "--json")
     assert out.returncode == 0, out.stderr
     payload = json.loads(out.stdout)
     status = {t["name"]: t["status"] for t in payload["tasks"]}
@@ -222,6 +219,29 @@ def test_a_disturbed_grasp_is_caught_and_the_other_hand_takes_over(tmp_path):
     assert payload["status"] == "complete" and payload["world"]["held"] == {"right": "ball"}
     rolled = payload["world"]["objects"]["ball"]
     assert rolled[1] == pytest.approx(-0.32, abs=0.02), "held where it rolled to"
+
+
+@pytest.mark.slow
+def test_a_ball_that_rolls_during_the_reach_is_reached_for_where_it_went(tmp_path):
+    behaviour = tmp_path / "take.yaml"
+    behaviour.write_text(textwrap.dedent("""\
+        machine: take
+        states:
+          reach: {task: reach, args: {target: ball, hand: left}}
+          grasp: {task: grasp, args: {object: ball, hand: left}}
+        start: [reach]
+        transitions:
+          - {from: reach, on: task-complete, execute: grasp}
+        """))
+    out = taskmatrix("run", str(behaviour), "--robot", "talos", "--scene",
+                     str(disturbed_scene(tmp_path, 1.5)), "--json")
+    assert out.returncode == 0, out.stderr
+    payload = json.loads(out.stdout)
+    assert payload["world"]["held"] == {"left": "ball"}
+    assert payload["world"]["objects"]["ball"][1] == pytest.approx(-0.32, abs=0.02)
+    planned = [m for m in payload["messages"]
+               if m["kind"] == "planning-started" and m["source"] == "take/reach"]
+    assert len(planned) == 2, "planned where the ball was, then where it rolled to"
 
 
 def test_an_uncaught_failure_exits_1_naming_the_state_and_reason(tmp_path):

@@ -17,6 +17,10 @@ from taskmatrix.world.state import WorldState
 HANDS = ("left", "right", "auto")
 
 
+MOVED = 0.01
+"""Metres an object may move while the hand reaches for it before the reach is planned
+again from where the hand is (:data:`REPLANS` times at most)."""
+REPLANS = 2
 NEARER_TRIES = 3
 """Places to stand near a far object that a reach walks to and tries, at most."""
 NEARER_DISTANCES = (0.5, 0.8, 1.1)
@@ -42,6 +46,8 @@ class Reach(TaskProgram):
       to a place facing the object and reaches from there;
     - the planner finds a collision-free path of the arm and torso to the pre-grasp, the
       object in the check;
+    - an object that moves while the hand reaches for it (knocked, rolling) is reached for
+      again from where the hand is, twice at most; then the reach fails;
     - every timed trajectory is checked for collision again, sample by sample
       (:func:`~taskmatrix.tasks.motion.timed_path`).
 
@@ -89,9 +95,15 @@ class Reach(TaskProgram):
 
     def on_start(self, ctx: TaskContext) -> Outcome:
         """Choose the grasp, plan the reach."""
+        self.replans = 0
+        return self._plan(ctx)
+
+    def _plan(self, ctx: TaskContext) -> Outcome:
         target = self.params["target"]
         if isinstance(target, str) and Grasping(target).evaluate(ctx.state, ctx.body):
             return Done({"already": "grasping"})
+        if isinstance(target, str):
+            self.planned_at = ctx.state.pose(target).translation.copy()
         ctx.planning_started(self)
         if isinstance(target, dict):
             return self._reach_pose(ctx, target)
@@ -308,5 +320,20 @@ class Reach(TaskProgram):
         return None
 
     def on_step(self, ctx: TaskContext) -> Outcome:
-        """Follow the path."""
-        return Done({"hand": self.side}) if self.follower.step(ctx) else None
+        """Follow the path. An object that moved more than :data:`MOVED` since the reach
+        was planned (knocked, rolling) is reached for again from here, at most
+        :data:`REPLANS` times; then the reach fails: it never ends where the object was.
+        """
+        if not self.follower.step(ctx):
+            return None
+        target = self.params["target"]
+        if isinstance(target, str):
+            moved = float(np.linalg.norm(ctx.state.pose(target).translation
+                                         - self.planned_at))
+            if moved > MOVED:
+                if self.replans >= REPLANS:
+                    return Fail(f"{target} moved {100 * moved:.1f} cm while the "
+                                f"{self.side} hand reached for it, {REPLANS} times")
+                self.replans += 1
+                return self._plan(ctx)
+        return Done({"hand": self.side})
