@@ -116,8 +116,8 @@ PLAN_TRIES = 3
 segments the planner checked, and densifying it did not help (a path grazing a table)."""
 
 
-def plan_timed(ctx: TaskContext, state: WorldState, group: str, goals: Any, budget: float
-               ) -> tuple[Plan, TimedTrajectory | Fail]:
+def plan_timed(ctx: TaskContext, state: WorldState, group: str | Sequence[str], goals: Any,
+               budget: float) -> tuple[Plan, TimedTrajectory | Fail]:
     """Plan ``group`` from ``state`` to one of ``goals`` and time it (:func:`timed`); when
     the timed form collides, plan again, up to :data:`PLAN_TRIES` plans. The last plan (not
     ``ok`` when no path was found) and its trajectory, or why it could not be timed.

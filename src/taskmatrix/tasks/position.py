@@ -14,6 +14,7 @@ from taskmatrix.tasks.motion import (
     STAND_BEARINGS,
     AtState,
     Follower,
+    plan_timed,
     stand_spots,
     timed,
     timed_path,
@@ -455,10 +456,9 @@ class Position(TaskProgram):
                     _, steps, state = found
                     walk = [t for t, _ in before] + steps
                     break
-        plan = ctx.skills.planner.plan(state, [ctx.body.base, group], whole_body,
-                                       time_budget=2 * budget)
+        plan, trajectory = plan_timed(ctx, state, [ctx.body.base, group], whole_body,
+                                      2 * budget)
         if plan.ok:
-            trajectory = timed(ctx, plan, state=state)
             if isinstance(trajectory, Fail):
                 return trajectory
             self.follower = Follower(ctx, [*walk, trajectory])
