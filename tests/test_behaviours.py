@@ -131,9 +131,11 @@ KNOWN_SHORTFALLS = {
     ("vacuum", "g1"): "G1 has no neck: fixating on the debris takes the waist the arm hangs "
                       "from, so the arm moves alone, once the waist is still, after a walk of "
                       "its own. Every sweep then ends within its 2 cm of the spot's goal, but "
-                      "that goal (as high over the debris as the nozzle is over the vacuum's "
-                      "lowest point, plus 1 cm) is 8-11 cm up in G1's grip, over the 6 cm "
-                      "suction radius: one piece of four is taken in",
+                      "G1 holds the vacuum tilted 19-46 degrees (the arm alone keeps the "
+                      "orientation it finds, the waist turning under it), so that goal (as "
+                      "high over the debris as the nozzle is over the vacuum's lowest point, "
+                      "plus 1 cm) is 8-13 cm up, over the 6 cm suction radius: one piece of "
+                      "four is taken in",
 }
 
 
