@@ -48,10 +48,11 @@ turns."""
 RETURN_RATE = 2.0
 """1/s: how fast the head's redundant joints are drawn back to where they were when the
 fixation started (in the null space of the gaze)."""
-NEAR = 1.0
-"""Metres: objects farther than this from every robot frame (the base on the floor, the
-hands, the head) are left out of fixation's collision check: nothing the head or a turn of
-the base moves reaches them within a tick."""
+NEAR = 0.6
+"""Metres: objects farther than this from every robot frame the fixation moves (the head's
+view, the hands when the head is a waist; with a turning base every frame and the base on
+the floor) are left out of fixation's collision check: no link the head or a turn of the
+base moves reaches them within a tick."""
 
 
 class Fixate(TaskProgram):
@@ -127,7 +128,12 @@ class Fixate(TaskProgram):
         self.at_limit = False  # the head at a joint limit after the last look
         self.error = 0.0  # radians, the view error after the last look
         self.blocked = False  # a step was not taken: it would have collided
-        self._checker_key: tuple | None = None
+        self._checkers: dict[bool, tuple[tuple, Any]] = {}
+        # the robot's frames the head moves (the view; the hands too, when the head is a
+        # waist): what the head's motion can bring near an object
+        self.moved_frames = [name for name in ctx.state.frames
+                             if float(np.max(np.abs(ctx.skills.kinematics.jacobian(
+                                 ctx.state.q, name, ctx.body.head)))) > 1e-9]
         return self._look(ctx)
 
     def on_step(self, ctx: TaskContext) -> Outcome:
@@ -163,7 +169,7 @@ class Fixate(TaskProgram):
             if turn_k:
                 q_k[self._yaw(ctx)] += turn_k
             q_k[self.head] = head_k
-            if not self._collides(ctx, q_k):
+            if not self._collides(ctx, q_k, turning=bool(turn_k)):
                 q, limit, taken = q_k, limit_k, k
                 break
         self.blocked = self.blocked or taken != 0
@@ -232,14 +238,20 @@ class Fixate(TaskProgram):
         return q[head], at_limit
 
     # -- collision ----------------------------------------------------------------------------
-    def _checker(self, ctx: TaskContext) -> Any:
+    def _checker(self, ctx: TaskContext, turning: bool) -> Any:
         """The collision skill's checker of the world as it is now, less the objects farther
-        than :data:`NEAR` (every joint moves in it, so the robot's configuration does not
-        matter); made again when what it holds changes.
+        than :data:`NEAR` from what moves (every joint moves in it, so the robot's
+        configuration does not matter); made again when what it holds changes. What moves:
+        the frames the head carries, and, when the base turns (``turning``), every frame and
+        the base. An object rolling past a hand, out of the head's way, does not remake it
+        each tick while only the head moves.
         """
         state = ctx.state
-        points = [np.asarray(p.translation) for p in state.frames.values()]
-        if ctx.body.base is not None:
+        turning_base = turning and ctx.body.base is not None
+        points = [np.asarray(p.translation) for name, p in state.frames.items()
+                  if turning_base or name in self.moved_frames]
+        if turning_base:
+            assert ctx.body.base is not None
             x, y, _ = state.q[ctx.body.group_indices(ctx.body.base)]
             points.append(np.array([x, y, state.scene.floor_height]))
         near: list[str] = []
@@ -255,11 +267,12 @@ class Fixate(TaskProgram):
                tuple(sorted((s, a.object, a.T_hand_object.matrix().tobytes())
                             for s, a in state.attachments.items())),
                tuple((n, state.object_poses[n].matrix().tobytes()) for n in near))
-        if self._checker_key != key:
-            self._checker_key = key
-            self._world_checker = ctx.skills.collision.checker(state, ignore=far)
-        return self._world_checker
+        kept = self._checkers.get(turning)
+        if kept is None or kept[0] != key:
+            kept = (key, ctx.skills.collision.checker(state, ignore=far))
+            self._checkers[turning] = kept  # one with the base turning, one without
+        return kept[1]
 
-    def _collides(self, ctx: TaskContext, q: FloatArray) -> bool:
-        checker = self._checker(ctx)
+    def _collides(self, ctx: TaskContext, q: FloatArray, turning: bool) -> bool:
+        checker = self._checker(ctx, turning)
         return bool(checker.in_collision(q) and checker.exact_in_collision(q))
