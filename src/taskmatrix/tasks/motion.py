@@ -158,9 +158,8 @@ def walk_to(ctx: TaskContext, bases: list[FloatArray], budget: float
     """
     assert ctx.body.base is not None
     idx = ctx.body.group_indices(ctx.body.base)
-    plan = ctx.skills.planner.plan(ctx.state, ctx.body.base, bases, time_budget=budget)
+    plan, trajectory = plan_timed(ctx, ctx.state, ctx.body.base, bases, budget)
     steps: list[TimedTrajectory] = []
-    start = ctx.state
     if not plan.ok:
         x, y, yaw = ctx.state.q[idx]
         back = np.array([x - STEP_BACK * np.cos(yaw), y - STEP_BACK * np.sin(yaw), yaw])
@@ -169,18 +168,13 @@ def walk_to(ctx: TaskContext, bases: list[FloatArray], budget: float
         if not isinstance(step, Fail):
             start = ctx.state.copy()
             start.q[idx] = back
-            again = ctx.skills.planner.plan(start, ctx.body.base, bases, time_budget=budget)
+            again, timed_again = plan_timed(ctx, start, ctx.body.base, bases, budget)
             if again.ok:
-                plan, steps = again, [step]
+                plan, trajectory, steps = again, timed_again, [step]
     if not plan.ok or plan.q_goal is None:
         return Fail(f"no path for the base: {plan.reason}")
-    trajectory = timed(ctx, plan, state=start)
-    if isinstance(trajectory, Fail):  # the spline grazes something: plan again
-        plan, trajectory = plan_timed(ctx, start, ctx.body.base, bases, budget)
-        if not plan.ok or plan.q_goal is None:
-            return Fail(f"no path for the base: {plan.reason}")
-        if isinstance(trajectory, Fail):
-            return trajectory
+    if isinstance(trajectory, Fail):
+        return trajectory
     reached = np.asarray(plan.q_goal)[idx]
     after = ctx.state.copy()
     after.q[idx] = reached

@@ -142,9 +142,8 @@ class Position(TaskProgram):
         self.targets: list[Any] = list(targets) if isinstance(targets, list) else [targets]
         self.reached = 0
         self.corrections = 0
-        self.lifting = False
-        self.walking_first = False  # following a walk before the arm's motion is planned
-        self.walks = 0  # such walks for the current target
+        self.preliminary = False  # following a lift or a walk: the target's motion is next
+        self.walks = 0  # walks before the arm's motion, for the current target
         self.pending: Callable[[], Outcome] | None = None
         ctx.planning_started(self)
         return self._when_still(ctx, lambda: self._begin(ctx))
@@ -177,21 +176,18 @@ class Position(TaskProgram):
             return action()
         self.pending = action
         self.still = 0
+        self.watched_idx = idx
         self.watched = ctx.state.q[idx].copy()
         self.wait_until = ctx.time + SETTLE_MAX
         return None
 
     def _settling(self, ctx: TaskContext) -> bool:
         """One tick of waiting for :meth:`_when_still`; False once it is time to act."""
-        idx = self._driven(ctx)
-        if idx is not None:
-            q = ctx.state.q[idx]
-            moved = float(np.max(np.abs(q - self.watched)))
-            self.still = self.still + 1 if moved <= STILL else 0
-            self.watched = q.copy()
-            if self.still < SETTLE_TICKS and ctx.time < self.wait_until:
-                return True
-        return False
+        q = ctx.state.q[self.watched_idx]
+        moved = float(np.max(np.abs(q - self.watched)))
+        self.still = self.still + 1 if moved <= STILL else 0
+        self.watched = q.copy()
+        return self.still < SETTLE_TICKS and ctx.time < self.wait_until
 
     def _touching(self, ctx: TaskContext) -> list[str]:
         """Objects the held object rests on or touches (bounding boxes within 2 mm)."""
@@ -222,7 +218,7 @@ class Position(TaskProgram):
         trajectory = timed(ctx, plan, ignore=supports)
         if isinstance(trajectory, Fail):
             return trajectory
-        self.lifting = True
+        self.preliminary = True
         self.follower = Follower(ctx, [trajectory])
         return None
 
@@ -368,22 +364,22 @@ class Position(TaskProgram):
         found: list[np.ndarray] = []
         unreached = ""
         held = self._names()[0]
-        hits: dict[str, int] = {}
+        hits: dict[tuple[str, str], int] = {}  # pairs in collision, how often
 
         def keep(q: np.ndarray) -> bool:
             if checker.in_collision(q) and checker.exact_in_collision(q):
                 for c in checker.report(q).contacts:
-                    pair = f"{c.first} ~ {c.second}"
-                    hits[pair] = hits.get(pair, 0) + (1000 if held in (c.first, c.second)
-                                                      else 1)
+                    hits[c.first, c.second] = hits.get((c.first, c.second), 0) + 1
                 return False
             found.append(np.asarray(q))
             return len(found) >= IK_STARTS
 
         def why() -> str:
-            if hits:
-                return "in collision there: " + max(hits, key=lambda p: hits[p])
-            return unreached
+            if not hits:
+                return unreached
+            pairs = [p for p in hits if held in p] or list(hits)
+            first, second = max(pairs, key=lambda p: hits[p])
+            return f"in collision there: {first} ~ {second}"
 
         arm_only = group == ctx.body.hands[self.side].arm
         spots = stand_spots(ctx, T_world_goal.translation[:2], self.side)
@@ -434,7 +430,7 @@ class Position(TaskProgram):
                     reason = reason or found.reason
                     continue
                 self.walks += 1
-                self.walking_first = True
+                self.preliminary = True
                 self.follower = Follower(ctx, found[1])
                 return None
             return Fail(f"cannot walk to reach target {self.reached + 1}: {reason}")
@@ -578,8 +574,8 @@ class Position(TaskProgram):
         if not self.follower.step(ctx):
             return None
         ctx.skills.kinematics.update(ctx.state)
-        if self.lifting or self.walking_first:
-            self.lifting = self.walking_first = False
+        if self.preliminary:
+            self.preliminary = False
             return self._when_still(ctx, lambda: self._next(ctx))
         T_world_frame, _ = self._frame_pose(ctx)
         goal, tol = self.goal  # as it was when this target's motion was planned
@@ -587,8 +583,7 @@ class Position(TaskProgram):
         if off > tol + OFF_TARGET:
             if self.corrections < CORRECTIONS:
                 self.corrections += 1
-                goal_then = self.goal
-                return self._when_still(ctx, lambda: self._next(ctx, goal=goal_then))
+                return self._when_still(ctx, lambda: self._next(ctx, goal=self.goal))
             return Fail(f"target {self.reached + 1} of {len(self.targets)}: the frame ended "
                         f"{100 * off:.1f} cm from it, its tolerance {100 * tol:.1f} cm, after "
                         f"{CORRECTIONS} corrections")

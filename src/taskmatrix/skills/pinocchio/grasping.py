@@ -723,9 +723,8 @@ class PinocchioGrasping:
         for c in contacts:
             d = c.point - centre
             if isinstance(part.shape, Box):  # the faces the point is on (two or three at an
-                half = np.asarray(part.shape.size) / 2.0  # edge or a corner)
-                local = R.T @ d
-                depth = half - np.abs(local)
+                local = R.T @ d  # edge or a corner)
+                depth = part.shape.half_extents - np.abs(local)
                 on = [k for k in range(3) if depth[k] <= CONTACT_TOLERANCE] or [
                     int(np.argmin(depth))]
                 directions.append((c.link, [R[:, k] * math.copysign(1.0, float(local[k]))
@@ -876,7 +875,7 @@ class PinocchioGrasping:
         for family, R, width in self._families(hand, shape):
             if width >= hand.opening:
                 continue
-            for shift in self._shifts(hand, shape, family, R):
+            for shift in self._shifts(hand, shape, R):
                 name = family if shift == 0.0 else f"{family}@e{shift * 100:+.0f}cm"
                 out.extend(self._search(hand, shape, name, R, shift))
         h = self.placement_step
@@ -885,19 +884,18 @@ class PinocchioGrasping:
         self._placements[key] = out
         return out
 
-    def _shifts(self, hand: _HandModel, shape: Shape, family: str, R_grasp_part: FloatArray
+    def _shifts(self, hand: _HandModel, shape: Shape, R_grasp_part: FloatArray
                 ) -> list[float]:
         """Offsets along ``e`` of the part from the fingers' centre to search at (metres).
 
-        0, and for a part no longer along ``e`` than the hand is wide, every
-        :data:`SHIFT_STEP` up to half the hand's width: the hand then stands out past one end
-        of the part (the part's symmetries put that end either way in the world), so that it
-        can hold a short part low on a table by its upper half.
+        0, and for a part no longer along ``e`` than one and a half times the hand's
+        half-width, every :data:`SHIFT_STEP` up to that half-width: the hand then stands out
+        past one end of the part (the part's symmetries put that end either way in the
+        world), so that it can hold a short part low on a table by its upper half.
         """
         if isinstance(shape, Sphere):
             return [0.0]
-        half_e = self._extent(hand, shape, R_grasp_part)[2]
-        if half_e > 1.5 * hand.half_width_e:
+        if self._extent(hand, shape, R_grasp_part)[2] > 1.5 * hand.half_width_e:
             return [0.0]
         count = int(math.floor(hand.half_width_e / SHIFT_STEP + 1e-9))
         return [0.0] + [SHIFT_STEP * k for k in range(1, count + 1)]
@@ -907,13 +905,7 @@ class PinocchioGrasping:
         """Half the part's extents along the hand's axes a, c, e, shape (3,), metres."""
         if isinstance(shape, Sphere):
             return np.full(3, shape.radius)
-        if isinstance(shape, Box):
-            half = np.asarray(shape.size) / 2.0
-        elif isinstance(shape, Cylinder):
-            half = np.array([shape.radius, shape.radius, shape.length / 2.0])
-        else:
-            assert isinstance(shape, Capsule)
-            half = np.array([shape.radius, shape.radius, shape.length / 2.0 + shape.radius])
+        half = shape.local_aabb()[1]  # the graspable shapes are centred on their frame
         # row i of A^T R: hand axis i in the part's frame
         return np.abs(hand.axes.T @ R_grasp_part) @ half
 
@@ -1047,20 +1039,20 @@ class PinocchioGrasping:
             hand = self.robot.hands[s]
             q0[hand.fingers.q_indices] = hand.open
         poses: list[_Pose] = []
-        widths = []
-        found_any = False  # some part has placements (its poses may all face away)
+        widths = []  # the parts no hand has a placement for
         for s in sides:
             hand_model = self._hand_model(s)
             for part in parts:
                 found = self.placements(s, part.shape)
-                found_any = found_any or bool(found)
                 if not found:
                     widths.append(f"part '{part.name}' in hand '{s}' (opening "
                                   f"{hand_model.opening:.3f} m)")
                 for rank, placement in enumerate(found):
                     poses.extend(self._poses(state, obj, T_world_object, part, s, placement,
                                              q0, rank))
-        if not poses and not found_any:
+        # a part with placements whose poses all face away from the arm gives no candidate,
+        # but the object can be held: that is no candidate (below), not a GraspError
+        if len(widths) == len(sides) * len(parts):
             raise GraspError(
                 f"object '{object_name}' cannot be held by the hands tried: no placement of "
                 f"{'; '.join(widths)} lets the fingers close on it")
