@@ -157,7 +157,9 @@ def test_every_demo_on_every_robot(loaded, demo, robot):
     start = {n: p.translation.copy() for n, p in world.state.object_poses.items()}
     program = single_program(load_behaviour(PROGRAMS_DIR / f"{demo}.yaml"))
     result = run(program, world, max_time=300.0)
-    assert result.ok, f"{demo} on {robot}: {result.status}: {result.reason}"
+    failures = [f"{m.source} at {m.time:.2f} s: {m.reason}" for m in result.messages
+                if m.kind == "task-failed"]  # the first, caught ones too
+    assert result.ok, f"{demo} on {robot}: {result.status}: {result.reason}; {failures}"
     CHECKS[demo](world, result, start)
 
 

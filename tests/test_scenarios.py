@@ -15,6 +15,7 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pinocchio as pin
@@ -378,6 +379,54 @@ def test_position_that_ends_off_its_target_fails_and_never_reports_it_reached():
     assert "cm from it, its tolerance 2.0 cm, after 2 corrections" in failed[0].reason
     off = np.linalg.norm(w.state.object_poses["ball"].translation - np.asarray(goal))
     assert off > 0.02
+
+
+@pytest.mark.parametrize("robot", ["g1", "talos"])
+def test_fixating_on_a_held_object_aims_only_with_a_head_that_can(robot):
+    """G1's waist carries its view and its arms: turning it cannot bring the ball in its
+    hand into view, so fixation claims nothing (the waist stays where it is, and the
+    ``position`` beside it moves the waist with the arm) until the ball is let go of, then
+    aims. TALOS's neck does not carry the hand: it claims the head and turns the view toward
+    the ball while the arm lifts it. (Neither view reaches a ball this close to the chest:
+    both robots' heads stop at their limits, tens of degrees off.)"""
+    w = world(robot)
+    perform(w, Reach(target="ball", hand="right"))
+    perform(w, Grasp(object="ball", hand="right"))
+    body = w.skills.body
+    head = body.group_indices(body.head)
+    executor = Executor(w.state, body, w.skills)
+    look = Fixate(name="look", target="ball", turn_base=False)
+    lift = Position(name="lift", object="ball", target={"xyz": [0.0, 0.0, 0.12],
+                                                       "relative": True, "tolerance": 0.02})
+    executor.start(look)
+    waist = w.state.q[head].copy()
+    executor.start(lift)
+    carried = robot == "g1"
+    assert (executor.holder("head") == "look") != carried
+    assert lift.group == body.hands["right"].arm_torso, "the torso is free to move with the arm"
+    errors = []
+    while lift.running and w.state.time < 60.0:
+        executor.tick()
+        errors.append(view_error_deg(w, w.state.q, box_centre(
+            w, "ball", w.state.object_poses["ball"])))
+        if carried:
+            assert executor.holder("head") in (None, "lift")
+    assert lift.status.value == "complete", executor.trace.messages
+    if carried:  # the waist moved with the arm only, never spun after the ball
+        moved = np.abs(w.state.q[head] - waist)
+        assert float(np.max(moved)) < 0.5, moved
+    else:  # the neck turns the view down toward it, as far as it goes
+        assert errors[-1] < errors[0] - 20.0, np.round(errors[::10], 1)
+    executor.start(Release(name="let_go", object="ball"))
+    before = errors[-1]
+    for _ in range(300):
+        executor.tick()
+    assert w.state.holder("ball") is None
+    assert executor.holder("head") == "look", "once let go of, the ball is aimed at"
+    error = view_error_deg(w, w.state.q, box_centre(w, "ball", w.state.object_poses["ball"]))
+    print(f"{robot}: {before:.1f} degrees off the ball when let go of, {error:.1f} after")
+    assert error < before - 5.0, "the view turned toward the ball let go of"
+    assert_collision_free(robot, w, SimpleNamespace(trace=executor.trace))
 
 
 # -- examples from the command line -------------------------------------------------------------
