@@ -127,16 +127,10 @@ TIAGO_SKIPS: dict[str, str] = {}
 """Demos TIAGo has not the parts for, with why: none since its Hey5 hand takes the cups off
 the table (from above, or with the hand standing out over a cup's rim). ``tidy_up``'s
 recovery reaches with a second hand TIAGo has not; only the disturbance test needs it."""
-KNOWN_SHORTFALLS = {
-    ("vacuum", "g1"): "G1 has no neck: fixating on the debris takes the waist the arm hangs "
-                      "from, so the arm moves alone, once the waist is still, after a walk of "
-                      "its own. Every sweep then ends within its 2 cm of the spot's goal, but "
-                      "G1 holds the vacuum tilted 19-46 degrees (the arm alone keeps the "
-                      "orientation it finds, the waist turning under it), so that goal (as "
-                      "high over the debris as the nozzle is over the vacuum's lowest point, "
-                      "plus 1 cm) is 8-13 cm up, over the 6 cm suction radius: one piece of "
-                      "four is taken in",
-}
+KNOWN_SHORTFALLS: dict[tuple[str, str], str] = {}
+"""(demo, robot) pairs expected to fail, with why: none since fixation leaves G1's waist to
+the arm that holds the vacuum (it used to swing the vacuum, tilted 19-46 degrees, so that
+its nozzle swept 8-13 cm over the debris)."""
 
 
 def demo_cases():

@@ -382,13 +382,13 @@ def test_position_that_ends_off_its_target_fails_and_never_reports_it_reached():
 
 
 @pytest.mark.parametrize("robot", ["g1", "talos"])
-def test_fixating_on_a_held_object_aims_only_with_a_head_that_can(robot):
-    """G1's waist carries its view and its arms: turning it cannot bring the ball in its
-    hand into view, so fixation claims nothing (the waist stays where it is, and the
-    ``position`` beside it moves the waist with the arm) until the ball is let go of, then
-    aims. TALOS's neck does not carry the hand: it claims the head and turns the view toward
-    the ball while the arm lifts it. (Neither view reaches a ball this close to the chest:
-    both robots' heads stop at their limits, tens of degrees off.)"""
+def test_fixation_leaves_a_head_that_carries_a_held_object_alone(robot):
+    """G1's waist carries its view and its arms: turning it would swing the ball in its hand
+    and cannot bring it into view, so fixation claims nothing (the waist stays where it is,
+    and the ``position`` beside it moves the waist with the arm) until the ball is let go
+    of, then aims. TALOS's neck does not carry the hand: it claims the head and turns the
+    view toward the ball while the arm lifts it. (Neither view reaches a ball this close to
+    the chest: both robots' heads stop at their limits, tens of degrees off.)"""
     w = world(robot)
     perform(w, Reach(target="ball", hand="right"))
     perform(w, Grasp(object="ball", hand="right"))
@@ -425,7 +425,8 @@ def test_fixating_on_a_held_object_aims_only_with_a_head_that_can(robot):
     assert executor.holder("head") == "look", "once let go of, the ball is aimed at"
     error = view_error_deg(w, w.state.q, box_centre(w, "ball", w.state.object_poses["ball"]))
     print(f"{robot}: {before:.1f} degrees off the ball when let go of, {error:.1f} after")
-    assert error < before - 5.0, "the view turned toward the ball let go of"
+    if carried:  # it aims now (TALOS's neck was at its limit all along)
+        assert error < before - 5.0, "the view turned toward the ball let go of"
     assert_collision_free(robot, w, SimpleNamespace(trace=executor.trace))
 
 

@@ -55,19 +55,6 @@ the floor) are left out of fixation's collision check: no link the head or a tur
 base moves reaches them within a tick."""
 
 
-def _skew(v: FloatArray) -> FloatArray:
-    """The matrix of ``v x``."""
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
-def _velocity(ctx: TaskContext, q: FloatArray, frame: str, point: FloatArray) -> FloatArray:
-    """The velocity of ``point``, carried by ``frame``, per joint of the head: (3, k)."""
-    assert ctx.body.head is not None
-    J = ctx.skills.kinematics.jacobian(q, frame, ctx.body.head)
-    origin = ctx.skills.kinematics.frame_pose(q, frame).translation
-    return np.asarray(J[:3] + np.cross(J[3:].T, point - origin).T)
-
-
 class Fixate(TaskProgram):
     """Point the head's view axis at ``target`` every tick, turning the base when the head
     alone should not (paper §IV-C 5, Fig. 5); a moving target is tracked.
@@ -80,10 +67,8 @@ class Fixate(TaskProgram):
       limit with the view more than :data:`LOCKED` off the target; it stops once the
       bearing is within :data:`TURN_UNTIL` of the heading;
     - the head moves by damped least-squares steps (three within the tick, for a tight
-      lock) on the gaze's Jacobian (the view frame's turn, less its part about the view
-      axis: a roll about it changes nothing seen; less the turn of the direction to a
-      target held in a hand that moves with the head), each within the head's velocity and
-      joint limits, so
+      lock) on the view frame's angular Jacobian, less its part about the view axis (a roll
+      about it changes nothing seen), each within the head's velocity and joint limits, so
       it makes up for the base's turn in the same tick; a head with more joints than the
       gaze needs has them drawn back, in the gaze's null space, to where they were when the
       fixation started (:data:`RETURN_RATE`);
@@ -92,12 +77,13 @@ class Fixate(TaskProgram):
       taken if it is clear, else the base's turn alone, else nothing (``blocked`` in the
       result). Fixation never moves into collision.
 
-    A target held in a hand that the head's joints carry along with the view (G1's waist
-    aims its view and carries its arms) cannot be aimed at by the head: turning them turns
-    the view and the target together. Fixation then claims neither head nor base, so that
-    the task moving that arm may use them (``position`` then moves G1's waist with the
-    arm), and only reports the view error; it takes them, and aims, once the target is let
-    go of and they are free.
+    A head whose joints carry a hand that holds something (G1's waist aims its view and
+    carries its arms) does not move while the hand holds it: turning it would swing the
+    held object (a vacuum's nozzle through the floor) under the task that moves it, and an
+    object held there turns with the view, out of the head's reach. Fixation then claims
+    neither head nor base, so that the task moving that arm may use them (``position`` then
+    moves G1's waist with the arm), and only reports the view error; once the hand lets go
+    and they are free it claims them and aims.
 
     Runs until terminated, or for ``duration`` seconds, or until the target leaves the world
     (debris taken in by a vacuum: then the result says ``gone``); the result gives the final
@@ -134,10 +120,10 @@ class Fixate(TaskProgram):
         return None
 
     def resources(self, ctx: TaskContext) -> frozenset[str]:
-        """The head, and the base when it may turn; nothing while the head cannot aim at
-        the target (:meth:`_aimable`): then another task may move those joints.
+        """The head, and the base when it may turn; nothing while the head carries what a
+        hand holds (:meth:`_carries`): then the task moving that hand may use them.
         """
-        self.aiming = self._aimable(ctx)
+        self.aiming = not self._carries(ctx)
         return self._claims(ctx) if self.aiming else frozenset()
 
     def _claims(self, ctx: TaskContext) -> frozenset[str]:
@@ -146,22 +132,16 @@ class Fixate(TaskProgram):
             out.add("base")
         return frozenset(out)
 
-    def _aimable(self, ctx: TaskContext) -> bool:
-        """Whether moving the head can turn the view toward the target. Not when the target
-        is held in a hand that the head's joints carry along with the view (G1's waist aims
-        its view and carries its arms): turning them turns the view and the target together,
-        so only the arm can bring the target into view.
+    def _carries(self, ctx: TaskContext) -> bool:
+        """Whether the head's joints carry a hand that holds an object (G1's waist aims its
+        view and carries its arms): turning them would swing what the hand holds (a vacuum's
+        nozzle, a metre off, through the floor), and could not bring an object held there
+        into view (the view and the object turn together).
         """
-        point = target_point(ctx, self.params["target"])
-        held = self._held(ctx, point)
-        if held is None:
-            return True
-        q = ctx.state.q
-        # the target's velocity as seen from the view frame, per joint: none when the
-        # joints move both as one body
-        v_seen = (_velocity(ctx, q, held[0], point)
-                  - _velocity(ctx, q, "head.view", point))
-        return float(np.max(np.abs(v_seen))) > 1e-6
+        assert ctx.body.head is not None
+        return any(float(np.max(np.abs(ctx.skills.kinematics.jacobian(
+            ctx.state.q, f"hand.{side}", ctx.body.head)))) > 1e-9
+            for side in ctx.state.attachments)
 
     def on_start(self, ctx: TaskContext) -> Outcome:
         """Nothing to plan: fixation is reactive."""
@@ -198,11 +178,11 @@ class Fixate(TaskProgram):
             return Done({"error_deg": round(float(np.degrees(self.error)), 3),
                          "blocked": self.blocked, "gone": target})
         point = target_point(ctx, target)
-        if not self.aiming:  # the head cannot aim at it (held, carried with the view)
-            if not self._aimable(ctx) or ctx.claim(self, self._claims(ctx)) is not None:
+        if not self.aiming:  # the head carries what a hand holds
+            if self._carries(ctx) or ctx.claim(self, self._claims(ctx)) is not None:
                 self.error = view_error(ctx, point)
                 return None
-            self.aiming = True  # let go of, or the other task's hold of the head ended
+            self.aiming = True  # let go of, and the head free: aim from here
             self.home = ctx.state.q[self.head].copy()
         q0 = ctx.state.q.copy()
         turn = self._base_turn(ctx, q0, point)
@@ -261,14 +241,20 @@ class Fixate(TaskProgram):
         body = ctx.body
         head = self.head
         q = q_start.copy()
+        kin = ctx.skills.kinematics
         fraction = float(np.clip(self.params["gain"] * ctx.dt, 0.0, 1.0))
         vmax = body.velocity_limits[head] if body.velocity_limits is not None else None
         lower = body.lower[head] if body.lower is not None else None
         upper = body.upper[head] if body.upper is not None else None
         at_limit = False
-        held = self._held(ctx, point)
         for _ in range(3):  # a few iterations within the tick, for a tight lock
-            e, J = self._gaze(ctx, q, point, held)
+            T = kin.frame_pose(q, "head.view")
+            axis = T.rotation @ body.view_axis
+            d = point - T.translation
+            d = d / max(float(np.linalg.norm(d)), 1e-9)
+            e = np.cross(axis, d)
+            across = np.eye(3) - np.outer(axis, axis)  # a roll about the view axis is free
+            J = across @ kin.jacobian(q, "head.view", body.head)[3:]
             J_pinv = J.T @ np.linalg.inv(J @ J.T + 1e-4 * np.eye(3))
             back = (RETURN_RATE * ctx.dt / 3.0) * (self.home - q[head])
             dq = fraction * (J_pinv @ e) + (np.eye(len(head)) - J_pinv @ J) @ back
@@ -281,48 +267,6 @@ class Fixate(TaskProgram):
                 wanted = clipped
             q[head] = wanted
         return q[head], at_limit
-
-    def _held(self, ctx: TaskContext, point: FloatArray) -> tuple[str, FloatArray] | None:
-        """When a hand holds the target: that hand's frame (``hand.left``) and ``point`` in
-        it (the point moves with the hand), else None.
-        """
-        target = self.params["target"]
-        if not isinstance(target, str):
-            return None
-        side = ctx.state.holder(target.partition(".")[0])
-        if side is None:
-            return None
-        T = ctx.state.frames[f"hand.{side}"]
-        return f"hand.{side}", T.rotation.T @ (point - T.translation)
-
-    def _gaze(self, ctx: TaskContext, q: FloatArray, point: FloatArray,
-              held: tuple[str, FloatArray] | None) -> tuple[FloatArray, FloatArray]:
-        """At ``q``: the view's error (the turn, a vector, that brings the view axis onto
-        the direction to the target) and its Jacobian in the head's joints, less the part
-        about the view axis (a roll about it changes nothing seen). For a target held in a
-        hand (``held``), which moves with the joints that carry that hand, it is the view's
-        turn less the turn of the direction from the view to the target; for a target in
-        the world, the view's turn alone (the head steers the axis; the few centimetres its
-        origin moves are made up for by the next step).
-        """
-        body = ctx.body
-        kin = ctx.skills.kinematics
-        assert body.head is not None and body.view_axis is not None
-        T = kin.frame_pose(q, "head.view")
-        axis = T.rotation @ body.view_axis
-        J_view = kin.jacobian(q, "head.view", body.head)
-        turn = J_view[3:]
-        if held is not None:
-            T_hand = kin.frame_pose(q, held[0])
-            point = T_hand.translation + T_hand.rotation @ held[1]
-        d = point - T.translation
-        distance = max(float(np.linalg.norm(d)), 1e-9)
-        d = d / distance
-        if held is not None:  # less the turn of the direction from the view to the point
-            v_point = _velocity(ctx, q, held[0], point)
-            turn = turn - _skew(d) @ (v_point - J_view[:3]) / distance
-        across = np.eye(3) - np.outer(axis, axis)
-        return np.cross(axis, d), across @ turn
 
     # -- collision ----------------------------------------------------------------------------
     def _checker(self, ctx: TaskContext, turning: bool) -> Any:
