@@ -137,7 +137,7 @@ def demo_cases():
     for demo in DEMOS:
         for robot in ROBOTS:
             reason = KNOWN_SHORTFALLS.get((demo, robot))
-            # not strict: planning under a wall-clock budget passes it now and then
+            # not strict: planning under a time budget passes it now and then
             marks = [pytest.mark.xfail(reason=reason, strict=False)] if reason else []
             yield pytest.param(demo, robot, marks=marks, id=f"{demo}-{robot}")
 

@@ -6,7 +6,7 @@ per trial. Locally, up to ``workers`` worker processes run at once; with Ray
 (``ray_address``), each chunk is a Ray task that starts the same worker process on the node
 Ray picks. Either way each trial starts from the state of a process that has just loaded its
 robot, so the same keys give the same outcomes (fingerprints included) — unless a planner
-runs into its wall-clock time budget, whose result depends on the machine's speed.
+runs into its time budget (processor time), whose result depends on the processor's speed.
 
 Ray is an optional dependency (``pip install 'taskmatrix[ray]'``); every node must have
 taskmatrix installed in the interpreter Ray runs.

@@ -79,6 +79,11 @@ SEARCH_COARSENESS = 4.0
 """The search checks its edges at this many times the query's resolution (lazily: the path
 it finds is checked at the resolution, and an edge of it that fails is searched again, at
 the resolution). Most edges a search checks are not on the path it returns."""
+budget_clock = time.process_time
+"""The clock a query's time budget runs on: this process's processor time, not the wall
+clock, so that other processes' turns on a shared, busy machine do not eat into the budget
+(a query given 2 s searches as long under load as on an idle machine; it only takes longer
+by the wall clock). The durations a plan reports are wall-clock seconds."""
 FINISH_SHARE = 0.98
 """The share of a query's time budget the search and the shortcuts may take; the rest is for
 the final check of the waypoints."""
@@ -268,7 +273,7 @@ class _Query:
         Samples in bisection order; where the fast check is the cheaper, the exact check
         visits the first :data:`EXACT_PROBES` of them, the fast check the others in one
         batch, and the exact check decides where it doubts. Past ``deadline`` (a
-        ``time.perf_counter()`` value) the check gives up and answers False (for the edges
+        ``budget_clock()`` value) the check gives up and answers False (for the edges
         that only shorten a path).
         """
         qs = self.fulls(self.edge_samples(a, b, resolution))
@@ -277,7 +282,7 @@ class _Query:
         late = deadline < float("inf")
         if self.costs.exact_for_edges:
             for n, i in enumerate(order):
-                if late and n % DEADLINE_EVERY == 0 and time.perf_counter() > deadline:
+                if late and n % DEADLINE_EVERY == 0 and budget_clock() > deadline:
                     return False
                 if exact(qs[i]):
                     return False
@@ -287,7 +292,7 @@ class _Query:
         rest = np.array(order[EXACT_PROBES:], dtype=np.int64)
         if not len(rest):
             return True
-        if late and time.perf_counter() > deadline:
+        if late and budget_clock() > deadline:
             return False
         doubtful = rest[self._fast_batch(qs[rest])]
         return not any(exact(qs[i]) for i in doubtful)
@@ -301,7 +306,7 @@ def reduce_vertices(waypoints: FloatArray,
 
     Returns the path (M, k) and, per edge (M - 1,), whether it was made and checked here (a
     shortcut) rather than kept from the given path unchecked. From ``deadline`` (a
-    ``time.perf_counter()`` value) on, no shortcut is tried.
+    ``budget_clock()`` value) on, no shortcut is tried.
     """
     path = [np.asarray(w) for w in waypoints]
     reduced = [path[0]]
@@ -309,7 +314,7 @@ def reduce_vertices(waypoints: FloatArray,
     i = 0
     while i < len(path) - 1:
         j = len(path) - 1
-        while j > i + 1 and not (time.perf_counter() <= deadline
+        while j > i + 1 and not (budget_clock() <= deadline
                                  and edge_free(path[i], path[j])):
             j -= 1
         reduced.append(path[j])
@@ -330,7 +335,7 @@ def random_shortcuts(waypoints: FloatArray,
     """
     path = [np.asarray(w) for w in waypoints]
     for _ in range(iterations):
-        if len(path) < 3 or time.perf_counter() > deadline:
+        if len(path) < 3 or budget_clock() > deadline:
             break
         a, b = sorted(rng.choice(len(path) - 1, size=2, replace=False))
         sa, sb = rng.uniform(), rng.uniform()
@@ -353,7 +358,7 @@ def shortcut_path(waypoints: FloatArray, edge_free: Callable[[FloatArray, FloatA
     """Shorten a path (N, k): greedy vertex reduction, then random shortcuts.
 
     Every edge made is checked by ``edge_free``; the ends never move. From ``deadline`` (a
-    ``time.perf_counter()`` value) on, no new edge is tried: it keeps the path it has.
+    ``budget_clock()`` value) on, no new edge is tried: it keeps the path it has.
     """
     reduced, _ = reduce_vertices(waypoints, edge_free, deadline)
     return random_shortcuts(reduced, edge_free, rng, iterations, deadline)
@@ -406,6 +411,7 @@ class OmplPlanner:
         configurations (shape (nq,)), whose group entries are used.
         """
         t0 = time.perf_counter()
+        b0 = budget_clock()
         g = self._group(group)
         if planner not in PLANNERS:
             raise PlanningError(f"unknown planner '{planner}'; known: {', '.join(PLANNERS)}")
@@ -420,7 +426,7 @@ class OmplPlanner:
         checker, costs = self._checker(state, g, isinstance(group, str), ignore)
         query = _Query(self.robot, g, state.q, checker, costs, resolution)
         start = np.clip(state.q[g.q_indices], lower, upper)
-        until = t0 + FINISH_SHARE * time_budget  # the rest is for the final check
+        until = b0 + FINISH_SHARE * time_budget  # the rest is for the final check
         # one draw a query: a query cut short by its budget leaves the next ones as they were
         shortcut_rng = np.random.default_rng(self.rng.integers(2**63))
 
@@ -502,7 +508,7 @@ class OmplPlanner:
         algo = PLANNERS[planner](si)
         algo.setProblemDefinition(pdef)
         algo.setup()
-        algo.solve(max(1e-3, until - time.perf_counter()))
+        algo.solve(ob.PlannerTerminationCondition(lambda: budget_clock() > until))
         if not pdef.hasExactSolution():
             return None
         path = pdef.getSolutionPath()
