@@ -201,16 +201,14 @@ class Position(TaskProgram):
         """Lift the held object straight up off what it rests on (MTM-1: disengage)."""
         T_hand = ctx.state.frames[f"hand.{self.side}"]
         up = Pose(T_hand.rotation, T_hand.translation + np.array([0.0, 0.0, LIFT]))
-        res = ctx.skills.kinematics.solve(self.side, PoseTarget(up, angle_tolerance=0.02),
-                                          ctx.state.q, max_restarts=2, use_torso=False)
-        if not res.ok and self.group != ctx.body.hands[self.side].arm:
-            res = ctx.skills.kinematics.solve(self.side, PoseTarget(up, angle_tolerance=0.02),
-                                              ctx.state.q, max_restarts=2)
-        if not res.ok:
-            return Fail(f"cannot lift {self._names()[0]} off {', '.join(supports)}: "
-                        f"{res.reason}")
+        checker = ctx.skills.collision.checker(ctx.state, ignore=supports)
+        # the nearest solution first; others (an elbow clear of the clutter) when it collides
+        clear, colliding, first = self._solutions(
+            ctx, PoseTarget(up, angle_tolerance=0.02), self.group, checker, wanted=1)
+        if not clear and not colliding:
+            return Fail(f"cannot lift {self._names()[0]} off {', '.join(supports)}: {first}")
         group = self.group
-        plan = ctx.skills.planner.plan(ctx.state, group, res.q, ignore=supports,
+        plan = ctx.skills.planner.plan(ctx.state, group, clear or colliding[:1], ignore=supports,
                                        time_budget=self.params["time_budget"])
         if not plan.ok:
             return Fail(f"cannot lift {self._names()[0]} off {', '.join(supports)}: "
@@ -459,21 +457,31 @@ class Position(TaskProgram):
                 return trajectory
             self.follower = Follower(ctx, [*walk, trajectory])
             return None
-        # else the base all the way, the arm as it is, then the arm alone
-        for q_goal in whole_body:
-            found = walk_to(AtState(ctx, state), [np.asarray(q_goal)[base_idx]], budget)
-            if isinstance(found, Fail):
-                continue
-            _, steps, there = found
-            arm_plan = ctx.skills.planner.plan(there, group, q_goal, time_budget=budget)
-            if not arm_plan.ok:
-                continue
-            arm_move = timed(ctx, arm_plan, state=there)
-            if isinstance(arm_move, Fail):
-                continue
-            self.follower = Follower(ctx, [*walk, *steps, arm_move])
-            return None
-        return Fail(f"cannot walk to reach target {self.reached + 1}: {plan.reason}")
+        # else the base all the way, the arm as it is (then drawn in, when it would hit
+        # something there), then the arm alone
+        reason = ""
+        for tuck in (False, True):
+            before = self._tuck(AtState(ctx, state), group) if tuck else []
+            if tuck and not before:
+                break
+            start = before[-1][1] if before else state
+            for q_goal in whole_body:
+                found = walk_to(AtState(ctx, start), [np.asarray(q_goal)[base_idx]], budget)
+                if isinstance(found, Fail):
+                    reason = reason or found.reason
+                    continue
+                _, steps, there = found
+                arm_plan = ctx.skills.planner.plan(there, group, q_goal, time_budget=budget)
+                if not arm_plan.ok:
+                    reason = reason or arm_plan.reason
+                    continue
+                arm_move = timed(ctx, arm_plan, state=there)
+                if isinstance(arm_move, Fail):
+                    continue
+                self.follower = Follower(ctx, [*walk, *(t for t, _ in before), *steps, arm_move])
+                return None
+        return Fail(f"cannot walk to reach target {self.reached + 1}: {plan.reason}"
+                    + (f"; walking first: {reason}" if reason else ""))
 
     def _tuck(self, ctx: TaskContext, group: str) -> list[tuple[TimedTrajectory, Any]]:
         """The held object drawn in toward the body and up by :data:`TUCK` (arm only), for
@@ -525,10 +533,10 @@ class Position(TaskProgram):
                                     angle_tolerance=0.05))
         return goals
 
-    def _solutions(self, ctx: TaskContext, goal: PoseTarget, group: str, checker: Any
-                   ) -> tuple[list[np.ndarray], list[np.ndarray], str]:
+    def _solutions(self, ctx: TaskContext, goal: PoseTarget, group: str, checker: Any,
+                   wanted: int = IK_STARTS) -> tuple[list[np.ndarray], list[np.ndarray], str]:
         """Inverse kinematics from here, then from random configurations of the arm, until
-        :data:`IK_STARTS` collision-free solutions or :data:`IK_TRIES` attempts (the solver
+        ``wanted`` collision-free solutions or :data:`IK_TRIES` attempts (the solver
         does not check collisions; the planner connects to whichever solution is clear);
         the clear solutions, the colliding ones, and the first failure's reason.
         """
@@ -539,7 +547,7 @@ class Position(TaskProgram):
         first = ""
         arm_only = group == ctx.body.hands[self.side].arm
         for attempt in range(IK_TRIES):
-            if len(clear) >= IK_STARTS or (attempt >= IK_STARTS and not clear
+            if len(clear) >= wanted or (attempt >= IK_STARTS and not clear
                                            and not colliding):
                 break
             q_start = np.array(ctx.state.q, dtype=float)
