@@ -605,6 +605,11 @@ class OmplPlanner:
 
     @staticmethod
     def _contacts(checker: object, q: FloatArray) -> str:
+        """The first three pairs in contact at ``q``: a held object's first, then the
+        scene's, then the robot's own (what stands in the way before an elbow on a hip).
+        """
         report = checker.report(q)  # type: ignore[attr-defined]
-        pairs = [f"{c.first} ~ {c.second}" for c in report.contacts[:3]]
+        rank = {"attached": 0, "scene": 1}
+        contacts = sorted(report.contacts, key=lambda c: rank.get(c.kind, 2))
+        pairs = [f"{c.first} ~ {c.second}" for c in contacts[:3]]
         return ", ".join(pairs) if pairs else "no exact contact (conservative check)"
