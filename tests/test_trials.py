@@ -312,6 +312,23 @@ def test_every_trial_ends_and_no_infeasible_one_reports_success(suite_outcomes):
     assert set(figures) == set(ROBOTS) and all(set(v) == set(TASKS) for v in figures.values())
 
 
+MENDED = {
+    TrialKey("g1", "put_down", 0, True): "fixate chased the ball in G1's hand with the waist",
+    TrialKey("g1", "put_down", 13, True): "the waist left twisted by the reach, arm alone",
+    TrialKey("tiago", "put_down", 44, True): "the nearest lift put the elbow in the clutter",
+    TrialKey("tiago", "put_down", 6, True): "the walk's arm, as it was, hit the table there",
+}
+"""Feasible trials that failed at an earlier commit, and why (each mended since)."""
+
+
+@pytest.mark.slow
+def test_trials_that_failed_for_a_mended_cause_pass():
+    outcomes = {o["label"]: o for o in run_trials(list(MENDED), workers=2)}
+    for key, cause in MENDED.items():
+        o = outcomes[f"{key.robot}/{key.task}/{key.seed}/feasible"]
+        assert o["passed"], f"{o['label']} (once: {cause}): {o['verdict']}"
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
