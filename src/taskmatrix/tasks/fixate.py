@@ -138,10 +138,20 @@ class Fixate(TaskProgram):
         nozzle, a metre off, through the floor), and could not bring an object held there
         into view (the view and the object turn together).
         """
-        assert ctx.body.head is not None
-        return any(float(np.max(np.abs(ctx.skills.kinematics.jacobian(
-            ctx.state.q, f"hand.{side}", ctx.body.head)))) > 1e-9
-            for side in ctx.state.attachments)
+        moved = self._moved_frames(ctx)
+        return any(f"hand.{side}" in moved for side in ctx.state.attachments)
+
+    def _moved_frames(self, ctx: TaskContext) -> list[str]:
+        """The robot's frames the head moves (the view; the hands too, when the head is a
+        waist): what the head's motion can bring near an object, or swing. Found once, by
+        the head's Jacobian of each frame.
+        """
+        if not hasattr(self, "moved_frames"):
+            assert ctx.body.head is not None  # checked by check_world
+            self.moved_frames = [name for name in ctx.state.frames
+                                 if float(np.max(np.abs(ctx.skills.kinematics.jacobian(
+                                     ctx.state.q, name, ctx.body.head)))) > 1e-9]
+        return self.moved_frames
 
     def on_start(self, ctx: TaskContext) -> Outcome:
         """Nothing to plan: fixation is reactive."""
@@ -154,11 +164,7 @@ class Fixate(TaskProgram):
         self.error = 0.0  # radians, the view error after the last look
         self.blocked = False  # a step was not taken: it would have collided
         self._checkers: dict[bool, tuple[tuple, Any]] = {}
-        # the robot's frames the head moves (the view; the hands too, when the head is a
-        # waist): what the head's motion can bring near an object
-        self.moved_frames = [name for name in ctx.state.frames
-                             if float(np.max(np.abs(ctx.skills.kinematics.jacobian(
-                                 ctx.state.q, name, ctx.body.head)))) > 1e-9]
+        self._moved_frames(ctx)  # found when the resources were claimed
         return self._look(ctx)
 
     def on_step(self, ctx: TaskContext) -> Outcome:

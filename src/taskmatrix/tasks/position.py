@@ -434,11 +434,12 @@ class Position(TaskProgram):
             return Fail(f"cannot walk to reach target {self.reached + 1}: {reason}")
         walk: list[TimedTrajectory] = []
         state = ctx.state
+        tucked: list[tuple[TimedTrajectory, Any]] | None = None  # the arm drawn in, from here
         x, y, yaw = np.asarray(whole_body[0])[base_idx]
         here = ctx.state.q[base_idx]
         if float(np.hypot(x - here[0], y - here[1])) > 2 * BACK_OFF:
             stop = np.array([x - BACK_OFF * np.cos(yaw), y - BACK_OFF * np.sin(yaw), yaw])
-            tucked = self._tuck(ctx, group)
+            tucked = self._tuck(ctx)
             for before in ([], tucked):
                 start = before[-1][1] if before else ctx.state
                 q_stop = start.q.copy()
@@ -461,7 +462,12 @@ class Position(TaskProgram):
         # something there), then the arm alone
         reason = ""
         for tuck in (False, True):
-            before = self._tuck(AtState(ctx, state), group) if tuck else []
+            if not tuck:
+                before = []
+            elif tucked is not None and state is ctx.state:  # drawn in already, no walk since
+                before = tucked
+            else:
+                before = self._tuck(AtState(ctx, state))
             if tuck and not before:
                 break
             start = before[-1][1] if before else state
@@ -483,7 +489,7 @@ class Position(TaskProgram):
         return Fail(f"cannot walk to reach target {self.reached + 1}: {plan.reason}"
                     + (f"; walking first: {reason}" if reason else ""))
 
-    def _tuck(self, ctx: TaskContext, group: str) -> list[tuple[TimedTrajectory, Any]]:
+    def _tuck(self, ctx: TaskContext) -> list[tuple[TimedTrajectory, Any]]:
         """The held object drawn in toward the body and up by :data:`TUCK` (arm only), for
         a walk: the trajectory and the world after it, or nothing when it cannot be done.
         """
