@@ -10,7 +10,15 @@ from taskmatrix.skills.grasp_types import GraspCandidate
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
 from taskmatrix.tasks.approach import Approach, find_approach
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
-from taskmatrix.tasks.motion import AtState, Follower, stand_spots, timed, timed_path, walk_to
+from taskmatrix.tasks.motion import (
+    AtState,
+    Follower,
+    plan_timed,
+    stand_spots,
+    timed,
+    timed_path,
+    walk_to,
+)
 from taskmatrix.world.pose import Pose
 from taskmatrix.world.state import WorldState
 
@@ -42,8 +50,11 @@ class Reach(TaskProgram):
       check for those last centimetres only;
     - with ``use_base``, when no candidate can be reached from where the robot stands, the
       base walks first (one walk, planned to all the approaches' base poses at once), the
-      arms as they are; when the grasp skill finds no candidate that far, the robot walks
-      to a place facing the object and reaches from there;
+      arms as they are; where the arms as they are would hit something (a place to stand
+      close to a table), the base and the reaching arm move at once, straight to the
+      pre-grasp, as a person raises the arm while stepping in; when the grasp skill finds
+      no candidate that far, the robot walks to a place facing the object and reaches
+      from there;
     - the planner finds a collision-free path of the arm and torso to the pre-grasp, the
       object in the check;
     - an object that moves while the hand reaches for it (knocked, rolling) is reached for
@@ -234,11 +245,11 @@ class Reach(TaskProgram):
         away = [b for b in bases if float(np.max(np.abs(b - here))) >= 1e-6]
         walks: list[tuple[np.ndarray, list[TimedTrajectory], WorldState]] = [
             (here, [], ctx.state)]
+        unwalked: Fail | None = None  # why the walk to all of them failed
         if away:
             found = walk_to(ctx, away, self.params["time_budget"])
             if isinstance(found, Fail):
-                if len(away) == len(bases):
-                    return found
+                unwalked = found
             else:
                 walks.append(found)
 
@@ -246,6 +257,8 @@ class Reach(TaskProgram):
             for reached, walk, after in walks:
                 if np.allclose(base, reached, atol=1e-9):
                     return walk, after
+            if unwalked is not None:
+                return unwalked
             found = walk_to(ctx, [base], self.params["time_budget"])
             if isinstance(found, Fail):
                 return found
@@ -259,8 +272,12 @@ class Reach(TaskProgram):
             n, cand, approach = options[k]
             walked = walk_for(bases[k])
             if isinstance(walked, Fail):
-                reasons.append(f"candidate {n} ({cand.side} hand): {walked.reason}")
-                continue
+                raising = self._walk_reaching(ctx, approach)
+                if isinstance(raising, Fail):
+                    reasons.append(f"candidate {n} ({cand.side} hand): {walked.reason}; "
+                                   f"{raising.reason}")
+                    continue
+                walked = raising
             walk, after = walked
             failed = self._plan_arm(ctx, after, walk, cand.side, approach)
             if failed is None:
@@ -268,23 +285,47 @@ class Reach(TaskProgram):
             reasons.append(f"candidate {n} ({cand.side} hand): {failed.reason}")
         return Fail("no candidate left")
 
+    def _walk_reaching(self, ctx: TaskContext, approach: Approach
+                       ) -> tuple[list[TimedTrajectory], WorldState] | Fail:
+        """The base and the arm and torso planned at once, from where they are to the
+        approach's pre-grasp (the object in the check): the walk, and the world after it.
+        """
+        assert ctx.body.base is not None
+        group = [ctx.body.base, approach.group]
+        plan, trajectory = plan_timed(ctx, ctx.state, group, [approach.q_pregrasp],
+                                      2 * self.params["time_budget"])
+        if not plan.ok:
+            return Fail(f"walking with the arm raised: {plan.reason}")
+        if isinstance(trajectory, Fail):
+            return Fail(f"walking with the arm raised: {trajectory.reason}")
+        after = ctx.state.copy()
+        idx = np.concatenate([ctx.body.group_indices(g) for g in group])
+        after.q[idx] = np.asarray(approach.q_pregrasp)[idx]
+        ctx.skills.kinematics.update(after)
+        return [trajectory], after
+
     def _plan_arm(self, ctx: TaskContext, state: WorldState, walk: list[TimedTrajectory],
                   side: str, approach: Approach) -> Fail | None:
         """A collision-free path of the arm and torso from ``state`` to the pre-grasp, the
-        object in the check, then the straight approach; None when all is planned.
+        object in the check (none when the walk brought them there), then the straight
+        approach; None when all is planned.
         """
-        plan = ctx.skills.planner.plan(state, approach.group, approach.q_pregrasp,
-                                       time_budget=self.params["time_budget"])
-        if not plan.ok:
-            return Fail(plan.reason)
-        to_pregrasp = timed(ctx, plan, state=state)
-        if isinstance(to_pregrasp, Fail):
-            return to_pregrasp
+        idx = ctx.body.group_indices(approach.group)
+        to_pregrasp: list[TimedTrajectory] = []
+        if not np.allclose(state.q[idx], np.asarray(approach.q_pregrasp)[idx], atol=1e-9):
+            plan = ctx.skills.planner.plan(state, approach.group, approach.q_pregrasp,
+                                           time_budget=self.params["time_budget"])
+            if not plan.ok:
+                return Fail(plan.reason)
+            timed_plan = timed(ctx, plan, state=state)
+            if isinstance(timed_plan, Fail):
+                return timed_plan
+            to_pregrasp.append(timed_plan)
         straight_in = timed_path(ctx, approach.group, approach.path, state=state,
                                  ignore=[approach.object])
         if isinstance(straight_in, Fail):
             return straight_in
-        trajectories = [*self.prefix, *walk, to_pregrasp, straight_in]
+        trajectories = [*self.prefix, *walk, *to_pregrasp, straight_in]
         self.side = side
         self.follower = Follower(ctx, trajectories)
         return None
