@@ -19,12 +19,14 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
+import yaml
 
 from taskmatrix.trials import (
     INFEASIBLE_KINDS,
@@ -37,7 +39,13 @@ from taskmatrix.trials import (
     summarize,
 )
 from taskmatrix.trials.execute import Outcome, judge
-from taskmatrix.trials.generator import CABINET_TOP, TABLE_EDGE, kind_of
+from taskmatrix.trials.generator import (
+    CABINET_TOP,
+    SIDE_TABLE,
+    SIDE_TABLE_LOW,
+    TABLE_EDGE,
+    kind_of,
+)
 from taskmatrix.trials.pool import chunks, run_trials
 from taskmatrix.trials.scenes import WALL
 from taskmatrix.trials.spec import ENCLOSED, FEASIBLE, INSIDE_OBSTACLE, OUT_OF_REACH
@@ -100,6 +108,80 @@ def test_feasible_objects_lie_on_the_table_near_its_edge():
             o_lo, o_hi = box_of(other)
             assert np.hypot(*(((o_lo + o_hi) / 2 - (lo + hi) / 2)[:2])) >= 0.15, "clutter away"
         assert trial.tags["shape"] in ("ball", "cup", "carton")
+
+
+def test_side_tables_are_as_high_as_the_robot_can_put_an_object():
+    tops = {robot: [] for robot in ROBOTS}
+    for key in keys(ROBOTS, ["put_down"], 50, 0):
+        trial = generate(key)
+        if trial.program.args["target"] == "side_table":
+            side = by_name(trial, "side_table")
+            tops[key.robot].append(side["frames"]["surface"]["xyz"][2])
+    for robot, heights in tops.items():
+        assert len(heights) >= 15, f"{robot}: side tables are drawn about half the time"
+        low = SIDE_TABLE_LOW.get(robot, SIDE_TABLE[0])
+        assert all(low - 1e-3 <= h <= SIDE_TABLE[1] + 1e-3 for h in heights), robot
+        assert min(heights) < low + 0.05, f"{robot}: the draw covers its range"
+
+
+SMALLEST_OVER_TOP = 0.05
+"""Metres from a table's top up to the hand holding a cup or carton put on it, at the least
+(the smallest carton's half height, 4 cm, and the centimetre left under it)."""
+LARGEST_OVER_TOP = 0.075
+"""The same at the most (the tallest cup's half height, 5.5 cm, the centimetre, and the hand
+up to 1 cm over the cup's centre)."""
+PLACE_TOLERANCE = 0.02
+"""Metres: how far from its place an object put on a table may be let go of (position's)."""
+
+
+@pytest.mark.slow
+def test_romeo_holds_an_object_taken_from_the_side_no_lower_than_its_least_side_table():
+    """Why :data:`SIDE_TABLE_LOW` has Romeo: its torso only turns, so its hand, held level as
+    the grasp skill takes a cup from the side, has a lowest height; below it a side table's
+    top is out of reach, which a feasible trial must not be.
+    """
+    from taskmatrix.robot.model import load_robot
+    from taskmatrix.skills.pinocchio import make_skills
+    from taskmatrix.skills.pinocchio.world import initial_state
+    from taskmatrix.skills.types import PoseTarget
+    from taskmatrix.world.pose import Pose
+    from taskmatrix.world.scene import load_scene
+
+    robot = load_robot("romeo")
+    skills = make_skills(robot)
+    trial = generate(TrialKey("romeo", "put_down", 47, True))
+    assert trial.tags["shape"] == "cup"
+    path = Path(tempfile.mkdtemp()) / "trial.yaml"
+    path.write_text(yaml.safe_dump(trial.scene))
+    state = initial_state(robot, load_scene(path))
+    shutil.rmtree(path.parent)
+    best = skills.grasping.candidates(state, "target", use_base=True)[0]
+    assert abs(best.approach[2]) < 0.05, "taken from the side"
+    R = best.T_world_grasp.rotation
+    vertical = R.T @ np.array([0.0, 0.0, 1.0])  # the hand may turn about it (put_down's)
+    x0, y0 = state.q[:2]
+
+    def reached(z):
+        """The hand's height at a level hand pose this high somewhere before the robot."""
+        for x in np.arange(0.0, 0.6, 0.04):
+            for y in np.arange(-0.5, 0.5, 0.04):
+                target = PoseTarget(Pose(R, np.array([x0 + x, y0 + y, z])),
+                                    position_tolerance=0.005, angle_tolerance=0.05,
+                                    free_axis=vertical)
+                res = skills.kinematics.solve(best.side, target, state.q, max_restarts=8)
+                if res.ok:
+                    return float(skills.kinematics.hand_pose(res.q, best.side).translation[2])
+        return None
+
+    lowest = None
+    for z in np.arange(0.80, 0.60, -0.01):
+        found = reached(z)
+        if found is None:
+            break
+        lowest = found
+    assert lowest is not None and 0.70 < lowest < 0.80, lowest  # measured: 0.754 m
+    assert SIDE_TABLE_LOW["romeo"] + SMALLEST_OVER_TOP + PLACE_TOLERANCE >= lowest
+    assert SIDE_TABLE[0] + LARGEST_OVER_TOP + PLACE_TOLERANCE < lowest
 
 
 def test_infeasible_trials_have_what_makes_them_so():
@@ -317,6 +399,9 @@ MENDED = {
     TrialKey("g1", "put_down", 13, True): "the waist left twisted by the reach, arm alone",
     TrialKey("tiago", "put_down", 44, True): "the nearest lift put the elbow in the clutter",
     TrialKey("tiago", "put_down", 6, True): "the walk's arm, as it was, hit the table there",
+    TrialKey("romeo", "put_down", 28, True): "the walk to the grasp, arms as they were, ended "
+                                             "with the reaching arm in the table",
+    TrialKey("romeo", "put_down", 46, True): "the same, the fingers in the table",
 }
 """Feasible trials that failed at an earlier commit, and why (each mended since)."""
 

@@ -17,7 +17,8 @@ Feasible trials, per task (every one may walk: ``use_base: true`` wherever it ap
   the table near where it was (within 3 cm), or put it back on the table;
 - ``pick_up``: the demo ``pick_up.yaml`` (reach, grasp, lift 15 cm);
 - ``put_down``: the demo ``put_down.yaml``: pick it up, put it on the table or on a side
-  table beside it, let go.
+  table beside it (its top 0.6 m to 0.8 m high; from 0.7 m for a robot that cannot put an
+  object lower, :data:`SIDE_TABLE_LOW`), let go.
 
 The object of an infeasible trial is always a ball (which every bundled hand takes from a
 table), so that the trial would be feasible but for what makes it not.
@@ -63,6 +64,14 @@ sizes of the block a place is inside. Either stands 30 cm to the side of the obj
 in from the table's edge; the place is on the table's top (a point at the object's height
 over it, or the bottom of the case or block, which ``put_down`` puts the object 1 cm
 over)."""
+SIDE_TABLE = (0.6, 0.8)
+"""Metres: the range of the height of a ``put_down`` side table's top."""
+SIDE_TABLE_LOW = {"romeo": 0.7}
+"""Metres: the least side-table top for a robot whose hand cannot put an object lower: Romeo's
+torso only turns, and its hand, held as when it took a cup or carton from the side off the
+table (level, the object upright), comes no lower than 0.75 m, which with the object under the
+hand is a top of 0.68 m at the least (``tests/test_trials.py`` measures both). A robot not
+listed: :data:`SIDE_TABLE`'s."""
 POSTURE_SPREAD = 0.12
 """Radians: the standard deviation of the start posture's perturbation of each arm joint."""
 
@@ -136,6 +145,7 @@ class _Layout:
 
     def __init__(self, key: TrialKey, rng: np.random.Generator) -> None:
         self.rng = rng
+        self.robot = key.robot
         self.robot_xy = np.array([BASE_X.get(key.robot, 0.0) + rng.uniform(-0.03, 0.03),
                                   rng.uniform(-0.05, 0.05)])
         self.robot_yaw = float(rng.uniform(-0.1, 0.1))
@@ -380,7 +390,7 @@ def _put_down_target(lay: _Layout, rng: np.random.Generator, kind: str) -> str:
         return "block.inside"
     if rng.uniform() < 0.5:
         return "table"
-    height = float(rng.uniform(0.6, 0.8))
+    height = float(rng.uniform(SIDE_TABLE_LOW.get(lay.robot, SIDE_TABLE[0]), SIDE_TABLE[1]))
     lay.fixtures.append(scenes.table("side_table", lay.beside_x, lay.beside_y, 0.5, 0.5,
                                      height, "#a0522d"))
     return "side_table"
