@@ -3,6 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+RAY := $(VENV)/.ray-installed
 
 .PHONY: demo test test-quick lint bench bench-quick clean
 
@@ -12,6 +13,11 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
+# the optional Ray extra, for the test that runs trials on a local Ray cluster
+$(RAY): $(STAMP)
+	$(BIN)/pip install --quiet -e '.[ray]'
+	touch $(RAY)
+
 demo: $(STAMP)
 	$(BIN)/taskmatrix demo vacuum --robot talos
 
@@ -20,7 +26,7 @@ lint: $(STAMP)
 	$(BIN)/mypy
 	$(BIN)/lint-imports
 
-test: lint
+test: lint $(RAY)
 	bash scripts/ensure_chromium.sh || echo "make: no Chromium or Graphviz: browser tests skip (fail under CI)" >&2
 	$(BIN)/python -m taskmatrix.skills.pinocchio.warm
 	$(BIN)/pytest -n 2 --dist loadfile

@@ -422,10 +422,19 @@ def free_port() -> int:
 
 @pytest.mark.slow
 def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes):
-    pytest.importorskip("ray", reason="Ray is an optional extra: pip install 'taskmatrix[ray]'")
+    missing = ""
+    try:
+        import ray
+    except ImportError:
+        missing = "Ray is an optional extra: pip install 'taskmatrix[ray]' (make test does)"
     ray_bin = shutil.which("ray", path=str(Path(sys.executable).parent)) or shutil.which("ray")
-    if ray_bin is None:
-        pytest.skip("the ray command is not installed")
+    if not missing and ray_bin is None:
+        missing = "the ray command is not installed"
+    if missing:
+        if os.environ.get("CI"):  # CI installs the extra: there, a missing Ray fails
+            pytest.fail(missing)
+        pytest.skip(missing)
+    assert ray_bin is not None
     port = free_port()
     head = subprocess.Popen([ray_bin, "start", "--head", "--port", str(port), "--num-cpus", "2",
                              "--include-dashboard=false", "--disable-usage-stats", "--block",
@@ -433,8 +442,6 @@ def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes):
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
     try:
-        import ray
-
         for _ in range(60):  # the head takes a few seconds to listen
             try:
                 ray.init(address=f"127.0.0.1:{port}", log_to_driver=False)
