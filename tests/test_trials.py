@@ -402,6 +402,8 @@ MENDED = {
     TrialKey("romeo", "put_down", 28, True): "the walk to the grasp, arms as they were, ended "
                                              "with the reaching arm in the table",
     TrialKey("romeo", "put_down", 46, True): "the same, the fingers in the table",
+    TrialKey("talos", "put_down", 18, True): "bent over the side table, the other gripper "
+                                             "in the leg, at every place to stand",
 }
 """Feasible trials that failed at an earlier commit, and why (each mended since)."""
 

@@ -351,7 +351,8 @@ class Position(TaskProgram):
 
         Places to stand are tried around the goal, facing it
         (:func:`~taskmatrix.tasks.motion.stand_spots`); at each, inverse kinematics of the
-        arm (and torso); then whole-body inverse kinematics from here.
+        arm (and torso), and when that has the robot against itself only, other postures
+        there (:meth:`_solutions`); then whole-body inverse kinematics from here.
         Up to :data:`IK_STARTS` solutions; else why none was found: a collision when some
         place reached the goal only in collision (the held object's own collision first, the
         pair met most often else: what is at the goal, not what the robot bumped into
@@ -382,6 +383,7 @@ class Position(TaskProgram):
         arm_only = group == ctx.body.hands[self.side].arm
         spots = stand_spots(ctx, T_world_goal.translation[:2], self.side)
         per_bearing = len(spots) // max(1, len(STAND_BEARINGS))
+        objects = ctx.state.scene.objects
         for k, base in enumerate(spots):
             q0 = ctx.state.q.copy()
             q0[base_idx] = base
@@ -389,7 +391,18 @@ class Position(TaskProgram):
                 res = ctx.skills.kinematics.solve(self.side, goal, q0, max_restarts=3,
                                                   use_torso=not arm_only)
                 if res.ok:
-                    if keep(np.asarray(res.q)):
+                    q = np.asarray(res.q)
+                    if (checker.in_collision(q) and checker.exact_in_collision(q)
+                            and not any(c.first in objects or c.second in objects
+                                        for c in checker.report(q).contacts)):
+                        # the robot against itself only (a torso bent over a low table
+                        # swinging the other hand into a leg): another posture there
+                        there = ctx.state.copy()
+                        there.q = q0
+                        other, _, _ = self._solutions(AtState(ctx, there), goal, group,
+                                                      checker, wanted=1)
+                        q = other[0] if other else q
+                    if keep(q):
                         return found, why()
                     break
                 unreached = unreached or res.reason
