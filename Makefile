@@ -29,7 +29,7 @@ lint: $(STAMP)
 test: lint $(RAY)
 	bash scripts/ensure_chromium.sh || echo "make: no Chromium or Graphviz: browser tests skip (fail under CI)" >&2
 	$(BIN)/python -m taskmatrix.skills.pinocchio.warm
-	$(BIN)/pytest -n 2 --dist loadfile
+	$(BIN)/pytest -n 2 --dist loadfile --durations=15
 
 test-quick: lint
 	bash scripts/ensure_chromium.sh || echo "make: no Chromium or Graphviz: browser tests skip" >&2
