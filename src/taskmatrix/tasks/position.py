@@ -365,9 +365,15 @@ class Position(TaskProgram):
         held = self._names()[0]
         hits: dict[tuple[str, str], int] = {}  # pairs in collision, how often
 
-        def keep(q: np.ndarray) -> bool:
+        def contacts(q: np.ndarray) -> list[Any] | None:
+            """The contacts at ``q`` when it is in collision, None when it is free."""
             if checker.in_collision(q) and checker.exact_in_collision(q):
-                for c in checker.report(q).contacts:
+                return list(checker.report(q).contacts)
+            return None
+
+        def keep(q: np.ndarray, touching: list[Any] | None) -> bool:
+            if touching is not None:
+                for c in touching:
                     hits[c.first, c.second] = hits.get((c.first, c.second), 0) + 1
                 return False
             found.append(np.asarray(q))
@@ -383,7 +389,6 @@ class Position(TaskProgram):
         arm_only = group == ctx.body.hands[self.side].arm
         spots = stand_spots(ctx, T_world_goal.translation[:2], self.side)
         per_bearing = len(spots) // max(1, len(STAND_BEARINGS))
-        objects = ctx.state.scene.objects
         for k, base in enumerate(spots):
             q0 = ctx.state.q.copy()
             q0[base_idx] = base
@@ -392,17 +397,17 @@ class Position(TaskProgram):
                                                   use_torso=not arm_only)
                 if res.ok:
                     q = np.asarray(res.q)
-                    if (checker.in_collision(q) and checker.exact_in_collision(q)
-                            and not any(c.first in objects or c.second in objects
-                                        for c in checker.report(q).contacts)):
+                    touching = contacts(q)
+                    if touching is not None and all(c.kind == "self" for c in touching):
                         # the robot against itself only (a torso bent over a low table
                         # swinging the other hand into a leg): another posture there
                         there = ctx.state.copy()
                         there.q = q0
                         other, _, _ = self._solutions(AtState(ctx, there), goal, group,
                                                       checker, wanted=1)
-                        q = other[0] if other else q
-                    if keep(q):
+                        if other:  # found collision-free
+                            q, touching = other[0], None
+                    if keep(q, touching):
                         return found, why()
                     break
                 unreached = unreached or res.reason
@@ -415,7 +420,7 @@ class Position(TaskProgram):
                                               use_base=True, seed=seed, max_restarts=4)
             if not res.ok:
                 unreached = unreached or res.reason
-            elif keep(np.asarray(res.q)):
+            elif keep(np.asarray(res.q), contacts(np.asarray(res.q))):
                 break
         return found, why()
 
