@@ -1,46 +1,25 @@
 """Sequences written by hand: parsing, the limiting-motion rule, renderings, the command line."""
 
-import argparse
 import csv
 import io
 import json
-import sys
 
 import pytest
 
-from taskmatrix.errors import InputError
 from taskmatrix.mtm import MtmError, analyse_sequence, parse_sequence
 from taskmatrix.mtm.sequence import read_sequence_argument
 
 
 def run_mtm(argv: list[str]) -> int:
-    """``taskmatrix mtm ARGV``: the exit code, output on the captured stdout/stderr.
-
-    Uses ``taskmatrix.cli.main`` once it registers ``mtm``; until then a parser of the same
-    class with ``taskmatrix.mtm.cli.add_parser`` and the same mapping of errors to exit codes.
+    """``taskmatrix mtm ARGV`` through the real entry point: the exit code, output on the
+    captured stdout/stderr.
     """
     from taskmatrix import cli
 
-    parser = cli.build_parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    if "mtm" in sub.choices:
-        try:
-            return cli.main(["mtm", *argv])
-        except SystemExit as exc:
-            return int(exc.code or 0)
-    from taskmatrix.mtm.cli import add_parser
-
-    parser = cli._Parser(prog="taskmatrix")
-    subparsers = parser.add_subparsers(dest="command", required=True, parser_class=cli._Parser)
-    add_parser(subparsers)
     try:
-        args = parser.parse_args(["mtm", *argv])
-        return int(args.func(args))
-    except SystemExit as exc:
+        return cli.main(["mtm", *argv])
+    except SystemExit as exc:  # argparse's errors: one line, exit 2
         return int(exc.code or 0)
-    except InputError as exc:
-        sys.stderr.write(f"taskmatrix mtm: {exc}\n")
-        return 2
 
 
 def test_worked_example_get_and_put():

@@ -10,15 +10,26 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import tempfile
+import time
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from taskmatrix.errors import InputError, TaskMatrixError
+import yaml
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+from taskmatrix.cliutil import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CommandParser
+from taskmatrix.errors import InputError, SceneError, TaskMatrixError
+from taskmatrix.mtm.cli import add_parser as add_mtm_parser
+from taskmatrix.viz.cli import add_parsers as add_viz_parsers
+from taskmatrix.viz.cli import add_run_options as add_view_options
+from taskmatrix.viz.cli import view_after_run, write_replay
+from taskmatrix.yamlio import load_yaml
 
+# Each command imports what it runs (the robot layer, the runtime, the machines, scenes, the
+# demos) inside its function: those load numpy, Pinocchio, coal and OMPL, a second or more that
+# `taskmatrix --help`, `mtm --sequence` or a `check` of one scene should not wait for.
 
 
 class UsageError(InputError):
@@ -61,9 +72,6 @@ def cmd_robots(args: argparse.Namespace) -> int:
 
 def _check_one(path: Path) -> tuple[str, str]:
     """Validate one file by its kind; return (kind, summary). Raises InputError."""
-    from taskmatrix.errors import SceneError
-    from taskmatrix.yamlio import load_yaml
-
     root = load_yaml(path, error=SceneError)
     keys = set(root.value) if root.is_mapping() else set()
     if "urdf" in keys:
@@ -150,8 +158,6 @@ def world_summary(state: Any) -> dict[str, Any]:
 
 def parse_params(pairs: list[str]) -> dict[str, Any]:
     """``--param k=v`` values; ``v`` is read as YAML (``3``, ``true``, ``[1, 2]``, text)."""
-    import yaml
-
     out: dict[str, Any] = {}
     for pair in pairs:
         key, sep, value = pair.partition("=")
@@ -185,8 +191,6 @@ class Progress:
 
 def run_behaviour(args: argparse.Namespace, path: Path) -> int:
     """Run a behaviour file (a machine, a sequence or one task) as ``taskmatrix run`` does."""
-    import time
-
     from taskmatrix.mdm import load_behaviour, single_program
     from taskmatrix.runtime.api import World
     from taskmatrix.runtime.executor import Executor
@@ -235,12 +239,9 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
         payload["failed"] = failed
     record_dir = args.record
     if getattr(args, "view", False) and not record_dir:
-        import tempfile
-
         record_dir = tempfile.mkdtemp(prefix="taskmatrix-run-")
     if record_dir:
         from taskmatrix.runtime.record import save_record
-        from taskmatrix.viz.cli import write_replay
 
         meta = {k: v for k, v in payload.items() if k not in ("tasks", "messages")}
         meta |= {"robot": args.robot, "robot_name": world.skills.body.name, "dt": args.dt,
@@ -262,8 +263,6 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
         sys.stderr.write(f"taskmatrix {args.command}: {failed['state']} failed: "
                          f"{failed['reason']}\n")
     if getattr(args, "view", False):
-        from taskmatrix.viz.cli import view_after_run
-
         view_after_run(record_dir, args)
     return EXIT_FAILED if failed is not None else EXIT_OK
 
@@ -291,15 +290,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 
 # -------------------------------------------------------------------------------------------
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> Any:  # one line, exit 2
-        self.exit(EXIT_BAD_INPUT, f"taskmatrix: {message}\n")
-
-
 def add_run_options(p: argparse.ArgumentParser) -> None:
     """``--view`` (and its options), from the viewer's package."""
-    from taskmatrix.viz.cli import add_run_options as add_view_options
-
     add_view_options(p)
 
 
@@ -316,8 +308,8 @@ def _run_options(p: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``taskmatrix`` command."""
-    parser = _Parser(prog="taskmatrix", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser = CommandParser(prog="taskmatrix", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=CommandParser)
 
     p = sub.add_parser("robots", help="list the bundled robots")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -345,9 +337,6 @@ def build_parser() -> argparse.ArgumentParser:
     _run_options(p)
     add_run_options(p)
     p.set_defaults(func=cmd_demo)
-
-    from taskmatrix.mtm.cli import add_parser as add_mtm_parser
-    from taskmatrix.viz.cli import add_parsers as add_viz_parsers
 
     add_mtm_parser(sub)
     add_viz_parsers(sub)

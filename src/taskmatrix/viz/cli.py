@@ -20,7 +20,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from taskmatrix.errors import InputError
+from taskmatrix.cliutil import EXIT_BAD_INPUT, EXIT_OK, CommandParser
+from taskmatrix.errors import InputError, TaskMatrixError
 
 
 class ViewOptionError(InputError):
@@ -91,7 +92,7 @@ def serve_until_stopped(record_dir: str | Path, *, host: str = "127.0.0.1", port
     finally:
         viewer.stop()
         signal.signal(signal.SIGTERM, previous)
-    return 0
+    return EXIT_OK
 
 
 def cmd_view(args: argparse.Namespace) -> int:
@@ -118,7 +119,7 @@ def cmd_report(args: argparse.Namespace) -> int:
                                      "notes": report.notes}) + "\n")
     else:
         sys.stdout.write("\n".join(str(f) for f in report.files) + "\n")
-    return 0
+    return EXIT_OK
 
 
 def view_after_run(record_dir: str | Path, args: argparse.Namespace) -> int:
@@ -141,17 +142,15 @@ def main(argv: list[str] | None = None) -> int:
     """``python -m taskmatrix.viz.cli view|report ...``: the two commands on their own, with
     the command line's error handling (a one-line reason on stderr, exit 2 for bad input).
     """
-    from taskmatrix.cli import _Parser
-    from taskmatrix.errors import TaskMatrixError
-
-    parser = _Parser(prog="taskmatrix")
-    add_parsers(parser.add_subparsers(dest="command", required=True, parser_class=_Parser))
+    parser = CommandParser(prog="taskmatrix")
+    add_parsers(parser.add_subparsers(dest="command", required=True,
+                                      parser_class=CommandParser))
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
     except TaskMatrixError as exc:
         sys.stderr.write(f"taskmatrix {args.command}: {exc}\n")
-        return 2
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":
