@@ -45,7 +45,7 @@ def endings(executor):
 
 
 def states_of(spec_builder):
-    return spec_builder.build().instantiate()
+    return Machine(spec_builder.build())
 
 
 # -- rule 1, 2, 3, 6: start, execute, transitions, completion --------------------------------------
@@ -253,11 +253,11 @@ def test_a_machine_force_quit_from_outside_force_quits_its_states(executor):
 def test_machine_parameters_are_checked_when_it_is_made():
     spec = inner().build()
     with pytest.raises(ProgramError, match="needs parameter 'n'"):
-        spec.instantiate()
+        Machine(spec)
     with pytest.raises(ProgramError, match="parameter 'n' is a integer, got 'two'"):
-        spec.instantiate(n="two")
+        Machine(spec, n="two")
     with pytest.raises(ProgramError, match="has no parameter 'm'"):
-        spec.instantiate(n=1, m=2)
+        Machine(spec, n=1, m=2)
 
 
 # -- checks before anything runs ----------------------------------------------------------------

@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from taskmatrix.errors import ProgramError
+from taskmatrix.mdm.machine import Machine
 from taskmatrix.mdm.spec import MachineSpec, ParamSpec, StateSpec, Transition, Where
 from taskmatrix.tasks import PRIMITIVES
 from taskmatrix.tasks.base import TaskProgram
@@ -201,4 +202,4 @@ def single_program(spec: MachineSpec, params: dict[str, Any] | None = None) -> T
                 raise ProgramError(f"'{spec.path}' has no parameters (a one-task file)",
                                    field=next(iter(params)))
             return PRIMITIVES[state.task](name=state.name, **state.args)
-    return spec.instantiate(**(params or {}))
+    return Machine(spec, **(params or {}))

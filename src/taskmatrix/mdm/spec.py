@@ -2,8 +2,10 @@
 
 A :class:`MachineSpec` is the static description — parameters, states, the states to start
 with, transitions — whether it came from a behaviour file (:mod:`taskmatrix.mdm.loader`) or
-from the Python builder (:mod:`taskmatrix.mdm.builder`). :meth:`MachineSpec.check` is the one
-place where a machine is checked, so both ways of writing one give the same errors:
+from the Python builder (:mod:`taskmatrix.mdm.builder`). It is data only and knows nothing of
+running: ``Machine(spec, **params)`` (:mod:`taskmatrix.mdm.machine`, the layer above) makes a
+runnable one. :meth:`MachineSpec.check` is the one place where a machine is checked, so both
+ways of writing one give the same errors:
 
 - every state names a primitive task (:data:`taskmatrix.tasks.PRIMITIVES`) or a machine;
 - every argument is a parameter of that task or machine, every required one is given, a
@@ -300,12 +302,6 @@ class MachineSpec:
                                    f"got {value!r}", field=key)
             out[key] = value
         return out
-
-    def instantiate(self, name: str | None = None, **params: Any) -> TaskProgram:
-        """A runnable :class:`~taskmatrix.mdm.machine.Machine` of this description."""
-        from taskmatrix.mdm.machine import Machine
-
-        return Machine(self, name=name, **params)
 
 
 # -- arguments ---------------------------------------------------------------------------------
