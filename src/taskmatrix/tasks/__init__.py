@@ -1,7 +1,8 @@
 """Primitive task programs (paper §IV-C), robot-independent.
 
 They use only the skill interfaces, the world state and the robot-independent body: the
-import rule of DESIGN.md, checked by import contracts in the test suite.
+import rule of ``docs/architecture.md`` ("The layers"), checked by the import contracts of
+``pyproject.toml`` (``lint-imports``, run by ``tests/test_layers.py``).
 """
 
 from taskmatrix.tasks.base import Done, Fail, Parameter, TaskContext, TaskProgram, TaskStatus
