@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from taskmatrix.errors import InputError
+from taskmatrix.errors import GraspError, InputError
 
 
 class DemoError(InputError):
@@ -25,8 +25,7 @@ DEMOS = ("reachability",)
 
 def reachability(robot_name: str, scene_name: str) -> tuple[dict[str, Any], str]:
     """Which hand of ``robot_name`` can grasp each graspable object of the scene."""
-    from taskmatrix.errors import GraspError
-    from taskmatrix.runtime.api import World
+    from taskmatrix.runtime.api import World  # loads Pinocchio: only this demo needs it
 
     t0 = time.perf_counter()
     world = World.load(robot_name, scene_name)

@@ -20,6 +20,9 @@ from typing import Any
 
 from taskmatrix.mtm.errors import MtmError
 
+# The analysis of a trace (numpy, the trace reader) and the compiler (scenes) are imported by
+# the option that uses them: `taskmatrix` imports this module to build its parser.
+
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Register the ``mtm`` subcommand on the subparsers of ``taskmatrix.cli.build_parser``."""

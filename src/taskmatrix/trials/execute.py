@@ -33,6 +33,9 @@ import yaml
 from taskmatrix.trials.checks import CHECKS
 from taskmatrix.trials.spec import Step, Trial
 
+# The runtime, the skills and the machines are imported inside the functions that run a trial:
+# the pool's parent process imports this module (for Outcome) and never loads Pinocchio.
+
 EXCLUDED = {"kinematics": {"update"}}
 """Skill methods called every tick, not deliberation: left out of the planning time."""
 

@@ -23,6 +23,9 @@ from typing import Any
 from taskmatrix.cliutil import EXIT_BAD_INPUT, EXIT_OK, CommandParser
 from taskmatrix.errors import InputError, TaskMatrixError
 
+# The viewer (viser), the report (matplotlib), the replay and the trace reader are imported by
+# the command that uses them: `taskmatrix` imports this module to build its parser.
+
 
 class ViewOptionError(InputError):
     """A ``view`` option that cannot be used."""

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from taskmatrix.viz.playback import Playback, color_of_status
+from taskmatrix.viz.playback import Playback, color_of_status, load_playback
 
 PLAY_RATE_HZ = 30.0
 
@@ -296,6 +296,4 @@ class Viewer:
 def serve(directory: str | Path, *, host: str = "127.0.0.1", port: int = 0,
           shadows: bool = True) -> Viewer:
     """Load the trace directory and start a viewer on it (see :class:`Viewer`)."""
-    from taskmatrix.viz.playback import load_playback
-
     return Viewer(load_playback(directory), host=host, port=port, shadows=shadows)

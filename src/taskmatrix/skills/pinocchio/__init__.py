@@ -56,6 +56,8 @@ def make_body(robot: Robot) -> Body:
 
 def make_skills(robot: Robot, *, seed: int = 0) -> SkillSet:
     """The default skill set for ``robot``."""
+    # imported here: OMPL and TOPP-RA load with the skills, not with make_body or
+    # taskmatrix.skills.pinocchio.world
     from taskmatrix.skills.pinocchio.collision import PinocchioCollision
     from taskmatrix.skills.pinocchio.grasping import PinocchioGrasping
     from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics

@@ -55,6 +55,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from taskmatrix.world.pose import FloatArray
+from taskmatrix.world.shapes import Box, Capsule, Cylinder, Mesh, Sphere
 
 ALGORITHM_VERSION = 5
 """Bumped whenever the fitting changes, so that stale cache entries are not reused."""
@@ -627,8 +628,6 @@ def shape_spheres(shape: Any, tolerance: float = DEFAULT_TOLERANCE) -> SphereSet
 
     A mesh shape is covered through its vertices' bounding box (it lies inside).
     """
-    from taskmatrix.world.shapes import Box, Capsule, Cylinder, Mesh, Sphere
-
     if isinstance(shape, Sphere):
         return sphere_spheres(shape.radius)
     if isinstance(shape, Box):
