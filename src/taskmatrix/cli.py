@@ -91,13 +91,33 @@ def _check_one(path: Path) -> tuple[str, str]:
                      "robot profile (with 'urdf')", file=path)
 
 
+def checked_path(name_or_path: str) -> Path:
+    """A file to check: a path, or the name of a bundled scene, program or task file
+    (``living_room``); a name that is none of them is read as a path (no such file).
+    """
+    from taskmatrix.bundled import find_example
+
+    path = Path(name_or_path)
+    if path.exists():
+        return path
+    found = {kind: p for kind in ("scenes", "programs", "tasks")
+             if (p := find_example(kind, name_or_path)) is not None}
+    if len(found) > 1:
+        kinds = " and a bundled ".join(kind.removesuffix("s") for kind in found)
+        raise UsageError(f"'{name_or_path}' names a bundled {kinds}; give the file's path",
+                         field="FILE")
+    return next(iter(found.values()), path)
+
+
 def cmd_check(args: argparse.Namespace) -> int:
-    """Validate scene files and robot profiles; every error names file, line and field."""
+    """Validate scene files, behaviour files and robot profiles (paths, or the names of
+    bundled examples); every error names file, line and field.
+    """
     results = []
     failed = False
     for f in args.files:
         try:
-            kind, summary = _check_one(Path(f))
+            kind, summary = _check_one(checked_path(f))
             results.append({"file": f, "ok": True, "kind": kind, "summary": summary})
         except InputError as exc:
             failed = True
@@ -110,13 +130,38 @@ def cmd_check(args: argparse.Namespace) -> int:
     return EXIT_BAD_INPUT if failed else EXIT_OK
 
 
-def cmd_bench(args: argparse.Namespace) -> int:
-    """Run benchmarks under bench/, write bench/results/NAME.json and bench/REPORT.md."""
-    root = Path(__file__).resolve().parents[2]
+def bench_runner() -> Any:
+    """The ``bench.runner`` module of the source checkout that taskmatrix runs from.
+
+    A checkout holds the package at ``ROOT/src/taskmatrix`` and the benchmarks at
+    ``ROOT/bench``; an installed package (a wheel) has no benchmarks.
+
+    Raises:
+        UsageError: taskmatrix does not run from a checkout.
+    """
+    import importlib
+    from importlib import resources
+
+    package = Path(str(resources.files("taskmatrix")))
+    root = package.parent.parent
+    if not (package.parent.name == "src" and (root / "pyproject.toml").is_file()
+            and (root / "bench" / "runner.py").is_file()):
+        raise UsageError(f"the benchmarks (bench/) are in the source checkout, not in the "
+                         f"installed package ({package}): run it from a clone of the "
+                         f"taskmatrix repository, installed with `pip install -e .`")
     if str(root) not in sys.path:
         sys.path.insert(0, str(root))
-    from bench import runner
+    return importlib.import_module("bench.runner")
 
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Run benchmarks under bench/, write bench/results/NAME.json and bench/REPORT.md.
+
+    The benchmarks are part of the source checkout, not of the installed package: this
+    runs when taskmatrix itself runs from a checkout (``pip install -e .``, or ``src`` on
+    ``PYTHONPATH``), and otherwise says so and exits 2.
+    """
+    runner = bench_runner()
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be at least 1, got {args.workers}", field="--workers")
     counts = None
@@ -268,23 +313,45 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
     return EXIT_FAILED if failed is not None else EXIT_OK
 
 
+def behaviour_file(name_or_path: str) -> Path:
+    """A behaviour file from a path or a bundled program's name (``pick_up``).
+
+    A bare name (no folder, no suffix) that is neither a file nor a bundled program is an
+    error that lists the programs; anything else is read as a path (no such file).
+    """
+    from taskmatrix.bundled import example_names, find_example
+
+    path = Path(name_or_path)
+    if path.exists():
+        return path
+    bundled = find_example("programs", name_or_path)
+    if bundled is not None:
+        return bundled
+    if path.name == name_or_path and not path.suffix:
+        raise UsageError(f"no behaviour file or bundled program '{name_or_path}'; bundled "
+                         f"programs: {', '.join(example_names('programs'))}", field="FILE")
+    return path
+
+
 def cmd_run(args: argparse.Namespace) -> int:
-    """Run a behaviour file on a robot in a scene."""
-    return run_behaviour(args, Path(args.file))
+    """Run a behaviour file (a path or a bundled program's name) on a robot in a scene."""
+    return run_behaviour(args, behaviour_file(args.file))
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    """Run a named demo on a robot: a program of examples/programs, or reachability."""
+    """Run a named demo on a robot: a bundled program (taskmatrix/examples/programs), or
+    reachability.
+    """
+    from taskmatrix.bundled import example_names, find_example
     from taskmatrix.demos import DEMOS, run_demo
-    from taskmatrix.mdm import PROGRAMS_DIR
 
     if args.name in DEMOS:
         payload, text = run_demo(args.name, robot=args.robot, scene=args.scene)
         _emit(args, payload, text)
         return EXIT_OK if payload.get("ok", True) else EXIT_FAILED
-    path = PROGRAMS_DIR / f"{args.name}.yaml"
-    if not path.is_file():
-        known = sorted([*DEMOS, *(p.stem for p in PROGRAMS_DIR.glob("*.yaml"))])
+    path = find_example("programs", args.name)
+    if path is None:
+        known = sorted([*DEMOS, *example_names("programs")])
         raise UsageError(f"unknown demo '{args.name}'; demos: {', '.join(known)}",
                          field="demo")
     return run_behaviour(args, path)
@@ -323,14 +390,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_robots)
 
-    p = sub.add_parser("check", help="validate scene files and robot profiles")
-    p.add_argument("files", nargs="+", metavar="FILE")
+    p = sub.add_parser("check", help="validate scene, behaviour and robot profile files")
+    p.add_argument("files", nargs="+", metavar="FILE",
+                   help="a file, or a bundled scene, program or task's name (living_room)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("run", help="run a behaviour file on a robot in a scene")
     p.add_argument("file", metavar="FILE", help="a behaviour file (YAML): machine, sequence "
-                   "or task")
+                   "or task; or a bundled program's name (pick_up)")
     p.add_argument("--robot", required=True, help="bundled robot name or profile path")
     p.add_argument("--scene", required=True, help="scene file or example name")
     _run_options(p)

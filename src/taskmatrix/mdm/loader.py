@@ -19,9 +19,10 @@ transitions:
 
 Two shorter forms are machines too: ``task: NAME`` with ``params`` (one program) and
 ``sequence:`` (a list of ``{task, params}``, each started when the one before completes).
-A nested ``machine:`` names a file relative to the file that names it, or a program of
-``examples/programs`` by name. Every error names the file, the line and the field; the
-checks themselves are :meth:`taskmatrix.mdm.spec.MachineSpec.check`.
+A nested ``machine:`` names a file relative to the file that names it, or a bundled program
+(``taskmatrix/examples/programs``, :mod:`taskmatrix.bundled`) by name. Every error names the
+file, the line and the field; the checks themselves are
+:meth:`taskmatrix.mdm.spec.MachineSpec.check`.
 """
 
 from __future__ import annotations
@@ -29,14 +30,16 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from taskmatrix.bundled import example_names, examples_dir, find_example
 from taskmatrix.errors import ProgramError
 from taskmatrix.mdm.spec import MachineSpec, ParamSpec, StateSpec, Transition, Where
 from taskmatrix.tasks import PRIMITIVES
 from taskmatrix.tasks.base import TaskProgram
 from taskmatrix.yamlio import Node, load_yaml
 
-PROGRAMS_DIR = Path(__file__).resolve().parents[3] / "examples" / "programs"
-"""Where ``taskmatrix demo NAME`` and a nested ``machine: NAME`` find bundled programs."""
+PROGRAMS_DIR = examples_dir("programs")
+"""Where ``taskmatrix demo NAME``, ``taskmatrix run NAME`` and a nested ``machine: NAME`` find
+bundled programs (package data: :mod:`taskmatrix.bundled`)."""
 
 _TOP = ["machine", "description", "params", "states", "start", "transitions"]
 
@@ -60,10 +63,10 @@ def program_path(name: str, relative_to: Path | None = None) -> Path:
     for candidate in ([relative_to.parent / p] if relative_to is not None else []) + [p]:
         if candidate.is_file():
             return candidate
-    bundled = PROGRAMS_DIR / f"{name.removesuffix('.yaml')}.yaml"
-    if bundled.is_file():
+    bundled = find_example("programs", name)
+    if bundled is not None:
         return bundled
-    known = ", ".join(sorted(x.stem for x in PROGRAMS_DIR.glob("*.yaml")))
+    known = ", ".join(example_names("programs"))
     raise ProgramError(f"no behaviour file '{name}'; bundled programs: {known}")
 
 

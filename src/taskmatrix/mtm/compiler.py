@@ -49,6 +49,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from taskmatrix.bundled import example_names, find_example
 from taskmatrix.errors import InputError
 from taskmatrix.mtm import classify
 from taskmatrix.mtm.errors import MtmError
@@ -171,25 +172,27 @@ class _Tracker:
 
 def compile_file(path: str | Path, *, scene: str = "living_room", name: str | None = None
                  ) -> Compiled:
-    """Compile the sequence in file ``path`` against ``scene`` (a file or example name)."""
+    """Compile the sequence in file ``path`` (or a bundled sequence's name, ``ball_to_shelf``)
+    against ``scene`` (a file or example name).
+    """
     p = Path(path)
     if not p.is_file():
-        raise MtmError("no such sequence file", file=p)
+        bundled = find_example("mtm", str(path))
+        if bundled is None:
+            raise MtmError(f"no such sequence file (bundled sequences: "
+                           f"{', '.join(example_names('mtm'))})", file=p)
+        p = bundled
     return compile_sequence(p.read_text(encoding="utf-8"), scene=scene,
                             name=name or re.sub(r"\W", "_", p.stem), file=str(p))
 
 
-EXAMPLE_SCENES = Path(__file__).resolve().parents[3] / "examples" / "scenes"
-"""Where a scene named without a path is looked for (as ``taskmatrix run --scene`` does;
-not imported from the runtime, whose loader pulls in the robot layer)."""
-
-
 def _load_scene(scene: str) -> tuple[Scene, str]:
-    path = Path(scene)
-    if not path.is_file():
-        path = EXAMPLE_SCENES / f"{scene}.yaml"
-    if not path.is_file():
-        known = ", ".join(sorted(p.stem for p in EXAMPLE_SCENES.glob("*.yaml")))
+    """A scene from a file or a bundled example's name, as ``taskmatrix run --scene`` reads
+    it (not imported from the runtime, whose loader pulls in the robot layer).
+    """
+    path = Path(scene) if Path(scene).is_file() else find_example("scenes", scene)
+    if path is None:
+        known = ", ".join(example_names("scenes"))
         raise MtmError(f"no scene file '{scene}'; example scenes: {known}", field="--scene")
     try:
         return load_scene(path), str(path)

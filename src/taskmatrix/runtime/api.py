@@ -6,24 +6,23 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from taskmatrix.bundled import example_names, find_example
 from taskmatrix.errors import SceneError
 from taskmatrix.runtime.executor import Executor, RunResult
 from taskmatrix.tasks.base import TaskProgram
 from taskmatrix.world.state import WorldState
 
-EXAMPLES_DIR = Path(__file__).resolve().parents[3] / "examples"
-
 
 def scene_path(name_or_path: str) -> Path:
-    """A scene file from a path, or the name of an example scene (``living_room``)."""
+    """A scene file from a path, or the name of a bundled example scene (``living_room``)."""
     p = Path(name_or_path)
     if p.exists():
         return p
-    candidate = EXAMPLES_DIR / "scenes" / f"{name_or_path}.yaml"
-    if candidate.exists():
-        return candidate
-    known = sorted(x.stem for x in (EXAMPLES_DIR / "scenes").glob("*.yaml"))
-    raise SceneError(f"no scene file '{name_or_path}'; example scenes: {', '.join(known)}")
+    bundled = find_example("scenes", name_or_path)
+    if bundled is not None:
+        return bundled
+    known = ", ".join(example_names("scenes"))
+    raise SceneError(f"no scene file '{name_or_path}'; example scenes: {known}")
 
 
 @dataclass

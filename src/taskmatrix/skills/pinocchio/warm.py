@@ -13,14 +13,14 @@ import sys
 import time
 import warnings
 from collections.abc import Sequence
-from pathlib import Path
 
+from taskmatrix.bundled import examples_dir
 from taskmatrix.robot.model import bundled_robots, load_robot
 from taskmatrix.skills.pinocchio import make_skills
 from taskmatrix.skills.pinocchio.world import initial_state
 from taskmatrix.world.scene import load_scene
 
-LIVING_ROOM = Path(__file__).resolve().parents[4] / "examples" / "scenes" / "living_room.yaml"
+LIVING_ROOM = examples_dir("scenes") / "living_room.yaml"
 
 
 def warm(robots: Sequence[str]) -> None:
