@@ -17,11 +17,30 @@ What the loader does, in order:
 
 Every frame, joint and group that the profile names must exist; otherwise a
 :class:`~taskmatrix.errors.RobotDescriptionError` names the profile field at fault.
+
+SRDFs as MoveIt writes them load as they are:
+
+- a ``virtual_joint`` is the base description when the profile writes no ``base.type``:
+  ``planar`` gives a planar base, ``fixed`` a fixed one, and ``floating`` (a humanoid's free
+  flyer) a planar base too, since taskmatrix's base moves on the floor or not at all; a
+  warning says so. Groups and group states that name the virtual joint load (it is the
+  ``base`` joint of a planar base, and nothing on a fixed one).
+- Joints (and chain links) that an SRDF group or group state names but the URDF lacks (a
+  prefix such as ``baxter/`` the URDF does not use, or joints of another model) are left out,
+  with one warning for the whole file that names the groups and the joints and says how to
+  fix it. A group the profile *uses* (an arm, the torso, the head, a locked group) must be
+  whole: there the same names are an error.
+- An SRDF without disabled collision pairs (or no SRDF) gets a warning with the command that
+  computes them (:mod:`taskmatrix.robot.srdf_gen`).
+
+Warnings are collected in :attr:`Robot.warnings`; ``taskmatrix check`` prints them.
 """
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import difflib
 import io
 import os
 from collections.abc import Iterable, Sequence
@@ -36,6 +55,7 @@ import pinocchio as pin
 from taskmatrix.errors import RobotDescriptionError
 from taskmatrix.robot.profile import FrameSpec, HandSpec, Profile, load_profile
 from taskmatrix.robot.srdf import Srdf, read_srdf
+from taskmatrix.robot.urdf import read_urdf
 from taskmatrix.world.pose import FloatArray, Pose
 
 BASE_JOINT = "base"
@@ -119,14 +139,17 @@ class Robot:
     """
 
     def __init__(self, profile: Profile) -> None:
-        self.profile = profile
         self.name = profile.name
         self.warnings: list[str] = []
         self.srdf: Srdf | None = read_srdf(profile.srdf) if profile.srdf else None
+        # what SRDF groups and group states name that the URDF lacks: (kind, name) -> names
+        self._missing: dict[tuple[str, str], list[str]] = {}
+        self._profile_groups = set(profile.groups)
         if profile.groups:  # groups written in the profile add to (or replace) the SRDF's
             if self.srdf is None:
                 self.srdf = Srdf(path=profile.path, robot_name=profile.name)
             self.srdf.groups.update(profile.groups)
+        self.profile = profile = self._base_from_srdf(profile)
         full, full_collision = self._build_full_model()
         self._full_joint_names = [str(n) for n in full.names]
         postures_full = self._gather_postures(full)
@@ -154,17 +177,42 @@ class Robot:
         self.coordinate_names = self._coordinate_names()
         self._add_profile_frames()
         self.groups = self._resolve_groups()
+        for name in profile.groups:  # the profile's own groups are whole, or an error
+            self._require_whole(name, f"groups.{name}")
         self.hands = {side: self._hand(spec) for side, spec in profile.hands.items()}
         self._add_role_groups()
         self.head = self._head()
         self.postures = self._postures(postures_full)
         self.q_rest = self.configuration(*profile.rest) if profile.rest else self.q_neutral
         self._setup_collision_pairs()
+        self._warn_missing()
+        self._warn_no_disabled_pairs()
 
     # ---------------------------------------------------------------------------------------
     # construction
+    def _base_from_srdf(self, profile: Profile) -> Profile:
+        """The profile, with its base type from the SRDF's virtual joint if it writes none."""
+        if self.srdf is None or not self.srdf.virtual_joints:
+            return profile
+        joint = self.srdf.virtual_joints[0]
+        where = f"{self.srdf.path}: virtual joint '{joint.name}' ({joint.type})"
+        reading = "fixed" if joint.type == "fixed" else "planar"
+        if profile.base.type_given:
+            if profile.base.type != reading:
+                self.warnings.append(f"{where}: the profile's base type "
+                                     f"'{profile.base.type}' is used instead")
+            return profile
+        if joint.type == "floating":
+            self.warnings.append(
+                f"{where}: read as a planar base (x, y and yaw on the floor, walking "
+                "abstracted), as taskmatrix's base is planar or fixed; write base.type in "
+                "the profile to choose")
+        return dataclasses.replace(profile, base=dataclasses.replace(profile.base,
+                                                                      type=reading))
+
     def _build_full_model(self) -> tuple[pin.Model, pin.GeometryModel]:
         urdf = self.profile.urdf
+        read_urdf(urdf)  # a clear line for what Pinocchio's parser would only call invalid
         try:
             with pinocchio_quiet():
                 if self.profile.base.type == "planar":
@@ -186,21 +234,31 @@ class Robot:
     def _fail(self, field: str, message: str) -> RobotDescriptionError:
         return RobotDescriptionError(message, file=self.profile.path, field=field)
 
+    def _no_frame(self, field: str, name: str, model: pin.Model | None = None
+                  ) -> RobotDescriptionError:
+        """A profile field names a frame the URDF lacks: say so, with the nearest names."""
+        frames = [str(f.name) for f in (model or self.model).frames]
+        close = difflib.get_close_matches(name, frames, n=3)
+        hint = (f"did you mean {' or '.join(repr(c) for c in close)}?" if close else
+                "name a link or a frame of the URDF")
+        return self._fail(field, f"frame '{name}' is not in the URDF ({self.profile.urdf}); "
+                                 f"{hint}")
+
     def _gather_postures(self, full: pin.Model) -> dict[str, dict[str, float]]:
         """Named postures over the full model's joints: SRDF states, then the profile's."""
         out: dict[str, dict[str, float]] = {}
         names = set(self._full_joint_names)
         if self.srdf is not None:
+            virtual = self.srdf.virtual_joint_names
             for state in self.srdf.states.values():
                 values: dict[str, float] = {}
                 for joint, vals in state.values.items():
                     if joint not in names:
                         # SRDFs in the wild name joints their URDF lacks (Romeo's names toe
-                        # joints), and a free-flyer root pose is not used: note, go on.
-                        if len(vals) != 7:
-                            self.warnings.append(
-                                f"{self.srdf.path}: group state '{state.name}' names joint "
-                                f"'{joint}', which the URDF lacks; ignored")
+                        # joints, Baxter's a prefix), and a root pose (the virtual joint's,
+                        # or a free flyer's 7 values) is not used: noted, left out.
+                        if joint not in virtual and len(vals) != 7:
+                            self._note_missing("group state", state.name, joint)
                         continue
                     if len(vals) == 1:
                         values[joint] = vals[0]
@@ -237,19 +295,21 @@ class Robot:
         g = self.srdf.groups[group]
         names: list[str] = []
         model_names = [str(n) for n in model.names]
+        virtual = self.srdf.virtual_joint_names
         for j in g.joints:
-            if model.existJointName(j):
+            if j in virtual:  # the base: the planar base's joint, nothing on a fixed base
+                if model.existJointName(BASE_JOINT):
+                    names.append(BASE_JOINT)
+            elif model.existJointName(j):
                 names.append(j)
             elif not model.existFrame(j):  # fixed joints are frames in Pinocchio
-                raise RobotDescriptionError(
-                    f"group '{group}' names joint '{j}', which the URDF lacks",
-                    file=self.srdf.path, field=f"group[{group}]")
+                self._note_missing("group", group, j)
         for base_link, tip_link in g.chains:
-            for link in (base_link, tip_link):
-                if not model.existFrame(link):
-                    raise RobotDescriptionError(
-                        f"group '{group}' names link '{link}', which the URDF lacks",
-                        file=self.srdf.path, field=f"group[{group}]")
+            missing = [link for link in (base_link, tip_link) if not model.existFrame(link)]
+            for link in missing:
+                self._note_missing("group", group, link)
+            if missing:
+                continue
             base_joint = model.frames[model.getFrameId(base_link)].parentJoint
             j = model.frames[model.getFrameId(tip_link)].parentJoint
             chain = []
@@ -262,6 +322,87 @@ class Robot:
         order = {n: i for i, n in enumerate(model_names)}
         return sorted(set(names), key=lambda n: order[n])
 
+    def _note_missing(self, kind: str, name: str, joint: str) -> None:
+        names = self._missing.setdefault((kind, name), [])
+        if joint not in names:
+            names.append(joint)
+
+    def _group_closure(self, group: str) -> list[str]:
+        """``group`` and the groups it contains, each once."""
+        out: list[str] = []
+        todo = [group]
+        while todo:
+            g = todo.pop()
+            if g in out or self.srdf is None or g not in self.srdf.groups:
+                continue
+            out.append(g)
+            todo.extend(self.srdf.groups[g].subgroups)
+        return out
+
+    def _missing_fix(self, names: Sequence[str]) -> str:
+        """How to mend names the URDF lacks: drop a prefix they share, or drop them."""
+        known = {n for n in self._full_joint_names[1:] if n != BASE_JOINT}
+        prefixes = {next((n[:i] for i in range(1, len(n)) if n[i:] in known), None)
+                    for n in names}
+        if len(prefixes) == 1 and None not in prefixes:
+            return (f"the URDF names them without the prefix '{prefixes.pop()}': remove it "
+                    "from the SRDF, or write the groups in the profile's 'groups'")
+        return ("remove them from the SRDF (it may be for another model of the robot), or "
+                "write the groups and postures needed in the profile's 'groups' and 'postures'")
+
+    def _require_whole(self, group: str, field: str) -> None:
+        """A group the profile uses must not name joints or links the URDF lacks."""
+        for g in self._group_closure(group):
+            missing = self._missing.get(("group", g), [])
+            if not missing:
+                continue
+            if g in self._profile_groups:
+                raise self._fail(f"groups.{g}", f"names {', '.join(missing)}, which the URDF "
+                                 "lacks; write the URDF's joint and link names")
+            assert self.srdf is not None
+            raise RobotDescriptionError(
+                f"group '{g}' names {', '.join(missing)}, which the URDF lacks, and the "
+                f"profile's {field} uses it; {self._missing_fix(missing)}",
+                file=self.srdf.path, field=f"group[{g}]")
+
+    def _warn_missing(self) -> None:
+        """One warning for all the names the SRDF's groups and states have and the URDF lacks."""
+        if not self._missing or self.srdf is None:
+            return
+        by_names: dict[tuple[str, ...], list[str]] = {}
+        for (kind, name), joints in self._missing.items():
+            if kind == "group" and name in self._profile_groups:
+                continue
+            by_names.setdefault(tuple(joints), []).append(f"{kind} '{name}'")
+        if not by_names:
+            return
+        parts = [f"{' and '.join(owners)} name{'s' if len(owners) == 1 else ''} "
+                 f"{', '.join(names)}" for names, owners in by_names.items()]
+        every = [n for names in by_names for n in names]
+        self.warnings.append(
+            f"{self.srdf.path}: {'; '.join(parts)}, which the URDF lacks: left out. "
+            f"To fix: {self._missing_fix(list(dict.fromkeys(every)))}")
+
+    def _warn_no_disabled_pairs(self) -> None:
+        """A warning, with the command that computes them, when no pair is disabled."""
+        profile = self.profile
+        if profile.srdf is not None and self.srdf is not None and self.srdf.disabled_pairs:
+            return
+        here = Path(profile.path).parent
+        dirs = " ".join(f"--package-dir {d}" for d in dict.fromkeys(profile.package_dirs))
+        if profile.srdf is None:
+            what, extend = "the profile names no SRDF", ""
+            out = here / f"{Path(profile.path).stem}.srdf"
+        else:
+            what, extend = f"{profile.srdf} has no disabled collision pairs", \
+                f" --extend {profile.srdf}"
+            out = here / f"{Path(profile.srdf).stem}_collisions.srdf"
+        self.warnings.append(
+            f"{what}: every pair of links is checked for collision, touching neighbours "
+            f"too. Compute the pairs to disable: python -m taskmatrix.robot.srdf_gen "
+            f"{profile.urdf} {dirs}{extend} --samples 100000 -o {out} and name that file in "
+            f"the profile's 'srdf'")
+
     def _locked_joints(self, full: pin.Model, postures: dict[str, dict[str, float]]
                        ) -> tuple[list[int], np.ndarray]:
         spec = self.profile.base
@@ -272,6 +413,7 @@ class Robot:
                 locked.add(entry)
             else:
                 locked.update(self._group_joint_names(full, entry, "base.locked"))
+                self._require_whole(entry, "base.locked")
         for joint in self.profile.locked_joints:
             if not full.existJointName(joint):
                 raise self._fail(f"locked_joints.{joint}", f"joint '{joint}' is not in the URDF")
@@ -317,7 +459,7 @@ class Robot:
         zs = []
         for sole in spec.soles:
             if not full.existFrame(sole):
-                raise self._fail("base.soles", f"frame '{sole}' is not in the URDF")
+                raise self._no_frame("base.soles", sole, full)
             zs.append(float(data.oMf[full.getFrameId(sole)].translation[2]))
         return -min(zs)
 
@@ -327,6 +469,12 @@ class Robot:
             jm = self.model.joints[j]
             if name == BASE_JOINT:
                 continue
+            if jm.nq == 2 and jm.nv == 1:
+                raise self._fail(
+                    "locked_joints",
+                    f"joint '{name}' of the URDF is continuous (a revolute joint without "
+                    "limits): taskmatrix does not support continuous joints yet; lock it in "
+                    "'locked_joints' (as TIAGo's wheels are) or give it limits in the URDF")
             if jm.nq != 1 or jm.nv != 1:
                 raise self._fail(
                     "locked_joints",
@@ -390,10 +538,10 @@ class Robot:
         for field, spec in specs:
             if spec.parent is None:
                 if not self.model.existFrame(spec.name):
-                    raise self._fail(field, f"frame '{spec.name}' is not in the URDF")
+                    raise self._no_frame(field, spec.name)
                 continue
             if not self.model.existFrame(spec.parent):
-                raise self._fail(f"{field}.parent", f"frame '{spec.parent}' is not in the URDF")
+                raise self._no_frame(f"{field}.parent", spec.parent)
             if self.model.existFrame(spec.name):
                 raise self._fail(f"{field}.name", f"frame '{spec.name}' already exists")
             parent_id = self.model.getFrameId(spec.parent)
@@ -448,6 +596,7 @@ class Robot:
 
     def _hand(self, spec: HandSpec) -> Hand:
         field = f"hands.{spec.side}"
+        self._require_whole(spec.arm, f"{field}.arm")
         if spec.arm not in self.groups:
             raise self._fail(f"{field}.arm", f"no group '{spec.arm}' with driven joints; known: "
                              f"{', '.join(sorted(self.groups))}")
@@ -477,6 +626,8 @@ class Robot:
         ``<side>_fingers``.
         """
         torso = self.profile.torso
+        if torso is not None:
+            self._require_whole(torso, "torso")
         if torso is not None and torso not in self.groups:
             raise self._fail("torso", f"no group '{torso}' with driven joints; known: "
                              f"{', '.join(sorted(self.groups))}")
@@ -489,6 +640,7 @@ class Robot:
         spec = self.profile.head
         if spec is None:
             return None
+        self._require_whole(spec.group, "head.group")
         if spec.group not in self.groups:
             raise self._fail("head.group", f"no group '{spec.group}' with driven joints; known: "
                              f"{', '.join(sorted(self.groups))}")
@@ -502,6 +654,10 @@ class Robot:
             if kept:
                 out[name] = kept
         for name in self.profile.rest:
+            if name in full_postures and name not in out:
+                raise self._fail("rest", f"posture '{name}' sets only joints the base holds "
+                                 "still (base.locked, locked_joints): they are at it already; "
+                                 "leave it out of 'rest'")
             if name not in out:
                 raise self._fail("rest", f"no posture '{name}'; known: {', '.join(sorted(out))}")
         return out

@@ -86,9 +86,13 @@ class BaseSpec:
 
     ``locked`` names groups or joints held at the ``standing`` posture (a humanoid's legs),
     ``soles`` the frames put on the floor, ``xy_limit`` the base's reach in metres.
+    ``type_given`` is False when the profile does not write ``type``: the SRDF's
+    ``virtual_joint`` then decides (planar or floating: ``planar``; fixed: ``fixed``), and
+    without one the base is ``planar``.
     """
 
     type: str = "planar"
+    type_given: bool = False
     locked: tuple[str, ...] = ()
     standing: str | None = None
     soles: tuple[str, ...] = ()
@@ -209,7 +213,9 @@ def _hand(side: str, node: Node) -> HandSpec:
         if fingers[-1].open == fingers[-1].closed:
             raise s["closed"].fail("open and closed values are the same")
     if not fingers:
-        raise node.child("fingers").fail("a hand needs at least one finger joint")
+        raise node.child("fingers").fail(
+            "a hand needs at least one finger joint: taskmatrix does not support a hand "
+            "without fingers yet (grasping opens and closes them)")
     return HandSpec(
         side=side,
         arm=node.child("arm").str(),
@@ -244,6 +250,7 @@ def load_profile(path: str | Path, *, extra_package_dirs: list[str] | None = Non
             raise b["type"].fail(f"unknown base type '{btype}'; known: {', '.join(BASE_TYPES)}")
         base = BaseSpec(
             type=btype,
+            type_given="type" in b,
             locked=tuple(b["locked"].strs()) if "locked" in b else (),
             standing=b["standing"].str() if "standing" in b else None,
             soles=tuple(b["soles"].strs()) if "soles" in b else (),

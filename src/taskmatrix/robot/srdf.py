@@ -3,6 +3,11 @@
 Pinocchio reads an SRDF's reference configurations and disabled pairs but not its groups, so
 taskmatrix reads the whole file itself. A group is kept as the SRDF writes it (joints, chains
 and sub-groups); :mod:`taskmatrix.robot.model` resolves it against the kinematic tree.
+
+SRDFs written by MoveIt's setup assistant also name a ``virtual_joint``: the joint between the
+robot's root link and the world (``world_joint`` of type ``planar`` on a mobile base,
+``floating`` on a humanoid, ``fixed`` on an arm bolted down). It is not in the URDF; groups and
+group states may name it. :mod:`taskmatrix.robot.model` reads it as the base description.
 """
 
 from __future__ import annotations
@@ -34,6 +39,19 @@ class SrdfState:
     values: dict[str, tuple[float, ...]]
 
 
+VIRTUAL_JOINT_TYPES = ("planar", "floating", "fixed")
+
+
+@dataclass(frozen=True)
+class SrdfVirtualJoint:
+    """A ``virtual_joint``: how the robot's ``child_link`` moves in ``parent_frame``."""
+
+    name: str
+    type: str  # one of VIRTUAL_JOINT_TYPES
+    parent_frame: str
+    child_link: str
+
+
 @dataclass
 class Srdf:
     """The content of an SRDF file."""
@@ -44,6 +62,12 @@ class Srdf:
     states: dict[str, SrdfState] = field(default_factory=dict)
     disabled_pairs: list[tuple[str, str, str]] = field(default_factory=list)
     passive_joints: list[str] = field(default_factory=list)
+    virtual_joints: list[SrdfVirtualJoint] = field(default_factory=list)
+
+    @property
+    def virtual_joint_names(self) -> set[str]:
+        """Names of the virtual joints (joints the URDF does not have)."""
+        return {v.name for v in self.virtual_joints}
 
 
 def _attr(elem: ET.Element, name: str, path: str) -> str:
@@ -98,4 +122,13 @@ def read_srdf(path: str | Path) -> Srdf:
             (_attr(d, "link1", p), _attr(d, "link2", p), d.get("reason", ""))
         )
     srdf.passive_joints = [_attr(j, "name", p) for j in root.findall("passive_joint")]
+    for v in root.findall("virtual_joint"):
+        name, vtype = _attr(v, "name", p), _attr(v, "type", p)
+        if vtype not in VIRTUAL_JOINT_TYPES:
+            raise RobotDescriptionError(
+                f"virtual joint '{name}' has type '{vtype}'; an SRDF virtual joint is "
+                f"{', '.join(VIRTUAL_JOINT_TYPES)}", file=p, field=f"virtual_joint[{name}]")
+        srdf.virtual_joints.append(SrdfVirtualJoint(
+            name=name, type=vtype, parent_frame=v.get("parent_frame", ""),
+            child_link=_attr(v, "child_link", p)))
     return srdf
