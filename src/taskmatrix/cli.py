@@ -59,6 +59,37 @@ def cmd_robots(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_port(args: argparse.Namespace) -> int:
+    """Draft a robot profile from a URDF (and an SRDF), saying what it guessed and what to check.
+
+    The guesses go to stderr, one a line (``--json``: all in one object on stdout). Exit 0
+    once the draft is written, even when it does not load yet (the last line says why); 2 on
+    bad input, with nothing written.
+    """
+    from taskmatrix.robot.port import port
+
+    result = port(args.urdf, args.output, srdf=args.srdf, package_dirs=args.package_dir,
+                  name=args.name, samples=args.samples, seed=args.seed, force=args.force)
+    if args.json:
+        sys.stdout.write(json.dumps(result.to_dict()) + "\n")
+        return EXIT_OK
+    for guess in result.guesses:
+        sys.stderr.write(f"taskmatrix port: guess: {guess.line()}\n")
+    for warning in result.warnings:
+        sys.stderr.write(f"taskmatrix port: warning: {warning}\n")
+    if result.rest_collisions:
+        pairs = ", ".join(f"{a}/{b}" for a, b in result.rest_collisions)
+        sys.stderr.write(f"taskmatrix port: check: the rest posture is in self-collision: "
+                         f"{pairs}\n")
+    wrote = f"wrote {result.profile}" + (f" and {result.srdf}" if result.srdf_written else "")
+    if result.loads:
+        sys.stdout.write(f"{wrote}; it loads (taskmatrix check {result.profile})\n")
+    else:
+        sys.stdout.write(f"{wrote}; it does not load yet\n")
+        sys.stderr.write(f"taskmatrix port: the draft does not load yet: {result.error}\n")
+    return EXIT_OK
+
+
 def _check_one(path: Path) -> tuple[str, str]:
     """Validate one file by its kind; return (kind, summary). Raises InputError."""
     from taskmatrix.errors import SceneError
@@ -71,6 +102,8 @@ def _check_one(path: Path) -> tuple[str, str]:
         from taskmatrix.robot.profile import load_profile
 
         robot = Robot(load_profile(path))
+        for warning in robot.warnings:
+            sys.stderr.write(f"taskmatrix check: warning: {warning}\n")
         return "robot profile", f"{robot.name}: {robot.nq} dof, hands {', '.join(robot.hands)}"
     if keys & {"machine", "sequence", "task"}:
         from taskmatrix.mdm import check_behaviour
@@ -322,6 +355,23 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("robots", help="list the bundled robots")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_robots)
+
+    p = sub.add_parser("port", help="draft a robot profile from a URDF (and an SRDF)")
+    p.add_argument("urdf", metavar="URDF", help="the robot's URDF file")
+    p.add_argument("--srdf", metavar="FILE", help="its SRDF (MoveIt's, as it is); without "
+                   "one, or if it disables no collision pairs, one is computed")
+    p.add_argument("-o", "--output", required=True, metavar="PROFILE",
+                   help="the profile to write (.yaml); a computed SRDF goes next to it")
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
+                   help="directory that package:// mesh paths are resolved against "
+                        "(repeatable)")
+    p.add_argument("--name", help="the robot's name (default: the URDF's)")
+    p.add_argument("--samples", type=int, default=10000,
+                   help="random configurations to find the collision pairs to disable")
+    p.add_argument("--seed", type=int, default=0, help="random seed of those samples")
+    p.add_argument("--force", action="store_true", help="replace files that exist")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_port)
 
     p = sub.add_parser("check", help="validate scene files and robot profiles")
     p.add_argument("files", nargs="+", metavar="FILE")

@@ -237,10 +237,10 @@ class Robot:
     def _no_frame(self, field: str, name: str, model: pin.Model | None = None
                   ) -> RobotDescriptionError:
         """A profile field names a frame the URDF lacks: say so, with the nearest names."""
-        frames = [str(f.name) for f in (model or self.model).frames]
-        close = difflib.get_close_matches(name, frames, n=3)
-        hint = (f"did you mean {' or '.join(repr(c) for c in close)}?" if close else
-                "name a link or a frame of the URDF")
+        frames = [str(f.name) for f in (model or self.model).frames
+                  if f.type in (pin.FrameType.BODY, pin.FrameType.OP_FRAME)]
+        close = difflib.get_close_matches(name, frames, n=1)
+        hint = f"did you mean '{close[0]}'?" if close else "name a link or a frame of the URDF"
         return self._fail(field, f"frame '{name}' is not in the URDF ({self.profile.urdf}); "
                                  f"{hint}")
 
