@@ -623,6 +623,9 @@ class _Drafter:
         self.guesses: list[Guess] = []
         self.sets = _srdf_joint_sets(srdf, mdl)
         self.groups: dict[str, list[str]] = {}  # groups the profile writes
+        self.postures: dict[str, dict[str, float]] = {}  # postures the profile writes
+        self.locked: dict[str, float] = {}  # locked_joints
+        self.standing_only_legs = True  # the standing posture moves the legs only
         self.comments: dict[str, list[str]] = {}
 
     def say(self, field_: str, value: str, why: str, check: str = "") -> None:
@@ -676,9 +679,12 @@ class _Drafter:
         out["torso"] = torso
         out["base"] = self.base(legs, wheels)
         out["head"] = self.head(head, torso, torso_joints)
+        if out["head"] is None:
+            self.say("front", f"+x of {mdl.urdf.root}", "the URDF convention (REP 103); no "
+                     "camera tells otherwise", "which way the robot faces")
         out["hands"] = self.hands(arms, torso_joints)
         for limb in others:
-            self.say("(not used)", mdl.names[limb.leaf],
+            self.say("unused", mdl.names[limb.leaf],
                      "a chain that is no arm, leg, wheel or head: it stays at zero", "")
         return out
 
@@ -709,7 +715,6 @@ class _Drafter:
             self.say("base.type", "fixed", f"no legs, no wheels, root link "
                      f"'{mdl.urdf.root}': the robot stands where it is put",
                      "planar if it moves about")
-        self.locked: dict[str, float] = {}
         for w in wheels:
             self.locked[mdl.names[w.leaf]] = 0.0
         if wheels:
@@ -763,7 +768,7 @@ class _Drafter:
         for name in sorted(leg_names, key=lambda n: m.getJointId(n)):
             iq = m.idx_qs[m.getJointId(name)]
             posture[name] = float(self.mdl.q0[iq])
-        self.postures = {"stand": posture}
+        self.postures["stand"] = posture
         self.say("base.standing", "stand", "the legs straight, at zero (clamped into their "
                  "limits): no SRDF posture sets them", "a standing posture of your robot "
                  "(knees slightly bent?) in postures.stand")
@@ -836,10 +841,11 @@ class _Drafter:
                      "the horizon at the neutral posture")
         self.say("head.view_frame", name, why)
         self.say("head.view_axis", _vec(axis), axis_why, check)
-        self.say("front", "+x of " + mdl.urdf.root, "the URDF convention (REP 103); the "
-                 "view axis points " + ("forward" if float(front @ world) > 0.5 else
-                                        "elsewhere"),
-                 "" if float(front @ world) > 0.5 else "which way the robot faces")
+        ahead = float(front @ world) > 0.5
+        self.say("front", f"+x of {mdl.urdf.root}", "the URDF convention (REP 103); the view "
+                 "axis " + ("points that way" if ahead else "does not: the camera looks "
+                            f"along {_vec(np.round(world, 2))} of the root"),
+                 "" if ahead else "which way the robot faces (placements' yaw)")
         return {"group": group, "view_frame": name, "view_axis": axis}
 
     def hands(self, arms: list[_Limb], torso_joints: list[int]) -> dict[str, Any]:
@@ -857,7 +863,7 @@ class _Drafter:
             ordered = sorted(arms, key=lambda a: ys[id(a)], reverse=True)
             if len(arms) > 2:
                 for extra in ordered[1:-1]:
-                    self.say("(not used)", mdl.names[extra.leaf], "a third arm: taskmatrix "
+                    self.say("unused", mdl.names[extra.leaf], "a third arm: taskmatrix "
                              "has a left and a right hand", "")
             sides = [("left", ordered[0]), ("right", ordered[-1])]
             self.say("hands", "left, right", f"two arms, wrists at y = {ys[id(ordered[0])]:+.2f}"
@@ -910,7 +916,8 @@ class _Drafter:
                                for j in hand.fingers}
             self.say(f"{f}.fingers", f"{len(hand.fingers)} joints under {hand.link}",
                      "open at the limit where the fingers spread more, closed at the other"
-                     + (f"; {len(mimic)} mimic joints listed as independent" if mimic else ""),
+                     + (f"; {len(mimic)} mimic joint{'s' if len(mimic) > 1 else ''} listed "
+                        "as independent" if mimic else ""),
                      "open and closed (look at the hand at hands_open and hands_closed)")
         mdl.update(mdl.q0)
         spec["grasp_frame"], frame_id = self.grasp_frame(side, arm, hand, link, point)
@@ -966,7 +973,7 @@ def _rest(drafter: _Drafter, profile: dict[str, Any], locked_names: set[str]) ->
     rest: list[str] = []
     base = profile["base"]
     srdf = drafter.srdf
-    if base.get("standing") and not getattr(drafter, "standing_only_legs", True):
+    if base.get("standing") and not drafter.standing_only_legs:
         rest.append(base["standing"])
     if srdf is not None:
         m = drafter.mdl.model
@@ -1008,12 +1015,12 @@ def _profile_text(name: str, urdf_text: str, srdf_text: str | None, package_dirs
         lines.append(f"  standing: {_s(base['standing'])}")
     if "soles" in base:
         lines.append(f"  soles: {_strs(base['soles'])}")
+    comments("front")
     if content["torso"]:
         comments("torso")
         lines.append(f"torso: {_s(content['torso'])}")
     if content["head"]:
         comments("head")
-        comments("front")
         h = content["head"]
         lines += ["head:", f"  group: {_s(h['group'])}", f"  view_frame: {_s(h['view_frame'])}",
                   f"  view_axis: {_vec(h['view_axis'])}"]
@@ -1039,10 +1046,9 @@ def _profile_text(name: str, urdf_text: str, srdf_text: str | None, package_dirs
                 lines.append(f"      {_s(joint)}: {{open: {_n(o)}, closed: {_n(c)}}}")
         else:
             lines.append("    fingers: {}")
-    postures = getattr(drafter, "postures", {})
-    if postures:
+    if drafter.postures:
         lines.append("postures:")
-        for pname, values in postures.items():
+        for pname, values in drafter.postures.items():
             lines.append(f"  {_s(pname)}:")
             for joint, v in values.items():
                 lines.append(f"    {_s(joint)}: {_n(v)}")
