@@ -475,3 +475,28 @@ def test_port_leaves_nothing_half_written_when_writing_fails(capsys, tmp_path: P
     assert len(err.strip().splitlines()) == 1 and f"{out}: cannot be written" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["panda.yaml"]  # the directory only
     assert list(out.iterdir()) == []
+
+
+def test_port_finds_the_meshes_package_above_the_urdf_or_says_which_is_missing(
+        capsys, tmp_path: Path):
+    # a user's description package: my_panda/{urdf,meshes}, meshes named package://my_panda/
+    package = tmp_path / "ws" / "my_panda"
+    (package / "urdf").mkdir(parents=True)
+    (package / "meshes").symlink_to(PANDA_URDF.parent.parent / "meshes")
+    urdf = package / "urdf" / "panda.urdf"
+    urdf.write_text(PANDA_URDF.read_text().replace(
+        "package://example-robot-data/robots/panda_description/", "package://my_panda/"))
+    out = tmp_path / "panda.yaml"
+    code, result, _ = port(capsys, urdf, out, "--srdf", str(PANDA_SRDF))
+    assert code == 0 and result["check"]["ok"], result["check"]["error"]
+    assert read(out)["package_dirs"] == ["ws"]  # relative to the profile
+    assert read(out)["urdf"] == "ws/my_panda/urdf/panda.urdf"
+    # elsewhere, without the package: one line naming it and the option
+    lone = tmp_path / "lone.urdf"
+    lone.write_text(urdf.read_text())
+    code = main(["port", str(lone), "-o", str(tmp_path / "lone.yaml")])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert "package://my_panda/, which is in none of the package directories; give the " \
+        "directory that holds the folder 'my_panda' with --package-dir" in err
+    assert not (tmp_path / "lone.yaml").exists()
