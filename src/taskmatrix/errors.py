@@ -7,10 +7,19 @@ line can print it as a one-line reason and exit with code 2.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import ClassVar
+
+from taskmatrix.failures import FailureKind
 
 
 class TaskMatrixError(Exception):
-    """Root of every error raised by taskmatrix."""
+    """Root of every error raised by taskmatrix.
+
+    ``failure_kind`` is the kind of the failure of a task whose hook this error escapes (see
+    :meth:`taskmatrix.tasks.base.TaskProgram.start`): ``internal`` unless a subclass says.
+    """
+
+    failure_kind: ClassVar[FailureKind] = FailureKind.INTERNAL
 
 
 class InputError(TaskMatrixError):
@@ -22,6 +31,8 @@ class InputError(TaskMatrixError):
         line: 1-based line in ``file``, if known.
         field: dotted path of the field at fault (``objects[2].shape.size``), if any.
     """
+
+    failure_kind: ClassVar[FailureKind] = FailureKind.BAD_INPUT
 
     def __init__(
         self,
@@ -70,3 +81,5 @@ class PlanningError(TaskMatrixError):
 
 class GraspError(TaskMatrixError):
     """A grasp request that cannot be posed (object not graspable, unknown hand)."""
+
+    failure_kind: ClassVar[FailureKind] = FailureKind.NO_GRASP

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from taskmatrix.failures import FailureKind
 from taskmatrix.world.pose import FloatArray, Pose
 
 
@@ -71,6 +72,15 @@ class FingerClosure:
     def links_in_contact(self) -> tuple[str, ...]:
         """The hand's links touching the grasped object (not obstacles), in hand order."""
         return tuple(dict.fromkeys(link for link, body in self.contacts if body == self.object))
+
+    @property
+    def kind(self) -> FailureKind:
+        """The kind of failure a closing that does not hold is: ``no-grasp`` (a closing that
+        holds is none: a ValueError).
+        """
+        if self.grasped:
+            raise ValueError(f"the closing of the {self.side} hand on {self.object} holds it")
+        return FailureKind.NO_GRASP
 
 
 @dataclass(frozen=True)

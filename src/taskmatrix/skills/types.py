@@ -10,6 +10,7 @@ from enum import StrEnum
 
 import numpy as np
 
+from taskmatrix.failures import FailureKind
 from taskmatrix.world.pose import FloatArray, Pose
 
 
@@ -20,6 +21,11 @@ class IKStatus(StrEnum):
     NOT_CONVERGED = "not-converged"  # no restart reached the tolerance
     OUT_OF_REACH = "out-of-reach"  # the target is farther than the chain can reach
     IN_COLLISION = "in-collision"  # solutions were found but all were in collision
+
+    @property
+    def kind(self) -> FailureKind:
+        """The kind of failure this status is (``SOLVED`` is none: a ValueError)."""
+        return _failure_kind(self, _IK_KINDS)
 
 
 @dataclass(frozen=True)
@@ -110,6 +116,26 @@ class PlanStatus(StrEnum):
     GOAL_IN_COLLISION = "goal-in-collision"
     NO_IK_SOLUTION = "no-ik-solution"
     TIMEOUT = "time-budget-exhausted"
+
+    @property
+    def kind(self) -> FailureKind:
+        """The kind of failure this status is (``SOLVED`` is none: a ValueError)."""
+        return _failure_kind(self, _PLAN_KINDS)
+
+
+_IK_KINDS = {IKStatus.NOT_CONVERGED: FailureKind.UNREACHABLE,
+             IKStatus.OUT_OF_REACH: FailureKind.UNREACHABLE,
+             IKStatus.IN_COLLISION: FailureKind.COLLISION}
+_PLAN_KINDS = {PlanStatus.START_IN_COLLISION: FailureKind.COLLISION,
+               PlanStatus.GOAL_IN_COLLISION: FailureKind.COLLISION,
+               PlanStatus.NO_IK_SOLUTION: FailureKind.UNREACHABLE,
+               PlanStatus.TIMEOUT: FailureKind.TIMEOUT}
+
+
+def _failure_kind(status: StrEnum, kinds: dict) -> FailureKind:
+    if status not in kinds:
+        raise ValueError(f"status '{status}' is not a failure")
+    return kinds[status]
 
 
 @dataclass(frozen=True)
