@@ -1,5 +1,6 @@
 """A handmade world for tick-by-tick tests: a five-coordinate body, no robot model, and
-``count``, a program that completes after N ticks (or fails at step K) and records its hooks.
+``count``, a program that completes after N ticks (or fails at step K, with a kind of failure)
+and records its hooks.
 """
 
 from __future__ import annotations
@@ -8,6 +9,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from taskmatrix.failures import FailureKind
 from taskmatrix.runtime.executor import Executor
 from taskmatrix.skills.body import Body
 from taskmatrix.tasks import Done, Fail, Parameter, TaskProgram
@@ -23,6 +25,8 @@ class Count(TaskProgram):
         "claims": Parameter((list,), default=[], help="resources"),
         "plans": Parameter((bool,), default=False, help="send planning-started"),
         "fail_at": Parameter((int,), default=-1, help="fail at this step"),
+        "fail_kind": Parameter((str,), default="internal", choices=tuple(FailureKind),
+                               help="the kind of that failure"),
     }
 
     def __init__(self, name=None, **params):
@@ -43,7 +47,7 @@ class Count(TaskProgram):
         self.steps += 1
         self.calls.append(f"step@{ctx.time:.2f}")
         if self.steps == self.params["fail_at"]:
-            return Fail(f"it failed at step {self.steps}")
+            return Fail(self.params["fail_kind"], f"it failed at step {self.steps}")
         if self.params["ticks"] is not None and self.steps >= self.params["ticks"]:
             return Done({"steps": self.steps})
         return None

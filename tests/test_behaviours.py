@@ -212,7 +212,7 @@ def test_a_disturbed_grasp_is_caught_and_the_other_hand_takes_over(tmp_path):
     status = {t["name"]: t["status"] for t in payload["tasks"]}
     assert status["catch_the_ball/grasp"] == "task-failed"
     failed = next(t for t in payload["tasks"] if t["name"] == "catch_the_ball/grasp")
-    assert "ball moved" in failed["reason"]
+    assert "ball moved" in failed["reason"] and failed["kind"] == "lost-object"
     assert status["catch_the_ball/grasp_other"] == "task-complete"
     assert payload["status"] == "complete" and payload["world"]["held"] == {"right": "ball"}
     rolled = payload["world"]["objects"]["ball"]
@@ -254,11 +254,18 @@ def test_an_uncaught_failure_exits_1_naming_the_state_and_reason(tmp_path):
     out = taskmatrix("run", str(behaviour), "--robot", "talos", "--scene", "living_room",
                      "--json")
     assert out.returncode == 1
-    assert "drop/let_go failed: no hand holds ball" in out.stderr
+    assert "drop/let_go failed [lost-object]: no hand holds ball" in out.stderr
     payload = json.loads(out.stdout)
     assert payload["status"] == "failed"
     assert payload["failed"] == {"state": "drop/let_go", "reason": "no hand holds ball",
+                                 "kind": "lost-object",
                                  "causes": ["drop/let_go: no hand holds ball"]}
+    tasks = {t["name"]: (t["status"], t["kind"]) for t in payload["tasks"]}
+    assert tasks == {"drop": ("task-failed", "lost-object"),
+                     "drop/let_go": ("task-failed", "lost-object"),
+                     "drop/look": ("force-quit", None)}
+    failures = [m for m in payload["messages"] if m["kind"] == "task-failed"]
+    assert [m["failure_kind"] for m in failures] == ["lost-object", "lost-object"]
     kinds = [(m["kind"], m["source"]) for m in payload["messages"]]
     assert ("force-quit", "drop/look") in kinds, "the running state was stopped"
 

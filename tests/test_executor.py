@@ -17,7 +17,8 @@ import pytest
 
 from handmade import Count, kinds, make_executor
 from taskmatrix.conditions import Condition, ConditionResult, Near
-from taskmatrix.errors import PlanningError, ProgramError
+from taskmatrix.errors import GraspError, PlanningError, ProgramError, SceneError
+from taskmatrix.failures import FailureKind
 from taskmatrix.runtime.api import World, run
 from taskmatrix.runtime.executor import Executor
 from taskmatrix.tasks import (
@@ -101,6 +102,32 @@ def test_a_failing_step_sends_task_failed_and_releases(executor):
     assert a.calls[-1] == "stop@0.02"
 
 
+def test_a_failure_carries_its_kind_to_the_message_the_timing_and_the_result(executor):
+    a = Count(name="a", fail_at=1, fail_kind="collision")
+    result = executor.run(a, max_time=1.0)
+    failed = executor.heard[-1]
+    assert failed.failure_kind is FailureKind.COLLISION and a.failure_kind == "collision"
+    assert failed.to_dict() == {"kind": "task-failed", "source": "a", "time": 0.01,
+                                "reason": "it failed at step 1", "failure_kind": "collision"}
+    assert executor.trace.timings["a"].kind is FailureKind.COLLISION
+    assert (result.status, result.kind, result.reason) == ("failed", "collision",
+                                                           "it failed at step 1")
+    done = Count(name="b", ticks=1)
+    result = executor.run(done, max_time=1.0)
+    assert result.kind is None and executor.trace.timings["b"].kind is None
+    assert "failure_kind" not in executor.heard[-1].to_dict(), "only a failure has a kind"
+
+
+def test_a_failure_needs_a_kind_of_the_vocabulary():
+    from taskmatrix.tasks import Fail
+
+    assert Fail("unreachable", "too far").kind is FailureKind.UNREACHABLE
+    with pytest.raises(TypeError):
+        Fail("too far")  # type: ignore[call-arg]
+    with pytest.raises(ValueError, match="a failure's kind is one of unreachable, collision"):
+        Fail("far away", "too far")  # type: ignore[arg-type]
+
+
 class Flag(Condition):
     """A condition read from a mutable flag."""
 
@@ -130,6 +157,7 @@ def test_incondition_fails_the_program_in_the_tick_it_turns_false(executor):
     executor.tick()
     assert kinds(executor.heard) == [("task-failed", "a", 0.05)]
     assert executor.heard[-1].reason == "incondition flag became false: the flag is down"
+    assert executor.heard[-1].failure_kind is FailureKind.PRECONDITION
     assert a.steps == 4, "on_step does not run in the tick its incondition fails"
     assert executor.claims == {}
 
@@ -151,8 +179,22 @@ def test_precondition_and_world_checks_fail_before_claiming(executor):
     assert executor.heard[0].reason.startswith("precondition near(ball, vacuum, 0.1) is false: "
                                                "ball is ")
     assert executor.heard[1].reason == "there is no object 'unicorn' in the scene"
+    assert [m.failure_kind for m in executor.heard] == ["precondition", "bad-input"]
     assert a.calls == b.calls == ["stop@0.00"], "on_start never ran"
     assert executor.claims == {}
+
+
+def test_a_world_check_may_say_its_own_kind(executor):
+    from taskmatrix.tasks import Fail
+
+    class Dropped(Count):
+        def check_world(self, ctx):
+            return Fail(FailureKind.LOST_OBJECT, "no hand holds the ball")
+
+    executor.start(Dropped(name="a"))
+    executor.start(Release(name="b", object="ball"))  # the primitive's own check
+    assert [(m.source, m.failure_kind, m.reason) for m in executor.heard] == [
+        ("a", "lost-object", "no hand holds the ball"), ("b", "lost-object", "no hand holds ball")]
 
 
 def test_second_claim_of_a_resource_fails_naming_the_holder(executor):
@@ -164,6 +206,7 @@ def test_second_claim_of_a_resource_fails_naming_the_holder(executor):
     executor.start(other)
     assert kinds(executor.heard) == [("task-failed", "second", 0.0)]
     assert executor.heard[0].reason == "resource 'head' is held by 'first' (count)"
+    assert executor.heard[0].failure_kind is FailureKind.RESOURCE
     assert second.calls == ["stop@0.00"] and first.running and other.running
     assert executor.claims == {"right_arm": first, "head": first, "base": other}
     for _ in range(3):
@@ -198,7 +241,7 @@ def test_force_quit_ends_a_running_program(executor):
 def test_run_stops_at_the_time_limit_with_force_quit(executor):
     a = Count(name="a")
     result = executor.run(a, max_time=0.1)
-    assert result.status == "timeout"
+    assert result.status == "timeout" and result.kind is FailureKind.TIMEOUT
     assert result.reason == "the run's time limit of 0.1 s was reached"
     assert kinds(result.messages) == [("force-quit", "a", 0.1)]
     assert result.simulated_time == pytest.approx(0.1)
@@ -216,7 +259,16 @@ def test_a_skills_error_fails_the_program_and_a_program_error_is_raised(executor
     a = Raises(name="a", claims=["head"])
     executor.start(a)
     assert executor.heard[-1].reason == "PlanningError: goal 0 is outside the joint limits of arm"
+    assert executor.heard[-1].failure_kind is FailureKind.INTERNAL, "a request not posed well"
     assert executor.claims == {}
+    for error, kind in ((GraspError("object 'table' cannot be grasped"), "no-grasp"),
+                        (SceneError("no object 'unicorn'"), "bad-input")):
+        class Raising(Count):
+            def on_start(self, ctx, error=error):
+                raise error
+
+        executor.start(Raising(name=kind))
+        assert executor.heard[-1].failure_kind == kind, type(error).__name__
     with pytest.raises(ProgramError, match="bad program"):
         executor.start(Broken(name="b"))
     with pytest.raises(ProgramError, match="started twice"):

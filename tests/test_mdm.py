@@ -13,6 +13,7 @@ import pytest
 
 from handmade import Count, kinds, make_executor
 from taskmatrix.errors import ProgramError
+from taskmatrix.failures import FailureKind
 from taskmatrix.mdm import MachineBuilder, load_behaviour, to_dot, to_mermaid
 from taskmatrix.mdm.machine import Machine
 from taskmatrix.tasks import PRIMITIVES
@@ -162,9 +163,20 @@ def test_an_uncaught_failure_force_quits_the_others_and_fails_with_the_cause(exe
     failed = executor.heard[-1]
     assert failed.reason == "state 'a' failed: it failed at step 2"
     assert failed.causes == ("boom/a: it failed at step 2",)
+    assert failed.failure_kind is FailureKind.INTERNAL, "count's failure's kind, passed up"
     assert m.current["b"].status is TaskStatus.QUIT
     executor.tick()
     assert len(endings(executor)) == 3, "nothing runs after the machine failed"
+
+
+def test_a_state_that_cannot_be_built_fails_the_machine_as_bad_input(executor):
+    m = (MachineBuilder("bad").param("n", "integer", required=True)
+         .state("w", "wave", times="$n").start("w").build().instantiate(n=0))
+    executor.start(m)
+    assert endings(executor) == [("task-failed", "bad", 0.0)]
+    failed = executor.heard[-1]
+    assert failed.reason == "state 'w' cannot start: wave: parameter 'times' is at least 1"
+    assert failed.failure_kind is FailureKind.BAD_INPUT
 
 
 def test_a_caught_failure_takes_the_other_path(executor):
@@ -198,7 +210,8 @@ def test_a_state_that_fails_to_start_is_heard_in_the_same_tick(executor):
 # -- rules 7, 8: nesting ---------------------------------------------------------------------------
 def inner() -> MachineBuilder:
     return (MachineBuilder("inner").param("n", "integer", required=True)
-            .state("x", "count", ticks="$n").state("y", "count", ticks=1, fail_at=1)
+            .state("x", "count", ticks="$n")
+            .state("y", "count", ticks=1, fail_at=1, fail_kind="collision")
             .start("x").on("x", "task-complete", execute="y", send="half_way"))
 
 
@@ -237,6 +250,11 @@ def test_an_uncaught_failure_passes_up_with_the_whole_cause_chain(executor):
     assert failed.reason == "state 'mid' failed: state 'y' failed: it failed at step 1"
     assert failed.causes == ("top/mid: state 'y' failed: it failed at step 1",
                              "top/mid/y: it failed at step 1")
+    by_source = {h.source: h.failure_kind for h in executor.heard if h.kind == "task-failed"}
+    assert by_source == {"top/mid/y": "collision", "top/mid": "collision", "top": "collision"}, \
+        "the kind of the primitive's failure comes up through every machine"
+    assert m.failure_kind is FailureKind.COLLISION
+    assert executor.trace.timings["top"].kind is FailureKind.COLLISION
 
 
 def test_a_machine_force_quit_from_outside_force_quits_its_states(executor):

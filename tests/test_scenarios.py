@@ -280,6 +280,7 @@ def test_grasp_whose_precondition_fails_names_graspable(robot):
     assert len(failed) == 1 and failed[0].time == 0.0
     assert failed[0].reason.startswith("precondition graspable(ball")
     assert "grasp frame is" in failed[0].reason
+    assert failed[0].failure_kind == result.kind == "precondition"
     assert not Grasping("ball")(w.state, w.skills.body)
     assert len(result.trace.times) == 1, "nothing moved"
 
@@ -322,6 +323,7 @@ def test_incondition_that_becomes_false_fails_within_one_tick(robot):
     assert failed.kind == "task-failed" and failed.source == "wait_on_table"
     assert failed.time == pytest.approx(t)
     assert failed.reason.startswith("incondition near(ball, table, 0.05) became false")
+    assert failed.failure_kind == "precondition"
     assert result.trace.times[-1] == pytest.approx(t), "it ended in that very tick"
 
 
@@ -337,6 +339,7 @@ def test_two_programs_claiming_the_same_arm(robot):
     failed = [m for m in executor.trace.messages if m.kind == "task-failed"]
     assert [m.source for m in failed] == ["second"]
     assert "held by 'first' (reach)" in failed[0].reason
+    assert failed[0].failure_kind == "resource"
     assert failed[0].time == 0.0
     assert first.running
     while first.running:
@@ -377,6 +380,7 @@ def test_position_that_ends_off_its_target_fails_and_never_reports_it_reached():
     failed = [m for m in executor.trace.messages if m.kind == "task-failed"]
     assert [m.source for m in failed] == ["place"], executor.trace.messages
     assert "cm from it, its tolerance 2.0 cm, after 2 corrections" in failed[0].reason
+    assert failed[0].failure_kind == "timeout", "its own limit of corrections ran out"
     off = np.linalg.norm(w.state.object_poses["ball"].translation - np.asarray(goal))
     assert off > 0.02
 

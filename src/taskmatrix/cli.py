@@ -178,7 +178,8 @@ class Progress:
         """A message was sent."""
         if message.kind == "planning-started":
             return
-        what = message.kind + (f": {message.reason}" if message.reason else "")
+        what = message.kind + (f" [{message.failure_kind}]" if message.failure_kind else "") \
+            + (f": {message.reason}" if message.reason else "")
         self.stream.write(f"[{message.time:7.2f} s] {'  ' * message.source.count('/')}"
                           f"{message.source} {what}\n")
 
@@ -231,7 +232,8 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
         chain = list(last[-1].causes) if last else []
         where, _, why = (chain[-1].partition(": ") if chain
                          else (program.name, "", result.reason))
-        failed = {"state": where, "reason": why or result.reason, "causes": chain}
+        failed = {"state": where, "reason": why or result.reason,
+                  "kind": None if result.kind is None else str(result.kind), "causes": chain}
         payload["failed"] = failed
     record_dir = args.record
     if getattr(args, "view", False) and not record_dir:
@@ -244,7 +246,8 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
 
         meta = {k: v for k, v in payload.items() if k not in ("tasks", "messages")}
         meta |= {"robot": args.robot, "robot_name": world.skills.body.name, "dt": args.dt,
-                 "reason": result.reason, "params": params,
+                 "reason": result.reason, "kind": failed["kind"] if failed else None,
+                 "params": params,
                  "machine": spec.describe() if program.task_name == "machine" else None}
         hands = sorted(world.skills.body.hands)
         save_record(record_dir, result.trace, meta,
@@ -259,8 +262,8 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
     _emit(args, payload, text + f"\n{result.status} after {payload['simulated_s']} s "
                                 f"simulated ({payload['wall_s']} s wall)")
     if failed is not None:
-        sys.stderr.write(f"taskmatrix {args.command}: {failed['state']} failed: "
-                         f"{failed['reason']}\n")
+        sys.stderr.write(f"taskmatrix {args.command}: {failed['state']} failed "
+                         f"[{failed['kind']}]: {failed['reason']}\n")
     if getattr(args, "view", False):
         from taskmatrix.viz.cli import view_after_run
 

@@ -26,6 +26,7 @@ DEMOS = ("reachability",)
 def reachability(robot_name: str, scene_name: str) -> tuple[dict[str, Any], str]:
     """Which hand of ``robot_name`` can grasp each graspable object of the scene."""
     from taskmatrix.errors import GraspError
+    from taskmatrix.failures import FailureKind
     from taskmatrix.runtime.api import World
 
     t0 = time.perf_counter()
@@ -39,14 +40,16 @@ def reachability(robot_name: str, scene_name: str) -> tuple[dict[str, Any], str]
         entry: dict[str, Any] = {}
         for side in sorted(skills.body.hands):
             for mode, use_base in (("standing", False), ("with_base", True)):
+                kind: str | None = None
                 try:
                     found = skills.grasping.candidates(state, name, side, limit=1,
                                                        use_base=use_base)
                     reason = "" if found else "no reachable, collision-free grasp"
+                    kind = None if found else FailureKind.NO_GRASP
                 except GraspError as exc:
-                    found, reason = [], str(exc)
+                    found, reason, kind = [], str(exc), exc.failure_kind
                 entry[side] = {"reaches": bool(found), "how": mode if found else None,
-                               "reason": reason}
+                               "reason": reason, "kind": kind}
                 if found:
                     best = found[0]
                     entry[side]["part"] = best.part

@@ -23,7 +23,9 @@ tick in which it was sent, in the order sent. The rules, each with a tick-by-tic
 5. **Uncaught failure.** A ``task-failed`` from a state that no transition catches
    force-quits every running state (each sends ``force-quit``) and fails the machine with
    ``task-failed``: its reason names the state and the state's reason, its ``causes`` hold
-   the chain of failures below it, outermost first.
+   the chain of failures below it, outermost first, and its kind is the state's failure's
+   kind (so the kind of the primitive's failure comes up through every level). A state that
+   cannot be built fails the machine with kind ``bad-input``.
 6. **Completion.** A state is *live* from when it is executed until the machine has heard
    its last message (``task-complete``, ``task-failed`` or ``force-quit``). The machine
    completes — ``task-complete``, in that very tick — as soon as, after handling a message,
@@ -40,6 +42,7 @@ from __future__ import annotations
 from typing import Any
 
 from taskmatrix.errors import ProgramError
+from taskmatrix.failures import FailureKind
 from taskmatrix.mdm.spec import MachineSpec, bind
 from taskmatrix.tasks import PRIMITIVES
 from taskmatrix.tasks.base import RUNNING, Done, Fail, Outcome, TaskContext, TaskProgram
@@ -98,7 +101,8 @@ class Machine(TaskProgram):
         fired = [t for t in self.spec.transitions
                  if t.source == state and t.on == message.kind]
         if message.kind == TASK_FAILED and not fired:
-            self.finish(ctx, Fail(f"state '{state}' failed: {message.reason}",
+            self.finish(ctx, Fail(message.failure_kind or FailureKind.INTERNAL,
+                                  f"state '{state}' failed: {message.reason}",
                                   causes=(f"{message.source}: {message.reason}",)
                                   + message.causes))
             return
@@ -138,7 +142,7 @@ class Machine(TaskProgram):
                 assert spec.task is not None
                 task = PRIMITIVES[spec.task](name=name, **args)
         except ProgramError as exc:
-            return Fail(f"state '{state}' cannot start: {exc.message}")
+            return Fail(FailureKind.BAD_INPUT, f"state '{state}' cannot start: {exc.message}")
         self.runs[state] = n
         self.current[state] = task
         self.live[name] = state

@@ -50,8 +50,8 @@ def run(program: TaskProgram, world: World, *, dt: float = 0.01, max_time: float
         record: bool = True) -> RunResult:
     """Run ``program`` in ``world`` (its state changes in place) until it ends.
 
-    Returns a :class:`~taskmatrix.runtime.executor.RunResult`: status, reason, the messages,
-    the trace and per-task durations.
+    Returns a :class:`~taskmatrix.runtime.executor.RunResult`: status, reason, the kind of
+    the failure, the messages, the trace and per-task durations.
     """
     executor = Executor(world.state, world.skills.body, world.skills, dt=dt, record=record)
     return executor.run(program, max_time=max_time)

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from taskmatrix.errors import ProgramError
+from taskmatrix.failures import FailureKind
 from taskmatrix.skills.body import Body
 from taskmatrix.tasks.base import TaskProgram, TaskStatus
 from taskmatrix.tasks.messages import PLANNING_STARTED, TAKEN_IN, TASK_FAILED, Message
@@ -42,7 +43,9 @@ from taskmatrix.world.state import WorldState
 
 @dataclass
 class TaskTiming:
-    """When a task instance ran, in simulated seconds, and how it ended."""
+    """When a task instance ran, in simulated seconds, and how it ended (``kind``: the kind
+    of its failure, None unless it failed).
+    """
 
     name: str
     task: str
@@ -52,6 +55,7 @@ class TaskTiming:
     reason: str = ""
     parent: str | None = None
     params: dict[str, Any] = field(default_factory=dict)
+    kind: FailureKind | None = None
 
     @property
     def duration(self) -> float:
@@ -87,7 +91,12 @@ class Trace:
 
 @dataclass
 class RunResult:
-    """How a run ended: status (``complete``, ``failed``, ``timeout``), why, and its trace."""
+    """How a run ended: status (``complete``, ``failed``, ``timeout``), why, and its trace.
+
+    ``kind`` is the kind of the failure (:class:`~taskmatrix.failures.FailureKind`): the
+    program's (for a machine, that of the failure below that made it fail), ``timeout``
+    when the run's time limit stopped it; None when it completed.
+    """
 
     status: str
     reason: str
@@ -95,6 +104,7 @@ class RunResult:
     state: WorldState
     simulated_time: float
     wall_time: float
+    kind: FailureKind | None = None
 
     @property
     def ok(self) -> bool:
@@ -154,6 +164,7 @@ class Executor:
             timing.end = message.time
             timing.status = message.kind
             timing.reason = message.reason
+            timing.kind = message.failure_kind
         self._queue.append(message)
 
     def claim(self, task: TaskProgram, resources: frozenset[str]) -> str | None:
@@ -247,13 +258,15 @@ class Executor:
         if program.status is TaskStatus.RUNNING:
             program.force_quit(self, f"the run's time limit of {max_time:g} s was reached")
             self._deliver()
-            status, reason = "timeout", program.reason
+            status, reason, kind = "timeout", program.reason, FailureKind.TIMEOUT
         elif program.status is TaskStatus.COMPLETE:
-            status, reason = "complete", ""
+            status, reason, kind = "complete", "", None
         else:
-            status, reason = "failed", program.reason
+            status, reason, kind = "failed", program.reason, program.failure_kind
         failed = [m for m in self.trace.messages if m.kind == TASK_FAILED]
         if status == "failed" and not reason and failed:
             reason = failed[-1].reason
+        if status == "failed" and kind is None:
+            kind = failed[-1].failure_kind if failed else FailureKind.INTERNAL
         return RunResult(status, reason, self.trace, self.state, self.time,
-                         wallclock.perf_counter() - t0)
+                         wallclock.perf_counter() - t0, kind)

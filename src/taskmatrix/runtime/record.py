@@ -4,9 +4,10 @@ A trace directory holds two files:
 
 - ``trace.json``: ``format`` (``taskmatrix-trace``), ``version``, ``robot`` (the name or
   profile path it was loaded from), ``scene`` (the scene file's path), ``program``,
-  ``seed``, ``dt``, ``status``, ``reason``, ``simulated_s``, ``wall_s``, ``coordinates``,
-  ``tasks`` (one per task instance: ``name``, ``task``, ``parent``, ``state``, ``start``,
-  ``end``, ``status``, ``reason``, ``params``), ``messages``, ``machine`` (the machine's
+  ``seed``, ``dt``, ``status``, ``reason``, ``kind`` (the kind of the run's failure, null
+  when it completed), ``simulated_s``, ``wall_s``, ``coordinates``, ``tasks`` (one per
+  task instance: ``name``, ``task``, ``parent``, ``state``, ``start``, ``end``,
+  ``status``, ``reason``, ``kind``, ``params``), ``messages``, ``machine`` (the machine's
   description, or null), ``world`` (the final summary), ``frames``, ``objects``, ``hands``;
 - ``trace.npz``: ``times`` (T,), ``q`` (T, nq), ``object_poses`` (T, n_objects, 4, 4; NaN
   while an object is removed), ``frames`` (T, n_frames, 4, 4), ``held`` (T, n_hands: the
@@ -136,7 +137,8 @@ def task_entries(trace: Trace) -> list[dict[str, Any]]:
                     "start": round(t.start, 6),
                     "end": None if t.end is None else round(t.end, 6),
                     "duration": round(t.duration, 6), "status": t.status,
-                    "reason": t.reason, "params": _plain(t.params)})
+                    "reason": t.reason, "kind": None if t.kind is None else str(t.kind),
+                    "params": _plain(t.params)})
     return out
 
 

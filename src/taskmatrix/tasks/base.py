@@ -7,12 +7,17 @@ BehaviorTree.CPP's ``StatefulActionNode`` are the models):
 
 - :meth:`TaskProgram.start` (final): checks the parameters' values against the world, then
   the preconditions, then claims the resources; any of these failing ends the task with
-  ``task-failed`` naming the condition, the parameter or the holder of the resource. Then
+  ``task-failed`` naming the condition, the parameter or the holder of the resource (of kind
+  ``bad-input`` unless :meth:`TaskProgram.check_world` says another, ``precondition``,
+  ``resource``). Then
   :meth:`on_start` runs; it may plan (and say so with :meth:`TaskContext.planning_started`).
 - :meth:`TaskProgram.step` (final), once a tick while running: checks the inconditions
   (a false one ends the task with ``task-failed`` within that tick), then :meth:`on_step`.
 - A hook returns :data:`RUNNING` (``None``), :class:`Done` or :class:`Fail`; the base sends
-  ``task-complete`` or ``task-failed``, calls :meth:`on_stop` and releases the resources.
+  ``task-complete`` or ``task-failed``, calls :meth:`on_stop` and releases the resources. A
+  :class:`~taskmatrix.errors.TaskMatrixError` that escapes a hook fails the task with the
+  error's :attr:`~taskmatrix.errors.TaskMatrixError.failure_kind` (``internal`` for a skill
+  request that cannot be posed).
 - :meth:`TaskProgram.force_quit` (final): ends a running task from outside (a machine's
   ``terminate``, or an uncaught failure elsewhere) with ``force-quit``; :meth:`on_stop` runs.
 
@@ -29,6 +34,7 @@ from typing import Any, ClassVar, Protocol
 
 from taskmatrix.conditions.base import Condition
 from taskmatrix.errors import ProgramError
+from taskmatrix.failures import FailureKind
 from taskmatrix.skills.body import Body
 from taskmatrix.tasks.messages import FORCE_QUIT, TASK_COMPLETE, TASK_FAILED, Message
 from taskmatrix.world.state import WorldState
@@ -53,12 +59,24 @@ class Done:
 
 @dataclass(frozen=True)
 class Fail:
-    """A hook's answer: the task has failed, and why (and, for a machine, the failures below
-    it, outermost first).
+    """A hook's answer: the task has failed: the kind of failure
+    (:class:`~taskmatrix.failures.FailureKind`, required: derive it from the skill result
+    that caused it where there is one), why in words, and, for a machine, the failures below
+    it, outermost first.
     """
 
+    kind: FailureKind
     reason: str
     causes: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.kind, FailureKind):  # a string of the vocabulary, or an error
+            try:
+                kind = FailureKind(self.kind)
+            except ValueError:
+                raise ValueError(f"a failure's kind is one of {', '.join(FailureKind)}; got "
+                                 f"{self.kind!r}") from None
+            object.__setattr__(self, "kind", kind)
 
 
 RUNNING = None
@@ -140,6 +158,7 @@ class TaskProgram:
         self.started_at: float | None = None
         self.ended_at: float | None = None
         self.reason = ""
+        self.failure_kind: FailureKind | None = None  # when it failed
 
     # -- parameters -------------------------------------------------------------------------
     @classmethod
@@ -197,8 +216,11 @@ class TaskProgram:
         """The body parts the task drives (``right_arm``, ``head``, ``base``, ...)."""
         return frozenset()
 
-    def check_world(self, ctx: TaskContext) -> str | None:
-        """A message when a parameter names something the world lacks (checked first)."""
+    def check_world(self, ctx: TaskContext) -> str | Fail | None:
+        """A message when a parameter names something the world lacks (checked first): a
+        failure of kind ``bad-input``, or a :class:`Fail` of another kind (an object that
+        should be held and is not: ``lost-object``).
+        """
         return None
 
     def on_start(self, ctx: TaskContext) -> Outcome:
@@ -227,17 +249,18 @@ class TaskProgram:
         self.started_at = ctx.time
         problem = self.check_world(ctx)
         if problem:
-            self._end(ctx, Fail(problem))
+            self._end(ctx, problem if isinstance(problem, Fail)
+                      else Fail(FailureKind.BAD_INPUT, problem))
             return
         for condition in self.preconditions(ctx):
             result = condition.evaluate(ctx.state, ctx.body)
             if not result:
-                self._end(ctx, Fail(f"precondition {condition.name} is false: "
-                                    f"{result.reason}"))
+                self._end(ctx, Fail(FailureKind.PRECONDITION, f"precondition {condition.name} "
+                                    f"is false: {result.reason}"))
                 return
         holder = ctx.claim(self, self.resources(ctx))
         if holder is not None:
-            self._end(ctx, Fail(holder))
+            self._end(ctx, Fail(FailureKind.RESOURCE, holder))
             return
         self._settle(ctx, self._guard(ctx, self.on_start))
 
@@ -248,8 +271,8 @@ class TaskProgram:
         for condition in self.inconditions(ctx):
             result = condition.evaluate(ctx.state, ctx.body)
             if not result:
-                self._end(ctx, Fail(f"incondition {condition.name} became false: "
-                                    f"{result.reason}"))
+                self._end(ctx, Fail(FailureKind.PRECONDITION, f"incondition {condition.name} "
+                                    f"became false: {result.reason}"))
                 return
         self._settle(ctx, self._guard(ctx, self.on_step))
 
@@ -270,7 +293,9 @@ class TaskProgram:
         self._settle(ctx, outcome)
 
     def _guard(self, ctx: TaskContext, hook: Callable[[TaskContext], Outcome]) -> Outcome:
-        """Run a hook; a skill's typed error becomes a failure naming it."""
+        """Run a hook; a skill's typed error becomes a failure naming it, of the error's
+        kind.
+        """
         from taskmatrix.errors import TaskMatrixError
 
         try:
@@ -278,7 +303,7 @@ class TaskProgram:
         except ProgramError:
             raise
         except TaskMatrixError as exc:
-            return Fail(f"{type(exc).__name__}: {exc}")
+            return Fail(exc.failure_kind, f"{type(exc).__name__}: {exc}")
 
     def _settle(self, ctx: TaskContext, outcome: Outcome) -> None:
         if outcome is not None and self.status is TaskStatus.RUNNING:
@@ -289,12 +314,13 @@ class TaskProgram:
         if isinstance(outcome, Fail):
             self.status = TaskStatus.FAILED
             self.reason = outcome.reason
+            self.failure_kind = outcome.kind
         else:
             self.status = TaskStatus.COMPLETE
         self._stop(ctx)
         if isinstance(outcome, Fail):
             ctx.send(Message(TASK_FAILED, self.name, ctx.time, outcome.reason,
-                             causes=outcome.causes))
+                             causes=outcome.causes, failure_kind=outcome.kind))
         else:
             ctx.send(Message(TASK_COMPLETE, self.name, ctx.time, data=outcome.data))
 

@@ -7,6 +7,7 @@ import numpy as np
 from taskmatrix.conditions.graspable import Graspable
 from taskmatrix.conditions.grasping import Grasping
 from taskmatrix.errors import GraspError
+from taskmatrix.failures import FailureKind
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
 from taskmatrix.tasks.motion import Follower
 from taskmatrix.world.state import Attachment
@@ -30,8 +31,10 @@ class Grasp(TaskProgram):
     move there and the object is held: it moves with the hand from then on.
 
     Returns at once when ``grasping(object)`` holds. Precondition: ``graspable(object,
-    hand)`` within :data:`REACH_TOLERANCE` (the hand is where it can grasp); a closing
-    that does not hold the object from opposing sides fails, naming the links that touched.
+    hand)`` within :data:`REACH_TOLERANCE` (the hand is where it can grasp: else a failure of
+    kind ``precondition``); a closing that does not hold the object from opposing sides
+    fails (``no-grasp``), naming the links that touched; an object that moves away while the
+    fingers close, with ``lost-object``.
     """
 
     task_name = "grasp"
@@ -83,11 +86,11 @@ class Grasp(TaskProgram):
         try:
             closure = ctx.skills.grasping.close(ctx.state, self.side, obj)
         except GraspError as exc:
-            return Fail(str(exc))
+            return Fail(exc.failure_kind, str(exc))
         if not closure.grasped:
             links = ", ".join(closure.links_in_contact) or "no link"
-            return Fail(f"the {self.side} hand does not hold {obj} ({links} touching): "
-                        f"{closure.reason}")
+            return Fail(closure.kind, f"the {self.side} hand does not hold {obj} ({links} "
+                        f"touching): {closure.reason}")
         self.closure = closure
         self.where = np.asarray(ctx.state.object_poses[obj].translation).copy()
         hand = ctx.body.hands[self.side]
@@ -104,8 +107,8 @@ class Grasp(TaskProgram):
         obj = self.params["object"]
         moved = float(np.linalg.norm(ctx.state.object_poses[obj].translation - self.where))
         if obj in ctx.state.removed or moved > MOVED:
-            return Fail(f"{obj} moved {moved * 100:.1f} cm while the {self.side} hand closed "
-                        "on it")
+            return Fail(FailureKind.LOST_OBJECT, f"{obj} moved {moved * 100:.1f} cm while the "
+                        f"{self.side} hand closed on it")
         if not self.follower.step(ctx):
             return None
         ctx.skills.kinematics.update(ctx.state)

@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from taskmatrix.failures import FailureKind
+
 TASK_COMPLETE = "task-complete"
 TASK_FAILED = "task-failed"
 PLANNING_STARTED = "planning-started"
@@ -27,6 +29,9 @@ class Message:
         causes: for a machine's ``task-failed``: the chain of failures below it, outermost
             first.
         data: anything else, JSON-friendly.
+        failure_kind: for ``task-failed``: the kind of the failure
+            (:class:`~taskmatrix.failures.FailureKind`; a machine's is the kind of the
+            failure below it that made it fail); None for other messages.
     """
 
     kind: str
@@ -35,6 +40,7 @@ class Message:
     reason: str = ""
     causes: tuple[str, ...] = ()
     data: dict[str, Any] = field(default_factory=dict)
+    failure_kind: FailureKind | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-friendly form."""
@@ -42,6 +48,8 @@ class Message:
                                "time": round(self.time, 6)}
         if self.reason:
             out["reason"] = self.reason
+        if self.failure_kind is not None:
+            out["failure_kind"] = str(self.failure_kind)
         if self.causes:
             out["causes"] = list(self.causes)
         if self.data:

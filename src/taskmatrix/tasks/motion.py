@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from taskmatrix.failures import FailureKind
 from taskmatrix.skills.types import Plan, TimedTrajectory
 from taskmatrix.tasks.base import Fail, TaskContext
 from taskmatrix.world.pose import FloatArray
@@ -71,7 +72,7 @@ def timed_path(ctx: TaskContext, group: str, path: FloatArray, *, state: WorldSt
     checked in ``state``'s world (``ignore``: objects left out) with the collision skill
     (the fast check, the exact one where it doubts). When a sample collides, the path is
     cut into steps of :data:`DENSE_STEP` and timed again, which keeps the spline on the
-    segments; a failure names the pair when that collides too.
+    segments; a failure (of kind ``collision``) names the pair when that collides too.
     """
     waypoints = np.asarray(path, dtype=float)
     problem = ""
@@ -83,7 +84,7 @@ def timed_path(ctx: TaskContext, group: str, path: FloatArray, *, state: WorldSt
         if found is None:
             return trajectory
         problem = found
-    return Fail(f"the timed trajectory of '{group}' collides: {problem}")
+    return Fail(FailureKind.COLLISION, f"the timed trajectory of '{group}' collides: {problem}")
 
 
 def densify(waypoints: FloatArray, max_step: float) -> FloatArray:
@@ -125,7 +126,7 @@ def plan_timed(ctx: TaskContext, state: WorldState, group: str | Sequence[str], 
     for _ in range(PLAN_TRIES):
         plan = ctx.skills.planner.plan(state, group, goals, time_budget=budget)
         if not plan.ok:
-            return plan, Fail(plan.reason)
+            return plan, Fail(plan.status.kind, plan.reason)
         trajectory = timed(ctx, plan, state=state)
         if not isinstance(trajectory, Fail):
             break
@@ -140,7 +141,7 @@ def plan_motion(ctx: TaskContext, group: str, goal: FloatArray, budget: float,
     """
     plan, trajectory = plan_timed(ctx, ctx.state, group, goal, budget)
     if not plan.ok:
-        return Fail(f"no path for {what}: {plan.reason}")
+        return Fail(plan.status.kind, f"no path for {what}: {plan.reason}")
     if isinstance(trajectory, Fail):
         return trajectory
     return Follower(ctx, [trajectory])
@@ -171,8 +172,10 @@ def walk_to(ctx: TaskContext, bases: list[FloatArray], budget: float
             again, timed_again = plan_timed(ctx, start, ctx.body.base, bases, budget)
             if again.ok:
                 plan, trajectory, steps = again, timed_again, [step]
-    if not plan.ok or plan.q_goal is None:
-        return Fail(f"no path for the base: {plan.reason}")
+    if not plan.ok:
+        return Fail(plan.status.kind, f"no path for the base: {plan.reason}")
+    if plan.q_goal is None:
+        return Fail(FailureKind.INTERNAL, "the base's plan has no goal configuration")
     if isinstance(trajectory, Fail):
         return trajectory
     reached = np.asarray(plan.q_goal)[idx]

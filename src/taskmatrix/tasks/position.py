@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from taskmatrix.conditions.geometry import box_gap, object_box
+from taskmatrix.failures import FailureKind
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
 from taskmatrix.tasks.motion import (
@@ -77,6 +78,11 @@ class Position(TaskProgram):
     reports a target reached that was not. When another task drives the joints the arm hangs
     from (a ``fixate`` turning G1's waist), the arm moves alone, each of its motions planned
     once those joints are still, and a walk comes first, on its own.
+
+    A target out of reach fails with kind ``unreachable``, or ``collision`` when the places
+    to stand reach it only in collision; a target reached only in collision, or with no
+    path there, with the planner's kind; a frame still off its target after the corrections
+    with ``timeout``; an object no hand holds with ``lost-object``.
     """
 
     task_name = "position"
@@ -96,12 +102,12 @@ class Position(TaskProgram):
         name, _, frame = self.params["object"].partition(".")
         return name, frame
 
-    def check_world(self, ctx: TaskContext) -> str | None:
+    def check_world(self, ctx: TaskContext) -> str | Fail | None:
         """The object must be held (by ``hand``), targets must exist."""
         name, frame = self._names()
         holder = ctx.state.holder(name)
         if holder is None:
-            return f"no hand holds {name}: grasp it first"
+            return Fail(FailureKind.LOST_OBJECT, f"no hand holds {name}: grasp it first")
         if self.params["hand"] != "auto" and holder != self.params["hand"]:
             return f"{name} is in the {holder} hand, not the {self.params['hand']}"
         if frame:
@@ -206,13 +212,14 @@ class Position(TaskProgram):
         clear, colliding, first = self._solutions(
             ctx, PoseTarget(up, angle_tolerance=0.02), self.group, checker, wanted=1)
         if not clear and not colliding:
-            return Fail(f"cannot lift {self._names()[0]} off {', '.join(supports)}: {first}")
+            return Fail(_kind(first), f"cannot lift {self._names()[0]} off "
+                        f"{', '.join(supports)}: {_reason(first)}")
         group = self.group
         plan = ctx.skills.planner.plan(ctx.state, group, clear or colliding[:1], ignore=supports,
                                        time_budget=self.params["time_budget"])
         if not plan.ok:
-            return Fail(f"cannot lift {self._names()[0]} off {', '.join(supports)}: "
-                        f"{plan.reason}")
+            return Fail(plan.status.kind, f"cannot lift {self._names()[0]} off "
+                        f"{', '.join(supports)}: {plan.reason}")
         trajectory = timed(ctx, plan, ignore=supports)
         if isinstance(trajectory, Fail):
             return trajectory
@@ -272,7 +279,7 @@ class Position(TaskProgram):
         group = self.group
         clear: list[np.ndarray] = []
         colliding: list[np.ndarray] = []
-        first = ""
+        first: Fail | None = None
         checker = ctx.skills.collision.checker(ctx.state)  # one for every goal of this target
         for hand_goal in goals:
             clear_here, colliding_here, why = self._solutions(ctx, hand_goal, group, checker)
@@ -292,21 +299,23 @@ class Position(TaskProgram):
                                            time_budget=self.params["time_budget"])
         if (plan is None or not plan.ok) and walking:
             # out of reach, or reached only in collision, or no path from here: stand elsewhere
-            whole_body, reason = self._standing_solutions(ctx, goals, group, T_world_goal,
-                                                          checker)
+            whole_body, elsewhere = self._standing_solutions(ctx, goals, group, T_world_goal,
+                                                             checker)
             if whole_body:
                 return self._walk_and_place(ctx, group, whole_body, checker)
-            if not clear and not colliding:
-                return Fail(f"target {self.reached + 1} of {len(self.targets)} is out of the "
-                            f"{self.side} hand's reach, walking or not: {first}; {reason}")
+            if not clear and not colliding:  # the kind of what walking found
+                return Fail(elsewhere.kind, f"target {self.reached + 1} of "
+                            f"{len(self.targets)} is out of the {self.side} hand's reach, "
+                            f"walking or not: {_reason(first)}; {elsewhere.reason}")
         if plan is None:
             if not colliding:
-                return Fail(f"target {self.reached + 1} of {len(self.targets)} is out of the "
-                            f"{self.side} hand's reach: {first}")
+                return Fail(_kind(first), f"target {self.reached + 1} of {len(self.targets)} "
+                            f"is out of the {self.side} hand's reach: {_reason(first)}")
             plan = ctx.skills.planner.plan(ctx.state, group, colliding,  # names the pair
                                            time_budget=self.params["time_budget"])
         if not plan.ok:
-            return Fail(f"no collision-free path to target {self.reached + 1}: {plan.reason}")
+            return Fail(plan.status.kind, f"no collision-free path to target "
+                        f"{self.reached + 1}: {plan.reason}")
         trajectory = timed(ctx, plan)
         if isinstance(trajectory, Fail):
             return trajectory
@@ -346,22 +355,23 @@ class Position(TaskProgram):
         return None if isinstance(move, Fail) else move
 
     def _standing_solutions(self, ctx: TaskContext, goals: list[PoseTarget], group: str,
-                            T_world_goal: Pose, checker: Any) -> tuple[list[np.ndarray], str]:
+                            T_world_goal: Pose, checker: Any) -> tuple[list[np.ndarray], Fail]:
         """Collision-free configurations, standing somewhere else, that reach the goal.
 
         Places to stand are tried around the goal, facing it
         (:func:`~taskmatrix.tasks.motion.stand_spots`); at each, inverse kinematics of the
         arm (and torso), and when that has the robot against itself only, other postures
         there (:meth:`_solutions`); then whole-body inverse kinematics from here.
-        Up to :data:`IK_STARTS` solutions; else why none was found: a collision when some
-        place reached the goal only in collision (the held object's own collision first, the
-        pair met most often else: what is at the goal, not what the robot bumped into
-        somewhere), the first inverse kinematics failure when none reached it.
+        Up to :data:`IK_STARTS` solutions; else why none was found: a collision (kind
+        ``collision``) when some place reached the goal only in collision (the held object's
+        own collision first, the pair met most often else: what is at the goal, not what the
+        robot bumped into somewhere), the first inverse kinematics failure (its kind) when
+        none reached it.
         """
         assert ctx.body.base is not None
         base_idx = ctx.body.group_indices(ctx.body.base)
         found: list[np.ndarray] = []
-        unreached = ""
+        unreached: Fail | None = None
         held = self._names()[0]
         hits: dict[tuple[str, str], int] = {}  # pairs in collision, how often
 
@@ -379,12 +389,12 @@ class Position(TaskProgram):
             found.append(np.asarray(q))
             return len(found) >= IK_STARTS
 
-        def why() -> str:
+        def why() -> Fail:
             if not hits:
-                return unreached
+                return unreached or Fail(FailureKind.UNREACHABLE, "")
             pairs = [p for p in hits if held in p] or list(hits)
             first, second = max(pairs, key=lambda p: hits[p])
-            return f"in collision there: {first} ~ {second}"
+            return Fail(FailureKind.COLLISION, f"in collision there: {first} ~ {second}")
 
         arm_only = group == ctx.body.hands[self.side].arm
         spots = stand_spots(ctx, T_world_goal.translation[:2], self.side)
@@ -410,7 +420,7 @@ class Position(TaskProgram):
                     if keep(q, touching):
                         return found, why()
                     break
-                unreached = unreached or res.reason
+                unreached = unreached or Fail(res.status.kind, res.reason)
             if found and per_bearing and (k + 1) % per_bearing == 0:
                 return found, why()  # the best bearing with a solution
         if found:
@@ -419,7 +429,7 @@ class Position(TaskProgram):
             res = ctx.skills.kinematics.solve(self.side, goals[seed % len(goals)], ctx.state.q,
                                               use_base=True, seed=seed, max_restarts=4)
             if not res.ok:
-                unreached = unreached or res.reason
+                unreached = unreached or Fail(res.status.kind, res.reason)
             elif keep(np.asarray(res.q), contacts(np.asarray(res.q))):
                 break
         return found, why()
@@ -439,17 +449,19 @@ class Position(TaskProgram):
         if self._driven(ctx) is not None and self.walks < DRIVEN_WALKS:
             # the arm hangs from joints another task turns as the base moves (a fixation
             # turning G1's waist): walk, the arm as it is; let them settle; plan from there
-            reason = ""
+            unwalked: Fail | None = None
             for q_goal in whole_body:
                 found = walk_to(ctx, [np.asarray(q_goal)[base_idx]], budget)
                 if isinstance(found, Fail):
-                    reason = reason or found.reason
+                    unwalked = unwalked or found
                     continue
                 self.walks += 1
                 self.preliminary = True
                 self.follower = Follower(ctx, found[1])
                 return None
-            return Fail(f"cannot walk to reach target {self.reached + 1}: {reason}")
+            assert unwalked is not None  # whole_body is not empty
+            return Fail(unwalked.kind, f"cannot walk to reach target {self.reached + 1}: "
+                        f"{unwalked.reason}")
         walk: list[TimedTrajectory] = []
         state = ctx.state
         tucked: list[tuple[TimedTrajectory, Any]] | None = None  # the arm drawn in, from here
@@ -504,8 +516,8 @@ class Position(TaskProgram):
                     continue
                 self.follower = Follower(ctx, [*walk, *(t for t, _ in before), *steps, arm_move])
                 return None
-        return Fail(f"cannot walk to reach target {self.reached + 1}: {plan.reason}"
-                    + (f"; walking first: {reason}" if reason else ""))
+        return Fail(plan.status.kind, f"cannot walk to reach target {self.reached + 1}: "
+                    f"{plan.reason}" + (f"; walking first: {reason}" if reason else ""))
 
     def _tuck(self, ctx: TaskContext) -> list[tuple[TimedTrajectory, Any]]:
         """The held object drawn in toward the body and up by :data:`TUCK` (arm only), for
@@ -558,17 +570,19 @@ class Position(TaskProgram):
         return goals
 
     def _solutions(self, ctx: TaskContext, goal: PoseTarget, group: str, checker: Any,
-                   wanted: int = IK_STARTS) -> tuple[list[np.ndarray], list[np.ndarray], str]:
+                   wanted: int = IK_STARTS
+                   ) -> tuple[list[np.ndarray], list[np.ndarray], Fail | None]:
         """Inverse kinematics from here, then from random configurations of the arm, until
         ``wanted`` collision-free solutions or :data:`IK_TRIES` attempts (the solver
         does not check collisions; the planner connects to whichever solution is clear);
-        the clear solutions, the colliding ones, and the first failure's reason.
+        the clear solutions, the colliding ones, and the first failure of the inverse
+        kinematics (None when none failed).
         """
         idx = ctx.body.group_indices(group)
         rng = np.random.default_rng(self.reached)
         clear: list[np.ndarray] = []
         colliding: list[np.ndarray] = []
-        first = ""
+        first: Fail | None = None
         arm_only = group == ctx.body.hands[self.side].arm
         for attempt in range(IK_TRIES):
             if len(clear) >= wanted or (attempt >= IK_STARTS and not clear
@@ -581,7 +595,7 @@ class Position(TaskProgram):
             res = ctx.skills.kinematics.solve(self.side, goal, q_start,
                                               use_torso=not arm_only and attempt % 2 == 1)
             if not res.ok:
-                first = first or res.reason
+                first = first or Fail(res.status.kind, res.reason)
                 continue
             q = np.asarray(res.q)
             if any(float(np.max(np.abs(q - other))) <= 1e-6 for other in clear + colliding):
@@ -616,7 +630,8 @@ class Position(TaskProgram):
             if self.corrections < CORRECTIONS:
                 self.corrections += 1
                 return self._when_still(ctx, lambda: self._next(ctx, goal=self.goal))
-            return Fail(f"target {self.reached + 1} of {len(self.targets)}: the frame ended "
+            return Fail(FailureKind.TIMEOUT, f"target {self.reached + 1} of "
+                        f"{len(self.targets)}: the frame ended "
                         f"{100 * off:.1f} cm from it, its tolerance {100 * tol:.1f} cm, after "
                         f"{CORRECTIONS} corrections")
         self.reached += 1
@@ -626,3 +641,13 @@ class Position(TaskProgram):
             return Done({"targets": self.reached,
                          "frame_xyz": [round(float(v), 4) for v in T_world_frame.translation]})
         return self._when_still(ctx, lambda: self._next(ctx))
+
+
+def _kind(failed: Fail | None) -> FailureKind:
+    """The kind of an inverse-kinematics failure (``unreachable`` when none is known)."""
+    return failed.kind if failed is not None else FailureKind.UNREACHABLE
+
+
+def _reason(failed: Fail | None) -> str:
+    """The reason of a failure, empty when there is none."""
+    return failed.reason if failed is not None else ""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from taskmatrix.failures import FailureKind
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
 from taskmatrix.tasks.motion import plan_motion
 
@@ -51,7 +52,8 @@ class Posture(TaskProgram):
                 goal[where[int(i)]] = v
                 touched += 1
         if touched == 0:
-            return Fail(f"posture '{self.params['posture']}' sets no joint of '{chain}'")
+            return Fail(FailureKind.BAD_INPUT,
+                        f"posture '{self.params['posture']}' sets no joint of '{chain}'")
         if np.max(np.abs(goal - ctx.state.q[idx])) < 1e-6:
             return Done()
         ctx.planning_started(self)

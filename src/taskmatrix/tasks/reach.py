@@ -6,6 +6,7 @@ import numpy as np
 
 from taskmatrix.conditions.grasping import Grasping
 from taskmatrix.errors import GraspError, SceneError
+from taskmatrix.failures import FailureKind
 from taskmatrix.skills.grasp_types import GraspCandidate
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
 from taskmatrix.tasks.approach import Approach, find_approach
@@ -36,6 +37,17 @@ NEARER_DISTANCES = (0.5, 0.8, 1.1)
 standing, or with a step more)."""
 
 
+def beyond_grasp(failures: list[Fail]) -> FailureKind:
+    """The kind of a failure made of several tries: that of the first try that got beyond
+    the grasp skill (its kind is not ``no-grasp``), in the order tried; ``no-grasp`` when
+    none did.
+    """
+    for failed in failures:
+        if failed.kind is not FailureKind.NO_GRASP:
+            return failed.kind
+    return FailureKind.NO_GRASP
+
+
 class Reach(TaskProgram):
     """Drive the robot from where it is to a configuration from which ``hand`` can grasp
     ``target`` (an object), or to a pose (``{xyz: [...], rpy: [...]}``) of the hand.
@@ -62,7 +74,11 @@ class Reach(TaskProgram):
     - every timed trajectory is checked for collision again, sample by sample
       (:func:`~taskmatrix.tasks.motion.timed_path`).
 
-    A failure names, candidate by candidate, why each was given up. Returns at once when
+    A failure names, candidate by candidate, why each was given up; its kind is that of the
+    first of those failures that got beyond the grasp skill (a path in collision, a goal out
+    of reach, a planner out of time), ``no-grasp`` when every way tried ended with no grasp
+    to go to (no candidate, a closing that would not hold, no straight approach); an object
+    that keeps moving away is ``lost-object``. Returns at once when
     ``grasping(target)`` holds. Covers the MTM-1 reach cases A, B and D (a fixed, a varying
     or a small object); not C (search and select) nor E (an indefinite location).
     """
@@ -129,7 +145,8 @@ class Reach(TaskProgram):
         nearer = self._walk_nearer(ctx, target)
         if nearer is None:
             return None
-        return Fail(f"{standing.reason}; walking: {walking.reason}; {nearer.reason}")
+        return Fail(beyond_grasp([standing, walking, nearer]),
+                    f"{standing.reason}; walking: {walking.reason}; {nearer.reason}")
 
     def _walk_nearer(self, ctx: TaskContext, target: str) -> Fail | None:
         """Walk to a place facing the object (the arms as they are), then reach standing
@@ -144,17 +161,19 @@ class Reach(TaskProgram):
         checker = ctx.skills.collision.checker(ctx.state)
         base_idx = ctx.body.group_indices(ctx.body.base)
         tried = 0
-        reason = "no place to stand near it"
+        last = Fail(FailureKind.UNREACHABLE, "no place to stand near it")
         for side in sides:
             for base in stand_spots(ctx, spot, side, NEARER_DISTANCES):
                 q = ctx.state.q.copy()
                 q[base_idx] = base
                 if checker.in_collision(q) and checker.exact_in_collision(q):
+                    last = Fail(FailureKind.COLLISION, "every place to stand near it is in "
+                                                       "collision") if not tried else last
                     continue
                 found = walk_to(ctx, [base], self.params["time_budget"])
                 tried += 1
                 if isinstance(found, Fail):
-                    reason = found.reason
+                    last = found
                 else:
                     _, walk, after = found
                     self.prefix = walk
@@ -165,10 +184,10 @@ class Reach(TaskProgram):
                     if failed is None:
                         return None
                     self.prefix = []
-                    reason = failed.reason
+                    last = failed
                 if tried >= NEARER_TRIES:
-                    return Fail(f"walking nearer: {reason}")
-        return Fail(f"walking nearer: {reason}")
+                    return Fail(last.kind, f"walking nearer: {last.reason}")
+        return Fail(last.kind, f"walking nearer: {last.reason}")
 
     def _try(self, ctx: TaskContext, target: str, use_base: bool) -> Fail | None:
         """Plan a reach of ``target`` standing where the robot is, or walking."""
@@ -177,9 +196,9 @@ class Reach(TaskProgram):
                 ctx.state, target, None if self.params["hand"] == "auto" else self.params["hand"],
                 use_base=use_base)
         except (GraspError, SceneError) as exc:
-            return Fail(f"no grasp of {target}: {exc}")
+            return Fail(exc.failure_kind, f"no grasp of {target}: {exc}")
         if not candidates:
-            return Fail(f"no reachable, collision-free grasp of {target}")
+            return Fail(FailureKind.NO_GRASP, f"no reachable, collision-free grasp of {target}")
         return self._plan_candidates(ctx, candidates, use_base)
 
     def _plan_candidates(self, ctx: TaskContext, candidates: list[GraspCandidate],
@@ -187,19 +206,20 @@ class Reach(TaskProgram):
         """The first candidate, best first, with a clear straight approach and a
         collision-free path to its pre-grasp (after a walk, with ``use_base``).
         """
-        reasons: list[str] = []
+        reasons: list[Fail] = []  # why each candidate was given up
         options: list[tuple[int, GraspCandidate, Approach]] = []
         for n, cand in enumerate(candidates, start=1):
             group = ctx.body.hands[cand.side].arm_torso
             loose = self._loose(ctx, cand, use_base)
-            if loose:
-                reasons.append(f"candidate {n} ({cand.side} hand): closing the fingers there "
-                               f"would not hold {cand.object}: {loose}")
+            if loose is not None:
+                reasons.append(Fail(loose.kind, f"candidate {n} ({cand.side} hand): closing "
+                                    f"the fingers there would not hold {cand.object}: "
+                                    f"{loose.reason}"))
                 continue
             approach = find_approach(ctx, ctx.state, group, cand, use_base=use_base)
             if isinstance(approach, str):
-                reasons.append(f"candidate {n} ({cand.side} hand): no straight approach: "
-                               f"{approach}")
+                reasons.append(Fail(FailureKind.NO_GRASP, f"candidate {n} ({cand.side} hand): "
+                                    f"no straight approach: {approach}"))
                 continue
             if use_base:
                 options.append((n, cand, approach))
@@ -207,19 +227,21 @@ class Reach(TaskProgram):
             failed = self._plan_arm(ctx, ctx.state, [], cand.side, approach)
             if failed is None:
                 return None
-            reasons.append(f"candidate {n} ({cand.side} hand): {failed.reason}")
+            reasons.append(Fail(failed.kind, f"candidate {n} ({cand.side} hand): "
+                                f"{failed.reason}"))
         if options:
             failed = self._walk_then_plan(ctx, options, reasons)
             if failed is None:
                 return None
-            reasons.append(failed.reason)
-        return Fail(f"no collision-free path to a grasp of {self.params['target']}: "
-                    + "; ".join(reasons))
+            reasons.append(failed)
+        return Fail(beyond_grasp(reasons),
+                    f"no collision-free path to a grasp of {self.params['target']}: "
+                    + "; ".join(r.reason for r in reasons))
 
     @staticmethod
-    def _loose(ctx: TaskContext, cand: GraspCandidate, use_base: bool) -> str:
+    def _loose(ctx: TaskContext, cand: GraspCandidate, use_base: bool) -> Fail | None:
         """Why the grasp skill's closing, simulated at the candidate's configuration, would
-        not hold the object (empty when it would): the reach goes only where ``grasp``
+        not hold the object (None when it would): the reach goes only where ``grasp``
         will succeed.
         """
         moving = list(ctx.body.group_indices(ctx.body.hands[cand.side].arm_torso))
@@ -229,11 +251,13 @@ class Reach(TaskProgram):
         there.q[moving] = np.asarray(cand.q)[moving]
         ctx.skills.kinematics.update(there)
         closure = ctx.skills.grasping.close(there, cand.side, cand.object)
-        return "" if closure.grasped else closure.reason or "it does not hold"
+        if closure.grasped:
+            return None
+        return Fail(closure.kind, closure.reason or "it does not hold")
 
     def _walk_then_plan(self, ctx: TaskContext, options: list[tuple[int, GraspCandidate,
                                                                      Approach]],
-                        reasons: list[str]) -> Fail | None:
+                        reasons: list[Fail]) -> Fail | None:
         """With ``use_base``: one walk, planned to all the approaches' base poses at once (a
         goal set: the planner connects to whichever it can), then the arm; the approaches
         that stand where the walk ends are tried first, the others each with its own walk.
@@ -274,16 +298,17 @@ class Reach(TaskProgram):
             if isinstance(walked, Fail):
                 raising = self._walk_reaching(ctx, approach)
                 if isinstance(raising, Fail):
-                    reasons.append(f"candidate {n} ({cand.side} hand): {walked.reason}; "
-                                   f"{raising.reason}")
+                    reasons.append(Fail(walked.kind, f"candidate {n} ({cand.side} hand): "
+                                        f"{walked.reason}; {raising.reason}"))
                     continue
                 walked = raising
             walk, after = walked
             failed = self._plan_arm(ctx, after, walk, cand.side, approach)
             if failed is None:
                 return None
-            reasons.append(f"candidate {n} ({cand.side} hand): {failed.reason}")
-        return Fail("no candidate left")
+            reasons.append(Fail(failed.kind, f"candidate {n} ({cand.side} hand): "
+                                f"{failed.reason}"))
+        return Fail(beyond_grasp(reasons), "no candidate left")
 
     def _walk_reaching(self, ctx: TaskContext, approach: Approach
                        ) -> tuple[list[TimedTrajectory], WorldState] | Fail:
@@ -295,9 +320,9 @@ class Reach(TaskProgram):
         plan, trajectory = plan_timed(ctx, ctx.state, group, [approach.q_pregrasp],
                                       2 * self.params["time_budget"])
         if not plan.ok:
-            return Fail(f"walking with the arm raised: {plan.reason}")
+            return Fail(plan.status.kind, f"walking with the arm raised: {plan.reason}")
         if isinstance(trajectory, Fail):
-            return Fail(f"walking with the arm raised: {trajectory.reason}")
+            return Fail(trajectory.kind, f"walking with the arm raised: {trajectory.reason}")
         after = ctx.state.copy()
         idx = np.concatenate([ctx.body.group_indices(g) for g in group])
         after.q[idx] = np.asarray(approach.q_pregrasp)[idx]
@@ -316,7 +341,7 @@ class Reach(TaskProgram):
             plan = ctx.skills.planner.plan(state, approach.group, approach.q_pregrasp,
                                            time_budget=self.params["time_budget"])
             if not plan.ok:
-                return Fail(plan.reason)
+                return Fail(plan.status.kind, plan.reason)
             timed_plan = timed(ctx, plan, state=state)
             if isinstance(timed_plan, Fail):
                 return timed_plan
@@ -337,7 +362,7 @@ class Reach(TaskProgram):
         res = ctx.skills.kinematics.solve(side, PoseTarget(pose), ctx.state.q,
                                           use_base=use_base)
         if not res.ok:
-            return Fail(f"the {side} hand cannot reach that pose: {res.reason}")
+            return Fail(res.status.kind, f"the {side} hand cannot reach that pose: {res.reason}")
         walk: list[TimedTrajectory] = []
         state = ctx.state
         if use_base:
@@ -352,7 +377,7 @@ class Reach(TaskProgram):
         group = ctx.body.hands[side].arm_torso
         plan = ctx.skills.planner.plan(state, group, res.q, time_budget=self.params["time_budget"])
         if not plan.ok:
-            return Fail(plan.reason)
+            return Fail(plan.status.kind, plan.reason)
         trajectory = timed(ctx, plan, state=state)
         if isinstance(trajectory, Fail):
             return trajectory
@@ -373,8 +398,8 @@ class Reach(TaskProgram):
                                          - self.planned_at))
             if moved > MOVED:
                 if self.replans >= REPLANS:
-                    return Fail(f"{target} moved {100 * moved:.1f} cm while the "
-                                f"{self.side} hand reached for it, {REPLANS} times")
+                    return Fail(FailureKind.LOST_OBJECT, f"{target} moved {100 * moved:.1f} cm "
+                                f"while the {self.side} hand reached for it, {REPLANS} times")
                 self.replans += 1
                 return self._plan(ctx)
         return Done({"hand": self.side})

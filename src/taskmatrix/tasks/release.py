@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from taskmatrix.failures import FailureKind
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
 from taskmatrix.tasks.motion import Follower, timed_path
@@ -59,15 +60,15 @@ class Release(TaskProgram):
                              check=lambda v: None if 0.0 <= v <= 0.5 else "is 0 to 0.5 m"),
     }
 
-    def check_world(self, ctx: TaskContext) -> str | None:
-        """The hand must exist; with ``object``, hold it."""
+    def check_world(self, ctx: TaskContext) -> str | Fail | None:
+        """The hand must exist; with ``object``, hold it (else ``lost-object``)."""
         hand, name = self.params["hand"], self.params["object"]
         if hand != "auto" and hand not in ctx.body.hands:
             return f"{ctx.body.name} has no {hand} hand"
         if name is not None:
             holder = ctx.state.holder(name)
             if holder is None:
-                return f"no hand holds {name}"
+                return Fail(FailureKind.LOST_OBJECT, f"no hand holds {name}")
             if hand not in ("auto", holder):
                 return f"{name} is in the {holder} hand, not the {hand}"
             self.side = holder

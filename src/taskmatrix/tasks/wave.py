@@ -70,12 +70,12 @@ class Wave(TaskProgram):
         return Pose(np.eye(3), xyz)
 
     def _solve(self, ctx: TaskContext, q: FloatArray, swing: float,
-               radius: float) -> FloatArray | str:
+               radius: float) -> FloatArray | Fail:
         target = PoseTarget(self._spot(ctx, swing), position_only=True,
                             position_tolerance=radius)
         res = ctx.skills.kinematics.solve(self.side, target, q, use_torso=False,
                                           seed=len(self.spots))
-        return np.asarray(res.q) if res.ok else res.reason
+        return np.asarray(res.q) if res.ok else Fail(res.status.kind, res.reason)
 
     def on_start(self, ctx: TaskContext) -> Outcome:
         """Plan the raise, the swings and the way back."""
@@ -84,8 +84,9 @@ class Wave(TaskProgram):
         idx = ctx.body.group_indices(hand.arm)
         self.spots: list[FloatArray] = []
         raised = self._solve(ctx, ctx.state.q, 0.0, REGION)
-        if isinstance(raised, str):
-            return Fail(f"the {self.side} hand cannot be raised beside the head: {raised}")
+        if isinstance(raised, Fail):
+            return Fail(raised.kind, f"the {self.side} hand cannot be raised beside the head: "
+                        f"{raised.reason}")
         self.spots.append(raised)
         after = ctx.state.copy()
         after.q[:] = raised
@@ -93,7 +94,8 @@ class Wave(TaskProgram):
             plan = ctx.skills.planner.plan(ctx.state, hand.arm, raised,
                                            time_budget=self.params["time_budget"])
             if not plan.ok:
-                return Fail(f"no path to raise the {self.side} hand: {plan.reason}")
+                return Fail(plan.status.kind, f"no path to raise the {self.side} hand: "
+                            f"{plan.reason}")
             up = timed(ctx, plan)
             down = (timed_path(ctx, hand.arm, np.asarray(plan.path)[::-1], state=after)
                     if not isinstance(up, Fail) else up)
@@ -110,8 +112,8 @@ class Wave(TaskProgram):
         for k in range(2 * self.params["times"]):
             sign = 1.0 if k % 2 == 0 else -1.0
             found = self._solve(ctx, q, sign * SWING, 0.01)
-            if isinstance(found, str):
-                return Fail(f"the {self.side} hand cannot swing: {found}")
+            if isinstance(found, Fail):
+                return Fail(found.kind, f"the {self.side} hand cannot swing: {found.reason}")
             self.spots.append(found)
             path.append(found[idx])
             q = found
