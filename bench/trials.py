@@ -5,8 +5,8 @@ Each trial is a pure function of ``(robot, task, seed, feasible)``
 of drawn sizes, 4-14 cm in from the edge), clutter on the table and the floor, the robot at
 its spot give or take, its arms perturbed from rest. Infeasible trials put the object (or its
 place) on a cabinet 2.3-2.4 m high, in a closed glass case, or inside a solid block; they
-must end in ``task-failed``, in the expected state, with a reason that names the cause,
-within their wall budget.
+must end in ``task-failed``, in the expected state, with the expected kind of failure (its
+reason naming the case, the block or the target where it must), within their wall budget.
 
 Figures per robot and task (``trials``): ``feasible_success_rate`` (target >= 98 %, over the
 trials whose set-up succeeded), ``plan_p50_ms``/``plan_p95_ms`` (wall time in the

@@ -6,8 +6,10 @@ trial that hangs is killed and one that crashes is reported, the worker speaks i
 The slow ones run a small suite on every bundled robot (no infeasible trial may complete,
 time out or hang, none may raise) and some of its trials again on a local Ray cluster
 started here, in other chunks: they must give the same outcomes, fingerprints included.
-Whether each failure has the right reason, and the success rates, are what the benchmark
-measures (``taskmatrix bench trials``), not what these tests assert.
+The slow ones also assert that every infeasible trial they run fails cleanly (in the expected
+state, with the expected kind of failure, its reason naming what it must), on a sample of
+every kind of infeasible trial of every task on TALOS and G1. The success rates are what the
+benchmark measures (``taskmatrix bench trials``), not what these tests assert.
 """
 
 from __future__ import annotations
@@ -28,9 +30,10 @@ import numpy as np
 import pytest
 import yaml
 
+from taskmatrix.failures import FailureKind
 from taskmatrix.trials import (
+    EXPECTED_FAILURES,
     INFEASIBLE_KINDS,
-    REASONS,
     ROBOTS,
     TASKS,
     TrialKey,
@@ -85,13 +88,21 @@ def test_a_trial_is_a_function_of_its_key():
     assert a.scene["placements"] != b.scene["placements"]
 
 
-def test_kinds_cycle_with_the_seed_and_every_one_has_its_reason():
+def test_kinds_cycle_with_the_seed_and_every_one_expects_its_kind_of_failure():
     for task in TASKS:
         assert kind_of(TrialKey("g1", task, 0, True)) == FEASIBLE
         seen = [kind_of(TrialKey("g1", task, s, False)) for s in range(len(INFEASIBLE_KINDS[task]))]
         assert seen == list(INFEASIBLE_KINDS[task])
         for kind in INFEASIBLE_KINDS[task]:
-            assert (task, kind) in REASONS
+            failing, kinds, _ = EXPECTED_FAILURES[(task, kind)]
+            assert kinds and all(isinstance(k, FailureKind) for k in kinds)
+            expect = generate(TrialKey("g1", task, seen.index(kind), False)).expect
+            assert (expect.failing, expect.kinds) == (failing, tuple(kinds))
+    place_in = {kind: EXPECTED_FAILURES[("put_down", kind)][1:]
+                for kind in INFEASIBLE_KINDS["put_down"]}
+    assert place_in == {OUT_OF_REACH: (("unreachable",), ()),
+                        ENCLOSED: (("collision",), ("case",)),
+                        INSIDE_OBSTACLE: (("collision",), ("block",))}
 
 
 def test_feasible_objects_lie_on_the_table_near_its_edge():
@@ -227,17 +238,20 @@ def place_point(trial):
 
 # -- judging ----------------------------------------------------------------------------------
 def fake_result(status, failures=()):
-    messages = [SimpleNamespace(kind="task-failed", source=s, reason=r, time=0.0)
-                for s, r in failures]
-    return SimpleNamespace(status=status, reason=failures[0][1] if failures else "",
+    messages = [SimpleNamespace(kind="task-failed", source=s, reason=r, time=0.0,
+                                failure_kind=FailureKind(k)) for s, k, r in failures]
+    return SimpleNamespace(status=status, reason=failures[0][2] if failures else "",
                            messages=messages)
 
 
 def verdict(key, status, failures=()):
+    """The verdict on a run that ended in ``status`` with ``failures`` (state, kind, reason),
+    the first first.
+    """
     trial = generate(key)
     outcome = Outcome.blank(trial)
     if failures:
-        outcome.failed_state, outcome.failed_reason = failures[0]
+        outcome.failed_state, outcome.failed_kind, outcome.failed_reason = failures[0]
     judge(trial, outcome, fake_result(status, failures), None, None, {})
     return outcome
 
@@ -251,27 +265,52 @@ def test_verdicts(monkeypatch):
     monkeypatch.setitem(CHECKS, "reach", lambda *a: "no hand can grasp it")
     out = verdict(feasible, "complete")
     assert not out.passed and out.verdict == "no hand can grasp it"
-    assert not verdict(feasible, "failed", [("reach", "no path")]).passed
+    assert not verdict(feasible, "failed", [("reach", "timeout", "no path")]).passed
     enclosed = TrialKey("g1", "pick_up", 1, False)
     assert kind_of(enclosed) == ENCLOSED
-    right = ("pick_up/reach", "no reachable, collision-free grasp of target; walking: ...")
-    assert verdict(enclosed, "failed", [right]).passed
+    right = ("pick_up/reach", "no-grasp",
+             "no reachable, collision-free grasp of target; walking: ...")
+    out = verdict(enclosed, "failed", [right])
+    assert out.passed and out.verdict == "failed cleanly, of the expected kind (no-grasp)"
     out = verdict(enclosed, "complete")
     assert not out.passed and "reported success" in out.verdict
     out = verdict(enclosed, "timeout", [right])
     assert not out.passed and "did not fail cleanly" in out.verdict
-    out = verdict(enclosed, "failed", [("pick_up/grasp", "the hand does not hold target")])
+    out = verdict(enclosed, "failed", [("pick_up/grasp", "no-grasp",
+                                        "the hand does not hold target")])
     assert not out.passed and "first failure" in out.verdict
-    out = verdict(enclosed, "failed", [("pick_up/reach", "resource 'base' is held")])
-    assert not out.passed and "wrong reason" in out.verdict
+    out = verdict(enclosed, "failed", [("pick_up/reach", "resource",
+                                        "resource 'base' is held, no grasp of target")])
+    assert not out.passed and out.verdict.startswith(
+        "the wrong kind of failure: resource, not no-grasp")
+    out = verdict(enclosed, "failed", [("pick_up/reach", "no-grasp",
+                                        "no reachable, collision-free grasp of cup")])
+    assert not out.passed and out.verdict.startswith("the reason does not name target")
     inside = TrialKey("g1", "put_down", 2, False)
     assert kind_of(inside) == INSIDE_OBSTACLE
-    ok = ("put_down/place", "no collision-free path to target 1: every goal of 'left_arm' is "
-                            "in collision (6 tried): left_wrist_pitch_link ~ block")
-    assert verdict(inside, "failed", [ok]).passed
-    table = ("put_down/place", "target 1 of 1 is out of the left hand's reach, walking or not: "
-                               "in collision there: body ~ table")
+    ok = ("put_down/place", "collision",
+          "no collision-free path to target 1: every goal of 'left_arm' is in collision (6 "
+          "tried): left_wrist_pitch_link ~ Block")
+    assert verdict(inside, "failed", [ok]).passed, "named whatever its case"
+    table = ("put_down/place", "collision",
+             "target 1 of 1 is out of the left hand's reach, walking or not: in collision "
+             "there: body ~ table")
     assert not verdict(inside, "failed", [table]).passed, "the block must be named"
+    blocked = ("put_down/place", "collision", "the way is blocked: body ~ table")
+    assert not verdict(inside, "failed", [blocked]).passed, "named as a word of its own"
+    beyond = ("put_down/place", "unreachable",
+              "target 1 of 1 is out of the left hand's reach: the target is 0.1 m beyond the "
+              "reach of chain 'left_arm'; in collision there: target ~ block")
+    assert not verdict(inside, "failed", [beyond]).passed, "out of reach is not a collision"
+    cabinet = TrialKey("g1", "put_down", 0, False)
+    assert kind_of(cabinet) == OUT_OF_REACH
+    assert verdict(cabinet, "failed", [beyond]).passed
+    grasp = TrialKey("g1", "grasp", 0, False)
+    away = ("grasp", "precondition", "precondition graspable(target) is false: the left hand's "
+                                     "grasp frame is 1.9 m from target")
+    assert verdict(grasp, "failed", [away]).passed
+    other = ("grasp", "precondition", "precondition hand_free(target) is false: ...")
+    assert not verdict(grasp, "failed", [other]).passed, "the graspable condition, named"
 
 
 def outcome(robot, task, feasible, passed, status, plan=0.0, wall=0.0, kind=FEASIBLE,
@@ -386,12 +425,31 @@ def test_every_trial_ends_and_no_infeasible_one_reports_success(suite_outcomes):
         assert o["status"] not in ("error", "crashed", "killed"), f"{label}: {o['verdict']}"
         if not o["feasible"]:
             assert o["status"] == "failed", f"{label} must end in task-failed: {o['verdict']}"
+            assert o["passed"], f"{label} ({o['kind']}) must fail cleanly: {o['verdict']}"
             assert o["wall_ms"] / 1000 < generate(TrialKey(o["robot"], o["task"], o["seed"],
                                                            False)).wall_budget
         else:
             assert o["status"] in ("complete", "failed", "setup-failed")
     figures = summarize(suite_outcomes.values())["trials"]
     assert set(figures) == set(ROBOTS) and all(set(v) == set(TASKS) for v in figures.values())
+
+
+INFEASIBLE_SAMPLE = [TrialKey(robot, task, seed, False) for robot in ("talos", "g1")
+                     for task in TASKS for seed in range(len(INFEASIBLE_KINDS[task]))]
+"""Every kind of infeasible trial of every task, once, on TALOS and on G1."""
+
+
+@pytest.mark.slow
+def test_infeasible_trials_fail_with_the_kind_of_failure_they_expect():
+    outcomes = run_trials(INFEASIBLE_SAMPLE, workers=2)
+    assert len(outcomes) == len(INFEASIBLE_SAMPLE)
+    for o in outcomes:
+        failing, kinds, _ = EXPECTED_FAILURES[(o["task"], o["kind"])]
+        assert o["passed"], f"{o['label']} ({o['kind']}): {o['verdict']}"
+        assert o["failed_state"].endswith(failing) and o["failed_kind"] in kinds
+    covered = {(o["robot"], o["task"], o["kind"]) for o in outcomes}
+    assert covered == {(robot, task, kind) for robot in ("talos", "g1")
+                       for task, kind in EXPECTED_FAILURES}
 
 
 MENDED = {

@@ -9,7 +9,7 @@ benchmark reports. See ``docs/robustness.md``.
 """
 
 from taskmatrix.trials.execute import Outcome, run_trial
-from taskmatrix.trials.generator import REASONS, generate, keys
+from taskmatrix.trials.generator import EXPECTED_FAILURES, generate, keys
 from taskmatrix.trials.pool import TrialPoolError, run_trials
 from taskmatrix.trials.spec import (
            INFEASIBLE_KINDS,
@@ -22,6 +22,6 @@ from taskmatrix.trials.spec import (
 )
 from taskmatrix.trials.summary import summarize
 
-__all__ = ["INFEASIBLE_KINDS", "REASONS", "ROBOTS", "TASKS", "Expectation", "Outcome", "Step",
-           "Trial", "TrialKey", "TrialPoolError", "generate", "keys", "run_trial", "run_trials",
-           "summarize"]
+__all__ = ["EXPECTED_FAILURES", "INFEASIBLE_KINDS", "ROBOTS", "TASKS", "Expectation", "Outcome",
+           "Step", "Trial", "TrialKey", "TrialPoolError", "generate", "keys", "run_trial",
+           "run_trials", "summarize"]

@@ -7,8 +7,10 @@ the program under test with a time limit, and judges the result (:class:`Outcome
 - a feasible trial passes when the program completes and the world is as its check says
   (:mod:`taskmatrix.trials.checks`);
 - an infeasible trial passes ("fails cleanly") when the program ends in ``task-failed``,
-  the first failure in the run being the expected state's, with a reason that matches the
-  expected pattern; a completion, a time-out, a wrong reason or an exception does not.
+  the first failure in the run being the expected state's, of an expected kind
+  (:class:`~taskmatrix.failures.FailureKind`), its reason naming what it must name (the
+  case, the block, the target); a completion, a time-out, a wrong kind, a reason that does
+  not name them, or an exception does not.
 
 Planning time is the wall time the program under test spends in the skills that
 deliberate — inverse kinematics, collision checks, the planner, the grasp skill, the timing
@@ -50,7 +52,9 @@ class Outcome:
         passed: a feasible trial succeeded (checked); an infeasible one failed cleanly.
         verdict: why it passed or not, one line.
         reason: the run's reason (the outermost failure's), empty when it completed.
-        failed_state: the instance that failed first, and ``failed_reason`` its reason.
+        failed_state: the instance that failed first, ``failed_reason`` its reason and
+            ``failed_kind`` the kind of its failure (a
+            :class:`~taskmatrix.failures.FailureKind` value).
         plan_ms: wall milliseconds of deliberation of the program under test.
         wall_ms: wall milliseconds of the program under test.
         exec_s: simulated seconds the program under test ran (the robot's time).
@@ -73,6 +77,7 @@ class Outcome:
     reason: str = ""
     failed_state: str = ""
     failed_reason: str = ""
+    failed_kind: str = ""
     plan_ms: float = 0.0
     wall_ms: float = 0.0
     exec_s: float = 0.0
@@ -162,13 +167,13 @@ def program_of(step: Step) -> Any:
 
 
 def fingerprint(result: Any) -> str:
-    """A digest of a run's end: status, messages (kinds, sources, times, reasons), the
-    final configuration and object poses (rounded to 1e-6).
+    """A digest of a run's end: status, messages (kinds, sources, times, reasons, kinds of
+    failure), the final configuration and object poses (rounded to 1e-6).
     """
     h = hashlib.sha1()
     h.update(f"{result.status}|{result.reason}|{result.simulated_time:.6f}".encode())
     for m in result.messages:
-        h.update(f"{m.kind}|{m.source}|{m.time:.6f}|{m.reason}".encode())
+        h.update(f"{m.kind}|{m.source}|{m.time:.6f}|{m.reason}|{m.failure_kind}".encode())
     state = result.state
     h.update(np.round(np.asarray(state.q, dtype=float), 6).tobytes())
     for name in sorted(state.object_poses):
@@ -199,11 +204,24 @@ def judge(trial: Trial, outcome: Outcome, result: Any, state: Any, body: Any,
         outcome.verdict = (f"the first failure is {outcome.failed_state}'s, not "
                            f"{expect.failing}'s: {outcome.failed_reason}")
         return
-    if not re.search(expect.reason, outcome.failed_reason, re.IGNORECASE):
-        outcome.verdict = f"wrong reason (expected /{expect.reason}/): {outcome.failed_reason}"
+    if outcome.failed_kind not in expect.kinds:
+        outcome.verdict = (f"the wrong kind of failure: {outcome.failed_kind or 'none'}, not "
+                           f"{' or '.join(expect.kinds)}: {outcome.failed_reason}")
+        return
+    unnamed = [n for n in expect.names if not names(outcome.failed_reason, n)]
+    if unnamed:
+        outcome.verdict = (f"the reason does not name {', '.join(unnamed)}: "
+                           f"{outcome.failed_reason}")
         return
     outcome.passed = True
-    outcome.verdict = "failed cleanly with the right reason"
+    outcome.verdict = f"failed cleanly, of the expected kind ({outcome.failed_kind})"
+
+
+def names(reason: str, name: str) -> bool:
+    """Whether ``reason`` names ``name`` as a word of its own (``block`` in ``wrist ~
+    block``, not in ``blocked``), whatever its case.
+    """
+    return name.lower() in re.findall(r"\w+", reason.lower())
 
 
 def run_trial(trial: Trial, robot: Any, skills: Any) -> Outcome:
@@ -258,6 +276,8 @@ def _run(trial: Trial, robot: Any, skills: Any, outcome: Outcome) -> None:
     outcome.exec_s = result.simulated_time
     failures = [m for m in result.messages if m.kind == TASK_FAILED]
     if failures:
-        outcome.failed_state, outcome.failed_reason = failures[0].source, failures[0].reason
+        first = failures[0]
+        outcome.failed_state, outcome.failed_reason = first.source, first.reason
+        outcome.failed_kind = "" if first.failure_kind is None else str(first.failure_kind)
     outcome.fingerprint = fingerprint(result)
     judge(trial, outcome, result, world.state, skills.body, start)

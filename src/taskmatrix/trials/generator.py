@@ -25,7 +25,7 @@ table), so that the trial would be feasible but for what makes it not.
 
 Infeasible trials (the kind cycles with the seed through the task's
 :data:`~taskmatrix.trials.spec.INFEASIBLE_KINDS`) add what makes them so, and say which
-state must fail and with what reason (:data:`REASONS`).
+state must fail, with what kind of failure and naming what (:data:`EXPECTED_FAILURES`).
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from taskmatrix.failures import FailureKind
 from taskmatrix.trials import scenes
 from taskmatrix.trials.spec import (
     ENCLOSED,
@@ -83,28 +84,37 @@ WALL_BUDGET = {"reach": 120.0, "grasp": 120.0, "position": 180.0, "pick_up": 180
 """Wall-clock seconds a whole trial (set-up included) may take before it is killed: several
 times what it takes on a loaded machine."""
 
-_NO_GRASP = r"no reachable, collision-free grasp of target"
-REASONS: dict[tuple[str, str], tuple[str, str]] = {
-    # (task, kind): (failing state, reason pattern)
-    ("reach", OUT_OF_REACH): ("reach", _NO_GRASP),
-    ("reach", ENCLOSED): ("reach", _NO_GRASP),
-    ("reach", INSIDE_OBSTACLE): ("reach", _NO_GRASP),
-    ("grasp", OUT_OF_REACH): ("grasp", r"graspable\(target"),
-    ("grasp", ENCLOSED): ("grasp", r"graspable\(target"),
-    ("position", OUT_OF_REACH): ("position", r"out of the (left|right) hand's reach"),
-    ("position", ENCLOSED): ("position", r"collision[^;]*\bcase\b"),
-    ("position", INSIDE_OBSTACLE): ("position", r"collision[^;]*\bblock\b"),
-    ("put_down", OUT_OF_REACH): ("put_down/place", r"out of the (left|right) hand's reach"),
-    ("put_down", ENCLOSED): ("put_down/place", r"collision[^;]*\bcase\b"),
-    ("put_down", INSIDE_OBSTACLE): ("put_down/place", r"collision[^;]*\bblock\b"),
-    ("pick_up", OUT_OF_REACH): ("pick_up/reach", _NO_GRASP),
-    ("pick_up", ENCLOSED): ("pick_up/reach", _NO_GRASP),
+_NO_GRASP = ((FailureKind.NO_GRASP,), ("target",))
+_NOT_AT_IT = ((FailureKind.PRECONDITION,), ("graspable", "target"))
+_BEYOND = ((FailureKind.UNREACHABLE,), ())
+_INTO_CASE = ((FailureKind.COLLISION,), ("case",))
+_INTO_BLOCK = ((FailureKind.COLLISION,), ("block",))
+EXPECTED_FAILURES: dict[tuple[str, str], tuple[str, tuple[FailureKind, ...], tuple[str, ...]]] = {
+    # (task, kind of trial): (failing state, kinds of failure, names its reason must name)
+    ("reach", OUT_OF_REACH): ("reach", *_NO_GRASP),
+    ("reach", ENCLOSED): ("reach", *_NO_GRASP),
+    ("reach", INSIDE_OBSTACLE): ("reach", *_NO_GRASP),
+    ("grasp", OUT_OF_REACH): ("grasp", *_NOT_AT_IT),
+    ("grasp", ENCLOSED): ("grasp", *_NOT_AT_IT),
+    ("position", OUT_OF_REACH): ("position", *_BEYOND),
+    ("position", ENCLOSED): ("position", *_INTO_CASE),
+    ("position", INSIDE_OBSTACLE): ("position", *_INTO_BLOCK),
+    ("put_down", OUT_OF_REACH): ("put_down/place", *_BEYOND),
+    ("put_down", ENCLOSED): ("put_down/place", *_INTO_CASE),
+    ("put_down", INSIDE_OBSTACLE): ("put_down/place", *_INTO_BLOCK),
+    ("pick_up", OUT_OF_REACH): ("pick_up/reach", *_NO_GRASP),
+    ("pick_up", ENCLOSED): ("pick_up/reach", *_NO_GRASP),
 }
-"""For each infeasible (task, kind): the state that must fail (a suffix of its instance
-name) and a pattern its reason must match (searched, case-insensitive). The patterns are
-the task programs' own words for that cause: a place in a case or a block must be refused
-for a collision with the case or the block (not, say, with the table on the way). ``reach``
-says only that no grasp is both reachable and collision-free, whatever the cause."""
+"""For each infeasible (task, kind of trial): the state that must fail first (a suffix of
+its instance name), the kinds of failure it may fail with
+(:class:`~taskmatrix.failures.FailureKind`), and the names its reason must name (each as a
+word, whatever its case). A place in a case or a block must be refused for a collision
+(``collision``) naming the case or the block; a place on the tall cabinet as out of reach
+(``unreachable``); a grasp with the hand away from the object by its precondition
+``graspable(target…)`` (``precondition``). ``reach`` (and the reach of ``pick_up``) says
+only that the grasp skill has no reachable, collision-free grasp of the target
+(``no-grasp``), whatever the cause (out of reach, in a case, in a block): it does not ask
+the skill which it was."""
 
 TARGET = "target"
 """The name of the object a trial is about (clutter is ``clutter_1``, ...)."""
@@ -337,8 +347,9 @@ def generate(key: TrialKey) -> Trial:
             what += f", to go on the {target_name.replace('_', ' ')}"
 
     if not key.feasible:
-        failing, reason = REASONS[(key.task, kind)]
-        expect = Expectation(failing=failing, reason=reason)
+        failing, failure_kinds, names = EXPECTED_FAILURES[(key.task, kind)]
+        expect = Expectation(failing=failing, kinds=tuple(str(k) for k in failure_kinds),
+                             names=names)
     clutter = len(lay.objects) - 1
     crates = sum(f["name"].startswith("crate") for f in lay.fixtures)
     tags = {"shape": _shape(obj), "clutter": clutter, "crates": crates}

@@ -80,15 +80,18 @@ class Expectation:
 
     A feasible trial must complete and leave the world as ``check`` says (see
     :mod:`taskmatrix.trials.checks`). An infeasible one must end in ``task-failed``
-    (status ``failed``), within its budget, in the state ``failing`` (a suffix of the
-    failing instance's name, ``reach`` or ``pick/reach``) with a reason that matches
-    ``reason`` (a regular expression, searched case-insensitively).
+    (status ``failed``), within its budget, the first failure being in the state
+    ``failing`` (a suffix of the failing instance's name, ``reach`` or ``pick/reach``), of
+    one of the ``kinds`` (:class:`~taskmatrix.failures.FailureKind` values), with a reason
+    that names each of ``names`` (as a word, whatever its case: the object at fault, the
+    condition).
     """
 
     check: str = ""
     check_args: dict[str, Any] = field(default_factory=dict)
     failing: str = ""
-    reason: str = ""
+    kinds: tuple[str, ...] = ()
+    names: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -65,7 +65,8 @@ def summarize(outcomes: Iterable[dict[str, Any]]) -> dict[str, Any]:
     over the feasible trials that succeeded; ``feasible_by_shape`` the successes by the
     object's shape; ``infeasible_clean_failure_rate`` and the time to fail
     (``fail_p50_ms``/``fail_p95_ms``/``fail_max_ms``, wall) over the infeasible ones.
-    ``failures`` lists every trial that did not pass, with its verdict.
+    ``failures`` lists every trial that did not pass, with its verdict and the kind of its
+    first failure (``failed_kind``, empty when nothing failed).
     """
     items = list(outcomes)
     table: dict[str, dict[str, Any]] = {}
@@ -75,6 +76,7 @@ def summarize(outcomes: Iterable[dict[str, Any]]) -> dict[str, Any]:
     for (robot, task), group in groups.items():
         table.setdefault(robot, {})[task] = _cell(group)
     failures = [{"label": o["label"], "kind": o["kind"], "status": o["status"],
-                 "verdict": o["verdict"], "description": o["description"]}
+                 "failed_kind": o.get("failed_kind", ""), "verdict": o["verdict"],
+                 "description": o["description"]}
                 for o in items if not o["passed"]]
     return {"trials": table, "overall": _cell(items) if items else {}, "failures": failures}
