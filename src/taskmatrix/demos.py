@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from taskmatrix.errors import GraspError, InputError
+from taskmatrix.failures import FailureKind
 
 
 class DemoError(InputError):
@@ -38,14 +39,16 @@ def reachability(robot_name: str, scene_name: str) -> tuple[dict[str, Any], str]
         entry: dict[str, Any] = {}
         for side in sorted(skills.body.hands):
             for mode, use_base in (("standing", False), ("with_base", True)):
+                kind: str | None = None
                 try:
                     found = skills.grasping.candidates(state, name, side, limit=1,
                                                        use_base=use_base)
                     reason = "" if found else "no reachable, collision-free grasp"
+                    kind = None if found else FailureKind.NO_GRASP
                 except GraspError as exc:
-                    found, reason = [], str(exc)
+                    found, reason, kind = [], str(exc), exc.failure_kind
                 entry[side] = {"reaches": bool(found), "how": mode if found else None,
-                               "reason": reason}
+                               "reason": reason, "kind": kind}
                 if found:
                     best = found[0]
                     entry[side]["part"] = best.part
