@@ -170,8 +170,8 @@ def test_an_uncaught_failure_force_quits_the_others_and_fails_with_the_cause(exe
 
 
 def test_a_state_that_cannot_be_built_fails_the_machine_as_bad_input(executor):
-    m = (MachineBuilder("bad").param("n", "integer", required=True)
-         .state("w", "wave", times="$n").start("w").build().instantiate(n=0))
+    m = Machine(MachineBuilder("bad").param("n", "integer", required=True)
+                .state("w", "wave", times="$n").start("w").build(), n=0)
     executor.start(m)
     assert endings(executor) == [("task-failed", "bad", 0.0)]
     failed = executor.heard[-1]
