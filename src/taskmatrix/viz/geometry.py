@@ -2,9 +2,11 @@
 
 Everything drawn by the viewer, the HTML replay and the offscreen renderer is a
 :class:`TriMesh` placed in some frame. The robot's visual geometry (the URDF's ``<visual>``
-meshes, or its collision model when those cannot be read) is grouped per Pinocchio joint and
-colour, with vertices already expressed in the joint's frame, so that drawing a tick needs one
-pose per joint. Meshes are thinned by vertex clustering to a triangle budget: a robot of
+meshes, or its collision model when those cannot be read) is read per geometry object, in the
+object's own frame (:func:`robot_geometry_meshes`: the HTML replay places each at Pinocchio's
+``oMg``), and grouped per Pinocchio joint and colour with vertices expressed in the joint's
+frame (:func:`robot_link_meshes`: the live viewer and the key frames need one pose per joint
+for a tick). Meshes are thinned by vertex clustering to a triangle budget: a robot of
 200 000 triangles (TALOS) is drawn with a few tens of thousands.
 """
 
@@ -241,6 +243,26 @@ class LinkMesh:
     names: tuple[str, ...]
 
 
+@dataclass(frozen=True, eq=False)
+class GeometryMesh:
+    """One geometry object of the robot's visual (or collision) model, thinned for drawing.
+
+    Attributes:
+        index: the object's index in the geometry model (``GeometryData.oMg[index]`` is its
+            world placement).
+        name: the object's name in the model.
+        joint: the Pinocchio joint that carries it.
+        placement: (4, 4), the object's pose in that joint's frame (``T_joint_object``).
+        mesh: its triangles in the object's own frame (the frame ``oMg`` places).
+    """
+
+    index: int
+    name: str
+    joint: int
+    placement: np.ndarray
+    mesh: TriMesh
+
+
 def _coal_triangles(geometry: Any) -> tuple[np.ndarray, np.ndarray] | None:
     """Vertices (V, 3) and faces (F, 3) of a coal geometry, when it is a mesh."""
     if hasattr(geometry, "vertices") and hasattr(geometry, "num_tris"):
@@ -280,7 +302,17 @@ def geometry_mesh(geometry_object: Any, color: Rgba) -> TriMesh | None:
 def visual_model(robot: Any) -> tuple[Any, str]:
     """The robot's visual geometry model (from the URDF's ``<visual>`` elements), and
     ``"visual"``; its collision model and ``"collision"`` when the visual one cannot be read.
+
+    Kept on the robot object: the meshes and the poses drawn come from the same model.
     """
+    cached: tuple[Any, str] | None = robot.__dict__.get("_viz_visual_model")
+    if cached is None:
+        cached = _visual_model(robot)
+        robot.__dict__["_viz_visual_model"] = cached
+    return cached
+
+
+def _visual_model(robot: Any) -> tuple[Any, str]:
     import pinocchio as pin
 
     from taskmatrix.robot.model import pinocchio_quiet
@@ -300,39 +332,61 @@ def visual_model(robot: Any) -> tuple[Any, str]:
 ROBOT_COLOR: Rgba = (0.78, 0.80, 0.84, 1.0)
 
 
-def robot_link_meshes(robot: Any, max_triangles: int = 40000) -> tuple[list[LinkMesh], str]:
-    """The robot's geometry grouped per joint and colour, thinned to ``max_triangles`` in all.
+def robot_geometry_meshes(robot: Any, max_triangles: int = 40000
+                          ) -> tuple[Any, list[GeometryMesh], str]:
+    """The robot's geometry objects as meshes, thinned to ``max_triangles`` in all.
 
-    Returns the groups and which model they came from (``"visual"`` or ``"collision"``).
-    Kept on the robot object per budget: a second view of the same robot is quick.
+    Returns the geometry model they come from (:func:`visual_model`), one entry per object
+    that has triangles, and ``"visual"`` or ``"collision"``. Each object gets a share of the
+    budget in proportion to its own triangles (60 at least). Kept on the robot object per
+    budget.
     """
-    cache: dict[int, tuple[list[LinkMesh], str]] = robot.__dict__.setdefault(
-        "_viz_link_meshes", {})
+    cache: dict[int, tuple[Any, list[GeometryMesh], str]] = robot.__dict__.setdefault(
+        "_viz_geometry_meshes", {})
     if max_triangles not in cache:
-        cache[max_triangles] = _robot_link_meshes(robot, max_triangles)
+        cache[max_triangles] = _robot_geometry_meshes(robot, max_triangles)
     return cache[max_triangles]
 
 
-def _robot_link_meshes(robot: Any, max_triangles: int) -> tuple[list[LinkMesh], str]:
+def _robot_geometry_meshes(robot: Any, max_triangles: int
+                           ) -> tuple[Any, list[GeometryMesh], str]:
     geometry_model, kind = visual_model(robot)
-    items: list[tuple[int, str, TriMesh]] = []
-    for g in geometry_model.geometryObjects:
+    items: list[tuple[int, Any, TriMesh]] = []
+    for index, g in enumerate(geometry_model.geometryObjects):
         color = tuple(float(c) for c in np.asarray(g.meshColor).reshape(4))
         if kind == "collision" or np.allclose(color[:3], color[0]) and color[0] > 0.85:
             color = ROBOT_COLOR  # the URDF's default grey: a softer one
         mesh = geometry_mesh(g, color)  # type: ignore[arg-type]
         if mesh is None or mesh.n_triangles == 0:
             continue
-        items.append((int(g.parentJoint), str(g.name),
-                      mesh.transformed(g.placement.homogeneous)))
+        items.append((index, g, mesh))
     total = sum(m.n_triangles for _, _, m in items) or 1
-    groups: dict[tuple[int, Rgba], list[tuple[str, TriMesh]]] = {}
-    for joint, name, mesh in items:
-        budget = max(60, int(max_triangles * mesh.n_triangles / total))
-        groups.setdefault((joint, mesh.color), []).append((name, decimate(mesh, budget)))
-    out = [LinkMesh(joint, merge([m for _, m in parts], color), tuple(n for n, _ in parts))
-           for (joint, color), parts in groups.items()]
-    return out, kind
+    out = [GeometryMesh(index, str(g.name), int(g.parentJoint),
+                        np.array(g.placement.homogeneous),
+                        decimate(mesh, max(60, int(max_triangles * mesh.n_triangles / total))))
+           for index, g, mesh in items]
+    return geometry_model, out, kind
+
+
+def robot_link_meshes(robot: Any, max_triangles: int = 40000) -> tuple[list[LinkMesh], str]:
+    """The robot's geometry grouped per joint and colour, thinned to ``max_triangles`` in all.
+
+    Returns the groups (the meshes of :func:`robot_geometry_meshes`, moved into their joint's
+    frame and merged) and which model they came from (``"visual"`` or ``"collision"``).
+    Kept on the robot object per budget: a second view of the same robot is quick.
+    """
+    cache: dict[int, tuple[list[LinkMesh], str]] = robot.__dict__.setdefault(
+        "_viz_link_meshes", {})
+    if max_triangles not in cache:
+        _, meshes, kind = robot_geometry_meshes(robot, max_triangles)
+        groups: dict[tuple[int, Rgba], list[GeometryMesh]] = {}
+        for g in meshes:
+            groups.setdefault((g.joint, g.mesh.color), []).append(g)
+        cache[max_triangles] = (
+            [LinkMesh(joint, merge([g.mesh.transformed(g.placement) for g in parts], color),
+                      tuple(g.name for g in parts))
+             for (joint, color), parts in groups.items()], kind)
+    return cache[max_triangles]
 
 
 def object_meshes(scene_object: Any) -> TriMesh:
