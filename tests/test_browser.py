@@ -60,7 +60,11 @@ def _until(condition: Callable[[], object], timeout: float, what: str) -> object
 
 def test_replay_draws_the_robot_and_follows_the_slider(browser, grasp_trace: Path,
                                                        grasp_playback, tmp_path: Path) -> None:
+    import pinocchio as pin
+
     from taskmatrix.viz.cli import write_replay
+    from taskmatrix.viz.geometry import visual_model
+    from taskmatrix.viz.replay import THREE_VERSION
 
     pb = grasp_playback
     page = write_replay(grasp_trace)
@@ -68,14 +72,27 @@ def test_replay_draws_the_robot_and_follows_the_slider(browser, grasp_trace: Pat
     browser.wait_for("window.taskmatrixReplay && (taskmatrixReplay.ready "
                      "|| taskmatrixReplay.error)", timeout=60)
     assert browser.evaluate("taskmatrixReplay.error") is None
+    assert browser.evaluate("taskmatrixReplay.three") == THREE_VERSION.split(".")[1]
     n = browser.evaluate("taskmatrixReplay.nTicks")
     assert n == pb.n_ticks
 
-    # the page's forward kinematics is Pinocchio's
+    # what three.js placed is Pinocchio's oMg, for every object of the visual model
+    model, geometry_model = pb.robot.model, visual_model(pb.robot)[0]
+    data, geometry_data = model.createData(), geometry_model.createData()
+    names = browser.evaluate("taskmatrixReplay.robotNames()")
+    assert sorted(names) == sorted(g.name for g in geometry_model.geometryObjects)
     for tick in (0, n // 2, n - 1):
         browser.evaluate(f"taskmatrixReplay.setTick({tick})")
-        origins = np.array(browser.evaluate("taskmatrixReplay.jointOrigins()"))
-        assert np.abs(origins - pb.joint_poses(tick)[:, :3, 3]).max() < 2e-3
+        placed = browser.evaluate("taskmatrixReplay.placed()")
+        pin.forwardKinematics(model, data, pb.record.q[tick])
+        pin.updateGeometryPlacements(model, data, geometry_model, geometry_data)
+        for name, matrix in placed.items():
+            oMg = geometry_data.oMg[geometry_model.getGeometryId(name)].homogeneous
+            error = np.abs(np.array(matrix).reshape(4, 4).T - oMg).max()  # column-major
+            assert error < 1e-4, f"tick {tick}, {name}: {error}"
+    ball = next(b for b in pb.bodies if b.name == "ball")
+    matrix = browser.evaluate("taskmatrixReplay.bodyMatrix('ball')")
+    assert np.abs(np.array(matrix).reshape(4, 4).T - ball.pose(n - 1)).max() < 1e-4
 
     def shot(name: str) -> np.ndarray:
         browser.evaluate("taskmatrixReplay.drawn()", await_promise=True)
@@ -87,7 +104,7 @@ def test_replay_draws_the_robot_and_follows_the_slider(browser, grasp_trace: Pat
     empty = shot("replay_no_robot.png")
     browser.evaluate("taskmatrixReplay.setRobotVisible(true)")
     projected = np.array(browser.evaluate(
-        "taskmatrixReplay.jointOrigins().slice(1).map(p => taskmatrixReplay.project(p))"))
+        "taskmatrixReplay.robotOrigins().map(p => taskmatrixReplay.project(p))"))
     robot = _box(projected, 25, start.shape)
     drawn = _changed(start, empty)
     assert drawn[robot].mean() > 0.15, "the robot is not drawn where it stands"
@@ -106,10 +123,11 @@ def test_replay_draws_the_robot_and_follows_the_slider(browser, grasp_trace: Pat
     later = shot("replay_later.png")
     moved = _changed(start, later)
     assert moved[robot].mean() > 0.01, "moving the slider did not move the robot"
-    hand = pb.robot.hands[pb.record.meta["messages"][1]["data"]["hand"]].parent_joint
+    hand_joint = pb.robot.hands[pb.record.meta["messages"][1]["data"]["hand"]].parent_joint
+    palm = next(g.name for g in geometry_model.geometryObjects if g.parentJoint == hand_joint)
     before, after = (np.array(browser.evaluate(
         f"(taskmatrixReplay.setTick({k}), taskmatrixReplay.project("
-        f"taskmatrixReplay.jointOrigins()[{hand}]))")) for k in (0, tick))
+        f"taskmatrixReplay.placed([{palm!r}])[{palm!r}].slice(12, 15)))")) for k in (0, tick))
     assert np.linalg.norm(after - before) > 5  # pixels
 
 

@@ -75,36 +75,84 @@ def test_quaternion_of_a_rotation() -> None:
         assert np.allclose(back, R, atol=1e-9)
 
 
-@pytest.mark.parametrize("robot", ["talos", "tiago", "romeo", "g1"])
-def test_kinematic_chain_matches_pinocchio(robot: str) -> None:
+def test_quaternions_of_rotations_are_pinocchios() -> None:
     import pinocchio as pin
 
-    from taskmatrix.robot.model import load_robot
-    from taskmatrix.viz.kinematics import forward, joint_chain
+    from taskmatrix.viz.replay import poses_of_matrices, quaternions_xyzw
 
-    model = load_robot(robot).model
-    data = model.createData()
-    chain = json.loads(json.dumps(joint_chain(model)))  # as the page receives it
-    for _ in range(5):
-        q = pin.randomConfiguration(model)
-        pin.forwardKinematics(model, data, q)
-        poses = forward(chain, q)
-        for j in range(model.njoints):
-            assert np.allclose(poses[j], data.oMi[j].homogeneous, atol=1e-9)
+    rng = np.random.default_rng(3)
+    rotations = [_rotation(rng) for _ in range(200)]
+    for axis in np.eye(3):  # half turns: the trace is -1, the w-first formula would divide by 0
+        rotations.append(pin.AngleAxis(np.pi, axis).matrix())
+        rotations.append(pin.AngleAxis(np.pi - 1e-7, axis).matrix())
+    rotations.append(np.eye(3))
+    q = quaternions_xyzw(np.array(rotations))
+    assert np.allclose(np.linalg.norm(q, axis=1), 1)
+    for R, quat in zip(rotations, q, strict=True):
+        assert np.allclose(pin.Quaternion(quat[3], *quat[:3]).matrix(), R, atol=1e-12)
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = rotations[0], (1.0, -2.0, 3.5)
+    assert np.allclose(poses_of_matrices(T), [1.0, -2.0, 3.5, *q[0]])
 
 
-def test_configurations_survive_encoding() -> None:
-    from taskmatrix.viz.replay import decode_configurations, encode_configurations
+def test_pose_tracks_survive_encoding() -> None:
+    from taskmatrix.viz.replay import POSE_STEP, decode_tracks, encode_tracks
 
     rng = np.random.default_rng(2)
-    t = np.linspace(0, 60, 6001)[:, None]
-    q = np.sin(t * rng.uniform(0.1, 2, size=(1, 7))) * rng.uniform(0.1, 3, size=(1, 7))
-    q[:, 3] = 0.25  # a coordinate that never moves
-    encoded = json.loads(json.dumps(encode_configurations(q)))
-    back = decode_configurations(encoded)
-    step = (q.max(axis=0) - q.min(axis=0)) / 65535
-    assert np.all(np.abs(back - q) <= step / 2 + 1e-12)
-    assert np.all(back[:, 3] == 0.25)
+    t = np.linspace(0, 60, 6001)
+    tracks = np.zeros((4, len(t), 7))
+    for k in range(3):
+        angle = np.sin(t * rng.uniform(0.1, 2)) * rng.uniform(0.1, 3)
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        quat = np.column_stack([np.sin(angle / 2)[:, None] * axis, np.cos(angle / 2)])
+        quat[::7] *= -1  # the same rotations, the other sign
+        tracks[k, :, :3] = rng.uniform(-3, 3, size=3) + np.column_stack(
+            [np.sin(t), np.cos(2 * t), t / 60])
+        tracks[k, :, 3:] = quat
+    tracks[3] = tracks[0]
+    tracks[3, :, :3] += 0.1  # turns with track 0: its quaternion is stored once
+    tracks[2, 3000:] = tracks[2, 3000]  # stands still for the second half
+    encoded = json.loads(json.dumps(encode_tracks(tracks)))
+    assert encoded["columns"][21 + 3:28] == encoded["columns"][3:7]
+    back = decode_tracks(encoded)
+    assert back.shape == tracks.shape
+    assert np.abs(back[:, :, :3] - tracks[:, :, :3]).max() <= POSE_STEP / 2 + 1e-12
+    sign = np.sign((back[:, :, 3:] * tracks[:, :, 3:]).sum(axis=2, keepdims=True))
+    assert np.abs(back[:, :, 3:] - sign * tracks[:, :, 3:]).max() <= POSE_STEP / 2 + 1e-12
+    assert (back[:, 1:, 3:] * back[:, :-1, 3:]).sum(axis=2).min() > 0  # continuous
+    with pytest.raises(ValueError):
+        encode_tracks(np.full((1, 3, 7), np.nan))
+
+
+def test_replay_meshes_at_pinocchios_placements_are_the_viewers(grasp_playback) -> None:
+    """The replay's per-object meshes, placed at the baked oMg, lie where the viewer's per-joint
+    meshes lie at Pinocchio's joint placements."""
+    import pinocchio as pin
+
+    from taskmatrix.viz.geometry import robot_geometry_meshes, robot_link_meshes
+    from taskmatrix.viz.replay import REPLAY_TRIANGLES, bake_robot_poses
+
+    pb = grasp_playback
+    robot = pb.robot
+    geometry_model, meshes, kind = robot_geometry_meshes(robot, REPLAY_TRIANGLES)
+    assert kind == "visual" and len(meshes) == len(geometry_model.geometryObjects)
+    ticks = [0, pb.n_ticks // 2, pb.n_ticks - 1]
+    poses = bake_robot_poses(robot, geometry_model, [g.index for g in meshes], pb.record.q[ticks])
+    links, _ = robot_link_meshes(robot, REPLAY_TRIANGLES)
+    data = robot.model.createData()
+    for i, tick in enumerate(ticks):
+        pin.forwardKinematics(robot.model, data, pb.record.q[tick])
+        for link in links:
+            M = data.oMi[link.joint].homogeneous
+            expected = link.mesh.vertices.astype(float) @ M[:3, :3].T + M[:3, 3]
+            parts = []
+            for k, g in enumerate(meshes):
+                if g.name in link.names:
+                    x, y, z, qx, qy, qz, qw = poses[k, i]
+                    R = pin.Quaternion(qw, qx, qy, qz).matrix()
+                    parts.append(g.mesh.vertices.astype(float) @ R.T + (x, y, z))
+            assert np.abs(np.concatenate(parts) - expected).max() < 1e-5
 
 
 def test_raster_draws_the_nearer_box_over_the_farther() -> None:
@@ -217,31 +265,60 @@ def test_playback_knows_states_targets_and_paths(grasp_playback) -> None:
     assert pb.record.held[-1].max() == pb.record.objects.index("ball")  # held at the end
 
 
+def _page_json(text: str, element: str) -> dict:
+    found = re.search(rf'<script type="application/json" id="{element}">(.*?)</script>', text,
+                      re.S)
+    assert found, element
+    return json.loads(found.group(1).replace("<\\/", "</"))
+
+
 def test_replay_html_is_self_contained_and_small(grasp_trace: Path,
                                                  grasp_playback) -> None:
+    import base64
+    import zlib
+
+    import pinocchio as pin
+
     from taskmatrix.viz.cli import write_replay
-    from taskmatrix.viz.kinematics import forward
-    from taskmatrix.viz.replay import decode_configurations
+    from taskmatrix.viz.geometry import visual_model
+    from taskmatrix.viz.replay import THREE_VERSION, decode_tracks
 
     path = write_replay(grasp_trace)
     assert path == grasp_trace / "replay.html"
     text = path.read_text()
     assert len(text) < 1_000_000
-    assert not re.search(r"(src|href)\s*=\s*[\"']?(https?:)?//", text)  # nothing fetched
-    assert "fetch(" not in text and "import(" not in text
-    data = json.loads(re.search(r'<script type="application/json" id="taskmatrix-data">(.*?)'
-                                r"</script>", text, re.S).group(1).replace("<\\/", "</"))
-    record = grasp_playback.record
-    q = decode_configurations(data["q"])
-    assert q.shape == record.q.shape
-    assert np.abs(q - record.q).max() < 1e-3
-    tick = len(q) // 2
-    poses = forward(data["joints"], q[tick])
-    expected = grasp_playback.joint_poses(tick)
-    assert np.abs(poses[:, :3, 3] - expected[:, :3, 3]).max() < 2e-3
-    assert {m.get("joint") for m in data["meshes"]} >= {link.joint for link in
-                                                         grasp_playback.links}
-    assert [s["name"] for s in data["states"]] == [s.name for s in grasp_playback.states]
+    assert not re.search(r"https?://", text)  # no address at all: nothing can be fetched
+    assert "fetch(" not in text
+    library = _page_json(text, "three-js")
+    assert library["version"] == THREE_VERSION
+    core = zlib.decompress(base64.b64decode(library["core"]))
+    assert core.startswith(b"/**\n * @license") and b"SPDX-License-Identifier: MIT" in core
+    assert b'"./three.core.min.js"' in zlib.decompress(base64.b64decode(library["module"]))
+    data = _page_json(text, "taskmatrix-data")
+    assert data["version"] == 2
+    pb = grasp_playback
+    tracks = decode_tracks(data["tracks"])
+    assert tracks.shape[1] == pb.n_ticks
+    # the robot's tracks are Pinocchio's oMg of the visual model's objects
+    model, gdata_model = pb.robot.model, visual_model(pb.robot)[0]
+    data_, gdata = model.createData(), gdata_model.createData()
+    tick = pb.n_ticks // 2
+    pin.forwardKinematics(model, data_, pb.record.q[tick])
+    pin.updateGeometryPlacements(model, data_, gdata_model, gdata)
+    geometries = data["robot"]["geometries"]
+    assert {g["name"] for g in geometries} == {g.name for g in gdata_model.geometryObjects}
+    for g in geometries:
+        x, y, z, qx, qy, qz, qw = tracks[g["track"], tick]
+        oMg = gdata.oMg[gdata_model.getGeometryId(g["name"])]
+        assert np.abs(np.array([x, y, z]) - oMg.translation).max() < 1e-5
+        assert np.abs(pin.Quaternion(qw, qx, qy, qz).matrix() - oMg.rotation).max() < 1e-4
+    # bodies at their recorded poses (moving ones: test_every_demo_replays)
+    for body in pb.bodies:
+        entry = next(b for b in data["bodies"] if b["name"] == body.name)
+        pose = tracks[entry["track"], tick] if body.moves else np.array(entry["pose"])
+        assert np.abs(pose[:3] - body.poses[tick if body.moves else 0][:3, 3]).max() < 1e-5
+    assert all("pose" in b for b in data["bodies"] if b["kind"] == "fixture")
+    assert [s["name"] for s in data["states"]] == [s.name for s in pb.states]
 
 
 def test_viewer_serves_moves_and_stops(grasp_playback) -> None:
@@ -341,13 +418,14 @@ def test_every_demo_replays(tmp_path: Path) -> None:
     its replay page holds the run."""
     from taskmatrix.mdm import PROGRAMS_DIR, load_behaviour
     from taskmatrix.viz.cli import write_replay
-    from taskmatrix.viz.replay import decode_configurations
+    from taskmatrix.viz.replay import decode_tracks
     from test_viz_support import record_run
 
     demos = sorted(p.stem for p in PROGRAMS_DIR.glob("*.yaml")
                    if not any(param.required for param in load_behaviour(p).params.values()))
     if not demos:
         pytest.skip("no demo programs yet")
+    carried = 0
     for name in demos:
         trace = record_run(name, tmp_path / name, demo=True)
         page = write_replay(trace)
@@ -355,6 +433,21 @@ def test_every_demo_replays(tmp_path: Path) -> None:
         data = json.loads(re.search(r'id="taskmatrix-data">(.*?)</script>', text, re.S)
                           .group(1).replace("<\\/", "</"))
         meta = json.loads((trace / "trace.json").read_text())
-        assert len(decode_configurations(data["q"])) == len(np.load(trace / "trace.npz")["q"])
+        npz = np.load(trace / "trace.npz")
+        tracks = decode_tracks(data["tracks"])
+        assert tracks.shape[1] == len(npz["q"]), name
+        for body in data["bodies"]:  # moving objects (carried, removed) where they were
+            if "track" not in body or body["name"] not in meta["objects"]:
+                continue
+            recorded = npz["object_poses"][:, meta["objects"].index(body["name"])]
+            removed = np.isnan(recorded).any(axis=(1, 2))
+            hidden = np.zeros(len(removed), dtype=bool)
+            for first, last in body["hidden"]:
+                hidden[first:last + 1] = True
+            assert (hidden == removed).all(), (name, body["name"])
+            moved = tracks[body["track"], ~removed, :3]
+            assert np.abs(moved - recorded[~removed, :3, 3]).max() < 1e-5, (name, body["name"])
+            carried += 1
         assert [s["name"] for s in data["states"]] == [t["name"] for t in meta["tasks"]], name
         assert len(text) < 2_000_000, f"{name}: {len(text)} bytes"
+    assert carried, "no demo moved an object: the moving bodies' tracks went unchecked"

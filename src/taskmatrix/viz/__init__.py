@@ -5,7 +5,7 @@ runtime) imports it.
 
 - :mod:`~taskmatrix.viz.playback`: a trace directory made ready to draw;
 - :mod:`~taskmatrix.viz.viewer`: the live web viewer (viser), with a time slider;
-- :mod:`~taskmatrix.viz.replay`: the self-contained HTML replay;
+- :mod:`~taskmatrix.viz.replay`: the self-contained HTML replay (three.js, Pinocchio's poses);
 - :mod:`~taskmatrix.viz.report`: timeline, joint plots, machine diagram and key frames;
 - :mod:`~taskmatrix.viz.cli`: the ``view`` and ``report`` commands.
 """

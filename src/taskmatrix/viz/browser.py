@@ -57,8 +57,9 @@ class Chromium:
                                "scripts/ensure_chromium.sh)")
         self.width, self.height = width, height
         self.profile = Path(tempfile.mkdtemp(prefix="taskmatrix-chromium-"))
-        args = [exe, "--headless=new", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
-                "--ignore-gpu-blocklist", f"--window-size={width},{height}",
+        args = [exe, "--headless=new", "--disable-gpu", "--enable-unsafe-swiftshader",
+                "--use-angle=swiftshader", "--ignore-gpu-blocklist",
+                "--disable-background-networking", f"--window-size={width},{height}",
                 "--remote-debugging-port=0", "--remote-debugging-address=127.0.0.1",
                 f"--user-data-dir={self.profile}", "--no-first-run",
                 "--no-default-browser-check", "--disable-extensions",
