@@ -20,11 +20,16 @@ Figures (seconds, milliseconds, bytes):
   (one viser mesh per geometry, loaded again from its file by trimesh), then ``display(q)``
   for a tick (forward kinematics, geometry placements, one update per geometry). No scene,
   no panel, no time slider: less than ours shows.
-- ``html_bytes``: our replay (meshes thinned to 25 000 triangles, configurations 16-bit,
-  delta-coded and deflated). ``baseline_html_bytes``: the naive bake of the same run into a
-  page: full-resolution meshes (float32 vertices, uint32 faces) and a pose per geometry per
-  tick (float32 position and quaternion), base64, as an HTML replay would carry them without
-  forward kinematics in the page (the size is computed, no file written).
+- ``html_bytes``: our replay page (``taskmatrix.viz.replay``): three.js inside it
+  (``html_three_bytes``), the robot's meshes thinned to 25 000 triangles, and Pinocchio's
+  pose of every robot geometry object at every tick (``html_tracks_bytes``: rounded to 2^-16,
+  third differences, varints, deflated). ``html_write_s``: writing it from the trace
+  directory, robot in memory; ``html_bake_s``: the part of that spent baking the poses
+  (``forwardKinematics`` and ``updateGeometryPlacements`` at each tick, read out as
+  quaternions). ``baseline_html_bytes``: the naive bake of the same run into a page:
+  full-resolution meshes (float32 vertices, uint32 faces) and a pose per geometry per tick
+  (float32 position and quaternion), base64, no three.js (the size is computed, no file
+  written).
 
 Without a browser connected (none is, here) messages are queued for nobody; what a browser
 then takes to draw depends on its GPU, not on this code.
@@ -238,11 +243,26 @@ def _naive_html_bytes(visual: Any, ticks: int) -> int:
 
 
 def _html(trace: Path) -> dict[str, Any]:
-    from taskmatrix.viz.replay import write_replay
+    from taskmatrix.viz.playback import load_playback
+    from taskmatrix.viz.replay import (
+        REPLAY_TRIANGLES,
+        replay_data,
+        robot_poses,
+        three_library,
+        write_replay,
+    )
 
     t0 = time.perf_counter()
     path = write_replay(trace)
-    return {"html_write_s": time.perf_counter() - t0, "html_bytes": path.stat().st_size}
+    write_s = time.perf_counter() - t0
+    playback = load_playback(trace, max_triangles=REPLAY_TRIANGLES)
+    t0 = time.perf_counter()
+    robot = robot_poses(playback)
+    bake_s = time.perf_counter() - t0
+    tracks = replay_data(playback, robot)["tracks"]
+    return {"html_write_s": write_s, "html_bake_s": bake_s, "html_bytes": path.stat().st_size,
+            "html_three_bytes": len(three_library()),
+            "html_tracks_bytes": len(json.dumps(tracks, separators=(",", ":")))}
 
 
 def run(quick: bool = False) -> dict[str, Any]:
