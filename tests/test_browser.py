@@ -1,6 +1,7 @@
 """A real browser: headless Chromium (WebGL in software) opens the live viewer and the HTML
 replay, takes screenshots, and checks that the robot is drawn where it stands and that
-moving the time slider moves it.
+moving the time slider moves it; in the replay, that what three.js placed is Pinocchio's
+``oMg``.
 
 Chromium is Debian's ``chromium``, installed by ``scripts/ensure_chromium.sh``; without it
 these tests are skipped, except under CI (``CI`` set), where a missing browser fails.
