@@ -37,7 +37,7 @@ SCENE_WORDS = ["name", "description", "bounds", "floor_height", "placements", "f
                "fixed", "graspable", "graspable_parts", "frames", "motion", "tags", "suction",
                "box", "cylinder", "sphere", "capsule", "mesh", "radius", "length", "path",
                "scale", "min", "max", "x", "y", "yaw", "loop", "waypoints", "t", "model",
-               "joints", "frame", "takes", "part", "default", "talos"]
+               "joints", "frame", "takes", "part", "default", "talos", "floating", "overlaps"]
 BEHAVIOUR_WORDS = ["machine", "sequence", "task", "params", "states", "start", "transitions",
                    "from", "on", "execute", "terminate", "args", "type", "default", "help",
                    "required", "description", "reach", "grasp", "position", "release",

@@ -717,8 +717,11 @@ def test_defaults(tmp_path: Path) -> None:
     assert cube.kind == "object" and not cube.fixed and not cube.graspable
     assert cube.graspable_parts == () and cube.frames == {} and cube.motion is None
     assert cube.mass == pytest.approx(1.0) and cube.color == (0.7, 0.7, 0.7, 1.0)
+    assert not cube.floating and cube.overlaps == ()
+    assert cube.location is not None and cube.location.field == "objects[0].pose"
     assert scene.floor_height == 0.0
     np.testing.assert_allclose(scene.bounds.min, [-0.05, -0.05])  # from the objects
+    assert not scene.bounds_given and scene.placement_locations == {}
     assert scene.placement_for("talos").translation == pytest.approx([0, 0, 0])
 
 

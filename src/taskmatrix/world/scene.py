@@ -3,9 +3,11 @@
 A scene file names a room (``bounds``, ``floor_height``), where each robot stands
 (``placements``), its ``fixtures`` (fixed by default), its ``objects`` (movable by default) and
 its ``agents`` (other robot models, e.g. example-robot-data's ``human``, usually scripted with a
-``motion``). :func:`load_scene` checks all of it; every error is a :class:`SceneError` naming
-the file, line and field. Positions are in metres, angles in radians, times in seconds, masses
-in kilograms.
+``motion``). :func:`load_scene` checks every field; every error is a :class:`SceneError`
+naming the file, line and field. Whether the things it places overlap, float or stand outside
+the room needs exact geometry, and is checked a layer up
+(:mod:`taskmatrix.skills.pinocchio.scene_check`). Positions are in metres, angles in
+radians, times in seconds, masses in kilograms. The format: ``docs/scenes.md``.
 """
 
 from __future__ import annotations
@@ -145,6 +147,16 @@ class Motion:
 # -- scene contents -------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class Location:
+    """Where something was written in its scene file: 1-based ``line`` (None when unknown)
+    and the dotted ``field`` path (``objects[2].pose``), for messages about it.
+    """
+
+    line: int | None
+    field: str
+
+
 @dataclass(frozen=True, eq=False)
 class SceneObject:
     """A fixture or an object of a scene.
@@ -164,6 +176,11 @@ class SceneObject:
         tags: free words that rules and behaviours may select objects by (``debris``).
         suction: when held, it takes in objects near one of its frames (a vacuum's
             nozzle), or None.
+        floating: meant to hang in the air: a movable object without it must rest on
+            something (see the scene check, :mod:`taskmatrix.skills.pinocchio.scene_check`).
+        overlaps: names of the fixtures and objects it overlaps on purpose (a ball embedded
+            in a block); the scene check does not report those pairs.
+        location: where its ``pose`` is written in the scene file, or None.
     """
 
     name: str
@@ -179,6 +196,9 @@ class SceneObject:
     motion: Motion | None = None
     tags: tuple[str, ...] = ()
     suction: Suction | None = None
+    floating: bool = False
+    overlaps: tuple[str, ...] = ()
+    location: Location | None = None
 
     def pose_at(self, t: float) -> Pose:
         """Return the scripted ``T_world_object`` at ``t`` seconds (the initial pose if none)."""
@@ -226,6 +246,7 @@ class Agent:
         motion: scripted motion of that frame, or None.
         joints: joint values (radians or metres) by joint name; the rest stay at the default.
         frames: named frames in the agent's floor frame (``head``), for tasks to aim at.
+        location: where its ``pose`` is written in the scene file, or None.
     """
 
     name: str
@@ -234,6 +255,7 @@ class Agent:
     motion: Motion | None = None
     joints: dict[str, float] = field(default_factory=dict)
     frames: dict[str, Pose] = field(default_factory=dict)
+    location: Location | None = None
 
     def frame(self, name: str) -> Pose:
         """Return the frame ``name`` as ``T_agent_frame``; unknown is a SceneError."""
@@ -280,6 +302,10 @@ class Scene:
         bounds: floor extents, the mobile base's limits.
         floor_height: z of the floor, metres.
         description: free text.
+        bounds_given: the file gave ``bounds`` (otherwise they are the objects' floor
+            extents, and the scene check has nothing to hold objects to).
+        placement_locations: where each placement is written in the file, by robot name
+            (the implicit ``default`` has none).
     """
 
     name: str
@@ -290,6 +316,8 @@ class Scene:
     floor_height: float = 0.0
     source: Path | None = None
     description: str = ""
+    bounds_given: bool = True
+    placement_locations: dict[str, Location] = field(default_factory=dict)
 
     def object(self, name: str) -> SceneObject:
         """Return the fixture or object called ``name``; an unknown name is a SceneError."""
@@ -329,7 +357,8 @@ class Scene:
 _SCENE_FIELDS = ("name", "description", "bounds", "floor_height", "placements", "fixtures",
                  "objects", "agents")
 _OBJECT_FIELDS = ("name", "shape", "parts", "pose", "mass", "color", "fixed", "graspable",
-                  "graspable_parts", "frames", "motion", "tags", "suction")
+                  "graspable_parts", "frames", "motion", "tags", "suction", "floating",
+                  "overlaps")
 _AGENT_FIELDS = ("name", "model", "pose", "motion", "joints", "frames")
 _PART_FIELDS = ("name", "pose")
 _HEX_COLOR = re.compile(r"#([0-9a-fA-F]{6})([0-9a-fA-F]{2})?")
@@ -360,7 +389,14 @@ def load_scene(path: str | Path) -> Scene:
     relative to the scene file; STL or OBJ). Unnamed parts are called ``part0``, ``part1``, …
     An object may have ``tags: [word, ...]`` and, for a tool, ``suction: {frame, radius,
     takes}``: held, it takes in the objects tagged ``takes`` that come within ``radius``
-    of its ``frame``.
+    of its ``frame``. ``floating: true`` says that a movable object hangs in the air on
+    purpose, ``overlaps: [name, ...]`` names what it overlaps on purpose. The whole format,
+    field by field: ``docs/scenes.md``.
+
+    This reads the file and checks every field. Where things stand, whether they overlap,
+    float or lie outside the bounds, is the scene check's (exact geometry, on coal):
+    :func:`taskmatrix.skills.pinocchio.scene_check.load_checked_scene` does both, and so does
+    every load of a scene to run in (``World.load``, the trials) and ``taskmatrix check``.
 
     Raises:
         SceneError: the file is missing or not YAML, or a field is unknown, missing or wrong;
@@ -378,6 +414,7 @@ def load_scene(path: str | Path) -> Scene:
     name_lines: dict[str, tuple[str, int | None]] = {}
     sections: tuple[tuple[Literal["fixture", "object"], str], ...] = (
         ("fixture", "fixtures"), ("object", "objects"))
+    overlap_nodes: list[tuple[str, Node]] = []
     for kind, key in sections:
         if key not in top:
             continue
@@ -385,16 +422,37 @@ def load_scene(path: str | Path) -> Scene:
             obj = _parse_object(node, kind, base_dir)
             _claim_name(node.child("name"), kind, name_lines)
             objects[obj.name] = obj
+            if node.has("overlaps"):
+                overlap_nodes.append((obj.name, node.child("overlaps")))
+    for obj_name, node in overlap_nodes:
+        _check_overlap_names(node, obj_name, objects)
     agents: dict[str, Agent] = {}
     for node in top["agents"].list() if "agents" in top else []:
         agent = _parse_agent(node)
         _claim_name(node.child("name"), "agent", name_lines)
         agents[agent.name] = agent
 
-    placements = _parse_placements(top.get("placements"), floor)
+    placements, placement_locations = _parse_placements(top.get("placements"), floor)
     bounds = _parse_bounds(top["bounds"]) if "bounds" in top else _bounds_of(objects)
     return Scene(name=name, objects=objects, bounds=bounds, placements=placements,
-                 agents=agents, floor_height=floor, source=source, description=description)
+                 agents=agents, floor_height=floor, source=source, description=description,
+                 bounds_given="bounds" in top, placement_locations=placement_locations)
+
+
+def _location(node: Node) -> Location:
+    return Location(node.line, node.field)
+
+
+def _check_overlap_names(node: Node, name: str, objects: dict[str, SceneObject]) -> None:
+    for item in node.list():
+        other = item.str()
+        if other == name:
+            raise item.fail(f"'{name}' cannot overlap itself (its parts may overlap anyway)")
+        if other not in objects:
+            hint = difflib.get_close_matches(other, list(objects), n=1)
+            suggestion = f" (did you mean '{hint[0]}'?)" if hint else ""
+            raise item.fail(f"no fixture or object '{other}' in this scene for '{name}' to "
+                            f"overlap{suggestion}")
 
 
 def _claim_name(node: Node, kind: str, seen: dict[str, tuple[str, int | None]]) -> None:
@@ -632,10 +690,13 @@ def _parse_object(node: Node, kind: Literal["fixture", "object"], base_dir: Path
                                   f"{', '.join(frames) or 'none'}")
         suction = Suction(frame_node.str(), fields["suction"].child("radius").float(
             positive=True), fields["suction"].child("takes").str())
+    floating = fields["floating"].bool() if "floating" in fields else False
+    overlaps = tuple(dict.fromkeys(fields["overlaps"].strs())) if "overlaps" in fields else ()
     return SceneObject(name=name, kind=kind, parts=parts, pose=pose, mass=mass, color=color,
                        fixed=fixed, graspable=graspable, frames=frames,
                        graspable_parts=graspable_parts, motion=motion, tags=tags,
-                       suction=suction)
+                       suction=suction, floating=floating, overlaps=overlaps,
+                       location=_location(node.child("pose")))
 
 
 def _parse_agent(node: Node) -> Agent:
@@ -648,13 +709,15 @@ def _parse_agent(node: Node) -> Agent:
               if "joints" in fields else {})
     frames = _parse_frames(fields["frames"], (), name) if "frames" in fields else {}
     return Agent(name=name, model=model, pose=pose, motion=motion, joints=joints,
-                 frames=frames)
+                 frames=frames, location=_location(node.child("pose")))
 
 
-def _parse_placements(node: Node | None, floor: float) -> dict[str, Pose]:
+def _parse_placements(node: Node | None, floor: float
+                      ) -> tuple[dict[str, Pose], dict[str, Location]]:
     placements = {"default": Pose.planar(0.0, 0.0, 0.0, floor)}
+    locations: dict[str, Location] = {}
     if node is None:
-        return placements
+        return placements, locations
     for robot, entry in node.items():
         entry.mapping(allowed=("x", "y", "yaw"))
         x = entry.child("x").float()
@@ -662,7 +725,8 @@ def _parse_placements(node: Node | None, floor: float) -> dict[str, Pose]:
         yaw_node = entry.get("yaw")
         yaw = _check_radians(yaw_node, yaw_node.float()) if yaw_node is not None else 0.0
         placements[robot] = Pose.planar(x, y, yaw, floor)
-    return placements
+        locations[robot] = _location(entry)
+    return placements, locations
 
 
 def _parse_bounds(node: Node) -> Bounds:
