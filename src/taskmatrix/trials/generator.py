@@ -6,8 +6,9 @@ up to 0.1 rad; the table's near edge is 0.37 m to 0.43 m ahead, its top 0.73 m t
 high. On the table, 4 cm to 14 cm in from its near edge and up to 0.3 m to either side, lies
 the object: a ball, a cup or a small carton, its size drawn too. Clutter: up to three other
 objects on the table (never between the robot and the object, never within 15 cm of it) and
-up to two crates on the floor, at least a metre from the robot. The arms start from the rest
-posture perturbed by up to 0.12 rad a joint (the runner keeps it collision-free).
+up to two crates on the floor, at least a metre from the robot and 0.6 m from each other
+(:data:`CRATE_SPACING`: they never overlap). The arms start from the rest posture perturbed
+by up to 0.12 rad a joint (the runner keeps it collision-free).
 
 Feasible trials, per task (every one may walk: ``use_base: true`` wherever it applies):
 
@@ -72,6 +73,9 @@ torso only turns, and its hand, held as when it took a cup or carton from the si
 table (level, the object upright), comes no lower than 0.75 m, which with the object under the
 hand is a top of 0.68 m at the least (``tests/test_trials.py`` measures both). A robot not
 listed: :data:`SIDE_TABLE`'s."""
+CRATE_SPACING = 0.6
+"""Metres: the least distance between the centres of two crates (each at most 0.4 m by
+0.4 m, turned any way: 0.57 m apart they cannot overlap)."""
 POSTURE_SPREAD = 0.12
 """Radians: the standard deviation of the start posture's perturbation of each arm joint."""
 
@@ -236,7 +240,10 @@ class _Layout:
                 off_table = not (self.edge - 0.4 < x < self.edge + self.depth + 0.4
                                  and abs(y - self.table_y) < self.width / 2 + 0.4)
                 off_beside = np.hypot(x - self.beside_x, y - self.beside_y) > 0.8
-                if far and off_table and off_beside:
+                off_crates = all(np.hypot(x - f["pose"]["xyz"][0], y - f["pose"]["xyz"][1])
+                                 > CRATE_SPACING for f in self.fixtures
+                                 if f["name"].startswith("crate"))
+                if far and off_table and off_beside and off_crates:
                     size = (float(self.rng.uniform(0.2, 0.4)), float(self.rng.uniform(0.2, 0.4)),
                             float(self.rng.uniform(0.2, 0.6)))
                     self.fixtures.append(scenes.crate(f"crate_{i + 1}", float(x), float(y), size,
@@ -299,6 +306,7 @@ def generate(key: TrialKey) -> Trial:
             pad = rng.uniform(0.02, 0.05, 3)
             size = (2 * hx + 2 * pad[0], 2 * hy + 2 * pad[1], 2 * hz + pad[2])
             lay.fixtures.append(scenes.block(ox, oy, lay.height, size))
+            obj["overlaps"] = ["block"]  # on purpose (the scene check refuses overlaps)
             what += ", embedded in a solid block"
         else:
             sx, sy, sz = (float(s) for s in rng.uniform(*PLACE_SIZE, 3))
