@@ -90,9 +90,9 @@ def _check_one(path: Path) -> tuple[str, str]:
                              f"{len(spec.transitions)} transitions"
                              + (f", {len(warnings)} warnings" if warnings else ""))
     if keys & {"fixtures", "objects", "agents", "placements"}:
-        from taskmatrix.world.scene import load_scene
+        from taskmatrix.skills.pinocchio.scene_check import load_checked_scene
 
-        scene = load_scene(path)
+        scene = load_checked_scene(path)
         return "scene", f"{scene.name}: {len(scene.objects)} objects and fixtures"
     raise SceneError("not a file taskmatrix knows: expected a scene (with 'fixtures' or "
                      "'objects'), a behaviour (with 'machine', 'sequence' or 'task') or a "
@@ -129,9 +129,10 @@ def cmd_check(args: argparse.Namespace) -> int:
             results.append({"file": f, "ok": True, "kind": kind, "summary": summary})
         except InputError as exc:
             failed = True
-            results.append({"file": f, "ok": False, "error": str(exc)})
+            lines = str(exc).splitlines() or [str(exc)]
+            results.append({"file": f, "ok": False, "error": lines[0], "errors": lines})
             if not args.json:
-                sys.stderr.write(f"taskmatrix check: {exc}\n")
+                sys.stderr.writelines(f"taskmatrix check: {line}\n" for line in lines)
     text = "\n".join(f"ok  {r['file']} ({r['kind']}: {r['summary']})"
                      for r in results if r["ok"])
     _emit(args, {"ok": not failed, "files": results}, text or "no file was valid")
@@ -434,8 +435,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     warnings.simplefilter("ignore", UserWarning)  # Pinocchio's parser warnings, not ours
     try:
         return func(args)
-    except InputError as exc:
-        sys.stderr.write(f"taskmatrix {args.command}: {exc}\n")
+    except InputError as exc:  # one line each (a scene's layout may have several problems)
+        sys.stderr.writelines(f"taskmatrix {args.command}: {line}\n"
+                              for line in str(exc).splitlines() or [""])
         return EXIT_BAD_INPUT
     except TaskMatrixError as exc:
         sys.stderr.write(f"taskmatrix {args.command}: {exc}\n")

@@ -6,6 +6,7 @@ line can print it as a one-line reason and exit with code 2.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 
@@ -54,6 +55,26 @@ class RobotDescriptionError(InputError):
 
 class SceneError(InputError):
     """A scene file that cannot be used, or an unknown object in a scene."""
+
+
+class SceneLayoutError(SceneError):
+    """A scene whose contents are misplaced at the start: things that overlap, float, or
+    stand outside its bounds (the scene check, ``taskmatrix.skills.pinocchio.scene_check``).
+
+    ``problems`` holds one :class:`SceneError` for each, naming its file, line and field;
+    ``str()`` gives them one a line. ``message``, ``file``, ``line`` and ``field`` are the
+    first one's.
+    """
+
+    def __init__(self, problems: Sequence[SceneError]) -> None:
+        if not problems:
+            raise ValueError("a SceneLayoutError needs at least one problem")
+        self.problems = tuple(problems)
+        first = self.problems[0]
+        super().__init__(first.message, file=first.file, line=first.line, field=first.field)
+
+    def __str__(self) -> str:
+        return "\n".join(str(problem) for problem in self.problems)
 
 
 class ProgramError(InputError):

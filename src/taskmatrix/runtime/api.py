@@ -34,14 +34,18 @@ class World:
 
     @staticmethod
     def load(robot: str, scene: str, *, seed: int = 0) -> World:
-        """Load a bundled robot (or a profile path) into a scene file (or example name)."""
+        """Load a bundled robot (or a profile path) into a scene file (or example name).
+
+        The scene is checked as ``taskmatrix check`` checks it: a field that is wrong, or
+        things that overlap, float or stand outside its bounds, are a ``SceneError``.
+        """
         from taskmatrix.robot.model import load_robot
         from taskmatrix.skills.pinocchio import make_skills
+        from taskmatrix.skills.pinocchio.scene_check import load_checked_scene
         from taskmatrix.skills.pinocchio.world import initial_state
-        from taskmatrix.world.scene import load_scene
 
         r = load_robot(robot)
-        state = initial_state(r, load_scene(scene_path(scene)))
+        state = initial_state(r, load_checked_scene(scene_path(scene)))
         return World(state, make_skills(r, seed=seed))
 
 

@@ -227,14 +227,14 @@ def run_trial(trial: Trial, robot: Any, skills: Any) -> Outcome:
 
 def _run(trial: Trial, robot: Any, skills: Any, outcome: Outcome) -> None:
     from taskmatrix.runtime.api import World, run
+    from taskmatrix.skills.pinocchio.scene_check import load_checked_scene
     from taskmatrix.skills.pinocchio.world import initial_state
     from taskmatrix.tasks.messages import TASK_FAILED
-    from taskmatrix.world.scene import load_scene
 
     with tempfile.TemporaryDirectory(prefix="taskmatrix-trial-") as tmp:
         path = Path(tmp) / f"{trial.scene['name']}.yaml"
         path.write_text(yaml.safe_dump(trial.scene, sort_keys=False))
-        scene = load_scene(path)
+        scene = load_checked_scene(path)  # a generated scene that fails is an error
     state = initial_state(robot, scene)
     state.q[:] = perturbed_posture(robot, skills, state, trial.posture_seed,
                                    trial.posture_spread)
