@@ -1,12 +1,13 @@
 """The scene check: overlaps, floating objects and things out of bounds are refused, one line
-each (exit 2 on the command line, a ``SceneLayoutError`` in Python); what the bundled scenes
-and the trial generator do on purpose passes.
+each (exit 2 on the command line, a ``SceneLayoutError`` in Python); what the bundled scenes,
+the trial generator and ``docs/scenes.md`` do on purpose passes.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import re
 import struct
 import textwrap
 from pathlib import Path
@@ -27,6 +28,7 @@ from taskmatrix.world.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENES = ROOT / "examples" / "scenes"
+DOC = ROOT / "docs" / "scenes.md"
 
 ROOM = """\
 name: room
@@ -423,3 +425,56 @@ def test_the_trial_generators_scenes_pass(tmp_path: Path) -> None:
         trial = generate(key)
         path.write_text(yaml.safe_dump(trial.scene, sort_keys=False))
         assert problems(path) == [], key.label
+
+
+# -- docs/scenes.md ---------------------------------------------------------------------------
+
+FENCE = re.compile(r"```(\w+)\n(.*?)```", re.DOTALL)
+
+
+def doc_blocks() -> list[tuple[str, str]]:
+    return [(m.group(1), m.group(2)) for m in FENCE.finditer(DOC.read_text())]
+
+
+def test_the_scene_files_of_the_tutorial_check_as_it_says(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    blocks = doc_blocks()
+    files = {}
+    for kind, text in blocks:
+        named = re.match(r"# ([\w-]+\.yaml)\b", text)
+        if kind == "yaml" and named:
+            name = named.group(1)
+            (tmp_path / name).write_text(text)
+            files[name] = text
+    assert {"study.yaml", "refused.yaml"} <= set(files)
+    sessions = [text for kind, text in blocks if kind == "console"
+                and text.startswith("$ taskmatrix check ")]
+    assert sessions, "the tutorial shows what check says"
+    for session in sessions:
+        command, *said = session.rstrip("\n").splitlines()
+        code = main(command.split()[2:])  # "$ taskmatrix check FILE"
+        out = capsys.readouterr()
+        assert out.err.splitlines() + out.out.splitlines() == said, command
+        assert code == (2 if any(line.startswith("taskmatrix check:") for line in said) else 0)
+    scene = load_checked_scene(tmp_path / "study.yaml")
+    assert scene.object("balloon").floating and scene.object("toy_car").motion is not None
+    python = [text for kind, text in blocks if kind == "python"]
+    assert len(python) == 1
+    namespace: dict = {}
+    exec(compile(python[0], "docs/scenes.md", "exec"), namespace)  # noqa: S102
+    assert [p.line for p in namespace["problems"]] == [11, 14, 17]
+
+
+def test_the_tutorial_names_every_field_the_loader_reads() -> None:
+    from taskmatrix.world import scene as scene_module
+    from taskmatrix.world.shapes import SHAPE_TYPES
+
+    doc = DOC.read_text()
+    fields = {*scene_module._SCENE_FIELDS, *scene_module._OBJECT_FIELDS,
+              *scene_module._AGENT_FIELDS, *scene_module._PART_FIELDS, *SHAPE_TYPES,
+              "xyz", "rpy", "min", "max", "x", "y", "yaw", "radius", "length", "path", "scale",
+              "loop", "waypoints", "t", "part", "frame", "takes", "default"}
+    missing = sorted(f for f in fields if f"`{f}`" not in doc)
+    assert not missing, f"docs/scenes.md does not name: {missing}"
