@@ -7,6 +7,11 @@ arbitrary YAML trees, and the bundled files with random mutations (a field dropp
 replaced by one of another type or out of range, an unknown field added); the reader must
 return a well-formed object or raise a :class:`~taskmatrix.errors.TaskMatrixError` subclass
 that names where the fault is, never anything else.
+
+The rotation helpers (``taskmatrix.world.pose``, the viewers' quaternions, the replay's joint
+rotations) are SciPy's conversions under the project's conventions; on random rotations
+(gimbal lock and half turns among them) they are checked against Pinocchio's, an independent
+implementation, and against the conventions written in their docstrings.
 """
 
 from __future__ import annotations
@@ -331,3 +336,137 @@ def test_the_example_sequences_parse(path):
     from taskmatrix.mtm import parse_sequence
 
     assert parse_sequence(path.read_text(), file=str(path))
+
+
+# -- rotations: the project's conventions, against Pinocchio's --------------------------------
+UNIT = st.floats(-1.0, 1.0, allow_nan=False)
+ANGLES = st.floats(-math.pi, math.pi, allow_nan=False)
+TIGHT = 1e-9
+
+
+@st.composite
+def rotations(draw: st.DrawFn) -> np.ndarray:
+    """A rotation matrix: from a random unit quaternion, at gimbal lock, or a half turn."""
+    import pinocchio as pin
+
+    from taskmatrix.world.pose import rpy_to_matrix
+
+    kind = draw(st.sampled_from(["any", "any", "gimbal", "half-turn"]))
+    if kind == "gimbal":
+        return rpy_to_matrix([draw(ANGLES), draw(st.sampled_from([-1, 1])) * math.pi / 2,
+                              draw(ANGLES)])
+    v = np.array([draw(UNIT) for _ in range(4)])
+    assume(np.linalg.norm(v) > 0.1)
+    if kind == "half-turn":
+        axis = v[:3]
+        assume(np.linalg.norm(axis) > 0.1)
+        return np.asarray(pin.exp3(math.pi * axis / np.linalg.norm(axis)))
+    return np.asarray(pin.Quaternion(v / np.linalg.norm(v)).toRotationMatrix())
+
+
+def same_angle(a: float, b: float) -> bool:
+    """Two angles equal up to a whole turn."""
+    return abs(math.remainder(a - b, 2 * math.pi)) < TIGHT
+
+
+@SETTINGS
+@given(roll=ANGLES, pitch=ANGLES, yaw=ANGLES)
+def test_rpy_to_matrix_is_pinocchios(roll, pitch, yaw):
+    import pinocchio as pin
+
+    from taskmatrix.world.pose import Pose, rotation_about_z, rpy_to_matrix
+
+    expected = pin.rpy.rpyToMatrix(roll, pitch, yaw)  # R_z(yaw) R_y(pitch) R_x(roll)
+    np.testing.assert_allclose(rpy_to_matrix([roll, pitch, yaw]), expected, atol=TIGHT)
+    np.testing.assert_allclose(Pose.from_xyz_rpy((0, 0, 0), (roll, pitch, yaw)).rotation,
+                               expected, atol=TIGHT)
+    np.testing.assert_allclose(rotation_about_z(yaw), pin.rpy.rpyToMatrix(0.0, 0.0, yaw),
+                               atol=TIGHT)
+
+
+@SETTINGS
+@given(R=rotations())
+def test_matrix_to_rpy_gives_the_rotation_back_in_pinocchios_angles(R):
+    import pinocchio as pin
+
+    from taskmatrix.world.pose import Pose, matrix_to_rpy, rpy_to_matrix
+
+    roll, pitch, yaw = matrix_to_rpy(R)
+    near_lock = abs(math.cos(pitch)) < 1e-6  # within 1e-7 of it, taken as at it
+    np.testing.assert_allclose(rpy_to_matrix([roll, pitch, yaw]), R,
+                               atol=2e-7 if near_lock else TIGHT)
+    assert -math.pi / 2 <= pitch <= math.pi / 2
+    assert -math.pi <= roll <= math.pi and -math.pi <= yaw <= math.pi
+    if not near_lock:  # away from gimbal lock the angles are unique
+        expected = pin.rpy.matrixToRpy(R)
+        assert all(same_angle(a, b) for a, b in zip((roll, pitch, yaw), expected, strict=True))
+    elif abs(math.cos(pitch)) < 1e-12:  # at gimbal lock: roll 0, the turn all in yaw
+        assert roll == 0.0
+    np.testing.assert_array_equal(Pose(R).rpy(), [roll, pitch, yaw])
+
+
+@SETTINGS
+@given(R=rotations())
+def test_rotation_angle_is_the_norm_of_pinocchios_log(R):
+    import pinocchio as pin
+
+    from taskmatrix.world.pose import Pose, rotation_angle
+
+    expected = float(np.linalg.norm(pin.log3(R)))
+    assert rotation_angle(R) == pytest.approx(expected, abs=TIGHT)
+    assert 0.0 <= rotation_angle(R) <= math.pi
+    assert Pose().distance_to(Pose(R)) == pytest.approx((0.0, expected), abs=TIGHT)
+
+
+@SETTINGS
+@given(start=rotations(), end=rotations(), s=st.floats(0.0, 1.0))
+def test_slerp_turns_along_pinocchios_geodesic(start, end, s):
+    import pinocchio as pin
+
+    from taskmatrix.world.pose import Pose, rotation_angle, slerp
+    from taskmatrix.world.scene import interpolate_pose
+
+    relative = pin.log3(start.T @ end)
+    total = float(np.linalg.norm(relative))
+    mid = slerp(start, end, s)
+    np.testing.assert_allclose(mid.T @ mid, np.eye(3), atol=TIGHT)
+    assert rotation_angle(start.T @ mid) == pytest.approx(s * total, abs=1e-8)
+    assert rotation_angle(mid.T @ end) == pytest.approx((1 - s) * total, abs=1e-8)
+    if total < math.pi - 1e-6:  # one geodesic (a half turn has two, either way round)
+        np.testing.assert_allclose(mid, start @ pin.exp3(s * relative), atol=1e-8)
+    np.testing.assert_allclose(slerp(start, end, 0.0), start, atol=TIGHT)
+    np.testing.assert_allclose(slerp(start, end, 1.0), end, atol=TIGHT)
+    pose = interpolate_pose(Pose(start, np.zeros(3)), Pose(end, np.ones(3)), s)
+    np.testing.assert_allclose(pose.rotation, mid, atol=TIGHT)
+    np.testing.assert_allclose(pose.translation, np.full(3, s), atol=TIGHT)
+
+
+@SETTINGS
+@given(R=rotations())
+def test_viewer_quaternions_are_pinocchios_scalar_first(R):
+    import pinocchio as pin
+
+    from taskmatrix.viz.viewer import quaternion_wxyz
+
+    x, y, z, w = pin.Quaternion(R).coeffs()
+    q = quaternion_wxyz(R)
+    assert q.shape == (4,) and np.linalg.norm(q) == pytest.approx(1.0, abs=TIGHT)
+    assert np.allclose(q, [w, x, y, z], atol=TIGHT) or np.allclose(q, [-w, -x, -y, -z],
+                                                                    atol=TIGHT)
+    stacked = quaternion_wxyz(np.stack([R, R.T]))
+    np.testing.assert_allclose(stacked[0], q, atol=TIGHT)
+    assert stacked.shape == (2, 4)
+
+
+@SETTINGS
+@given(axis=st.tuples(UNIT, UNIT, UNIT), value=st.floats(-10.0, 10.0))
+def test_replay_joint_rotations_are_pinocchios_exp(axis, value):
+    import pinocchio as pin
+
+    from taskmatrix.viz.kinematics import _motion_matrix
+
+    a = np.array(axis)
+    assume(np.linalg.norm(a) > 0.1)
+    T = _motion_matrix("R", a, value)
+    np.testing.assert_allclose(T[:3, :3], pin.exp3(a / np.linalg.norm(a) * value), atol=TIGHT)
+    np.testing.assert_array_equal(T[:3, 3], np.zeros(3))

@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from taskmatrix.mtm import classify
 from taskmatrix.mtm.elements import format_distance, parse_code
@@ -132,8 +133,8 @@ def _load(directory: str | Path) -> _Run:
         for k, n in enumerate(("base_x", "base_y", "base_yaw")):
             xy_yaw[:, k] = record.q[:, names.index(n)]
     base = np.tile(np.eye(4), (T, 1, 1))
-    c, s = np.cos(xy_yaw[:, 2]), np.sin(xy_yaw[:, 2])
-    base[:, 0, 0], base[:, 0, 1], base[:, 1, 0], base[:, 1, 1] = c, -s, s, c
+    if T:
+        base[:, :3, :3] = Rotation.from_euler("z", xy_yaw[:, 2:3]).as_matrix()
     base[:, 0, 3], base[:, 1, 3] = xy_yaw[:, 0], xy_yaw[:, 1]
     return _Run(record, scene, base, xy_yaw)
 

@@ -565,9 +565,8 @@ class Robot:
         """``q`` with the planar base set from a floor pose (x, y, and yaw about z)."""
         out = np.array(q, dtype=float)
         if self.profile.base.type == "planar":
-            R = placement.rotation
             out[0], out[1] = placement.translation[0], placement.translation[1]
-            out[2] = float(np.arctan2(R[1, 0], R[0, 0]))
+            out[2] = float(pin.rpy.matrixToRpy(placement.rotation)[2])
         return out
 
     def frame_id(self, name: str) -> int:

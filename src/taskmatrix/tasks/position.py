@@ -20,7 +20,7 @@ from taskmatrix.tasks.motion import (
     timed_path,
     walk_to,
 )
-from taskmatrix.world.pose import Pose
+from taskmatrix.world.pose import Pose, rotation_about_z
 
 ABOVE_CLEARANCE = 0.01  # metres left under an object put on a surface, before release
 EDGE_MARGIN = 0.03  # metres kept between an object put on a top and the top's edges
@@ -550,9 +550,8 @@ class Position(TaskProgram):
                                free_axis=free_axis)]
         goals = []
         for yaw in YAWS:
-            c, s = np.cos(yaw), np.sin(yaw)
-            Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-            turned = Pose(Rz @ T_world_goal.rotation, T_world_goal.translation)
+            turned = Pose(rotation_about_z(yaw) @ T_world_goal.rotation,
+                          T_world_goal.translation)
             goals.append(PoseTarget(turned @ T_hand_frame.inverse(), position_tolerance=tol,
                                     angle_tolerance=0.05))
         return goals

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from taskmatrix.viz.playback import Playback, color_of_status
 
@@ -25,23 +26,12 @@ PLAY_RATE_HZ = 30.0
 
 
 def quaternion_wxyz(R: np.ndarray) -> np.ndarray:
-    """The unit quaternion (w, x, y, z) of a rotation matrix (3, 3)."""
-    m = np.asarray(R, dtype=float)
-    trace = m[0, 0] + m[1, 1] + m[2, 2]
-    if trace > 0:
-        s = 2.0 * np.sqrt(trace + 1.0)
-        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-        q = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
-    elif m[1, 1] > m[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-        q = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
-    else:
-        s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-        q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
-    out = np.array(q)
-    return out / np.linalg.norm(out)
+    """The unit quaternion (w, x, y, z), shape (4,), of a rotation matrix (3, 3); or one a row,
+    (N, 4), of a stack of them (N, 3, 3). SciPy's, scalar first as viser takes it; the
+    matrices are taken to be rotations (recorded frames are, to rounding).
+    """
+    rotations = Rotation.from_matrix(np.asarray(R, dtype=float), assume_valid=True)
+    return np.asarray(rotations.as_quat(scalar_first=True))
 
 
 def _rgb255(color: tuple[float, ...]) -> tuple[int, int, int]:

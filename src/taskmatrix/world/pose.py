@@ -1,57 +1,79 @@
-"""Rigid transforms in plain numpy, so that world state and tasks need no Pinocchio.
+"""Rigid transforms in numpy and SciPy, so that world state and tasks need no Pinocchio.
 
 Convention (used everywhere in taskmatrix): ``T_a_b`` is the pose of frame ``b`` expressed in
 frame ``a``; ``T_world_hand @ T_hand_object == T_world_object``. Positions are in metres,
 angles in radians, rotations are 3x3 matrices, ``rpy`` is roll-pitch-yaw with
-``R = Rz(yaw) @ Ry(pitch) @ Rx(roll)`` (the URDF convention).
+``R = Rz(yaw) @ Ry(pitch) @ Rx(roll)`` (the URDF convention). The conversions are SciPy's
+(``scipy.spatial.transform.Rotation``); the functions here only fix the conventions.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
 
 FloatArray = NDArray[np.float64]
 
 
+def _rotation(rotation: FloatArray) -> Rotation:
+    """SciPy's rotation of a matrix (3, 3), taken to be a rotation (orthonormal, determinant
+    1, to rounding: what products of rotations are) as everywhere in taskmatrix; SciPy's
+    projection onto the nearest rotation would cost five times the conversion.
+    """
+    return Rotation.from_matrix(np.asarray(rotation, dtype=float), assume_valid=True)
+
+
 def rpy_to_matrix(rpy: Sequence[float] | FloatArray) -> FloatArray:
-    """Rotation matrix, shape (3, 3), from roll, pitch, yaw in radians (URDF convention)."""
+    """Rotation matrix, shape (3, 3), from roll, pitch, yaw in radians (URDF convention).
+
+    ``R = Rz(yaw) @ Ry(pitch) @ Rx(roll)``: SciPy's extrinsic ``"xyz"`` Euler angles.
+    """
     r, p, y = (float(v) for v in rpy)
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
+    return np.asarray(Rotation.from_euler("xyz", [r, p, y]).as_matrix())
 
 
 def matrix_to_rpy(rotation: FloatArray) -> FloatArray:
-    """Roll, pitch, yaw in radians, shape (3,), of a rotation matrix of shape (3, 3)."""
-    pitch = float(np.arcsin(np.clip(-rotation[2, 0], -1.0, 1.0)))
-    if abs(np.cos(pitch)) > 1e-9:
-        roll = float(np.arctan2(rotation[2, 1], rotation[2, 2]))
-        yaw = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
-    else:  # gimbal lock: put everything in yaw
-        roll = 0.0
-        yaw = float(np.arctan2(-rotation[0, 1], rotation[1, 1]))
+    """Roll, pitch, yaw in radians, shape (3,), of a rotation matrix of shape (3, 3).
+
+    Pitch is in [-pi/2, pi/2], roll and yaw in [-pi, pi]. At gimbal lock (pitch +-pi/2, or
+    within about 1e-7 rad of it) roll is 0 and yaw takes the whole turn about the vertical.
+    SciPy's intrinsic ``"ZYX"`` angles (yaw, pitch, roll: the same rotation as the extrinsic
+    ``"xyz"``), whose gimbal-lock convention (the third angle, roll, set to 0) is this one;
+    its warning is silenced.
+    """
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Gimbal lock detected", category=UserWarning)
+        yaw, pitch, roll = _rotation(rotation).as_euler("ZYX")
     return np.array([roll, pitch, yaw])
 
 
 def rotation_angle(rotation: FloatArray) -> float:
-    """Angle in radians of a rotation matrix (the geodesic distance to the identity)."""
-    cos = (float(np.trace(rotation)) - 1.0) / 2.0
-    return float(np.arccos(np.clip(cos, -1.0, 1.0)))
+    """Angle in radians, in [0, pi], of a rotation matrix (the geodesic distance to the
+    identity): SciPy's magnitude, accurate near 0 and near a half turn alike.
+    """
+    return float(_rotation(rotation).magnitude())
 
 
 def rotation_about_z(yaw: float) -> FloatArray:
     """Rotation matrix, shape (3, 3), of ``yaw`` radians about the z axis."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return np.asarray(Rotation.from_rotvec([0.0, 0.0, float(yaw)]).as_matrix())
+
+
+def slerp(start: FloatArray, end: FloatArray, s: float) -> FloatArray:
+    """The rotation matrix (3, 3) a fraction ``s`` in [0, 1] of the way from ``start`` to
+    ``end`` (both (3, 3)) along the geodesic: turning at a constant rate about the axis of
+    ``start.T @ end``, ``start @ exp(s log(start.T @ end))`` with SciPy's log and exp maps
+    (``as_rotvec``, ``from_rotvec``; what its ``Slerp`` does, at a fifth of the cost for one
+    pair). Either way round for exactly a half turn.
+    """
+    start = np.asarray(start, dtype=float)
+    log = _rotation(start.T @ np.asarray(end, dtype=float)).as_rotvec()
+    return np.asarray(start @ Rotation.from_rotvec(float(s) * log).as_matrix())
 
 
 @dataclass(frozen=True, eq=False)

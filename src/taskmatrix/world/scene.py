@@ -21,7 +21,7 @@ from typing import Literal
 import numpy as np
 
 from taskmatrix.errors import SceneError
-from taskmatrix.world.pose import FloatArray, Pose, rotation_angle
+from taskmatrix.world.pose import FloatArray, Pose, slerp
 from taskmatrix.world.shapes import (
     SHAPE_TYPES,
     Box,
@@ -42,35 +42,7 @@ DEFAULT_COLOR: Color = (0.7, 0.7, 0.7, 1.0)
 DEFAULT_MASS = 1.0
 """Mass in kg of an object whose file gives none."""
 
-# -- rotations and motions ------------------------------------------------------------------
-
-
-def _rotation_log(rotation: FloatArray) -> FloatArray:
-    """Return the rotation vector (axis times angle, radians), shape (3,), of a rotation."""
-    angle = rotation_angle(rotation)
-    skew = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
-                     rotation[1, 0] - rotation[0, 1]])
-    if angle < 1e-9:
-        return skew / 2.0
-    if angle > math.pi - 1e-3:  # near a half turn: the axis from the symmetric part
-        cos = math.cos(angle)
-        outer = ((rotation + rotation.T) / 2.0 - cos * np.eye(3)) / (1.0 - cos)  # axis axis^T
-        i = int(np.argmax(np.diag(outer)))
-        axis = outer[:, i] / math.sqrt(max(outer[i, i], 1e-18))
-        if float(axis @ skew) < 0:
-            axis = -axis
-        return axis / np.linalg.norm(axis) * angle
-    return skew * (angle / (2.0 * math.sin(angle)))
-
-
-def _rotation_exp(vector: FloatArray) -> FloatArray:
-    """Return the rotation matrix, shape (3, 3), of a rotation vector in radians (Rodrigues)."""
-    angle = float(np.linalg.norm(vector))
-    if angle < 1e-12:
-        return np.eye(3)
-    x, y, z = vector / angle
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
+# -- motions ---------------------------------------------------------------------------------
 
 
 def interpolate_pose(start: Pose, end: Pose, s: float) -> Pose:
@@ -79,8 +51,7 @@ def interpolate_pose(start: Pose, end: Pose, s: float) -> Pose:
     Positions are interpolated linearly; the rotation turns at a constant rate about the axis
     of the relative rotation ``start.rotation.T @ end.rotation`` (the geodesic).
     """
-    relative = start.rotation.T @ end.rotation
-    rotation = start.rotation @ _rotation_exp(s * _rotation_log(relative))
+    rotation = slerp(start.rotation, end.rotation, s)
     translation = (1.0 - s) * start.translation + s * end.translation
     return Pose(rotation, translation)
 

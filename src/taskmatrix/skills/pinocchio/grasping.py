@@ -113,7 +113,7 @@ from taskmatrix.skills.pinocchio.collision import PinocchioCollision
 from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
 from taskmatrix.skills.pinocchio.timing import ToppraTiming
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
-from taskmatrix.world.pose import FloatArray, Pose
+from taskmatrix.world.pose import FloatArray, Pose, rotation_about_z
 from taskmatrix.world.scene import SceneObject
 from taskmatrix.world.shapes import Box, Capsule, Cylinder, Part, Shape, Sphere, point_distance
 from taskmatrix.world.state import WorldState
@@ -1311,11 +1311,6 @@ def _replace(candidate: GraspCandidate, **changes: Any) -> GraspCandidate:
     return replace(candidate, **changes)
 
 
-def _rot_z(angle: float) -> FloatArray:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 class _Pose(NamedTuple):
     """A grasp pose to try: its prior cost, the hand, the part and placement, the pose."""
 
@@ -1354,7 +1349,7 @@ def _half_sphere(toward: FloatArray, count: int = 24) -> list[FloatArray]:
 
 
 _FLIP = np.diag([1.0, -1.0, -1.0])  # a half turn about x: z to -z
-_CYLINDER_TURNS = np.array([_rot_z(k * math.pi / 6.0) @ flip for k in range(12)
+_CYLINDER_TURNS = np.array([rotation_about_z(k * math.pi / 6.0) @ flip for k in range(12)
                             for flip in (np.eye(3), _FLIP)])
 """Rotations of a cylinder or capsule onto itself about its centre: every 30 degrees about
 its axis, either way up."""

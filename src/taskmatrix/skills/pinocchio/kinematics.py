@@ -57,7 +57,7 @@ from scipy.linalg.lapack import dposv
 from taskmatrix.errors import KinematicsError
 from taskmatrix.robot.model import BASE_JOINT, Group, Hand, Robot
 from taskmatrix.skills.types import IKResult, IKStatus, PoseTarget
-from taskmatrix.world.pose import FloatArray, Pose, rotation_angle
+from taskmatrix.world.pose import FloatArray, Pose
 from taskmatrix.world.state import WorldState
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -479,7 +479,7 @@ class PinocchioKinematics:
         R_tf = R_t.T @ np.array(placement.rotation)
         if goal.free_axis is not None:
             return e_p, swing(R_tf, goal.free_axis)[1]
-        return e_p, rotation_angle(R_tf)
+        return e_p, float(np.linalg.norm(pin.log3(R_tf)))
 
     def _descend(self, q: FloatArray, chain: _Chain, frame_id: int, goal: _Goal
                  ) -> tuple[bool, int, float]:
