@@ -293,3 +293,116 @@ def test_vertex_reduction_says_which_edges_it_made():
     reduced, made = reduce_vertices(path, edge_free)
     np.testing.assert_array_equal(reduced, path[[0, 1, 4]])
     assert made.tolist() == [False, True]
+
+
+# -- OMPL's path simplifier ---------------------------------------------------------------------
+class _SlabChecker:
+    """A toy checker for a 2-dof group: contact inside thin slabs |x - c| < w (any y) and
+    inside axis-aligned boxes; exact check only (the fast one would never be asked)."""
+
+    def __init__(self, slabs=(), boxes=()):
+        self.slabs, self.boxes = list(slabs), list(boxes)
+
+    def exact_in_collision(self, q):
+        x, y = q[0], q[1]
+        return (any(abs(x - c) < w for c, w in self.slabs)
+                or any(lo[0] < x < hi[0] and lo[1] < y < hi[1] for lo, hi in self.boxes))
+
+    in_collision = exact_in_collision
+
+    def in_collision_batch(self, qs):
+        return np.array([self.exact_in_collision(q) for q in qs])
+
+
+def _toy_query(checker, resolution=0.01):
+    from types import SimpleNamespace
+
+    robot = SimpleNamespace(lower=np.array([-2.0, -2.0]), upper=np.array([2.0, 2.0]))
+    group = SimpleNamespace(name="toy", size=2, q_indices=np.array([0, 1]))
+    return _Query(robot, group, np.zeros(2), checker, CheckCosts(0.0, 1.0, 1.0), resolution)
+
+
+def test_the_pieces_ompl_leaves_unchecked_are_checked():
+    """OMPL takes the pieces of a free edge to be free; at a resolution they are sampled
+    elsewhere than the whole edge was. A slab between two samples of the whole edge, on a
+    sample of a half: the whole edge passes, the path cut in halves does not."""
+    from taskmatrix.skills.pinocchio.planning import ompl_simplified
+
+    query = _toy_query(_SlabChecker(slabs=[(0.2475, 0.0003)]))
+    path = np.array([[0.0, 0.0], [0.99, 0.0], [0.99, 0.5]])
+    assert query.edge_free(path[0], path[1]) and query.edge_free(path[1], path[2])
+    assert not query.edge_free(path[0], (path[0] + path[1]) / 2)  # the first half's samples
+    halved, free = ompl_simplified(query, path, lambda simplifier, p: p.subdivide())
+    assert len(halved) == 5 and not free
+    same, free = ompl_simplified(query, path, lambda simplifier, p: None)
+    np.testing.assert_array_equal(same, path)
+    assert free  # the edges given are taken as checked
+
+
+def test_ompl_shortcuts_keep_the_ends_and_every_edge_free():
+    """Around a box, through thin slabs: whatever OMPL makes, the path returned has the same
+    ends, is no longer, and every edge of it passes the check at the resolution."""
+    from taskmatrix.skills.pinocchio.planning import ompl_shortcuts
+
+    rng = np.random.default_rng(3)
+    shortened = 0
+    for _ in range(12):
+        slabs = [(float(c), 0.0004) for c in rng.uniform(-1.0, 1.0, 6)]
+        query = _toy_query(_SlabChecker(slabs, boxes=[((-0.3, -0.3), (0.3, 0.3))]))
+        # a detour around the box, its vertices jittered, every edge checked free
+        corners = np.array([[-1.0, -1.0], [-1.0, 0.6], [0.0, 0.8], [1.0, 0.6], [1.0, 1.0]])
+        path = corners + rng.uniform(-0.05, 0.05, corners.shape)
+        if not all(query.edge_free(a, b) for a, b in zip(path[:-1], path[1:], strict=True)):
+            continue
+        out = ompl_shortcuts(query, path)
+        np.testing.assert_array_equal(out[0], path[0])
+        np.testing.assert_array_equal(out[-1], path[-1])
+        assert all(query.edge_free(a, b) for a, b in zip(out[:-1], out[1:], strict=True))
+        length = lambda p: np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1))  # noqa: E731
+        assert length(out) <= length(path) + 1e-12
+        shortened += length(out) < length(path) - 1e-6
+    assert shortened >= 3  # it did shorten paths, not only hand them back
+
+
+SIMPLIFIER_SEED_SCRIPT = """
+import sys, numpy as np
+sys.path.insert(0, {tests!r})
+sys.path.insert(0, {root!r})
+from bench.planning import blocked_pairs
+from taskmatrix.robot.model import load_robot
+from taskmatrix.skills.pinocchio.collision import PinocchioCollision
+from taskmatrix.skills.pinocchio.planning import OmplPlanner, _Query
+from taskmatrix.skills.pinocchio.world import initial_state
+from taskmatrix.world.scene import load_scene
+robot = load_robot("talos")
+state = initial_state(robot, load_scene({scene!r}))
+collision = PinocchioCollision(robot)
+planner = OmplPlanner(robot, collision, seed=6)
+g = robot.group("r_arm_torso")
+checker, costs = planner._checker(state, g, True, ())
+query = _Query(robot, g, state.q, checker, costs, 0.01)
+for start, goal in blocked_pairs(robot, query, state, collision.checker(state), 3, seed=8):
+    st = state.copy()
+    st.q[g.q_indices] = start
+    plan = planner.plan(st, "r_arm_torso", goal, time_budget=5.0)
+    print(plan.status.value, len(plan.path), np.round(plan.path, 9).tobytes().hex()[:4000])
+"""
+
+
+def test_same_seed_same_simplified_paths_in_a_fresh_process(living_room_path):
+    """Queries whose straight edge is blocked (the search and the simplifier both run):
+    the simplifier draws from OMPL's seeded generator, so a run with the same seed plans the
+    same paths."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = SIMPLIFIER_SEED_SCRIPT.format(tests=str(Path(__file__).parent),
+                                           root=str(Path(__file__).parents[1]),
+                                           scene=str(living_room_path))
+    runs = [subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                           check=True).stdout for _ in range(2)]
+    assert runs[0] == runs[1]
+    lines = runs[0].splitlines()
+    assert len(lines) == 3 and all(line.startswith("solved") for line in lines)
+    assert all(int(line.split()[1]) > 2 for line in lines)  # searched: not the direct edge

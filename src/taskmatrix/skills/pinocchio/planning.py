@@ -26,8 +26,12 @@ A query, step by step:
 3. Greedy vertex reduction, its shortcuts checked at the resolution; then every edge of the
    path that is still the search's is checked at the resolution, and one that fails is
    replaced by a detour searched at the resolution.
-4. Random shortcuts, each checked at the resolution with the two pieces of the edges it
-   cuts; the waypoints are checked once more by the exact check, the final word.
+4. OMPL's ``PathSimplifier`` (:func:`ompl_shortcuts`: vertex reduction, then rope
+   shortcuts), each shortcut checked at the resolution, and then the pieces of the edges it
+   cut (if one is not free, the path of step 3 is kept); the waypoints are checked once more
+   by the exact check, the final word. (``bench planning`` compares it with
+   :func:`shortcut_path`, our own random shortcuts, which this step used to be: its paths
+   are as short, in about half the processor time.)
 
 So every edge of a returned path has been checked whole at the resolution, by the samples a
 check at the same resolution takes (a detour's edges in the direction the search made them).
@@ -37,9 +41,10 @@ at :data:`FINISH_SHARE` of it (a shortcut's check gives up there, and the path i
 is); the checks of step 3 are never skipped.
 
 Determinism: OMPL takes one random seed per process, before it draws its first number (the
-planner's ``seed``, set when the first planner is made); a process that makes the same
-queries in the same order with the same seed plans the same paths. A query that runs into
-its time budget is the exception: what it finds depends on the machine's speed.
+planner's ``seed``, set when the first planner is made); the search and the simplifier draw
+from it, and a process that makes the same queries in the same order with the same seed
+plans the same paths. A query that runs into its time budget is the exception: what it
+finds depends on the machine's speed.
 """
 
 from __future__ import annotations
@@ -87,6 +92,11 @@ by the wall clock). The durations a plan reports are wall-clock seconds."""
 FINISH_SHARE = 0.98
 """The share of a query's time budget the search and the shortcuts may take; the rest is for
 the final check of the waypoints."""
+ROPE_STEP = 0.5
+"""Radians (joint-space Euclidean): OMPL's rope shortcutting puts states this far apart along
+the path's edges and shortcuts between them. At OMPL's default, 1, the paths of
+``bench planning``'s blocked queries come out about 7 % longer than at 0.5, where they are
+as short as 30 random shortcuts make them, in half the time."""
 
 ou.setLogLevel(ou.LOG_WARN)
 _SEEDED: list[int] = []
@@ -206,18 +216,62 @@ def bisection_order(n: int) -> tuple[int, ...]:
     return tuple(out)
 
 
-class _EdgeValidator(ob.MotionValidator):
-    """Checks a whole edge at ``resolution`` (see :meth:`_Query.edge_free`)."""
+EdgeKey = tuple[bytes, bytes]
+"""An edge, directed, by the bytes of its two ends."""
 
-    def __init__(self, si: ob.SpaceInformation, query: _Query, resolution: float) -> None:
+
+def _edge_key(a: FloatArray, b: FloatArray) -> EdgeKey:
+    return (np.asarray(a, dtype=float).tobytes(), np.asarray(b, dtype=float).tobytes())
+
+
+class _EdgeValidator(ob.MotionValidator):
+    """Checks a whole edge at ``resolution`` (see :meth:`_Query.edge_free`); past
+    ``deadline`` (a ``budget_clock()`` value) it answers False. The edges it passes are added
+    to ``passed`` when one is given.
+    """
+
+    def __init__(self, si: ob.SpaceInformation, query: _Query, resolution: float,
+                 deadline: float = float("inf"), passed: set[EdgeKey] | None = None) -> None:
         super().__init__(si)
         self.query = query
         self.resolution = resolution
+        self.deadline = deadline
+        self.passed = passed
 
     def checkMotion(self, s1: ob.State, s2: ob.State, *args: object) -> bool:  # noqa: N802
         a = self.query.to_array(s1)
         b = self.query.to_array(s2)
-        return self.query.edge_free(a, b, self.resolution)
+        free = self.query.edge_free(a, b, self.resolution, self.deadline)
+        if free and self.passed is not None:
+            self.passed.add(_edge_key(a, b))
+        return free
+
+
+def _space_information(query: _Query, resolution: float, deadline: float = float("inf"),
+                       passed: set[EdgeKey] | None = None) -> ob.SpaceInformation:
+    """OMPL's space of the query's group within its joint limits, states checked by
+    :meth:`_Query.state_free` and edges by :meth:`_Query.edge_free` at ``resolution``.
+    """
+    g = query.group
+    lower, upper = query.robot.lower[g.q_indices], query.robot.upper[g.q_indices]
+    space = ob.RealVectorStateSpace(g.size)
+    bounds = ob.RealVectorBounds(g.size)
+    for i in range(g.size):
+        bounds.setLow(i, float(lower[i]))
+        bounds.setHigh(i, float(upper[i]))
+    space.setBounds(bounds)
+    si = ob.SpaceInformation(space)
+    si.setStateValidityChecker(lambda s: query.state_free(query.to_array(s)))
+    si.setMotionValidator(_EdgeValidator(si, query, resolution, deadline, passed))
+    si.setup()
+    return si
+
+
+def _state(si: ob.SpaceInformation, x: FloatArray) -> ob.State:
+    s = si.allocState()
+    for i in range(len(x)):
+        s[i] = float(x[i])
+    return s
 
 
 class _Query:
@@ -364,13 +418,59 @@ def shortcut_path(waypoints: FloatArray, edge_free: Callable[[FloatArray, FloatA
     return random_shortcuts(reduced, edge_free, rng, iterations, deadline)
 
 
+def ompl_shortcuts(query: _Query, waypoints: FloatArray,
+                   deadline: float = float("inf")) -> FloatArray:
+    """Shorten a path (N, k) whose every edge is free at the query's resolution, by OMPL's
+    ``PathSimplifier``: ``reduceVertices``, then ``ropeShortcutPath`` at :data:`ROPE_STEP`.
+
+    OMPL checks every shortcut it makes by the query's edge check at the resolution. The
+    pieces of the edges it cuts it takes to be free, as parts of free edges; the samples a
+    check at the resolution takes of a piece are not those it took of the whole edge, so the
+    pieces are checked here, by the same check, and if one is not free (or ``deadline``, a
+    ``budget_clock()`` value, passes first) the path is returned as it was given. The ends
+    never move. OMPL's random numbers (``reduceVertices`` draws the vertices it tries to
+    join) come from its process-wide seed, as the search's do.
+    """
+    shortened, free = ompl_simplified(query, waypoints, _rope, deadline)
+    return shortened if free else np.asarray(waypoints, dtype=float)
+
+
+def _rope(simplifier: og.PathSimplifier, path: og.PathGeometric) -> None:
+    simplifier.reduceVertices(path)
+    simplifier.ropeShortcutPath(path, ROPE_STEP)
+
+
+def ompl_simplified(query: _Query, waypoints: FloatArray,
+                    simplify: Callable[[og.PathSimplifier, og.PathGeometric], object],
+                    deadline: float = float("inf")) -> tuple[FloatArray, bool]:
+    """The path (M, k) ``simplify(simplifier, path)`` makes of ``waypoints`` (N, k), a path
+    whose every edge is free at the query's resolution, with OMPL's ``PathSimplifier`` over
+    the query's checks; and whether every edge of it is free at the resolution: each edge
+    OMPL's motion check did not pass (the pieces of the edges it cut) is checked here, until
+    one is not free or ``deadline`` passes (then False).
+    """
+    path_in = np.asarray(waypoints, dtype=float)
+    if len(path_in) < 3:
+        return path_in, True
+    passed = {_edge_key(a, b) for a, b in zip(path_in[:-1], path_in[1:], strict=True)}
+    si = _space_information(query, query.resolution, deadline, passed)
+    path = og.PathGeometric(si)
+    for x in path_in:
+        path.append(_state(si, x))
+    simplify(og.PathSimplifier(si), path)
+    out = np.array([query.to_array(path.getState(i)) for i in range(path.getStateCount())])
+    free = all(_edge_key(a, b) in passed or query.edge_free(a, b, deadline=deadline)
+               for a, b in zip(out[:-1], out[1:], strict=True))
+    return out, free
+
+
 class OmplPlanner:
     """Motion planning for a robot's groups with OMPL over the collision skill.
 
     Args:
         robot: the robot.
         collision: the collision skill (a checker per world and group).
-        seed: OMPL's random seed (one per process) and the shortcutting's.
+        seed: OMPL's random seed, one per process (the search's and the shortcutting's).
         checks: which check is asked first: ``"measured"`` (the cheaper one, measured on a
             group's first checker), ``"exact"`` or ``"fast"``. The answers, and so the
             paths, are the same; only the time differs.
@@ -383,7 +483,6 @@ class OmplPlanner:
         self.robot = robot
         self.collision = collision
         self.checks = checks
-        self.rng = np.random.default_rng(seed)
         self._checkers: dict[tuple[object, ...], tuple[object, CheckCosts]] = {}
         self._group_costs: dict[tuple[str, bool], CheckCosts] = {}
         _seed_ompl(seed)
@@ -427,8 +526,6 @@ class OmplPlanner:
         query = _Query(self.robot, g, state.q, checker, costs, resolution)
         start = np.clip(state.q[g.q_indices], lower, upper)
         until = b0 + FINISH_SHARE * time_budget  # the rest is for the final check
-        # one draw a query: a query cut short by its budget leaves the next ones as they were
-        shortcut_rng = np.random.default_rng(self.rng.integers(2**63))
 
         def failed(status: PlanStatus, reason: str) -> Plan:
             return Plan(status, g.name, g.joints, np.zeros((0, g.size)),
@@ -472,7 +569,7 @@ class OmplPlanner:
                           f"({planner}: the path found did not pass the check at "
                           f"{resolution:g} and could not be repaired in time)")
         if shortcut:
-            waypoints = random_shortcuts(waypoints, shortcut_free, shortcut_rng, deadline=until)
+            waypoints = ompl_shortcuts(query, waypoints, deadline=until)
         return self._finish(g, waypoints, t0, planner, checker, query)
 
     def _search(self, query: _Query, start: FloatArray, goals: Sequence[FloatArray],
@@ -480,30 +577,12 @@ class OmplPlanner:
         """OMPL's path (N, k) from ``start`` to one of ``goals``, edges checked at
         ``resolution``; None when none is found before ``until``.
         """
-        g = query.group
-        lower, upper = self.robot.lower[g.q_indices], self.robot.upper[g.q_indices]
-        space = ob.RealVectorStateSpace(g.size)
-        bounds = ob.RealVectorBounds(g.size)
-        for i in range(g.size):
-            bounds.setLow(i, float(lower[i]))
-            bounds.setHigh(i, float(upper[i]))
-        space.setBounds(bounds)
-        si = ob.SpaceInformation(space)
-        si.setStateValidityChecker(lambda s: query.state_free(query.to_array(s)))
-        validator = _EdgeValidator(si, query, resolution)
-        si.setMotionValidator(validator)
-        si.setup()
+        si = _space_information(query, resolution)
         pdef = ob.ProblemDefinition(si)
-        s_start = si.allocState()
-        for i in range(g.size):
-            s_start[i] = float(start[i])
-        pdef.addStartState(s_start)
+        pdef.addStartState(_state(si, start))
         goal_states = ob.GoalStates(si)
         for x in goals:
-            s = si.allocState()
-            for i in range(g.size):
-                s[i] = float(x[i])
-            goal_states.addState(s)
+            goal_states.addState(_state(si, x))
         pdef.setGoal(goal_states)
         algo = PLANNERS[planner](si)
         algo.setProblemDefinition(pdef)
