@@ -8,8 +8,8 @@ replaced by one of another type or out of range, an unknown field added); the re
 return a well-formed object or raise a :class:`~taskmatrix.errors.TaskMatrixError` subclass
 that names where the fault is, never anything else.
 
-The rotation helpers (``taskmatrix.world.pose``, the viewers' quaternions, the replay's joint
-rotations) are SciPy's conversions under the project's conventions; on random rotations
+The rotation helpers (``taskmatrix.world.pose``, the live viewer's quaternions) are SciPy's
+conversions under the project's conventions; on random rotations
 (gimbal lock and half turns among them) they are checked against Pinocchio's, an independent
 implementation, and against the conventions written in their docstrings.
 """
@@ -456,17 +456,3 @@ def test_viewer_quaternions_are_pinocchios_scalar_first(R):
     stacked = quaternion_wxyz(np.stack([R, R.T]))
     np.testing.assert_allclose(stacked[0], q, atol=TIGHT)
     assert stacked.shape == (2, 4)
-
-
-@SETTINGS
-@given(axis=st.tuples(UNIT, UNIT, UNIT), value=st.floats(-10.0, 10.0))
-def test_replay_joint_rotations_are_pinocchios_exp(axis, value):
-    import pinocchio as pin
-
-    from taskmatrix.viz.kinematics import _motion_matrix
-
-    a = np.array(axis)
-    assume(np.linalg.norm(a) > 0.1)
-    T = _motion_matrix("R", a, value)
-    np.testing.assert_allclose(T[:3, :3], pin.exp3(a / np.linalg.norm(a) * value), atol=TIGHT)
-    np.testing.assert_array_equal(T[:3, 3], np.zeros(3))

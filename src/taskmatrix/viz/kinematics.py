@@ -12,7 +12,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from taskmatrix.errors import RobotDescriptionError
 
@@ -61,7 +60,12 @@ def _motion_matrix(kind: str, axis: np.ndarray, value: float) -> np.ndarray:
     if kind == "P":
         T[:3, 3] = axis * value
         return T
-    T[:3, :3] = Rotation.from_rotvec(axis / np.linalg.norm(axis) * value).as_matrix()
+    x, y, z = axis / np.linalg.norm(axis)
+    c, s = np.cos(value), np.sin(value)
+    C = 1 - c
+    T[:3, :3] = [[c + x * x * C, x * y * C - z * s, x * z * C + y * s],
+                 [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
+                 [z * x * C - y * s, z * y * C + x * s, c + z * z * C]]
     return T
 
 

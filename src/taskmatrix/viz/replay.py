@@ -81,10 +81,10 @@ def _mesh(mesh: TriMesh) -> dict[str, Any]:
 
 def _track(poses: np.ndarray) -> np.ndarray:
     out = np.full((len(poses), 7), np.nan, dtype=np.float32)
-    known = ~np.isnan(poses).reshape(len(poses), -1).any(axis=1)
-    if known.any():
-        out[known, :3] = poses[known, :3, 3]
-        out[known, 3:] = quaternion_wxyz(poses[known, :3, :3])
+    for i, T in enumerate(poses):
+        if not np.isnan(T).any():
+            out[i, :3] = T[:3, 3]
+            out[i, 3:] = quaternion_wxyz(T[:3, :3])
     return out
 
 
