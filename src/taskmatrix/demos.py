@@ -11,6 +11,8 @@ from __future__ import annotations
 import time
 from typing import Any
 
+import numpy as np
+
 from taskmatrix.errors import InputError
 
 
@@ -58,7 +60,8 @@ def reachability(robot_name: str, scene_name: str) -> tuple[dict[str, Any], str]
         "robot": skills.body.name,
         "scene": state.scene.name,
         "dof": len(skills.body.coordinates),
-        "stands_at": {"x": x, "y": y, "yaw": float(placement.rpy()[2])},
+        "stands_at": {"x": x, "y": y, "yaw": float(np.arctan2(placement.rotation[1, 0],
+                                                              placement.rotation[0, 0]))},
         "rest_collision_free": not report.in_collision,
         "contacts": [f"{c.first}~{c.second}" for c in report.contacts],
         "objects": objects,
