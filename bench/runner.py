@@ -229,6 +229,28 @@ def _planning_section(result: dict[str, Any], plots: dict[str, str]) -> list[str
                         "speed-up"], rows)
     if "planning" in plots:
         lines += ["", f"![Planning time, ours and the baseline]({plots['planning']})"]
+    simplifier_rows = []
+    for queries, by_subset in result.get("simplifiers", {}).items():
+        for subset in ("straight", "searched"):
+            figures = by_subset.get(subset, {})
+            for name, f in figures.items():
+                if isinstance(f, dict):
+                    simplifier_rows.append([
+                        queries, subset, str(figures.get("queries")), name,
+                        _num(f.get("length_median_rad"), 3),
+                        _num(f.get("length_vs_ours_median"), 3), _num(f.get("ms_median"), 1),
+                        _num(f.get("ms_vs_ours_median"), 2), str(f.get("not_kept")),
+                        str(f.get("failed_check"))])
+    if simplifier_rows:
+        lines += ["", "Path simplifiers on the same raw paths (the planner's with shortcutting "
+                  "off): `ours` the random shortcuts the planner used to make, `ompl` what it "
+                  "makes now (OMPL's `reduceVertices` and `ropeShortcutPath` at 0.5 rad), two "
+                  "other OMPL ways. Length in radians, processor time (OMPL's with the check "
+                  "of the pieces it leaves unchecked), medians, ratios to ours per query; "
+                  "`straight`: the raw path is the direct edge.", ""]
+        lines += _md_table(["queries", "subset", "n", "simplifier", "length rad",
+                            "length / ours", "ms", "ms / ours", "not kept", "failed check"],
+                           simplifier_rows)
     return lines
 
 

@@ -94,9 +94,9 @@ FINISH_SHARE = 0.98
 the final check of the waypoints."""
 ROPE_STEP = 0.5
 """Radians (joint-space Euclidean): OMPL's rope shortcutting puts states this far apart along
-the path's edges and shortcuts between them. At OMPL's default, 1, the paths of
-``bench planning``'s blocked queries come out about 7 % longer than at 0.5, where they are
-as short as 30 random shortcuts make them, in half the time."""
+the path's edges and shortcuts between them. On ``bench planning``'s 40 blocked queries the
+paths come out as short as our 30 random shortcuts make them (median ratio 1.00) in about
+half the processor time; at OMPL's default step, 1, about 6 % longer in a third of it."""
 
 ou.setLogLevel(ou.LOG_WARN)
 _SEEDED: list[int] = []
