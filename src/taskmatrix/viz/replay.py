@@ -43,6 +43,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from taskmatrix.errors import TaskMatrixError
 from taskmatrix.viz.geometry import GeometryMesh, TriMesh, robot_geometry_meshes
@@ -81,29 +82,10 @@ def _deflate64(raw: bytes, level: int = 9) -> str:
 # -- poses ----------------------------------------------------------------------------------
 
 def quaternions_xyzw(R: np.ndarray) -> np.ndarray:
-    """Unit quaternions ``(x, y, z, w)`` of rotation matrices ``R`` (..., 3, 3)."""
+    """Unit quaternions ``(x, y, z, w)`` of rotation matrices ``R`` (..., 3, 3): SciPy's order."""
     m = np.asarray(R, dtype=float)
-    m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
-    # 4 w^2, 4 x^2, 4 y^2, 4 z^2: the largest is computed from the diagonal, the others from it
-    squares = np.stack([1 + m00 + m11 + m22, 1 + m00 - m11 - m22, 1 - m00 + m11 - m22,
-                        1 - m00 - m11 + m22], axis=-1)
-    pick = np.argmax(squares, axis=-1)
-    s = 2.0 * np.sqrt(np.maximum(np.take_along_axis(squares, pick[..., None], -1)[..., 0],
-                                 1e-300))
-    a = m[..., 2, 1] - m[..., 1, 2]  # 4 w x
-    b = m[..., 0, 2] - m[..., 2, 0]  # 4 w y
-    c = m[..., 1, 0] - m[..., 0, 1]  # 4 w z
-    d = m[..., 0, 1] + m[..., 1, 0]  # 4 x y
-    e = m[..., 0, 2] + m[..., 2, 0]  # 4 x z
-    f = m[..., 1, 2] + m[..., 2, 1]  # 4 y z
-    candidates = np.stack([
-        np.stack([a / s, b / s, c / s, s / 4], -1),  # w largest
-        np.stack([s / 4, d / s, e / s, a / s], -1),  # x largest
-        np.stack([d / s, s / 4, f / s, b / s], -1),  # y largest
-        np.stack([e / s, f / s, s / 4, c / s], -1),  # z largest
-    ], axis=-2)
-    q = np.take_along_axis(candidates, pick[..., None, None], -2)[..., 0, :]
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+    flat = Rotation.from_matrix(m.reshape(-1, 3, 3), assume_valid=True).as_quat()
+    return flat.reshape(*m.shape[:-2], 4)
 
 
 def poses_of_matrices(T: np.ndarray) -> np.ndarray:
