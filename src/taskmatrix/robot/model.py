@@ -127,6 +127,37 @@ def _lowest_z(geometry: Any, placement: pin.SE3) -> float:
     return float(t[2] - np.linalg.norm(aabb.max_ - aabb.min_) / 2)
 
 
+def continuous_as_revolute(urdf: str | os.PathLike[str]) -> tuple[str | None, list[str]]:
+    """The URDF's text with its continuous joints made revolute, and their names.
+
+    Pinocchio models a continuous joint with two configuration entries (cos, sin) and one
+    velocity; taskmatrix keeps one entry per joint, the angle (unbounded: see
+    :mod:`taskmatrix.world.angles`), so a continuous joint is loaded as the revolute joint
+    about the same axis, whose limits the loader then sets to -inf and inf. The kinematics
+    are the same. Without continuous joints, None: the file is loaded as it is.
+    """
+    import xml.etree.ElementTree as ET
+
+    text = Path(urdf).read_text(encoding="utf-8")
+    if "continuous" not in text:
+        return None, []
+    root = ET.fromstring(text)
+    names: list[str] = []
+    for joint in root.iter("joint"):
+        if joint.get("type") != "continuous":
+            continue
+        names.append(str(joint.get("name")))
+        joint.set("type", "revolute")
+        limit = joint.find("limit")
+        if limit is None:  # no velocity limit: the profile's velocity_limits must give one
+            limit = ET.SubElement(joint, "limit", effort="0", velocity="0")
+        limit.set("lower", repr(-np.pi))  # placeholders: the loader makes them infinite
+        limit.set("upper", repr(np.pi))
+    if not names:
+        return None, []
+    return ET.tostring(root, encoding="unicode"), names
+
+
 def pinocchio_quiet() -> contextlib.AbstractContextManager[Any]:
     """Silence the warnings Pinocchio's URDF parser prints on standard output."""
     return contextlib.redirect_stdout(io.StringIO())
@@ -175,6 +206,9 @@ class Robot:
         self._set_base_limits()
         self.acceleration_limits = self._acceleration_limits()
         self.coordinate_names = self._coordinate_names()
+        self.continuous = np.array([n in self.continuous_joints for n in self.coordinate_names],
+                                   dtype=bool)
+        """Per configuration entry (nq,): whether it is a continuous joint's angle."""
         self._add_profile_frames()
         self.groups = self._resolve_groups()
         for name in profile.groups:  # the profile's own groups are whole, or an error
@@ -215,20 +249,29 @@ class Robot:
         read_urdf(urdf)  # a clear line for what Pinocchio's parser would only call invalid
         try:
             with pinocchio_quiet():
+                xml, continuous = continuous_as_revolute(urdf)
                 if self.profile.base.type == "planar":
                     root = pin.JointModelComposite()
                     root.addJoint(pin.JointModelPX())
                     root.addJoint(pin.JointModelPY())
                     root.addJoint(pin.JointModelRZ())
-                    model = pin.buildModelFromUrdf(urdf, root, BASE_JOINT)
+                    model = (pin.buildModelFromUrdf(urdf, root, BASE_JOINT) if xml is None
+                             else pin.buildModelFromXML(xml, root, BASE_JOINT))
                 else:
-                    model = pin.buildModelFromUrdf(urdf)
+                    model = (pin.buildModelFromUrdf(urdf) if xml is None
+                             else pin.buildModelFromXML(xml))
                 collision = pin.buildGeomFromUrdf(
                     model, urdf, pin.GeometryType.COLLISION,
                     package_dirs=list(self.profile.package_dirs),
                 )
         except (ValueError, RuntimeError) as exc:
             raise RobotDescriptionError(f"the URDF cannot be loaded: {exc}", file=urdf) from exc
+        for name in continuous:  # revolute joints without limits
+            if model.existJointName(name):
+                iq = model.joints[model.getJointId(name)].idx_q
+                model.lowerPositionLimit[iq] = -np.inf
+                model.upperPositionLimit[iq] = np.inf
+        self.continuous_joints: tuple[str, ...] = tuple(continuous)
         return model, collision
 
     def _fail(self, field: str, message: str) -> RobotDescriptionError:
@@ -469,12 +512,6 @@ class Robot:
             jm = self.model.joints[j]
             if name == BASE_JOINT:
                 continue
-            if jm.nq == 2 and jm.nv == 1:
-                raise self._fail(
-                    "locked_joints",
-                    f"joint '{name}' of the URDF is continuous (a revolute joint without "
-                    "limits): taskmatrix does not support continuous joints yet; lock it in "
-                    "'locked_joints' (as TIAGo's wheels are) or give it limits in the URDF")
             if jm.nq != 1 or jm.nv != 1:
                 raise self._fail(
                     "locked_joints",
@@ -705,6 +742,18 @@ class Robot:
     def upper(self) -> np.ndarray:
         """Upper joint limits, shape (nq,)."""
         return np.asarray(self.model.upperPositionLimit)
+
+    @property
+    def sample_lower(self) -> np.ndarray:
+        """Lower bounds to draw configurations within, shape (nq,): the joint limits, and
+        -pi for a continuous joint (whose limits are infinite)."""
+        return np.where(self.continuous, -np.pi, self.lower)
+
+    @property
+    def sample_upper(self) -> np.ndarray:
+        """Upper bounds to draw configurations within, shape (nq,): the joint limits, and
+        pi for a continuous joint."""
+        return np.where(self.continuous, np.pi, self.upper)
 
     def configuration(self, *postures: str, q: np.ndarray | None = None) -> np.ndarray:
         """A configuration with the named postures applied in order, on ``q`` or the neutral."""
