@@ -37,7 +37,7 @@ class Postural(Condition):
         if idx.size == 0:
             return ConditionResult(False, f"posture '{self.posture}' has no joint in "
                                           f"'{self.group}'")
-        err = np.abs(state.q[idx] - values)
+        err = np.abs(body.difference(state.q[idx], values, idx))  # modulo 2*pi: continuous
         worst = int(np.argmax(err))
         if err[worst] <= self.tolerance:
             return ConditionResult(True, f"at '{self.posture}' within {self.tolerance}")

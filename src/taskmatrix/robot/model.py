@@ -746,13 +746,15 @@ class Robot:
     @property
     def sample_lower(self) -> np.ndarray:
         """Lower bounds to draw configurations within, shape (nq,): the joint limits, and
-        -pi for a continuous joint (whose limits are infinite)."""
+        -pi for a continuous joint (whose limits are infinite).
+        """
         return np.where(self.continuous, -np.pi, self.lower)
 
     @property
     def sample_upper(self) -> np.ndarray:
         """Upper bounds to draw configurations within, shape (nq,): the joint limits, and
-        pi for a continuous joint."""
+        pi for a continuous joint.
+        """
         return np.where(self.continuous, np.pi, self.upper)
 
     def configuration(self, *postures: str, q: np.ndarray | None = None) -> np.ndarray:

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from taskmatrix.world.angles import joint_difference
 from taskmatrix.world.pose import FloatArray
 
 
@@ -44,6 +45,8 @@ class Body:
             resources; two running tasks may not claim the same one.
         view_axis: the axis the head looks along, in its view frame (``head.view``).
         velocity_limits: per configuration entry, radians or metres per second.
+        continuous: per configuration entry, whether it is a continuous joint's angle
+            (unbounded, its limits infinite; compared modulo 2*pi: :meth:`difference`).
     """
 
     name: str
@@ -59,6 +62,17 @@ class Body:
     upper: FloatArray | None = None  # (nq,), joint upper limits
     view_axis: FloatArray | None = None  # (3,), unit, in the head's view frame
     velocity_limits: FloatArray | None = None  # (nq,), per second
+    continuous: np.ndarray | None = None  # (nq,), bool: a continuous joint's angle
+
+    def difference(self, a: FloatArray, b: FloatArray, indices: np.ndarray | None = None
+                   ) -> FloatArray:
+        """``b - a`` for configuration values at ``indices`` (all entries when None), the
+        shortest way round for continuous joints.
+        """
+        mask = self.continuous
+        if mask is not None and indices is not None:
+            mask = mask[indices]
+        return joint_difference(a, b, mask)
 
     def group_indices(self, group: str) -> np.ndarray:
         """Indices of ``group`` in the configuration (several groups joined by ``+``, as the

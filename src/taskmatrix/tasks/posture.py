@@ -51,10 +51,12 @@ class Posture(TaskProgram):
             if int(i) in where:
                 goal[where[int(i)]] = v
                 touched += 1
+        # a continuous joint goes to the posture's angle the shortest way round
+        goal = ctx.state.q[idx] + ctx.body.difference(ctx.state.q[idx], goal, idx)
         if touched == 0:
             return Fail(FailureKind.BAD_INPUT,
                         f"posture '{self.params['posture']}' sets no joint of '{chain}'")
-        if np.max(np.abs(goal - ctx.state.q[idx])) < 1e-6:
+        if np.max(np.abs(ctx.body.difference(ctx.state.q[idx], goal, idx))) < 1e-6:
             return Done()
         ctx.planning_started(self)
         follower = plan_motion(ctx, chain, goal, self.params["time_budget"],

@@ -35,8 +35,14 @@ def joint_difference(a: FloatArray, b: FloatArray, continuous: BoolArray | None)
 
 def nearest_equivalent(x: FloatArray, reference: FloatArray, continuous: BoolArray | None
                        ) -> FloatArray:
-    """``x`` with its continuous entries moved by whole turns to within pi of ``reference``."""
-    return np.asarray(reference, dtype=float) + joint_difference(reference, x, continuous)
+    """``x`` with its continuous entries moved by whole turns to within pi of ``reference``
+    (the other entries as they are).
+    """
+    x = np.asarray(x, dtype=float)
+    if continuous is None or not np.any(continuous):
+        return x
+    ref = np.asarray(reference, dtype=float)
+    return np.where(continuous, ref + wrap_angle(x - ref), x)
 
 
 def unwrap_path(path: FloatArray, continuous: BoolArray | None) -> FloatArray:

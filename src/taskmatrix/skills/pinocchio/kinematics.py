@@ -57,6 +57,7 @@ from scipy.linalg.lapack import dposv
 from taskmatrix.errors import KinematicsError
 from taskmatrix.robot.model import BASE_JOINT, Group, Hand, Robot
 from taskmatrix.skills.types import IKResult, IKStatus, PoseTarget
+from taskmatrix.world.angles import nearest_equivalent
 from taskmatrix.world.pose import FloatArray, Pose, rotation_angle
 from taskmatrix.world.state import WorldState
 
@@ -614,7 +615,9 @@ class PinocchioKinematics:
                        f"'{self.model.names[chain.root_joint]}')")
         rng = np.random.default_rng(0 if seed is None else seed)
         moving = chain.q_indices[~chain.base_mask]  # restarts leave the base where it starts
-        low, high = chain.lower[~chain.base_mask], chain.upper[~chain.base_mask]
+        # restarts draw within the limits, a continuous joint's angle in [-pi, pi)
+        low = self.robot.sample_lower[moving]
+        high = self.robot.sample_upper[moving]
         q_initial = np.array(q)
         best_q, best_excess = np.array(q), math.inf
         total = 0
@@ -625,11 +628,14 @@ class PinocchioKinematics:
             solved, iterations, excess = self._descend(q, chain, frame_id, goal)
             total += iterations
             if solved:
+                # a continuous joint: the same pose at the angle nearest where it starts
+                q = nearest_equivalent(q, q0, self.robot.continuous)
                 e_p, angle = self._errors(q, frame_id, goal)
                 return IKResult(IKStatus.SOLVED, q, float(np.linalg.norm(e_p)), angle,
                                 iterations=total, restarts=attempt)
             if excess < best_excess:
                 best_q, best_excess = np.array(q), excess
+        best_q = nearest_equivalent(best_q, q0, self.robot.continuous)
         e_p, angle = self._errors(best_q, frame_id, goal)
         distance = float(np.linalg.norm(e_p))
         return IKResult(
@@ -670,8 +676,8 @@ def reachable_hand_poses(
         side = sides[len(out) % len(sides)]
         chain = kin.chain(side, use_torso=use_torso)
         q = np.array(robot.q_rest)
-        q[chain.q_indices] = rng.uniform(robot.lower[chain.q_indices],
-                                         robot.upper[chain.q_indices])
+        q[chain.q_indices] = rng.uniform(robot.sample_lower[chain.q_indices],
+                                         robot.sample_upper[chain.q_indices])
         if pin.computeCollisions(robot.model, data, robot.collision_model, geometry_data, q,
                                  True):
             continue

@@ -59,6 +59,7 @@ from ompl import util as ou
 from taskmatrix.errors import PlanningError
 from taskmatrix.robot.model import Group, Robot
 from taskmatrix.skills.types import Plan, PlanStatus
+from taskmatrix.world.angles import joint_difference, unwrap_path, wrap_angle
 from taskmatrix.world.pose import FloatArray
 from taskmatrix.world.state import WorldState
 
@@ -235,9 +236,75 @@ class _Query:
         self._exact = checker.exact_in_collision  # type: ignore[attr-defined]
         self._fast = checker.in_collision  # type: ignore[attr-defined]
         self._fast_batch = checker.in_collision_batch  # type: ignore[attr-defined]
+        # continuous joints (one unbounded angle each) are planned on SO(2): see make_space
+        self.continuous = np.asarray(robot.continuous[group.q_indices], dtype=bool)
+        self.angles = np.flatnonzero(self.continuous)
+        self.bounded = np.flatnonzero(~self.continuous)
+
+    def make_space(self, lower: FloatArray, upper: FloatArray) -> ob.StateSpace:
+        """The group's OMPL state space: a real vector space within the joint limits; with
+        continuous joints, a compound of that space (the other joints, when there are any)
+        and one ``SO2StateSpace`` a continuous joint, whose distance and interpolation go
+        the shortest way round (the angles in [-pi, pi)).
+        """
+        def vector(indices: np.ndarray) -> ob.RealVectorStateSpace:
+            space = ob.RealVectorStateSpace(len(indices))
+            bounds = ob.RealVectorBounds(len(indices))
+            for n, i in enumerate(indices):
+                bounds.setLow(n, float(lower[i]))
+                bounds.setHigh(n, float(upper[i]))
+            space.setBounds(bounds)
+            return space
+
+        if not self.angles.size:
+            return vector(np.arange(self.k))
+        compound = ob.CompoundStateSpace()
+        if self.bounded.size:
+            compound.addSubspace(vector(self.bounded), 1.0)
+        for _ in self.angles:
+            compound.addSubspace(ob.SO2StateSpace(), 1.0)
+        return compound
 
     def to_array(self, s: ob.State) -> FloatArray:
-        return np.array([s[i] for i in range(self.k)])
+        """The group's values (k,) of a state of :meth:`make_space`'s space."""
+        if not self.angles.size:
+            return np.array([s[i] for i in range(self.k)])
+        x = np.empty(self.k)
+        first = 0
+        if self.bounded.size:
+            vector = s[0]
+            for n, i in enumerate(self.bounded):
+                x[i] = vector[n]
+            first = 1
+        for n, i in enumerate(self.angles):
+            x[i] = s[first + n].value
+        return x
+
+    def set_state(self, s: ob.State, x: FloatArray) -> None:
+        """Set a state of :meth:`make_space`'s space to the group's values ``x`` (k,)."""
+        if not self.angles.size:
+            for i in range(self.k):
+                s[i] = float(x[i])
+            return
+        first = 0
+        if self.bounded.size:
+            vector = s[0]
+            for n, j in enumerate(self.bounded.tolist()):
+                vector[n] = float(x[j])
+            first = 1
+        for n, j in enumerate(self.angles.tolist()):
+            s[first + n].value = float(wrap_angle(x[j]))
+
+    def unwrapped(self, path: FloatArray, start: FloatArray | None = None) -> FloatArray:
+        """``path`` (N, k) with its continuous joints' angles stepping the shortest way
+        round from ``start`` (its first row when None): every edge is then the one checked.
+        """
+        if not self.angles.size:
+            return path
+        out = np.array(path, dtype=float)
+        if start is not None:
+            out[0] = start
+        return unwrap_path(out, self.continuous)
 
     def full(self, x: FloatArray) -> FloatArray:
         q = self.q_base.copy()
@@ -262,9 +329,10 @@ class _Query:
         n equal steps of at most ``resolution`` (the query's by default), max-norm.
         """
         step = self.resolution if resolution is None else resolution
-        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
+        d = joint_difference(a, b, self.continuous)  # continuous joints: the shortest way
+        n = max(1, int(np.ceil(np.max(np.abs(d)) / step)))
         s = np.linspace(0.0, 1.0, n + 1)[1:, None]
-        return a[None, :] + s * (b - a)[None, :]
+        return a[None, :] + s * d[None, :]
 
     def edge_free(self, a: FloatArray, b: FloatArray, resolution: float | None = None,
                   deadline: float = float("inf")) -> bool:
@@ -482,12 +550,7 @@ class OmplPlanner:
         """
         g = query.group
         lower, upper = self.robot.lower[g.q_indices], self.robot.upper[g.q_indices]
-        space = ob.RealVectorStateSpace(g.size)
-        bounds = ob.RealVectorBounds(g.size)
-        for i in range(g.size):
-            bounds.setLow(i, float(lower[i]))
-            bounds.setHigh(i, float(upper[i]))
-        space.setBounds(bounds)
+        space = query.make_space(lower, upper)
         si = ob.SpaceInformation(space)
         si.setStateValidityChecker(lambda s: query.state_free(query.to_array(s)))
         validator = _EdgeValidator(si, query, resolution)
@@ -495,14 +558,12 @@ class OmplPlanner:
         si.setup()
         pdef = ob.ProblemDefinition(si)
         s_start = si.allocState()
-        for i in range(g.size):
-            s_start[i] = float(start[i])
+        query.set_state(s_start, start)
         pdef.addStartState(s_start)
         goal_states = ob.GoalStates(si)
         for x in goals:
             s = si.allocState()
-            for i in range(g.size):
-                s[i] = float(x[i])
+            query.set_state(s, x)
             goal_states.addState(s)
         pdef.setGoal(goal_states)
         algo = PLANNERS[planner](si)
@@ -512,7 +573,8 @@ class OmplPlanner:
         if not pdef.hasExactSolution():
             return None
         path = pdef.getSolutionPath()
-        return np.array([query.to_array(path.getState(i)) for i in range(path.getStateCount())])
+        found = np.array([query.to_array(path.getState(i)) for i in range(path.getStateCount())])
+        return query.unwrapped(found, start)
 
     def _checked(self, query: _Query, waypoints: FloatArray, checked: BoolArray, planner: str,
                  until: float) -> FloatArray | None:
@@ -531,10 +593,11 @@ class OmplPlanner:
             if detour is None:
                 return None
             out.extend(detour[1:])
-        return np.array(out)
+        return query.unwrapped(np.array(out))
 
     def _finish(self, g: Group, waypoints: FloatArray, t0: float, planner: str,
                 checker: object, query: _Query) -> Plan:
+        waypoints = query.unwrapped(waypoints)  # a continuous joint: each edge the short way
         for x in waypoints:
             if self._exact_hit(checker, query.full(x)):  # pragma: no cover - conservative
                 return Plan(PlanStatus.TIMEOUT, g.name, g.joints, np.zeros((0, g.size)),

@@ -15,6 +15,7 @@ import toppra.constraint
 from taskmatrix.errors import PlanningError
 from taskmatrix.robot.model import Group, Robot
 from taskmatrix.skills.types import TimedTrajectory
+from taskmatrix.world.angles import unwrap_path
 from taskmatrix.world.pose import FloatArray
 
 toppra.setup_logging("WARNING")
@@ -77,6 +78,9 @@ class ToppraTiming:
             raise PlanningError(
                 f"a path for group '{group.name}' has shape (N, {group.size}); got "
                 f"{waypoints.shape}")
+        # a continuous joint's angle goes the shortest way round from waypoint to waypoint,
+        # as the planner checked its edges; TOPP-RA then times the (unbounded) angle
+        waypoints = unwrap_path(waypoints, self.robot.continuous[group.q_indices])
         # drop repeated waypoints: the spline needs strictly increasing path parameters
         keep = [0]
         for i in range(1, len(waypoints)):
