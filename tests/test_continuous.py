@@ -261,6 +261,8 @@ def test_pr2_wrist_roll_past_pi_and_a_plan_across_it(pr2):
     arm = pr2.hands["right"].arm
     i = pr2.coordinate_names.index("r_wrist_roll_joint")
     q_start = pr2.q_neutral.copy()  # its drafted rest posture has the forearms touching
+    for joint, value in (("r_elbow_flex_joint", -1.0), ("r_wrist_flex_joint", -1.0)):
+        q_start[pr2.coordinate_names.index(joint)] = value  # the rolls' axes apart
     q_start[i] = 3.0
     state.q[:] = q_start
     q_goal = q_start.copy()
