@@ -212,22 +212,18 @@ def test_port_of_baxter_warns_once_about_the_prefixed_srdf(capsys, tmp_path: Pat
         assert part in line
 
 
-def test_pr2_draft_fails_check_on_its_continuous_joints_in_one_line(capsys, tmp_path: Path):
+def test_pr2_draft_loads_with_its_continuous_joints_driven(capsys, tmp_path: Path):
     out = tmp_path / "pr2.yaml"
     code, result, _ = port(capsys, PR2_URDF, out, "--srdf", str(PR2_SRDF))
-    assert code == 0  # the draft is written, and says why it does not load yet
-    assert not result["check"]["ok"]
+    assert code == 0
+    assert result["check"]["ok"]  # the forearm and wrist rolls are continuous: driven
     draft = read(out)
     assert draft["base"]["type"] == "planar"  # the SRDF's virtual joint
     assert draft["hands"]["left"]["arm"] == "left_arm"
     assert draft["hands"]["left"]["grasp_frame"] == "l_gripper_tool_frame"
-    code, err = check(capsys, out)
-    assert code == 2
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert re.search(r"pr2\.yaml: locked_joints: joint '[lr]_forearm_roll_joint' of the URDF "
-                     r"is continuous .*does not support continuous joints yet; lock it in "
-                     r"'locked_joints'", lines[0])
+    assert "l_forearm_roll_joint" not in draft.get("locked_joints", {})
+    code, _ = check(capsys, out)
+    assert code == 0
 
 
 def test_a_fingerless_hand_fails_check_saying_so(capsys, tmp_path: Path):

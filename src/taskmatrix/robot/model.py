@@ -6,6 +6,9 @@ What the loader does, in order:
    ``base`` made of x and y translations and a yaw rotation (three configuration entries
    ``base_x``, ``base_y``, ``base_yaw``): walking is abstracted as the paper's kinematic Asimo
    turned on its base. A ``fixed`` base gets no root joint.
+   A continuous joint (Pinocchio's two entries, cos and sin) is built as the revolute joint
+   about the same axis, with limits -inf and inf: one entry, its angle
+   (:func:`continuous_as_revolute`; docs/architecture.md, "continuous joints").
 2. Holds the profile's ``locked`` groups or joints (a humanoid's legs) at the ``standing``
    posture and removes them from the configuration (``pinocchio.buildReducedModel``), then
    raises the base so that the ``soles`` touch the floor (z = 0).
