@@ -21,7 +21,6 @@ from taskmatrix.skills.pinocchio.planning import CheckCosts, _Query
 from taskmatrix.skills.pinocchio.world import initial_state
 from taskmatrix.skills.types import PlanStatus, PoseTarget
 from taskmatrix.world.angles import joint_difference, nearest_equivalent, unwrap_path, wrap_angle
-from taskmatrix.world.pose import Pose
 from taskmatrix.world.scene import Bounds, Scene
 
 ARM_URDF = """<?xml version="1.0"?>
