@@ -317,7 +317,8 @@ class _SlabChecker:
 def _toy_query(checker, resolution=0.01):
     from types import SimpleNamespace
 
-    robot = SimpleNamespace(lower=np.array([-2.0, -2.0]), upper=np.array([2.0, 2.0]))
+    robot = SimpleNamespace(lower=np.array([-2.0, -2.0]), upper=np.array([2.0, 2.0]),
+                            continuous=np.array([False, False]))
     group = SimpleNamespace(name="toy", size=2, q_indices=np.array([0, 1]))
     return _Query(robot, group, np.zeros(2), checker, CheckCosts(0.0, 1.0, 1.0), resolution)
 
@@ -342,11 +343,15 @@ def test_the_pieces_ompl_leaves_unchecked_are_checked():
 def test_ompl_shortcuts_keep_the_ends_and_every_edge_free():
     """Around a box, through thin slabs: whatever OMPL makes, the path returned has the same
     ends, is no longer, and every edge of it passes the check at the resolution."""
-    from taskmatrix.skills.pinocchio.planning import ompl_shortcuts
+    from taskmatrix.skills.pinocchio.planning import _seed_ompl, ompl_shortcuts
 
+    # OMPL's random numbers are process-wide: seeded here when no planner came first, and
+    # otherwise wherever earlier tests left them, so enough paths that the claim holds for
+    # any of them (13-16 of 48 shortened over OMPL seeds 0, 1, 2, 5; 12 paths gave 1-3)
+    _seed_ompl(0)
     rng = np.random.default_rng(3)
     shortened = 0
-    for _ in range(12):
+    for _ in range(48):
         slabs = [(float(c), 0.0004) for c in rng.uniform(-1.0, 1.0, 6)]
         query = _toy_query(_SlabChecker(slabs, boxes=[((-0.3, -0.3), (0.3, 0.3))]))
         # a detour around the box, its vertices jittered, every edge checked free
