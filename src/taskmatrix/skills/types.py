@@ -5,6 +5,7 @@ Free of Pinocchio, so that task programs can read them. Arrays say their shapes 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import StrEnum
 
@@ -121,10 +122,14 @@ class Plan:
         group: the group planned for.
         joints: one name per column of ``path``.
         path: waypoints, shape (N, k), radians or metres; empty (0, k) on failure.
-        planning_time: seconds spent.
+        planning_time: wall-clock seconds spent (for reports: it grows with the machine's
+            load).
         planner: the planner used (e.g. ``RRTConnect``).
         reason: a sentence saying why it failed (empty when solved).
         q_goal: the full goal configuration, shape (nq,), when solved.
+        processor_time: processor seconds this process spent on the request, on the clock
+            its time budget runs on (not slowed by other processes' turns); NaN when the
+            planner did not measure it.
     """
 
     status: PlanStatus
@@ -135,6 +140,7 @@ class Plan:
     planner: str = ""
     reason: str = ""
     q_goal: FloatArray | None = None
+    processor_time: float = math.nan
 
     @property
     def ok(self) -> bool:

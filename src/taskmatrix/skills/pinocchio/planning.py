@@ -83,7 +83,8 @@ budget_clock = time.process_time
 """The clock a query's time budget runs on: this process's processor time, not the wall
 clock, so that other processes' turns on a shared, busy machine do not eat into the budget
 (a query given 2 s searches as long under load as on an idle machine; it only takes longer
-by the wall clock). The durations a plan reports are wall-clock seconds."""
+by the wall clock). A plan reports both: ``planning_time`` by the wall clock, for reports,
+and ``processor_time`` by this one, what its budget is judged against."""
 FINISH_SHARE = 0.98
 """The share of a query's time budget the search and the shortcuts may take; the rest is for
 the final check of the waypoints."""
@@ -432,7 +433,8 @@ class OmplPlanner:
 
         def failed(status: PlanStatus, reason: str) -> Plan:
             return Plan(status, g.name, g.joints, np.zeros((0, g.size)),
-                        time.perf_counter() - t0, planner, reason)
+                        time.perf_counter() - t0, planner, reason,
+                        processor_time=budget_clock() - b0)
 
         if not query.state_free(start):
             return failed(PlanStatus.START_IN_COLLISION,
@@ -446,7 +448,8 @@ class OmplPlanner:
         # a direct edge first: many queries need no search
         for x in free_goals:
             if query.edge_free(start, x):
-                return self._finish(g, np.array([start, x]), t0, planner, checker, query)
+                return self._finish(g, np.array([start, x]), (t0, b0), planner, checker,
+                                    query)
 
         # the search checks its edges coarsely; the path it finds is checked at the resolution
         found = self._search(query, start, free_goals, planner, until,
@@ -473,7 +476,7 @@ class OmplPlanner:
                           f"{resolution:g} and could not be repaired in time)")
         if shortcut:
             waypoints = random_shortcuts(waypoints, shortcut_free, shortcut_rng, deadline=until)
-        return self._finish(g, waypoints, t0, planner, checker, query)
+        return self._finish(g, waypoints, (t0, b0), planner, checker, query)
 
     def _search(self, query: _Query, start: FloatArray, goals: Sequence[FloatArray],
                 planner: str, until: float, resolution: float) -> FloatArray | None:
@@ -533,15 +536,20 @@ class OmplPlanner:
             out.extend(detour[1:])
         return np.array(out)
 
-    def _finish(self, g: Group, waypoints: FloatArray, t0: float, planner: str,
-                checker: object, query: _Query) -> Plan:
+    def _finish(self, g: Group, waypoints: FloatArray, started: tuple[float, float],
+                planner: str, checker: object, query: _Query) -> Plan:
+        """The plan of ``waypoints``, each checked exactly; ``started``: the query's start
+        on the wall clock and on :data:`budget_clock`.
+        """
+        t0, b0 = started
         for x in waypoints:
             if self._exact_hit(checker, query.full(x)):  # pragma: no cover - conservative
                 return Plan(PlanStatus.TIMEOUT, g.name, g.joints, np.zeros((0, g.size)),
                             time.perf_counter() - t0, planner,
-                            "the exact check rejected a waypoint the fast check accepted")
+                            "the exact check rejected a waypoint the fast check accepted",
+                            processor_time=budget_clock() - b0)
         return Plan(PlanStatus.SOLVED, g.name, g.joints, waypoints, time.perf_counter() - t0,
-                    planner, "", query.full(waypoints[-1]))
+                    planner, "", query.full(waypoints[-1]), processor_time=budget_clock() - b0)
 
     def _checker(self, state: WorldState, g: Group, named: bool, ignore: Sequence[str]
                  ) -> tuple[object, CheckCosts]:
