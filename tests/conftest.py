@@ -5,8 +5,15 @@ import pytest
 
 warnings.filterwarnings("ignore", message=".*package dir.*", category=UserWarning)
 
+pytest_plugins = ("pytester", "skips_in_ci")  # under CI, a skipped test fails the run
+
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
+
+HANG_S = 600.0
+"""Seconds a test waits for something outside its own process (a subprocess, a server, a
+thread) before it calls it hung: a bound for a hang, never for speed (what takes seconds on
+a quiet machine takes many times that on a busy one)."""
 
 
 @pytest.fixture(scope="session")

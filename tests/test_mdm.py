@@ -12,6 +12,7 @@ import textwrap
 import pytest
 
 from handmade import Count, kinds, make_executor
+from skips_in_ci import under_ci
 from taskmatrix.errors import ProgramError
 from taskmatrix.mdm import MachineBuilder, load_behaviour, to_dot, to_mermaid
 from taskmatrix.mdm.machine import Machine
@@ -396,6 +397,7 @@ def test_diagrams_nest_and_render(tmp_path):
     with pytest.raises(DiagramError, match="a diagram is .dot, .mmd, .svg or .png"):
         render(spec, tmp_path / "m.txt")
     if shutil.which("dot") is None:
+        assert not under_ci(), "CI installs Graphviz (scripts/ensure_chromium.sh): no dot"
         with pytest.raises(DiagramError, match="'dot' is not installed"):
             render(spec, tmp_path / "m.svg")
     else:

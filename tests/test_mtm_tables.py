@@ -20,8 +20,8 @@ def tmu(code: str) -> float:
 
 # -- the shipped file ------------------------------------------------------------------------
 def test_shipped_tables_are_the_reference_file():
-    if not REFERENCE.exists():
-        pytest.skip("the shared reference is not next to this checkout")
+    if not REFERENCE.exists():  # an optional part beside the checkout (CI has it)
+        pytest.skip(f"the shared reference {REFERENCE} is not next to this checkout")
     assert table_text() == REFERENCE.read_text()
 
 
