@@ -1,11 +1,11 @@
 """The demos as behaviour files, on every bundled robot, judged by the world they leave.
 
-Each demo runs unchanged on each robot (TIAGo where it has the parts: one arm, so no
-second-hand recovery, and the greeting's wave); the test checks the outcome in the final
-world state — the ball lifted and held, put back on the table, no debris left, the person
-fixated while the arm waved, the ball and cups on the shelf — not only the status. Then
-the command line: exit codes, the JSON summary, a recovery from a scripted disturbance, an
-uncaught failure, bad input.
+Each demo runs unchanged on each robot, TIAGo included (its one arm rules out only the
+second-hand recovery: a test asserts that it fails, and why); the test checks the outcome
+in the final world state — the ball lifted and held, put back on the table, no debris left,
+the person fixated while the arm waved, the ball and cups on the shelf — not only the
+status. Then the command line: exit codes, the JSON summary, a recovery from a scripted
+disturbance, an uncaught failure, bad input.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import EXAMPLES
+from conftest import EXAMPLES, HANG_S
 from taskmatrix.mdm import PROGRAMS_DIR, load_behaviour, single_program
 from taskmatrix.runtime.api import World, run
 
@@ -123,30 +123,13 @@ def loaded():
     return world
 
 
-TIAGO_SKIPS: dict[str, str] = {}
-"""Demos TIAGo has not the parts for, with why: none since its Hey5 hand takes the cups off
-the table (from above, or with the hand standing out over a cup's rim). ``tidy_up``'s
-recovery reaches with a second hand TIAGo has not; only the disturbance test needs it."""
-KNOWN_SHORTFALLS: dict[tuple[str, str], str] = {}
-"""(demo, robot) pairs expected to fail, with why: none since fixation leaves G1's waist to
-the arm that holds the vacuum (it used to swing the vacuum, tilted 19-46 degrees, so that
-its nozzle swept 8-13 cm over the debris)."""
-
-
-def demo_cases():
-    for demo in DEMOS:
-        for robot in ROBOTS:
-            reason = KNOWN_SHORTFALLS.get((demo, robot))
-            # not strict: planning under a time budget passes it now and then
-            marks = [pytest.mark.xfail(reason=reason, strict=False)] if reason else []
-            yield pytest.param(demo, robot, marks=marks, id=f"{demo}-{robot}")
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("demo, robot", list(demo_cases()))
+@pytest.mark.parametrize("demo, robot", [pytest.param(d, r, id=f"{d}-{r}")
+                                         for d in DEMOS for r in ROBOTS])
 def test_every_demo_on_every_robot(loaded, demo, robot):
-    if robot == "tiago" and demo in TIAGO_SKIPS:
-        pytest.skip(TIAGO_SKIPS[demo])
+    """Every demo on every robot, TIAGo included (its Hey5 hand takes the cups off the
+    table, from above or standing out over a cup's rim). Only ``tidy_up``'s recovery, which
+    reaches with the other hand, is beyond TIAGo: see the one-hand test below."""
     world = loaded(robot)
     start = {n: p.translation.copy() for n, p in world.state.object_poses.items()}
     program = single_program(load_behaviour(PROGRAMS_DIR / f"{demo}.yaml"))
@@ -160,7 +143,7 @@ def test_every_demo_on_every_robot(loaded, demo, robot):
 # -- the command line -------------------------------------------------------------------------
 def taskmatrix(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "taskmatrix.cli", *args], capture_output=True,
-                          text=True, timeout=600, cwd=cwd)
+                          text=True, timeout=HANG_S, cwd=cwd)
 
 
 DISTURBED = """\
@@ -217,6 +200,29 @@ def test_a_disturbed_grasp_is_caught_and_the_other_hand_takes_over(tmp_path):
     assert payload["status"] == "complete" and payload["world"]["held"] == {"right": "ball"}
     rolled = payload["world"]["objects"]["ball"]
     assert rolled[1] == pytest.approx(-0.32, abs=0.02), "held where it rolled to"
+
+
+@pytest.mark.slow
+def test_tiago_has_one_hand_so_the_other_hand_recovery_fails_for_want_of_it(tmp_path):
+    """A known limit, asserted: TIAGo has one hand, so when its grasp is disturbed,
+    pick_and_place's recovery (tidy_up's, for each object) reaches with a left hand it has
+    not, and the run fails there, saying so. The ball rolls while the right hand closes: its
+    reach (walking) ends at 10.26 s, the closing at 11.15 s."""
+    out = taskmatrix("run", str(PROGRAMS_DIR / "pick_and_place.yaml"), "--robot", "tiago",
+                     "--scene", str(disturbed_scene(tmp_path, 10.5)), "--param", "object=ball",
+                     "--param", "place=shelf.slot_1", "--json")
+    assert out.returncode == 1, out.stderr
+    assert out.stderr == ("taskmatrix run: pick_and_place/reach_other failed: tiago has no "
+                          "left hand\n")
+    payload = json.loads(out.stdout)
+    status = {t["name"]: (t["status"], t["reason"]) for t in payload["tasks"]}
+    assert status["pick_and_place/grasp"][0] == "task-failed"
+    assert "ball moved" in status["pick_and_place/grasp"][1]
+    assert status["pick_and_place/back_off"][0] == "task-complete"
+    assert payload["failed"] == {"state": "pick_and_place/reach_other",
+                                 "reason": "tiago has no left hand",
+                                 "causes": ["pick_and_place/reach_other: tiago has no left hand"]}
+    assert payload["world"]["held"] == {}
 
 
 @pytest.mark.slow

@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 from taskmatrix.errors import RobotDescriptionError, SceneError
-from taskmatrix.robot.model import Robot, load_robot
+from taskmatrix.robot.model import Robot, bundled_robots, load_robot
 from taskmatrix.skills.pinocchio import spheres as sp
 from taskmatrix.skills.pinocchio.collision import (
     BatchKinematics,
@@ -23,14 +23,7 @@ from taskmatrix.world.scene import Scene, load_scene
 from taskmatrix.world.state import Attachment, WorldState
 
 SCENES = Path(__file__).resolve().parents[1] / "examples" / "scenes"
-ROBOTS = ["talos", "romeo", "tiago", "g1"]
-
-
-def robot_or_skip(name: str) -> Robot:
-    try:
-        return load_robot(name)
-    except Exception as exc:  # a profile still being written elsewhere
-        pytest.skip(f"robot '{name}' does not load: {exc}")
+ROBOTS = bundled_robots()  # every one: a bundled robot that fails to load fails its tests
 
 
 @pytest.fixture(scope="module")
@@ -130,7 +123,7 @@ def test_mesh_spheres_cover_every_triangle_of_small_meshes() -> None:
 
 @pytest.mark.parametrize("name", ["talos", "romeo"])
 def test_robot_spheres_cover_every_vertex_and_triangle(name: str) -> None:
-    robot = robot_or_skip(name)
+    robot = load_robot(name)
     skill = PinocchioCollision(robot)
     for i, go in enumerate(robot.collision_model.geometryObjects):
         geom = go.geometry
@@ -210,7 +203,7 @@ def test_sphere_cache_tolerates_a_read_only_or_broken_directory(tmp_path: Path,
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_batch_kinematics_matches_pinocchio(name: str) -> None:
-    robot = robot_or_skip(name)
+    robot = load_robot(name)
     model = robot.model
     data = model.createData()
     rng = np.random.default_rng(1)
@@ -462,7 +455,7 @@ def test_pair_tables_only_certify_free_configurations(talos_skill: PinocchioColl
 @pytest.mark.parametrize("name", ROBOTS)
 def test_group_exact_check_skips_only_static_pairs(name: str, living_room: Scene) -> None:
     """A group's exact check leaves out the pairs it cannot move, and answers as all pairs."""
-    robot = robot_or_skip(name)
+    robot = load_robot(name)
     skill = PinocchioCollision(robot)
     state = state_for(robot, living_room)
     group = skill.checker(state, arm_torso(robot))
@@ -481,7 +474,7 @@ def test_group_exact_check_skips_only_static_pairs(name: str, living_room: Scene
 
 
 def _robot_checkers(name: str, scene: Scene) -> tuple[Robot, PinocchioChecker, PinocchioChecker]:
-    robot = robot_or_skip(name)
+    robot = load_robot(name)
     skill = PinocchioCollision(robot)
     state = state_for(robot, scene)
     return robot, skill.checker(state), skill.checker(state, arm_torso(robot))

@@ -422,15 +422,14 @@ def _bench():
     return bench.grasping
 
 
-ACCEPTANCE: dict[str, dict | str] = {}
+ACCEPTANCE: dict[str, dict] = {}
 
 
-def _acceptance(name: str) -> dict | str:
+def _acceptance(name: str) -> dict:
+    """The grasp benchmark's figures for ``name``, measured once a session (a robot that
+    fails to load fails the test)."""
     if name not in ACCEPTANCE:
-        try:
-            ACCEPTANCE[name] = _bench().bench_robot(name, 50)
-        except RobotDescriptionError as exc:
-            ACCEPTANCE[name] = f"robot '{name}' does not load: {exc}"
+        ACCEPTANCE[name] = _bench().bench_robot(name, 50)
     return ACCEPTANCE[name]
 
 
@@ -439,8 +438,6 @@ def _acceptance(name: str) -> dict | str:
 def test_grasp_acceptance_per_robot(name):
     """Tennis ball, cup, bottle, broom and vacuum handles, 50 random reachable poses each."""
     figures = _acceptance(name)
-    if isinstance(figures, str):
-        pytest.skip(figures)
     rates = {k: v for k, v in figures.items() if k.endswith("success_rate")}
     print(f"\n{name}: " + ", ".join(f"{k} {v:.2f}" for k, v in rates.items())
           + f"; median {figures['median_ms']:.0f} ms per grasp")
@@ -450,11 +447,7 @@ def test_grasp_acceptance_per_robot(name):
 @pytest.mark.slow
 def test_grasp_acceptance_overall():
     results = {n: _acceptance(n) for n in ("talos", "romeo", "g1")}
-    loaded = {n: f for n, f in results.items() if isinstance(f, dict)}
-    if not loaded:
-        pytest.skip("no robot loads")
-    grasps = sum(f["grasps"] for f in loaded.values())
-    held = sum(f["success_rate"] * f["grasps"] for f in loaded.values())
-    print(f"\noverall: {held / grasps:.3f} of {grasps} grasps over {', '.join(loaded)}"
-          + "".join(f"; {n} skipped: {r}" for n, r in results.items() if isinstance(r, str)))
+    grasps = sum(f["grasps"] for f in results.values())
+    held = sum(f["success_rate"] * f["grasps"] for f in results.values())
+    print(f"\noverall: {held / grasps:.3f} of {grasps} grasps over {', '.join(results)}")
     assert held / grasps >= 0.95

@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from taskmatrix.errors import KinematicsError, RobotDescriptionError
+from taskmatrix.errors import KinematicsError
 from taskmatrix.robot.model import Robot, bundled_robots, load_robot
 from taskmatrix.skills.interfaces import Kinematics
 from taskmatrix.skills.pinocchio.kinematics import (
@@ -21,25 +21,11 @@ from taskmatrix.world.pose import Pose
 from taskmatrix.world.scene import Bounds, Scene
 from taskmatrix.world.state import Attachment, WorldState
 
-_LOADED: dict[str, Robot | str] = {}
-
-
-def _robot(name: str) -> Robot:
-    """A bundled robot, or a skip naming why it does not load (yet)."""
-    if name not in _LOADED:
-        try:
-            _LOADED[name] = load_robot(name)
-        except RobotDescriptionError as exc:
-            _LOADED[name] = str(exc)
-    loaded = _LOADED[name]
-    if isinstance(loaded, str):
-        pytest.skip(f"robot '{name}' does not load: {loaded}")
-    return loaded
-
 
 @pytest.fixture(params=bundled_robots())
 def robot(request: pytest.FixtureRequest) -> Robot:
-    return _robot(request.param)
+    """Every bundled robot: one that fails to load fails the test."""
+    return load_robot(request.param)
 
 
 @pytest.fixture
@@ -55,7 +41,7 @@ def test_implements_the_kinematics_interface(talos: Robot) -> None:
 
 @pytest.fixture(scope="module")
 def talos() -> Robot:
-    return _robot("talos")
+    return load_robot("talos")
 
 
 def random_configuration(robot: Robot, rng: np.random.Generator) -> np.ndarray:
@@ -269,8 +255,7 @@ def test_free_axis_is_not_ignored(talos: Robot) -> None:
 
 
 def test_use_base_reaches_a_target_1_5_m_away(robot: Robot, kin: PinocchioKinematics) -> None:
-    if "base" not in robot.groups:
-        pytest.skip(f"robot '{robot.name}' has a fixed base")
+    assert "base" in robot.groups, f"{robot.name} has no planar base: every bundled robot walks"
     for side in robot.hands:
         rest = kin.hand_pose(robot.q_rest, side)
         target = Pose(rest.rotation, rest.translation + [1.5, 0.0, 0.0])
@@ -447,7 +432,7 @@ def test_bad_requests_name_what_is_wrong(talos: Robot) -> None:
 def test_acceptance_random_reachable_poses(name: str) -> None:
     """IK: 1000 random reachable hand poses per robot (made by FK of random collision-free
     configurations): success >= 99 %, position error < 1 mm, orientation error < 0.01 rad."""
-    robot = _robot(name)
+    robot = load_robot(name)
     kin = PinocchioKinematics(robot)
     poses = reachable_hand_poses(robot, 1000, seed=2024, kinematics=kin)
     solved, worst_position, worst_angle = 0, 0.0, 0.0

@@ -70,8 +70,6 @@ def test_kinematic_tracking_follows_exactly():
 @pytest.mark.parametrize("name", ["talos", "romeo", "g1"])
 def test_pd_and_computed_torque_both_reach_the_target(name):
     """The paper's claim: tasks work about the same under PD and computed torque."""
-    if name not in loadable_robots():
-        pytest.skip(f"{name} is not bundled")
     robot = load_robot(name)
     side = "right"
     hand = robot.hands[side]
