@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import HANG_S
 from test_viz_support import grasp_playback_fixture, grasp_trace_fixture  # noqa: F401
 
 pytestmark = pytest.mark.slow
@@ -32,7 +33,7 @@ def browser() -> Iterator:
         if os.environ.get("CI"):
             pytest.fail("no Chromium: CI must run scripts/ensure_chromium.sh first")
         pytest.skip("no Chromium installed (run scripts/ensure_chromium.sh)")
-    with Chromium(WIDTH, HEIGHT) as b:
+    with Chromium(WIDTH, HEIGHT, timeout=HANG_S) as b:
         yield b
 
 
@@ -48,6 +49,8 @@ def _box(points: np.ndarray, margin: int, shape: tuple[int, ...]) -> tuple[slice
 
 
 def _until(condition: Callable[[], object], timeout: float, what: str) -> object:
+    """``condition()``'s first true value, polled; ``timeout`` (wall seconds) bounds a hang:
+    the tests pass :data:`~conftest.HANG_S`, never a bound on speed."""
     deadline = time.monotonic() + timeout
     while True:
         value = condition()
@@ -64,9 +67,9 @@ def test_replay_draws_the_robot_and_follows_the_slider(browser, grasp_trace: Pat
 
     pb = grasp_playback
     page = write_replay(grasp_trace)
-    browser.goto(page.as_uri())  # from disk: no server
+    browser.goto(page.as_uri(), timeout=HANG_S)  # from disk: no server
     browser.wait_for("window.taskmatrixReplay && (taskmatrixReplay.ready "
-                     "|| taskmatrixReplay.error)", timeout=60)
+                     "|| taskmatrixReplay.error)", timeout=HANG_S)
     assert browser.evaluate("taskmatrixReplay.error") is None
     n = browser.evaluate("taskmatrixReplay.nTicks")
     assert n == pb.n_ticks
@@ -121,9 +124,9 @@ def test_viewer_draws_the_robot_and_follows_the_slider(browser, grasp_playback,
     pb = grasp_playback
     viewer = Viewer(pb, shadows=False)
     try:
-        browser.goto(viewer.url)
+        browser.goto(viewer.url, timeout=HANG_S)
         browser.wait_for("document.querySelector('.mantine-Slider-track') !== null "
-                         "&& document.querySelector('canvas') !== null", timeout=120)
+                         "&& document.querySelector('canvas') !== null", timeout=HANG_S)
         canvas = browser.evaluate("(() => { const r = document.querySelector('canvas')"
                                   ".getBoundingClientRect(); return [r.left, r.top, r.width, "
                                   "r.height]; })()")
@@ -143,26 +146,26 @@ def test_viewer_draws_the_robot_and_follows_the_slider(browser, grasp_playback,
             return image if same and image[robot].std() > 10 else None
 
         seen: list[np.ndarray] = []
-        start = _until(lambda: settled(seen), 120, "the viewer drew a steady picture")
+        start = _until(lambda: settled(seen), HANG_S, "the viewer drew a steady picture")
         for handle in viewer.link_handles:
             handle.visible = False
         empty = _until(lambda: (lambda im: im if _changed(start, im)[robot].mean() > 0.1
-                                else None)(shot()), 60, "the robot disappeared when hidden")
+                                else None)(shot()), HANG_S, "the robot disappeared when hidden")
         drawn = _changed(start, empty)
         assert drawn[robot].mean() > 0.1, "the robot is not drawn where it stands"
         for handle in viewer.link_handles:
             handle.visible = True
-        _until(lambda: _changed(start, shot())[robot].mean() < 0.01, 60,
+        _until(lambda: _changed(start, shot())[robot].mean() < 0.01, HANG_S,
                "the robot came back")
 
         track = browser.evaluate("(() => { const r = document.querySelector("
                                  "'.mantine-Slider-track').getBoundingClientRect(); "
                                  "return [r.left, r.top, r.width, r.height]; })()")
         browser.click(track[0] + 0.9 * track[2], track[1] + track[3] / 2)
-        _until(lambda: viewer.tick > 0.5 * pb.n_ticks, 30, "the slider moved the time")
+        _until(lambda: viewer.tick > 0.5 * pb.n_ticks, HANG_S, "the slider moved the time")
         assert viewer.time == pytest.approx(0.9 * pb.duration, abs=0.1 * pb.duration)
         later = _until(lambda: (lambda im: im if _changed(start, im)[robot].mean() > 0.01
-                                else None)(shot()), 60, "the robot moved on the screen")
+                                else None)(shot()), HANG_S, "the robot moved on the screen")
         assert _changed(start, later)[robot].mean() > 0.01
         text = browser.evaluate("document.body.innerText")
         assert "grasp_2 (grasp)" in text

@@ -15,6 +15,7 @@ import textwrap
 import numpy as np
 import pytest
 
+from conftest import HANG_S
 from handmade import Count, kinds, make_executor
 from taskmatrix.conditions import Condition, ConditionResult, Near
 from taskmatrix.errors import PlanningError, ProgramError
@@ -324,7 +325,7 @@ def test_a_reach_planned_in_two_fresh_processes_gives_identical_traces():
 
     script = DETERMINISM_SCRIPT.format(paths=[str(ROOT / "tests"), str(ROOT)])
     outs = [subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                           timeout=300) for _ in range(2)]
+                           timeout=HANG_S) for _ in range(2)]
     for out in outs:
         assert out.returncode == 0, out.stderr[-2000:]
     assert outs[0].stdout.split() == outs[1].stdout.split()

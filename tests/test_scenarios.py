@@ -22,7 +22,7 @@ import pinocchio as pin
 import pytest
 from bench.naive import IndependentCheck
 
-from conftest import EXAMPLES
+from conftest import EXAMPLES, HANG_S
 from taskmatrix.conditions import Graspable, Grasping, Near
 from taskmatrix.robot.model import load_robot
 from taskmatrix.runtime.api import World, run
@@ -432,16 +432,12 @@ def test_fixation_leaves_a_head_that_carries_a_held_object_alone(robot):
 
 # -- examples from the command line -------------------------------------------------------------
 def taskmatrix_command() -> str:
+    """The installed ``taskmatrix`` command: beside this Python, else on the PATH."""
     exe = Path(sys.executable).with_name("taskmatrix")
-    return str(exe) if exe.exists() else (shutil.which("taskmatrix") or "")
-
-
-def has_run_command() -> bool:
-    cmd = taskmatrix_command()
-    if not cmd:
-        return False
-    out = subprocess.run([cmd, "run", "--help"], capture_output=True, text=True)
-    return out.returncode == 0
+    found = str(exe) if exe.exists() else shutil.which("taskmatrix")
+    assert found, f"no `taskmatrix` command beside {sys.executable} nor on the PATH " \
+                  "(pip install -e . installs it)"
+    return found
 
 
 EXAMPLE_TASKS = sorted((EXAMPLES / "tasks").glob("*.yaml"))
@@ -452,7 +448,7 @@ CLI_ROBOT = {"reach_ball.yaml": "romeo", "grasp_ball.yaml": "romeo",
 def run_cli(path: Path, robot: str, seed: int = 0) -> dict:
     out = subprocess.run([taskmatrix_command(), "run", str(path), "--robot", robot, "--scene",
                           "living_room", "--json", "--seed", str(seed)],
-                         capture_output=True, text=True, timeout=300)
+                         capture_output=True, text=True, timeout=HANG_S)
     assert out.returncode == 0, f"{path.name}: exit {out.returncode}: {out.stderr[-2000:]}"
     return json.loads(out.stdout)
 
@@ -464,8 +460,6 @@ def test_every_example_task_file_is_run_here():
 @pytest.mark.slow
 @pytest.mark.parametrize("path", EXAMPLE_TASKS, ids=lambda p: p.name)
 def test_example_task_runs_from_the_command_line(path):
-    if not has_run_command():
-        pytest.skip("the `taskmatrix run` command is not there yet")
     payload = run_cli(path, CLI_ROBOT[path.name])
     assert payload["status"] == "complete"
     assert payload["robot"] == CLI_ROBOT[path.name]

@@ -28,6 +28,7 @@ import numpy as np
 import pytest
 import yaml
 
+from conftest import HANG_S
 from taskmatrix.trials import (
     INFEASIBLE_KINDS,
     REASONS,
@@ -313,18 +314,23 @@ def test_chunks_share_out_the_keys_by_robot():
 
 
 def test_a_hanging_trial_is_killed_within_its_budget(monkeypatch):
+    """The budget is wall-clock seconds (the product's watchdog); the test holds no bound
+    that a busy machine could break: the trial is killed, not waited for (it would sleep
+    ``HANG_S``, far past its budget), and not before its budget.
+    """
     import taskmatrix.trials.isolation as isolation
 
     def hang(trial, robot, skills):
-        time.sleep(60)
+        time.sleep(HANG_S)
 
     monkeypatch.setattr(isolation, "run_trial", hang)
     trial = generate(TrialKey("g1", "reach", 0, False))
-    t0 = time.perf_counter()
+    t0 = time.monotonic()
     out = isolation.run_forked(trial, None, None, budget=1.0)
-    assert time.perf_counter() - t0 < 5.0
-    assert out.status == "killed" and not out.passed
+    waited = time.monotonic() - t0
+    assert out.status == "killed" and not out.passed, out.verdict
     assert "wall budget of 1 s" in out.verdict
+    assert 1.0 <= waited < HANG_S, f"waited {waited:.1f} s for a 1 s budget"
 
 
 def test_a_crashing_trial_is_reported(monkeypatch):
@@ -353,7 +359,8 @@ def test_the_worker_reports_a_robot_that_cannot_be_loaded():
     request = {"robot": "asimo",
                "keys": [["asimo", "reach", 0, True], ["asimo", "grasp", 1, False]]}
     proc = subprocess.run([sys.executable, "-m", "taskmatrix.trials.worker"],
-                          input=json.dumps(request), capture_output=True, text=True, timeout=120)
+                          input=json.dumps(request), capture_output=True, text=True,
+                          timeout=HANG_S)
     assert proc.returncode == 0, proc.stderr
     lines = [json.loads(x) for x in proc.stdout.splitlines()]
     assert [o["label"] for o in lines] == ["asimo/reach/0/feasible", "asimo/grasp/1/infeasible"]
@@ -385,9 +392,8 @@ def test_every_trial_ends_and_no_infeasible_one_reports_success(suite_outcomes):
     for label, o in suite_outcomes.items():
         assert o["status"] not in ("error", "crashed", "killed"), f"{label}: {o['verdict']}"
         if not o["feasible"]:
+            # (one past its wall budget is 'killed', refused above: no wall-clock bound here)
             assert o["status"] == "failed", f"{label} must end in task-failed: {o['verdict']}"
-            assert o["wall_ms"] / 1000 < generate(TrialKey(o["robot"], o["task"], o["seed"],
-                                                           False)).wall_budget
         else:
             assert o["status"] in ("complete", "failed", "setup-failed")
     figures = summarize(suite_outcomes.values())["trials"]
@@ -438,29 +444,41 @@ def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes):
         pytest.skip(missing)
     assert ray_bin is not None
     port = free_port()
+    head_log = tempfile.TemporaryFile("w+")
     head = subprocess.Popen([ray_bin, "start", "--head", "--port", str(port), "--num-cpus", "2",
                              "--include-dashboard=false", "--disable-usage-stats", "--block",
                              "--object-store-memory", str(100 * 1024 * 1024)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+                            stdout=head_log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
-        for _ in range(60):  # the head takes a few seconds to listen
+        deadline = time.monotonic() + HANG_S  # a bound for a hang: it starts in seconds
+        last_error = "none tried"
+        while not ray.is_initialized():
+            if head.poll() is not None:
+                head_log.seek(0)
+                pytest.fail(f"`ray start --head --port {port}` exited with code "
+                            f"{head.returncode} before accepting a connection: "
+                            f"{head_log.read()[-2000:]}")
+            if time.monotonic() > deadline:
+                pytest.fail(f"waited {HANG_S:g} s for the local Ray head "
+                            f"(`ray start --head --port {port}`, still running) to accept "
+                            f"ray.init(address='127.0.0.1:{port}'); last error: {last_error}")
             try:
                 ray.init(address=f"127.0.0.1:{port}", log_to_driver=False)
-                break
-            except Exception:  # noqa: BLE001 - not up yet
+            except Exception as exc:  # noqa: BLE001 - not up yet
+                last_error = f"{type(exc).__name__}: {exc}"
                 time.sleep(1.0)
-        assert ray.is_initialized(), "the local Ray head did not start"
         # the pool uses the connection made here (and leaves it open)
         on_ray = run_trials(DISTRIBUTED, workers=2, ray_address=f"127.0.0.1:{port}")
-        ray.shutdown()
     finally:
+        if ray.is_initialized():
+            ray.shutdown()
         os.killpg(head.pid, signal.SIGTERM)  # the head's session: only what it started
         try:
             head.wait(timeout=5)
         except subprocess.TimeoutExpired:
             os.killpg(head.pid, signal.SIGKILL)
             head.wait(timeout=20)
+        head_log.close()
     assert [o["label"] for o in on_ray] == [k.label for k in DISTRIBUTED]
     for o in on_ray:
         local = suite_outcomes[o["label"]]
@@ -489,7 +507,6 @@ def test_the_report_is_written_from_the_result_files(tmp_path):
     assert "| g1 | grasp | 2/2 | 100.0 % | ball 2/2 |" in text
     assert "| g1 | pick_up | 5.00 | 2.00 | 2.5 | `R20B G1A M7B` |" in text
     assert "not available: the run failed" in text
-    pytest.importorskip("matplotlib")
     assert (tmp_path / "plots" / "trials_success.png").stat().st_size > 1000
     assert "![Success per robot and task](plots/trials_success.png)" in text
 

@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import HANG_S
+from skips_in_ci import under_ci
 from taskmatrix.runtime.record import TraceError
 from test_viz_support import grasp_playback_fixture, grasp_trace_fixture, viz_main  # noqa: F401
 
@@ -251,7 +253,7 @@ def test_viewer_serves_moves_and_stops(grasp_playback) -> None:
     viewer = Viewer(pb, shadows=False)
     try:
         assert viewer.url.startswith("http://127.0.0.1:")
-        with urllib.request.urlopen(viewer.url, timeout=10) as response:
+        with urllib.request.urlopen(viewer.url, timeout=HANG_S) as response:
             assert response.status == 200
         assert len(viewer.link_handles) == len(pb.links)
         start = [np.array(h.position) for h in viewer.link_handles]
@@ -266,12 +268,16 @@ def test_viewer_serves_moves_and_stops(grasp_playback) -> None:
         viewer.slider.value = 0.5  # as the browser does
         assert viewer.tick == pb.tick(0.5)
         viewer.play()
-        time.sleep(0.6)
-        assert viewer.playing and viewer.time > 0.6
+        assert viewer.playing
+        # playing moves the time on, however long this machine takes to let the loop run
+        deadline = time.monotonic() + HANG_S
+        while viewer.time <= 0.6:
+            assert time.monotonic() < deadline, f"the time stayed at {viewer.time} s playing"
+            time.sleep(0.05)
         viewer.pause()
         paused = viewer.time
-        time.sleep(0.3)
-        assert viewer.time == paused
+        time.sleep(0.3)  # ten steps of the play loop: none moves a paused run
+        assert not viewer.playing and viewer.time == paused
     finally:
         viewer.stop()
     with pytest.raises(OSError), socket.create_connection(("127.0.0.1", viewer.port),
@@ -293,6 +299,8 @@ def test_report_writes_every_picture(grasp_trace: Path, tmp_path: Path,
                 "machine.mmd", "keyframes.png"}
     if shutil.which("dot"):
         expected |= {"machine.svg", "machine.png"}
+    else:
+        assert not under_ci(), "CI installs Graphviz (scripts/ensure_chromium.sh): no dot"
     assert expected <= names
     for name in names:
         path = tmp_path / name
@@ -315,20 +323,16 @@ def test_view_command_serves_until_terminated(grasp_trace: Path) -> None:
     import subprocess
     import sys
 
-    from test_viz_support import wired
-
-    if not wired():
-        pytest.skip("taskmatrix.cli does not register 'view' yet")
     process = subprocess.Popen([sys.executable, "-m", "taskmatrix.cli", "view", str(grasp_trace)],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert process.stdout is not None
         url = process.stdout.readline().strip()
         assert url.startswith("http://127.0.0.1:")
-        with urllib.request.urlopen(url, timeout=10) as response:
+        with urllib.request.urlopen(url, timeout=HANG_S) as response:
             assert response.status == 200
         process.send_signal(signal.SIGTERM)
-        assert process.wait(timeout=20) == 0
+        assert process.wait(timeout=HANG_S) == 0
     finally:
         if process.poll() is None:
             process.kill()
@@ -346,8 +350,7 @@ def test_every_demo_replays(tmp_path: Path) -> None:
 
     demos = sorted(p.stem for p in PROGRAMS_DIR.glob("*.yaml")
                    if not any(param.required for param in load_behaviour(p).params.values()))
-    if not demos:
-        pytest.skip("no demo programs yet")
+    assert demos, f"no demo programs in {PROGRAMS_DIR}"
     for name in demos:
         trace = record_run(name, tmp_path / name, demo=True)
         page = write_replay(trace)

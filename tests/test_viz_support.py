@@ -41,29 +41,16 @@ def grasp_playback_fixture(grasp_trace: Path):  # noqa: ANN201 - a Playback
     return load_playback(grasp_trace)
 
 
-def wired() -> bool:
-    """Whether ``taskmatrix.cli`` registers the viz subcommands already."""
-    from taskmatrix.cli import build_parser
-
-    try:
-        with contextlib.redirect_stderr(io.StringIO()):
-            build_parser().parse_args(["report", "x"])
-    except SystemExit:
-        return False
-    return True
-
-
 def viz_main(argv: list[str]) -> int:
-    """``taskmatrix ARGV``: the real entry point once it registers ``view`` and ``report``,
-    else :func:`taskmatrix.viz.cli.main` (the same error handling: one line, exit 2)."""
+    """``taskmatrix ARGV`` through the real entry point (which registers ``view`` and
+    ``report``), argparse's exits returned as exit codes."""
     from taskmatrix.cli import main
-    from taskmatrix.viz import cli
 
     try:
-        return main(argv) if wired() else cli.main(argv)
+        return main(argv)
     except SystemExit as exc:  # argparse's errors: one line, exit 2
         return int(exc.code or 0)
 
 
 __all__ = ["GRASP_BALL", "ROOT", "grasp_playback_fixture", "grasp_trace_fixture", "record_run",
-           "viz_main", "wired"]
+           "viz_main"]

@@ -133,8 +133,9 @@ class Viewer:
         self.play_button.label = "Pause"
 
     def pause(self) -> None:
-        """Stop playing."""
-        self._playing = False
+        """Stop playing: once this returns, the time shown stays (until set again)."""
+        with self._lock:  # not between the play loop's look at _playing and its step
+            self._playing = False
         self.play_button.label = "Play"
 
     @property
@@ -284,13 +285,14 @@ class Viewer:
         while not self._stop.wait(1.0 / PLAY_RATE_HZ):
             now = time.perf_counter()
             elapsed, last = now - last, now
-            if not self._playing:
-                continue
-            t = self._time + elapsed * float(self.speed.value)
-            if t >= self.playback.duration:
-                t = self.playback.duration
-                self.pause()
-            self.set_time(t)
+            with self._lock:  # a pause() meanwhile waits for this step, or stops it
+                if not self._playing:
+                    continue
+                t = self._time + elapsed * float(self.speed.value)
+                if t >= self.playback.duration:
+                    t = self.playback.duration
+                    self.pause()
+                self.set_time(t)
 
 
 def serve(directory: str | Path, *, host: str = "127.0.0.1", port: int = 0,
