@@ -15,13 +15,18 @@ configurations it measures, as medians per configuration:
   configuration a call / batches of 64;
 - ``group_single_us`` / ``group_batched_us``: the fast check of the group's checker (the rest
   of the robot held at rest), and ``group_exact_us`` its exact check;
-- speedups of the group's fast check over ``full_us`` (and over ``exact_broadphase_us``);
+- the group's fast check's speed-ups, side by side, against both baselines: the plain full
+  mesh check (``speedup_group_batched``, ``speedup_group_single``: over ``full_us``) and
+  Pinocchio's broad phase (``speedup_group_batched_vs_broadphase``,
+  ``speedup_group_single_vs_broadphase``: over ``exact_broadphase_us``); below 1 the fast
+  check is the slower;
 - ``false_positive_rate``: configurations the group's fast check calls a collision and the
   exact check does not, over all configurations (``full_false_positive_rate`` for the whole
   model's fast check); ``missed``: configurations in collision the fast checks call free
   (must be 0).
 
-Run ``python -m bench.collision [--quick] [--json]`` or ``taskmatrix bench collision``.
+Every bundled robot is measured; one that cannot be loaded fails the benchmark. Run
+``python -m bench.collision [--quick] [--json]`` or ``taskmatrix bench collision``.
 """
 
 from __future__ import annotations
@@ -36,8 +41,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from bench.common import format_table, write_result
-from taskmatrix.errors import TaskMatrixError
+from bench.common import per_robot, write_result
 from taskmatrix.robot.model import Robot, bundled_robots, load_robot
 from taskmatrix.skills.pinocchio.collision import PinocchioChecker, PinocchioCollision
 from taskmatrix.world.scene import load_scene
@@ -46,7 +50,6 @@ from taskmatrix.world.state import WorldState
 SCENE = Path(__file__).resolve().parents[1] / "examples" / "scenes" / "living_room.yaml"
 BATCH = 64
 SIGMA = 0.2  # radians: the near-rest perturbation's standard deviation
-ROBOTS = ("talos", "romeo", "tiago", "g1")
 
 
 def arm_torso_group(robot: Robot) -> str:
@@ -140,6 +143,7 @@ def bench_robot(name: str, count: int) -> dict[str, Any]:
         "speedup_group_batched": full_us / group_batched,
         "speedup_group_single": full_us / group_single,
         "speedup_group_batched_vs_broadphase": broadphase / group_batched,
+        "speedup_group_single_vs_broadphase": broadphase / group_single,
         "false_positive_rate": float(np.mean(fast_group & ~exact)),
         "full_false_positive_rate": float(np.mean(fast_full & ~exact)),
         "collision_rate": float(np.mean(exact)),
@@ -150,43 +154,61 @@ def bench_robot(name: str, count: int) -> dict[str, Any]:
     }
 
 
-def run(quick: bool = False) -> dict[str, Any]:
-    """The benchmark: 512 configurations per robot when ``quick``, else 4096."""
-    count = 512 if quick else 4096
-    robots: dict[str, Any] = {}
-    skipped: dict[str, str] = {}
-    for name in ROBOTS:
-        if name not in bundled_robots():
-            skipped[name] = "not bundled"
-            continue
-        try:
-            robots[name] = bench_robot(name, count)
-        except TaskMatrixError as exc:
-            skipped[name] = str(exc)
+def run(quick: bool = False, *, count: int | None = None,
+        robots: tuple[str, ...] | None = None) -> dict[str, Any]:
+    """The benchmark: 512 configurations per robot when ``quick``, else 4096 (or ``count``),
+    on every bundled robot (or ``robots``).
+    """
+    count = count or (512 if quick else 4096)
+    names = tuple(robots or bundled_robots())
     return {
         "benchmark": "collision",
         "scene": SCENE.name,
         "perturbation_rad": SIGMA,
         "batch": BATCH,
-        "robots": robots,
-        "skipped": skipped,
+        "robots": per_robot(names, bench_robot, count),
+        "config": {"quick": quick, "robots": list(names), "configs_per_robot": count},
     }
 
 
+COLUMNS = (("group", "group", "{}"), ("full mesh us", "full_us", "{:.0f}"),
+           ("broad phase us", "exact_broadphase_us", "{:.0f}"),
+           ("fast batched us", "group_batched_us", "{:.0f}"),
+           ("fast single us", "group_single_us", "{:.0f}"),
+           ("batched/full", "speedup_group_batched", "{:.2f}x"),
+           ("batched/broad", "speedup_group_batched_vs_broadphase", "{:.2f}x"),
+           ("single/full", "speedup_group_single", "{:.2f}x"),
+           ("single/broad", "speedup_group_single_vs_broadphase", "{:.2f}x"),
+           ("false pos", "false_positive_rate", "{:.3f}"), ("missed", "missed", "{}"))
+
+
+def format_table(result: dict[str, Any]) -> str:
+    """One row a robot: the baselines' and the fast check's times, and the speed-ups of the
+    fast check against the full mesh check and against the broad phase, side by side.
+    """
+    rows = [["robot", *(head for head, _, _ in COLUMNS)]]
+    for robot, f in result["robots"].items():
+        rows.append([robot, *(form.format(f[key]) if key in f else "-"
+                              for _, key, form in COLUMNS)])
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True))
+                     for r in rows)
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the benchmark, write ``bench/results/collision.json`` and print a table."""
+    """Run the benchmark, write ``bench/results/collision.json`` (quick:
+    ``bench/results/quick/``) and print a table.
+    """
     parser = argparse.ArgumentParser(prog="python -m bench.collision", description=__doc__)
     parser.add_argument("--quick", action="store_true", help="512 configurations a robot")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     args = parser.parse_args(argv)
     result = run(args.quick)
-    path = write_result("collision", result)
+    path = write_result("collision", result, quick=args.quick)
     if args.json:
         print(json.dumps(result))
     else:
         print(format_table(result))
-        for name, reason in result["skipped"].items():
-            print(f"skipped {name}: {reason}")
         print(f"written to {path}")
     return 0
 

@@ -1,31 +1,42 @@
 """Executor benchmark: overhead per tick and per message, and a long fixate's speed.
 
+Per bundled robot, in the living room, at 100 Hz (``dt`` 0.01 s):
+
 - ``tick_us``: wall microseconds per tick of the executor running one task program that does
-  nothing each tick (planning excluded: there is none), TALOS in the living room. This is
-  the executor's own cost: scripted objects, stepping, the kinematics update, the trace.
+  nothing each tick (planning excluded: there is none). This is the executor's own cost:
+  scripted objects, stepping, the kinematics update, the trace.
 - ``message_us``: wall microseconds per message for programs that complete at once (each
   one start, its checks, one ``task-complete`` routed to a listener).
-- ``fixate_realtime_factor``: simulated seconds per wall second of a fixate on a ball that
-  rolls across the room (TALOS, 100 Hz), for ``fixate_seconds`` simulated seconds.
+- ``fixate_realtime_factor``: simulated seconds per wall second of a fixate on the tennis
+  ball rolling to and fro along the table's edge (0.5 m either way, a period of 8 pi s), for
+  ``fixate_seconds`` simulated seconds: one period in a full run. 1 is real time; below 1
+  the fixation runs slower than real time (its per-tick collision check of the head's
+  step). ``fixate_status`` and ``fixate_error_deg`` (the view error at the end) say whether
+  it tracked.
 
-Run: ``taskmatrix bench executor [--quick] [--json]`` (writes bench/results/executor.json).
+Every bundled robot is measured; one that cannot be loaded fails the benchmark. Run:
+``taskmatrix bench executor [--quick]`` (writes bench/results/executor.json; quick:
+bench/results/quick/).
 """
 
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
-from bench.common import format_table, write_result
+from bench.common import format_table, per_robot, write_result
+from taskmatrix.robot.model import bundled_robots
 from taskmatrix.runtime.api import World
 from taskmatrix.runtime.executor import Executor
 from taskmatrix.tasks.base import Done, Outcome, TaskContext, TaskProgram
 from taskmatrix.tasks.fixate import Fixate
 from taskmatrix.world.pose import Pose
 from taskmatrix.world.scene import Motion
+from taskmatrix.world.state import WorldState
 
 
 class Idle(TaskProgram):
@@ -54,50 +65,81 @@ class Instant(TaskProgram):
         return Done()
 
 
-def run(quick: bool = False) -> dict[str, Any]:
-    """Measure; return the figures."""
-    world = World.load("talos", "living_room")
-    ticks = 500 if quick else 3000
-    ex = Executor(world.state.copy(), world.skills.body, world.skills, dt=0.01)
-    t0 = time.perf_counter()
-    ex.run(Idle(ticks), max_time=ticks * 0.01 + 1)
-    tick_us = (time.perf_counter() - t0) / ticks * 1e6
+ROLL_PERIOD = 8 * np.pi
+"""Seconds: the ball's roll, ``0.5 sin(t / 4)`` m along y, repeats after this."""
 
-    n_msg = 500 if quick else 5000
-    ex = Executor(world.state.copy(), world.skills.body, world.skills, dt=0.01, record=False)
-    received: list[Any] = []
-    ex.listeners.append(received.append)
-    t0 = time.perf_counter()
-    for i in range(n_msg):
-        ex.start(Instant(name=f"instant{i}"))
-    message_us = (time.perf_counter() - t0) / n_msg * 1e6
-    assert len(received) == n_msg
 
-    seconds = 10.0 if quick else 60.0
-    state = world.state.copy()
+def rolling_ball(state: WorldState, seconds: float) -> WorldState:
+    """A copy of ``state`` whose ball rolls to and fro along y for ``seconds``."""
+    state = state.copy()
     start = state.object_poses["ball"].translation
     rolling = Motion(waypoints=tuple(
         (t, Pose(np.eye(3), start + np.array([0.0, 0.5 * np.sin(t / 4), 0.0])))
         for t in np.arange(0.0, seconds + 0.5, 0.25)))
     ball = replace(state.scene.objects["ball"], motion=rolling)
     state.scene = replace(state.scene, objects={**state.scene.objects, "ball": ball})
-    ex = Executor(state, world.skills.body, world.skills, dt=0.01)
+    return state
+
+
+def bench_robot(name: str, ticks: int, messages: int, seconds: float) -> dict[str, Any]:
+    """The figures of robot ``name``: ``ticks`` idle ticks, ``messages`` instant programs,
+    a fixate of ``seconds`` simulated seconds on the rolling ball.
+    """
+    world = World.load(name, "living_room")
+    ex = Executor(world.state.copy(), world.skills.body, world.skills, dt=0.01)
     t0 = time.perf_counter()
-    ex.run(Fixate(target="ball", duration=seconds), max_time=seconds + 1)
+    ex.run(Idle(ticks), max_time=ticks * 0.01 + 1)
+    tick_us = (time.perf_counter() - t0) / ticks * 1e6
+
+    ex = Executor(world.state.copy(), world.skills.body, world.skills, dt=0.01, record=False)
+    received: list[Any] = []
+    ex.listeners.append(received.append)
+    t0 = time.perf_counter()
+    for i in range(messages):
+        ex.start(Instant(name=f"instant{i}"))
+    message_us = (time.perf_counter() - t0) / messages * 1e6
+    if len(received) != messages:
+        raise RuntimeError(f"{name}: {len(received)} of {messages} messages arrived")
+
+    ex = Executor(rolling_ball(world.state, seconds), world.skills.body, world.skills, dt=0.01)
+    t0 = time.perf_counter()
+    fixated = ex.run(Fixate(target="ball", duration=seconds), max_time=seconds + 1)
     wall = time.perf_counter() - t0
-    return {"robots": {"talos": {
+    done = [m for m in fixated.messages if m.source == "fixate" and m.kind == "task-complete"]
+    data = done[-1].data if done else {}
+    return {
         "tick_us": tick_us,
+        "ticks": ticks,
         "message_us": message_us,
-        "fixate_seconds": seconds,
+        "messages": messages,
+        "fixate_seconds": fixated.simulated_time,
         "fixate_wall_s": wall,
-        "fixate_realtime_factor": seconds / wall,
-    }}}
+        "fixate_realtime_factor": fixated.simulated_time / wall,
+        "fixate_status": fixated.status,
+        "fixate_error_deg": data.get("error_deg"),
+        "fixate_blocked": data.get("blocked"),
+    }
+
+
+def run(quick: bool = False, *, robots: tuple[str, ...] | None = None,
+        seconds: float | None = None) -> dict[str, Any]:
+    """Measure every bundled robot (or ``robots``); the fixate runs ``seconds`` simulated
+    seconds (one roll of the ball, or 5 s when ``quick``).
+    """
+    ticks, messages = (500, 500) if quick else (3000, 5000)
+    seconds = seconds or (5.0 if quick else round(ROLL_PERIOD, 2))
+    names = tuple(robots or bundled_robots())
+    return {"robots": per_robot(names, bench_robot, ticks, messages, seconds),
+            "config": {"quick": quick, "robots": list(names), "dt": 0.01, "ticks": ticks,
+                       "messages": messages, "fixate_seconds": seconds,
+                       "scene": "living_room"}}
 
 
 def main() -> None:
-    """Run the full benchmark and write bench/results/executor.json."""
-    result = run(quick=False)
-    print(f"written to {write_result('executor', result)}")
+    """Run, write bench/results/executor.json (quick: bench/results/quick/), print a table."""
+    quick = "--quick" in sys.argv[1:]
+    result = run(quick=quick)
+    print(f"written to {write_result('executor', result, quick=quick)}")
     print(format_table(result))
 
 

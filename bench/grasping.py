@@ -221,26 +221,31 @@ def bench_robot(name: str, count: int, seed: int = 2024,
     return figures
 
 
-def run(quick: bool) -> dict[str, Any]:
-    """The benchmark: 10 poses per robot and object when ``quick``, else 50."""
-    count = 10 if quick else 50
-    robots, skipped = per_robot(ROBOTS, bench_robot, count)
-    total = sum(f["success_rate"] * f["grasps"] for f in robots.values())
-    grasps = sum(f["grasps"] for f in robots.values())
-    result: dict[str, Any] = {"robots": robots, "poses_per_object": count,
-                              "success_rate": total / grasps if grasps else 0.0}
-    if skipped:
-        result["skipped"] = skipped
-    return result
+def run(quick: bool, *, count: int | None = None,
+        robots: tuple[str, ...] | None = None) -> dict[str, Any]:
+    """The benchmark: 10 poses per robot and object when ``quick``, else 50 (or ``count``),
+    on :data:`ROBOTS` (or ``robots``).
+    """
+    count = count or (10 if quick else 50)
+    names = tuple(robots or ROBOTS)
+    figures = per_robot(names, bench_robot, count)
+    total = sum(f["success_rate"] * f["grasps"] for f in figures.values())
+    grasps = sum(f["grasps"] for f in figures.values())
+    return {"robots": figures, "poses_per_object": count,
+            "success_rate": total / grasps if grasps else 0.0,
+            "config": {"quick": quick, "robots": list(names), "poses_per_object": count,
+                       "objects": [t.label for t in TARGETS]}}
 
 
 def main() -> None:
-    """Run, write ``bench/results/grasping.json`` and print a table."""
+    """Run, write ``bench/results/grasping.json`` (quick: ``bench/results/quick/``), print a
+    table.
+    """
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="10 poses per robot and object")
     args = parser.parse_args()
     result = run(quick=args.quick)
-    path = write_result("grasping", result)
+    path = write_result("grasping", result, quick=args.quick)
     print(format_table(result))
     print(f"overall success rate {result['success_rate']:.3f}; written to {path}")
 

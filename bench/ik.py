@@ -3,7 +3,9 @@
 The poses are the forward kinematics of random collision-free configurations of a hand's
 arm and torso (both hands in turn); each is solved from the robot's rest configuration with
 the default tolerances (1 mm, 0.01 rad), restarts seeded. Errors are measured again by
-forward kinematics. Run ``python -m bench.ik [--quick]`` or ``taskmatrix bench ik``.
+forward kinematics. Every bundled robot is measured: one that cannot be loaded fails the
+benchmark (nothing is written), it is never left out. Run ``python -m bench.ik [--quick]`` or
+``taskmatrix bench ik``.
 """
 
 from __future__ import annotations
@@ -53,26 +55,25 @@ def bench_robot(name: str, count: int, seed: int = 2024) -> dict[str, Any]:
     }
 
 
-def run(quick: bool) -> dict[str, Any]:
-    """The benchmark: 100 poses per robot when ``quick``, else 1000."""
-    count = 100 if quick else 1000
-    robots, skipped = per_robot(bundled_robots(), bench_robot, count)
-    result: dict[str, Any] = {"robots": robots, "poses_per_robot": count}
-    if skipped:
-        result["skipped"] = skipped
-    return result
+def run(quick: bool, *, count: int | None = None,
+        robots: tuple[str, ...] | None = None) -> dict[str, Any]:
+    """The benchmark: 100 poses per robot when ``quick``, else 1000 (or ``count``), on every
+    bundled robot (or ``robots``).
+    """
+    count = count or (100 if quick else 1000)
+    names = tuple(robots or bundled_robots())
+    return {"robots": per_robot(names, bench_robot, count), "poses_per_robot": count,
+            "config": {"quick": quick, "robots": list(names), "poses_per_robot": count}}
 
 
 def main() -> None:
-    """Run, write ``bench/results/ik.json`` and print a table."""
+    """Run, write ``bench/results/ik.json`` (quick: ``bench/results/quick/``), print a table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="100 poses per robot")
     args = parser.parse_args()
     result = run(quick=args.quick)
-    path = write_result("ik", result)
+    path = write_result("ik", result, quick=args.quick)
     print(format_table(result))
-    for name, reason in result.get("skipped", {}).items():
-        print(f"{name}: skipped ({reason})")
     print(f"written to {path}")
 
 

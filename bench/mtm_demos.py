@@ -113,9 +113,10 @@ def format_table(result: dict[str, Any]) -> str:
 
 
 def main() -> None:
-    """Run, write bench/results/mtm_demos.json, print the table."""
-    result = run(quick="--quick" in sys.argv)
-    print(f"written to {write_result('mtm_demos', result)}")
+    """Run, write bench/results/mtm_demos.json (quick: bench/results/quick/), print the table."""
+    quick = "--quick" in sys.argv[1:]
+    result = run(quick=quick)
+    print(f"written to {write_result('mtm_demos', result, quick=quick)}")
     print(format_table(result))
 
 

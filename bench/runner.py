@@ -1,11 +1,17 @@
 """Run benchmarks by name, write their results, and write the report with its plots.
 
-``taskmatrix bench [NAME ...] [--quick] [--json] [--workers N] [--ray ADDRESS]`` calls
-:func:`run`: each benchmark ``bench/NAME.py`` runs (``run(quick=...)``, with ``workers`` and
-``ray`` for those that take them: the trials on local worker processes or a Ray cluster, the
-MTM demos' runs in parallel), its result goes to ``bench/results/NAME.json``, and then
-``bench/REPORT.md`` is written anew from every result file there (those not run this time
-as they were last written, each with its date), with plots in ``bench/plots/``.
+``taskmatrix bench [NAME ...] [--quick] [--json] [--workers N] [--ray ADDRESS] [--note TEXT]``
+calls :func:`run`: each benchmark ``bench/NAME.py`` runs (``run(quick=...)``, with
+``workers`` and ``ray`` for those that take them: the trials on local worker processes or a
+Ray cluster, the MTM demos' runs in parallel), its result goes with its provenance (commit,
+date, machine, command: :func:`bench.common.provenance`) to ``bench/results/NAME.json``, and
+then ``bench/REPORT.md`` is written anew from every result file there (those not run this
+time as they were last written, each with its provenance), with plots in ``bench/plots/``.
+
+A ``--quick`` run writes to ``bench/results/quick/`` instead (its report
+``bench/results/quick/REPORT.md``, plots beside it): it never replaces a full run's figures,
+and ``bench/REPORT.md`` is only ever written from full runs. ``TASKMATRIX_BENCH_RESULTS=DIR``
+moves both (see :mod:`bench.common`).
 
 Benchmarks run one after the other, never side by side: most of them measure wall time.
 Without a name, :data:`DEFAULT` run; ``--quick`` runs them small (minutes on 2 cores).
@@ -16,17 +22,24 @@ from __future__ import annotations
 import importlib
 import inspect
 import json
-import platform
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from bench.common import (
+    NOT_RECORDED,
+    REPORT,
+    RESULTS_DIR,
+    provenance,
+    report_path,
+    results_root,
+    utc_now,
+    write_result,
+)
 from taskmatrix.errors import InputError
 
 BENCH_DIR = Path(__file__).resolve().parent
-RESULTS_DIR = BENCH_DIR / "results"
-REPORT = BENCH_DIR / "REPORT.md"
 PLOTS_DIR = BENCH_DIR / "plots"
 
 DEFAULT = ("ik", "collision", "planning", "grasping", "executor", "trials", "mtm_demos")
@@ -35,6 +48,7 @@ ORDER = (*DEFAULT, "viewer")
 REPORT_ORDER = ("trials", "planning", "ik", "collision", "grasping", "executor", "mtm_demos",
                 "viewer")
 """The sections of the report, in order."""
+__all__ = ["DEFAULT", "ORDER", "REPORT", "RESULTS_DIR", "run", "write", "write_report"]
 
 
 def load_module(name: str) -> Any:
@@ -49,24 +63,13 @@ def load_module(name: str) -> Any:
         raise InputError(f"unknown benchmark '{name}'; known: {', '.join(ORDER)}") from exc
 
 
-def write(name: str, result: dict[str, Any], directory: Path = RESULTS_DIR) -> Path:
-    """Write ``result`` with the machine and the time to ``directory/NAME.json`` (whole or
-    not at all), as :func:`bench.common.write_result` does for ``bench/results``.
+def write(name: str, result: dict[str, Any], directory: Path | None = None, *,
+          quick: bool | None = None, provenance_block: dict[str, Any] | None = None) -> Path:
+    """Write ``result`` with its provenance to ``directory/NAME.json`` (by default where
+    :func:`bench.common.write_result` puts it: the quick runs' directory for a quick one).
     """
-    if directory == RESULTS_DIR:
-        from bench.common import write_result
-
-        return write_result(name, result)
-    directory.mkdir(parents=True, exist_ok=True)
-    path = directory / f"{name}.json"
-    payload = dict(result)
-    payload.setdefault("meta", {"when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-                                "machine": platform.machine(),
-                                "python": platform.python_version()})
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(payload, indent=2) + "\n")
-    tmp.replace(path)
-    return path
+    return write_result(name, result, quick=quick, directory=directory,
+                        provenance_block=provenance_block)
 
 
 def table_of(name: str, result: dict[str, Any]) -> str:
@@ -80,17 +83,32 @@ def table_of(name: str, result: dict[str, Any]) -> str:
 
 def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int | None = None,
         ray: str | None = None, counts: tuple[int, int] | None = None,
-        results_dir: Path = RESULTS_DIR, report: Path | None = REPORT,
-        plots_dir: Path | None = None, echo: Callable[[str], Any] | None = None
+        results_dir: Path | None = None, report: Path | bool | None = True,
+        plots_dir: Path | None = None, echo: Callable[[str], Any] | None = None,
+        note: str | None = None, options: dict[str, dict[str, Any]] | None = None
         ) -> dict[str, Any]:
-    """Run the benchmarks ``names`` (:data:`DEFAULT` when empty); write each result to
-    ``results_dir`` and, unless ``report`` is None, the report from every result there.
-    ``counts`` (feasible, infeasible) sets the trials per robot and task of ``trials``.
-    ``echo`` (e.g. ``sys.stdout.write``) hears each table as it is ready. Returns the
-    results by name.
+    """Run the benchmarks ``names`` (:data:`DEFAULT` when empty); write each result with its
+    provenance and, unless ``report`` is None or False, the report from every result there.
+
+    Results go to ``results_dir`` (default :func:`bench.common.results_root`), a quick run's
+    to its ``quick/`` subdirectory. The report (``report=True``) is
+    :func:`bench.common.report_path` for the default directory, else ``REPORT.md`` in the
+    directory the results went to; or the path given. ``counts`` (feasible, infeasible) sets
+    the trials per robot and task of ``trials``; ``options`` maps a benchmark to more
+    keyword arguments of its ``run`` (sizes; they are recorded in the provenance); ``note``
+    goes into every result's provenance (e.g. that the machine was shared). ``echo`` (e.g.
+    ``sys.stdout.write``) hears each table as it is ready. Returns the results by name.
     """
     chosen = list(names or DEFAULT)
     modules = {name: load_module(name) for name in chosen}  # every name checked first
+    for name in options or {}:
+        if name not in modules:
+            raise InputError(f"options for '{name}', which is not run; run: {', '.join(chosen)}")
+    if results_dir is None:
+        root, default_report = results_root(), report_path(quick)
+    else:
+        root, default_report = results_dir, None
+    directory = root / "quick" if quick else root
     out: dict[str, Any] = {}
     for name, module in modules.items():
         accepted = inspect.signature(module.run).parameters
@@ -101,16 +119,30 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
             kwargs["ray"] = ray
         if "counts" in accepted and counts is not None:
             kwargs["counts"] = counts
+        extra = dict((options or {}).get(name, {}))
+        unknown = sorted(set(extra) - set(accepted))
+        if unknown:
+            raise InputError(f"bench {name} takes no option {', '.join(unknown)}")
+        kwargs.update(extra)
+        started = utc_now()
         t0 = time.perf_counter()
         result = module.run(**kwargs)
         result.setdefault("bench_wall_s", round(time.perf_counter() - t0, 1))
-        path = write(name, result, results_dir)
+        recorded = {k: v for k, v in kwargs.items() if k != "quick"}
+        block = provenance(quick=quick, started=started, note=note,
+                           options={k: list(v) if isinstance(v, tuple) else v
+                                    for k, v in recorded.items()})
+        path = write(name, result, directory, quick=quick, provenance_block=block)
         out[name] = result
         if echo is not None:
             echo(f"{name} (written to {path}, {result['bench_wall_s']} s):\n"
                  f"{table_of(name, result)}\n")
-    if report is not None:
-        written = write_report(results_dir, report, plots_dir or report.parent / "plots")
+    if report is not None and report is not False:
+        if report is True:
+            target = default_report or directory / "REPORT.md"
+        else:
+            target = report
+        written = write_report(directory, target, plots_dir or target.parent / "plots")
         if echo is not None:
             echo(f"report written to {written}\n")
     return out
@@ -143,17 +175,73 @@ def _md_table(head: list[str], rows: list[list[str]]) -> list[str]:
     return out
 
 
-def _when(result: dict[str, Any]) -> str:
+def _provenance(result: dict[str, Any]) -> dict[str, Any]:
+    """The result's provenance block (a file written before there was one: its ``meta``)."""
+    if isinstance(result.get("provenance"), dict):
+        return dict(result["provenance"])
     meta = result.get("meta", {})
-    quick = result.get("config", {}).get("quick")
-    return f"{meta.get('when', '?')}" + (" (quick)" if quick else "")
+    return {"date": meta.get("when", NOT_RECORDED), "commit": NOT_RECORDED,
+            "command": NOT_RECORDED, "machine": {"python": meta.get("python", NOT_RECORDED)}}
+
+
+def _short(commit: Any) -> str:
+    text = str(commit)
+    return text[:7] if len(text) == 40 and all(c in "0123456789abcdef" for c in text) else text
+
+
+def _tree(p: dict[str, Any]) -> str:
+    dirty = p.get("dirty", NOT_RECORDED)
+    if dirty is False:
+        return "clean"
+    if dirty is True:
+        paths = p.get("dirty_paths") or []
+        return "changed: " + ", ".join(f"`{x}`" for x in paths[:5]) + (" …" if len(paths) > 5
+                                                                       else "")
+    return str(dirty)
+
+
+def _machine(p: dict[str, Any]) -> str:
+    m = p.get("machine", {})
+    load = m.get("load_average_1_5_15_min")
+    parts = [str(m.get("cpu", NOT_RECORDED)),
+             f"{m.get('logical_cores', NOT_RECORDED)} logical cores",
+             f"{m.get('memory_gib', NOT_RECORDED)} GiB",
+             f"{m.get('os', 'OS ' + NOT_RECORDED)}", f"Python {m.get('python', NOT_RECORDED)}"]
+    if isinstance(load, list):
+        parts.append("load average " + "/".join(f"{x:g}" for x in load) + " (1/5/15 min)")
+    return "; ".join(parts)
+
+
+def _when(result: dict[str, Any]) -> str:
+    """One sentence: when, at which commit, by which command, on what (and any note)."""
+    p = _provenance(result)
+    quick = p.get("quick", result.get("config", {}).get("quick"))
+    text = (f"{p.get('date', NOT_RECORDED)}" + (" (quick)" if quick else "")
+            + f" at commit `{_short(p.get('commit', NOT_RECORDED))}` ({_tree(p)}) by "
+            f"`{p.get('command', NOT_RECORDED)}`")
+    if p.get("note"):
+        text += f". {str(p['note']).rstrip('.')}"
+    return text
+
+
+def _provenance_table(results: dict[str, dict[str, Any]], directory: Path, base: Path
+                      ) -> list[str]:
+    rows = []
+    for name in REPORT_ORDER:
+        if name not in results:
+            continue
+        p = _provenance(results[name])
+        rows.append([f"[`{name}.json`]({_rel(directory / f'{name}.json', base)})",
+                     str(p.get("date", NOT_RECORDED)), f"`{_short(p.get('commit'))}`",
+                     _tree(p), f"`{p.get('command', NOT_RECORDED)}`", _machine(p)])
+    return _md_table(["result", "date (UTC)", "commit", "tree", "command", "machine"], rows)
 
 
 def _trials_section(result: dict[str, Any], plots: dict[str, str]) -> list[str]:
     cfg = result.get("config", {})
     overall = result.get("overall", {})
     lines = ["## Randomized trials (`bench trials`)", "",
-             f"Written {_when(result)}: {cfg.get('trials')} trials, "
+             f"Written {_when(result)}. {cfg.get('trials')} trials, "
              f"{cfg.get('feasible_per_cell')} feasible and {cfg.get('infeasible_per_cell')} "
              f"infeasible per robot and task, on {cfg.get('workers')} "
              f"{cfg.get('backend')} worker(s), {cfg.get('wall_s')} s. Targets: feasible "
@@ -253,32 +341,115 @@ def _mtm_section(result: dict[str, Any], plots: dict[str, str]) -> list[str]:
 
 def _generic_section(name: str, result: dict[str, Any]) -> list[str]:
     lines = [f"## `bench {name}`", "", f"Written {_when(result)}.", ""]
-    robots = result.get("robots", {})
-    columns: list[str] = []
-    for figures in robots.values():
-        for key, value in figures.items():
-            if isinstance(value, int | float) and not isinstance(value, bool) \
-                    and key not in columns:
-                columns.append(key)
-    rows = [[robot, *(_num(f.get(c), 3) if isinstance(f.get(c), float) else str(f.get(c, ""))
-                      for c in columns)] for robot, f in robots.items()]
+    rows = _generic_rows(result)
     if rows:
-        lines += _md_table(["robot", *columns], rows)
+        lines += rows
     else:
         lines.append("```\n" + json.dumps(result, indent=1)[:3000] + "\n```")
     return lines
 
 
-def write_report(results_dir: Path = RESULTS_DIR, report: Path = REPORT,
-                 plots_dir: Path = PLOTS_DIR) -> Path:
-    """Write the report from every result file in ``results_dir``; return its path."""
+def _collision_section(result: dict[str, Any]) -> list[str]:
+    lines = ["## The fast collision check against the exact ones (`bench collision`)", "",
+             f"Written {_when(result)}.", "",
+             f"Per robot, {result.get('scene', 'the scene')}, configurations near rest "
+             f"(the arm + torso group's joints perturbed by "
+             f"{result.get('perturbation_rad', '?')} rad): medians per configuration. "
+             "Baselines: the plain full mesh check (Pinocchio's `computeCollisions` over "
+             "every pair of the whole model and the scene, no broad phase, no early stop) "
+             "and Pinocchio's broad phase (the same pairs behind coal's broad phase, "
+             "stopping at the first contact). Ours: the group's fast sphere check, batched "
+             f"({result.get('batch', '?')} a call) and one configuration a call. A speed-up "
+             "below 1 is a slow-down.", ""]
+    rows = []
+    for robot, f in result.get("robots", {}).items():
+        rows.append([robot, str(f.get("group")), _num(f.get("full_us")),
+                     _num(f.get("exact_broadphase_us")), _num(f.get("group_exact_us")),
+                     _num(f.get("group_batched_us")), _num(f.get("group_single_us")),
+                     _x(f.get("speedup_group_batched")),
+                     _x(f.get("speedup_group_batched_vs_broadphase")),
+                     _x(f.get("speedup_group_single")),
+                     _x(f.get("speedup_group_single_vs_broadphase")),
+                     _pct(f.get("false_positive_rate")), str(f.get("missed")),
+                     str(f.get("configs"))])
+    lines += _md_table(["robot", "group", "full mesh µs", "broad phase µs",
+                        "group exact µs", "fast batched µs", "fast single µs",
+                        "batched vs full mesh", "batched vs broad phase",
+                        "single vs full mesh", "single vs broad phase", "false positives",
+                        "missed", "configs"], rows)
+    lines += ["", "The whole model's fast check, and the rest of the figures (the robot's "
+                  "own pairs only, set-up time, leaf spheres):", ""]
+    lines += _generic_rows(result, ("full_self_us", "fast_batched_us", "fast_single_us",
+                                    "full_false_positive_rate", "collision_rate",
+                                    "leaf_spheres", "setup_s"))
+    return lines
+
+
+def _executor_section(result: dict[str, Any]) -> list[str]:
+    lines = ["## The executor: overhead per tick and message, fixate's speed "
+             "(`bench executor`)", "", f"Written {_when(result)}.", "",
+             "Per robot in the living room, at 100 Hz: the wall time per tick of a program "
+             "that does nothing (the executor's own cost), per message of programs that "
+             "complete at once, and the real-time factor (simulated seconds per wall "
+             "second) of a fixate on a ball rolling to and fro across the table: 1 is real "
+             "time, below 1 slower than real time.", ""]
+    rows = []
+    for robot, f in result.get("robots", {}).items():
+        rows.append([robot, _num(f.get("tick_us")), _num(f.get("message_us"), 1),
+                     _num(f.get("fixate_realtime_factor"), 2),
+                     _num(f.get("fixate_seconds"), 1), _num(f.get("fixate_wall_s"), 1),
+                     str(f.get("fixate_status", "—")), _num(f.get("fixate_error_deg"), 2)])
+    lines += _md_table(["robot", "idle tick µs", "message µs", "fixate real-time factor",
+                        "fixate simulated s", "fixate wall s", "fixate ended",
+                        "view error at the end °"], rows)
+    return lines
+
+
+def _x(x: float | None) -> str:
+    return "—" if x is None else f"{x:.2g}×" if x < 10 else f"{x:.0f}×"
+
+
+def _generic_rows(result: dict[str, Any], only: Sequence[str] | None = None) -> list[str]:
+    robots = result.get("robots", {})
+    columns: list[str] = []
+    for figures in robots.values():
+        for key, value in figures.items():
+            if isinstance(value, int | float) and not isinstance(value, bool) \
+                    and key not in columns and (only is None or key in only):
+                columns.append(key)
+    rows = [[robot, *(_num(f.get(c), 3) if isinstance(f.get(c), float) else str(f.get(c, ""))
+                      for c in columns)] for robot, f in robots.items()]
+    return _md_table(["robot", *columns], rows) if rows else []
+
+
+def write_report(results_dir: Path | None = None, report: Path | None = None,
+                 plots_dir: Path | None = None) -> Path:
+    """Write the report from every result file in ``results_dir`` (the full runs' by
+    default, into ``bench/REPORT.md``); return its path.
+    """
+    results_dir = results_root() if results_dir is None else results_dir
+    report = report_path() if report is None else report
+    plots_dir = report.parent / "plots" if plots_dir is None else plots_dir
     results = _read_results(results_dir)
+    quick = results_dir.name == "quick"
     plots = make_plots(results, plots_dir, relative_to=report.parent)
-    lines = ["# Benchmark report", "",
+    lines = ["# Benchmark report" + (" (quick runs)" if quick else ""), "",
              "Written by `taskmatrix bench` (`bench/runner.py`) from the result files in "
-             f"`{_rel(results_dir, report.parent)}/`; each section says when its figures were "
-             "measured. Regenerate with `taskmatrix bench` (all, minutes to an hour) or "
-             "`taskmatrix bench --quick`.", ""]
+             f"`{_rel(results_dir, report.parent)}/`; each result records when, at which "
+             "commit, by which command and on what machine it was measured (its "
+             "`provenance`). Regenerate with `taskmatrix bench` (all: about an hour on 2 "
+             "cores, the trials most of it) or `taskmatrix bench NAME`. "
+             + ("These are quick runs (`--quick`): small checks, not the figures; those are "
+                "in `bench/REPORT.md`." if quick else
+                "A quick run (`taskmatrix bench --quick`) writes `bench/results/quick/` "
+                "and its own report there, never these."), ""]
+    if results:
+        lines += ["Where each section's figures come from:", "",
+                  *_provenance_table(results, results_dir, report.parent), "",
+                  "Times depend on the machine and on what else ran on it (each result "
+                  "records the load average when it was written; this project's machine is "
+                  "shared): ratios against a baseline measured in the same run are what to "
+                  "compare.", ""]
     if not plots and results:
         lines += ["(No plots: matplotlib is not installed.)", ""]
     for name in REPORT_ORDER:
@@ -291,6 +462,10 @@ def write_report(results_dir: Path = RESULTS_DIR, report: Path = REPORT,
             section = _planning_section(result, plots)
         elif name == "mtm_demos" and "demos" in result:
             section = _mtm_section(result, plots)
+        elif name == "collision":
+            section = _collision_section(result)
+        elif name == "executor":
+            section = _executor_section(result)
         else:
             section = _generic_section(name, result)
         lines += [*section, ""]

@@ -15,7 +15,7 @@ deliberating skills), ``exec_p50_s``/``exec_p95_s`` (the robot's time), and
 (``fail_p50_ms``/``fail_p95_ms``/``fail_max_ms``). ``outcomes`` holds every trial.
 
 Run: ``taskmatrix bench trials [--quick] [--workers N] [--ray ADDRESS]``
-(writes bench/results/trials.json).
+(writes bench/results/trials.json; quick: bench/results/quick/trials.json).
 """
 
 from __future__ import annotations
@@ -131,10 +131,10 @@ def format_table(result: dict[str, Any]) -> str:
 
 
 def main() -> None:
-    """Run the full suite, write bench/results/trials.json, print the table."""
+    """Run the suite (``--quick``: small), write its result file, print the table."""
     quick = "--quick" in sys.argv
     result = run(quick=quick)
-    print(f"written to {write_result('trials', result)}")
+    print(f"written to {write_result('trials', result, quick=quick)}")
     print(format_table(result))
 
 

@@ -111,7 +111,9 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    """Run benchmarks under bench/, write bench/results/NAME.json and bench/REPORT.md."""
+    """Run benchmarks under bench/, write bench/results/NAME.json and bench/REPORT.md (a
+    quick run: bench/results/quick/), each result with its provenance.
+    """
     root = Path(__file__).resolve().parents[2]
     if str(root) not in sys.path:
         sys.path.insert(0, str(root))
@@ -131,7 +133,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
                              f"{args.trials!r}", field="--trials")
         counts = (feasible, infeasible)
     out = runner.run(args.names, quick=args.quick, workers=args.workers, ray=args.ray,
-                     counts=counts, echo=None if args.json else sys.stdout.write)
+                     counts=counts, note=args.note,
+                     echo=None if args.json else sys.stdout.write)
     if args.json:
         payload = out[args.names[0]] if len(args.names) == 1 else out
         sys.stdout.write(json.dumps(payload) + "\n")
@@ -356,7 +359,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("names", nargs="*", metavar="NAME",
                    help="ik, collision, planning, grasping, executor, trials, mtm_demos, viewer "
                         "(default: all but viewer)")
-    p.add_argument("--quick", action="store_true", help="a short run (minutes)")
+    p.add_argument("--quick", action="store_true",
+                   help="a short run (minutes), written to bench/results/quick/, never over "
+                        "a full run's results")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--workers", type=int, metavar="N",
                    help="worker processes for the trials and the demo runs (default: one a core)")
@@ -365,6 +370,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "'taskmatrix[ray]')")
     p.add_argument("--trials", metavar="F,I",
                    help="feasible and infeasible trials per robot and task (default 50,12)")
+    p.add_argument("--note", metavar="TEXT",
+                   help="a remark recorded in each result's provenance (e.g. that the "
+                        "machine was shared)")
     p.set_defaults(func=cmd_bench)
     return parser
 
