@@ -20,6 +20,10 @@ configurations it measures, as medians per configuration:
   Pinocchio's broad phase (``speedup_group_batched_vs_broadphase``,
   ``speedup_group_single_vs_broadphase``: over ``exact_broadphase_us``); below 1 the fast
   check is the slower;
+- each time also as ``*_cpu_us``, the median CPU time (the process's own, which waiting for
+  a core on a loaded machine does not add to), and each speed-up also on CPU time
+  (``*_cpu``): on a shared machine a batch of 64 is interrupted more often than a single
+  exact check, so the wall-time speed-ups of the batched check come out lower there;
 - ``false_positive_rate``: configurations the group's fast check calls a collision and the
   exact check does not, over all configurations (``full_false_positive_rate`` for the whole
   model's fast check); ``missed``: configurations in collision the fast checks call free
@@ -81,26 +85,32 @@ def near_rest(robot: Robot, state: WorldState, q_indices: np.ndarray, count: int
     return np.clip(qs, robot.lower, robot.upper)
 
 
-def _per_call(fn: Callable[[np.ndarray], object], qs: np.ndarray) -> float:
-    """Median µs of ``fn(q)`` over the configurations."""
+def _per_call(fn: Callable[[np.ndarray], object], qs: np.ndarray) -> tuple[float, float]:
+    """``fn(q)`` over the configurations: the median µs a call in wall time, and in this
+    process's CPU time (which waiting for a core on a shared machine does not add to).
+    """
     fn(qs[0])
-    times = []
+    wall, cpu = [], []
     for q in qs:
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         fn(q)
-        times.append(time.perf_counter() - start)
-    return 1e6 * float(np.median(times))
+        cpu.append(time.process_time() - start_cpu)
+        wall.append(time.perf_counter() - start)
+    return 1e6 * float(np.median(wall)), 1e6 * float(np.median(cpu))
 
 
-def _per_config_batched(checker: PinocchioChecker, qs: np.ndarray) -> float:
-    """Median µs per configuration of ``in_collision_batch`` over batches of BATCH."""
+def _per_config_batched(checker: PinocchioChecker, qs: np.ndarray) -> tuple[float, float]:
+    """``in_collision_batch`` over batches of BATCH: the median µs per configuration, in
+    wall time and in CPU time.
+    """
     checker.in_collision_batch(qs[:BATCH])
-    times = []
+    wall, cpu = [], []
     for i in range(0, len(qs) - BATCH + 1, BATCH):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         checker.in_collision_batch(qs[i:i + BATCH])
-        times.append((time.perf_counter() - start) / BATCH)
-    return 1e6 * float(np.median(times))
+        cpu.append((time.process_time() - start_cpu) / BATCH)
+        wall.append((time.perf_counter() - start) / BATCH)
+    return 1e6 * float(np.median(wall)), 1e6 * float(np.median(cpu))
 
 
 def _self_only(robot: Robot) -> Callable[[np.ndarray], object]:
@@ -126,24 +136,29 @@ def bench_robot(name: str, count: int) -> dict[str, Any]:
                                 for i in range(0, len(qs), BATCH)])
     fast_group = np.concatenate([checker.in_collision_batch(qs[i:i + BATCH])
                                  for i in range(0, len(qs), BATCH)])
-    full_us = _per_call(lambda q: full.exact_in_collision_all_pairs(q, False), timed)
-    group_batched = _per_config_batched(checker, qs)
-    group_single = _per_call(checker.in_collision, timed[:300])
-    broadphase = _per_call(full.exact_in_collision, timed)
+    timings = {
+        "full": _per_call(lambda q: full.exact_in_collision_all_pairs(q, False), timed),
+        "full_self": _per_call(_self_only(robot), timed),
+        "exact_broadphase": _per_call(full.exact_in_collision, timed),
+        "fast_single": _per_call(full.in_collision, timed[:300]),
+        "fast_batched": _per_config_batched(full, qs),
+        "group_exact": _per_call(checker.exact_in_collision, timed),
+        "group_single": _per_call(checker.in_collision, timed[:300]),
+        "group_batched": _per_config_batched(checker, qs),
+    }
+    figures: dict[str, Any] = {"group": group}
+    for key, (wall, cpu) in timings.items():
+        figures[f"{key}_us"] = wall
+        figures[f"{key}_cpu_us"] = cpu
+    for clock, k in (("", 0), ("_cpu", 1)):
+        full_t, broad = timings["full"][k], timings["exact_broadphase"][k]
+        batched, single = timings["group_batched"][k], timings["group_single"][k]
+        figures[f"speedup_group_batched{clock}"] = full_t / batched
+        figures[f"speedup_group_single{clock}"] = full_t / single
+        figures[f"speedup_group_batched_vs_broadphase{clock}"] = broad / batched
+        figures[f"speedup_group_single_vs_broadphase{clock}"] = broad / single
     return {
-        "full_us": full_us,
-        "full_self_us": _per_call(_self_only(robot), timed),
-        "exact_broadphase_us": broadphase,
-        "fast_single_us": _per_call(full.in_collision, timed[:300]),
-        "fast_batched_us": _per_config_batched(full, qs),
-        "group": group,
-        "group_exact_us": _per_call(checker.exact_in_collision, timed),
-        "group_single_us": group_single,
-        "group_batched_us": group_batched,
-        "speedup_group_batched": full_us / group_batched,
-        "speedup_group_single": full_us / group_single,
-        "speedup_group_batched_vs_broadphase": broadphase / group_batched,
-        "speedup_group_single_vs_broadphase": broadphase / group_single,
+        **figures,
         "false_positive_rate": float(np.mean(fast_group & ~exact)),
         "full_false_positive_rate": float(np.mean(fast_full & ~exact)),
         "collision_rate": float(np.mean(exact)),
@@ -171,20 +186,23 @@ def run(quick: bool = False, *, count: int | None = None,
     }
 
 
-COLUMNS = (("group", "group", "{}"), ("full mesh us", "full_us", "{:.0f}"),
-           ("broad phase us", "exact_broadphase_us", "{:.0f}"),
-           ("fast batched us", "group_batched_us", "{:.0f}"),
-           ("fast single us", "group_single_us", "{:.0f}"),
-           ("batched/full", "speedup_group_batched", "{:.2f}x"),
-           ("batched/broad", "speedup_group_batched_vs_broadphase", "{:.2f}x"),
-           ("single/full", "speedup_group_single", "{:.2f}x"),
-           ("single/broad", "speedup_group_single_vs_broadphase", "{:.2f}x"),
+COLUMNS = (("group", "group", "{}"), ("full mesh us", "full_cpu_us", "{:.0f}"),
+           ("broad phase us", "exact_broadphase_cpu_us", "{:.0f}"),
+           ("fast batched us", "group_batched_cpu_us", "{:.0f}"),
+           ("fast single us", "group_single_cpu_us", "{:.0f}"),
+           ("batched/full", "speedup_group_batched_cpu", "{:.2f}x"),
+           ("batched/broad", "speedup_group_batched_vs_broadphase_cpu", "{:.2f}x"),
+           ("single/full", "speedup_group_single_cpu", "{:.2f}x"),
+           ("single/broad", "speedup_group_single_vs_broadphase_cpu", "{:.2f}x"),
+           ("batched/broad wall", "speedup_group_batched_vs_broadphase", "{:.2f}x"),
            ("false pos", "false_positive_rate", "{:.3f}"), ("missed", "missed", "{}"))
+"""The table's columns: heading, figure, format. Times and speed-ups on CPU time, but the
+last speed-up's, on wall time."""
 
 
 def format_table(result: dict[str, Any]) -> str:
-    """One row a robot: the baselines' and the fast check's times, and the speed-ups of the
-    fast check against the full mesh check and against the broad phase, side by side.
+    """One row a robot: the baselines' and the fast check's CPU times, and the speed-ups of
+    the fast check against the full mesh check and against the broad phase, side by side.
     """
     rows = [["robot", *(head for head, _, _ in COLUMNS)]]
     for robot, f in result["robots"].items():

@@ -9,10 +9,15 @@ Per bundled robot, in the living room, at 100 Hz (``dt`` 0.01 s):
   one start, its checks, one ``task-complete`` routed to a listener).
 - ``fixate_realtime_factor``: simulated seconds per wall second of a fixate on the tennis
   ball rolling to and fro along the table's edge (0.5 m either way, a period of 8 pi s), for
-  ``fixate_seconds`` simulated seconds: one period in a full run. 1 is real time; below 1
+  ``fixate_seconds`` simulated seconds: half a period in a full run (4 pi s, the ball out
+  0.5 m to the robot's left and back), 5 s in a quick one. 1 is real time; below 1
   the fixation runs slower than real time (its per-tick collision check of the head's
   step). ``fixate_status`` and ``fixate_error_deg`` (the view error at the end) say whether
-  it tracked.
+  it tracked, ``fixate_blocked`` whether a step was not taken because it would collide.
+
+Each time is also given on CPU time (``tick_cpu_us``, ``message_cpu_us``, ``fixate_cpu_s``,
+``fixate_realtime_factor_cpu``): the process's own, which waiting for a core on a shared
+machine does not add to.
 
 Every bundled robot is measured; one that cannot be loaded fails the benchmark. Run:
 ``taskmatrix bench executor [--quick]`` (writes bench/results/executor.json; quick:
@@ -87,34 +92,40 @@ def bench_robot(name: str, ticks: int, messages: int, seconds: float) -> dict[st
     """
     world = World.load(name, "living_room")
     ex = Executor(world.state.copy(), world.skills.body, world.skills, dt=0.01)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     ex.run(Idle(ticks), max_time=ticks * 0.01 + 1)
     tick_us = (time.perf_counter() - t0) / ticks * 1e6
+    tick_cpu_us = (time.process_time() - c0) / ticks * 1e6
 
     ex = Executor(world.state.copy(), world.skills.body, world.skills, dt=0.01, record=False)
     received: list[Any] = []
     ex.listeners.append(received.append)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for i in range(messages):
         ex.start(Instant(name=f"instant{i}"))
     message_us = (time.perf_counter() - t0) / messages * 1e6
+    message_cpu_us = (time.process_time() - c0) / messages * 1e6
     if len(received) != messages:
         raise RuntimeError(f"{name}: {len(received)} of {messages} messages arrived")
 
     ex = Executor(rolling_ball(world.state, seconds), world.skills.body, world.skills, dt=0.01)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     fixated = ex.run(Fixate(target="ball", duration=seconds), max_time=seconds + 1)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     done = [m for m in fixated.messages if m.source == "fixate" and m.kind == "task-complete"]
     data = done[-1].data if done else {}
     return {
         "tick_us": tick_us,
+        "tick_cpu_us": tick_cpu_us,
         "ticks": ticks,
         "message_us": message_us,
+        "message_cpu_us": message_cpu_us,
         "messages": messages,
         "fixate_seconds": fixated.simulated_time,
         "fixate_wall_s": wall,
+        "fixate_cpu_s": cpu,
         "fixate_realtime_factor": fixated.simulated_time / wall,
+        "fixate_realtime_factor_cpu": fixated.simulated_time / cpu,
         "fixate_status": fixated.status,
         "fixate_error_deg": data.get("error_deg"),
         "fixate_blocked": data.get("blocked"),
@@ -124,10 +135,10 @@ def bench_robot(name: str, ticks: int, messages: int, seconds: float) -> dict[st
 def run(quick: bool = False, *, robots: tuple[str, ...] | None = None,
         seconds: float | None = None) -> dict[str, Any]:
     """Measure every bundled robot (or ``robots``); the fixate runs ``seconds`` simulated
-    seconds (one roll of the ball, or 5 s when ``quick``).
+    seconds (half the ball's period: out 0.5 m and back; 5 s when ``quick``).
     """
     ticks, messages = (500, 500) if quick else (3000, 5000)
-    seconds = seconds or (5.0 if quick else round(ROLL_PERIOD, 2))
+    seconds = seconds or (5.0 if quick else round(ROLL_PERIOD / 2, 2))
     names = tuple(robots or bundled_robots())
     return {"robots": per_robot(names, bench_robot, ticks, messages, seconds),
             "config": {"quick": quick, "robots": list(names), "dt": 0.01, "ticks": ticks,

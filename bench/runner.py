@@ -360,28 +360,38 @@ def _collision_section(result: dict[str, Any]) -> list[str]:
              "and Pinocchio's broad phase (the same pairs behind coal's broad phase, "
              "stopping at the first contact). Ours: the group's fast sphere check, batched "
              f"({result.get('batch', '?')} a call) and one configuration a call. A speed-up "
-             "below 1 is a slow-down.", ""]
-    rows = []
-    for robot, f in result.get("robots", {}).items():
-        rows.append([robot, str(f.get("group")), _num(f.get("full_us")),
-                     _num(f.get("exact_broadphase_us")), _num(f.get("group_exact_us")),
-                     _num(f.get("group_batched_us")), _num(f.get("group_single_us")),
-                     _x(f.get("speedup_group_batched")),
-                     _x(f.get("speedup_group_batched_vs_broadphase")),
-                     _x(f.get("speedup_group_single")),
-                     _x(f.get("speedup_group_single_vs_broadphase")),
-                     _pct(f.get("false_positive_rate")), str(f.get("missed")),
-                     str(f.get("configs"))])
-    lines += _md_table(["robot", "group", "full mesh µs", "broad phase µs",
-                        "group exact µs", "fast batched µs", "fast single µs",
-                        "batched vs full mesh", "batched vs broad phase",
-                        "single vs full mesh", "single vs broad phase", "false positives",
-                        "missed", "configs"], rows)
-    lines += ["", "The whole model's fast check, and the rest of the figures (the robot's "
-                  "own pairs only, set-up time, leaf spheres):", ""]
-    lines += _generic_rows(result, ("full_self_us", "fast_batched_us", "fast_single_us",
-                                    "full_false_positive_rate", "collision_rate",
-                                    "leaf_spheres", "setup_s"))
+             "below 1 is a slow-down.", "",
+             "On CPU time (the process's own; waiting for a core on a shared machine does "
+             "not add to it):", ""]
+    head = ["robot", "group", "full mesh µs", "broad phase µs", "group exact µs",
+            "fast batched µs", "fast single µs", "batched vs full mesh",
+            "batched vs broad phase", "single vs full mesh", "single vs broad phase"]
+
+    def rows(clock: str) -> list[list[str]]:
+        out = []
+        for robot, f in result.get("robots", {}).items():
+            out.append([robot, str(f.get("group")), _num(f.get(f"full{clock}_us")),
+                        _num(f.get(f"exact_broadphase{clock}_us")),
+                        _num(f.get(f"group_exact{clock}_us")),
+                        _num(f.get(f"group_batched{clock}_us")),
+                        _num(f.get(f"group_single{clock}_us")),
+                        _x(f.get(f"speedup_group_batched{clock}")),
+                        _x(f.get(f"speedup_group_batched_vs_broadphase{clock}")),
+                        _x(f.get(f"speedup_group_single{clock}")),
+                        _x(f.get(f"speedup_group_single_vs_broadphase{clock}"))])
+        return out
+
+    if any("full_cpu_us" in f for f in result.get("robots", {}).values()):
+        lines += _md_table(head, rows("_cpu"))
+        lines += ["", "On wall time (a long call, such as the full mesh check, is interrupted "
+                      "more often on a loaded machine than a short one):", ""]
+    lines += _md_table(head, rows(""))
+    lines += ["", "The fast checks' answers, and the rest of the figures (the whole model's "
+                  "fast check, the robot's own pairs only, set-up time, leaf spheres):", ""]
+    lines += _generic_rows(result, ("false_positive_rate", "full_false_positive_rate",
+                                    "collision_rate", "missed", "configs", "full_self_us",
+                                    "fast_batched_us", "fast_single_us", "leaf_spheres",
+                                    "setup_s"))
     return lines
 
 
@@ -395,13 +405,19 @@ def _executor_section(result: dict[str, Any]) -> list[str]:
              "time, below 1 slower than real time.", ""]
     rows = []
     for robot, f in result.get("robots", {}).items():
-        rows.append([robot, _num(f.get("tick_us")), _num(f.get("message_us"), 1),
+        rows.append([robot, _num(f.get("tick_us")), _num(f.get("tick_cpu_us")),
+                     _num(f.get("message_us"), 1), _num(f.get("message_cpu_us"), 1),
                      _num(f.get("fixate_realtime_factor"), 2),
+                     _num(f.get("fixate_realtime_factor_cpu"), 2),
                      _num(f.get("fixate_seconds"), 1), _num(f.get("fixate_wall_s"), 1),
-                     str(f.get("fixate_status", "—")), _num(f.get("fixate_error_deg"), 2)])
-    lines += _md_table(["robot", "idle tick µs", "message µs", "fixate real-time factor",
-                        "fixate simulated s", "fixate wall s", "fixate ended",
-                        "view error at the end °"], rows)
+                     _num(f.get("fixate_cpu_s"), 1), str(f.get("fixate_status", "—")),
+                     _num(f.get("fixate_error_deg"), 2), str(f.get("fixate_blocked", "—"))])
+    lines += _md_table(["robot", "idle tick µs", "(CPU)", "message µs", "(CPU)",
+                        "fixate real-time factor", "(on CPU time)", "fixate simulated s",
+                        "wall s", "CPU s", "fixate ended", "view error at the end °",
+                        "a step blocked"], rows)
+    lines += ["", "On CPU time: simulated seconds per second of the process's own CPU time, "
+                  "which waiting for a core on a shared machine does not add to."]
     return lines
 
 
