@@ -152,15 +152,19 @@ def command_line() -> str:
 
 
 def provenance(*, quick: bool, started: str | None = None, note: str | None = None,
-               options: dict[str, Any] | None = None) -> dict[str, Any]:
+               options: dict[str, Any] | None = None, code: dict[str, Any] | None = None
+               ) -> dict[str, Any]:
     """The block every result file carries: code, date, machine, libraries, command.
 
-    ``started`` is when the benchmark started (UTC ISO), ``note`` a remark of whoever ran it
-    (e.g. that the machine was shared), ``options`` the arguments the benchmark ran with
-    beyond ``quick`` (sizes, workers).
+    ``code`` is :func:`code_state` when the benchmark started (by default: now); should the
+    code have changed since, ``code_at_write`` says how it is now. ``started`` is when the
+    benchmark started (UTC ISO), ``note`` a remark of whoever ran it (e.g. that the machine
+    was shared), ``options`` the arguments the benchmark ran with beyond ``quick`` (sizes,
+    workers).
     """
+    now = code_state()
     block: dict[str, Any] = {
-        **code_state(),
+        **(code or now),
         "date": utc_now(),
         "started": started or NOT_RECORDED,
         "command": command_line(),
@@ -169,6 +173,8 @@ def provenance(*, quick: bool, started: str | None = None, note: str | None = No
         "machine": machine(),
         "libraries": libraries(),
     }
+    if code is not None and code != now:
+        block["code_at_write"] = now
     if options:
         block["options"] = options
     if note:

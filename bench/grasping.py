@@ -11,7 +11,9 @@ is first turned on its spot to face the open floor rather than the table. A pose
 object's bounding box comes within 2 cm of a fixture's or another object's, or one of its
 parts' within 2 cm of the robot at rest, is drawn again. At each pose the best grasp candidate
 of either hand is taken, the robot put at its configuration (kinematically), and the fingers
-closed: a success is a closing that holds the object (contacts on opposing sides).
+closed: a success is a closing that holds the object (contacts on opposing sides). Times
+(candidates and closing) are wall time (``*_ms``) and this process's CPU time
+(``*_cpu_ms``).
 Run ``python -m bench.grasping [--quick]`` or ``taskmatrix bench grasping``.
 """
 
@@ -197,14 +199,16 @@ def bench_robot(name: str, count: int, seed: int = 2024,
     s = skills(name)
     figures: dict[str, Any] = {}
     times: list[float] = []
+    cpu_times: list[float] = []
     successes = 0
     failures: dict[str, list[str]] = {}
     for k, target in enumerate(targets):
         states = random_states(s, target, count, seed + k)
         held = 0
         for state in states:
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             ok, why = grasp_once(s, state, target.name)
+            cpu_times.append(time.process_time() - start_cpu)
             times.append(time.perf_counter() - start)
             held += ok
             if not ok:
@@ -215,6 +219,8 @@ def bench_robot(name: str, count: int, seed: int = 2024,
     figures["success_rate"] = successes / (count * len(targets))
     figures["median_ms"] = float(np.median(ms))
     figures["p95_ms"] = float(np.percentile(ms, 95))
+    figures["median_cpu_ms"] = float(np.median(1000 * np.array(cpu_times)))
+    figures["p95_cpu_ms"] = float(np.percentile(1000 * np.array(cpu_times), 95))
     figures["grasps"] = count * len(targets)
     if failures:
         figures["failures"] = failures

@@ -3,9 +3,10 @@
 The poses are the forward kinematics of random collision-free configurations of a hand's
 arm and torso (both hands in turn); each is solved from the robot's rest configuration with
 the default tolerances (1 mm, 0.01 rad), restarts seeded. Errors are measured again by
-forward kinematics. Every bundled robot is measured: one that cannot be loaded fails the
-benchmark (nothing is written), it is never left out. Run ``python -m bench.ik [--quick]`` or
-``taskmatrix bench ik``.
+forward kinematics. Times are wall time (``*_ms``) and this process's CPU time
+(``*_cpu_ms``, which waiting for a core on a shared machine does not add to). Every bundled
+robot is measured: one that cannot be loaded fails the benchmark (nothing is written), it is
+never left out. Run ``python -m bench.ik [--quick]`` or ``taskmatrix bench ik``.
 """
 
 from __future__ import annotations
@@ -28,11 +29,12 @@ def bench_robot(name: str, count: int, seed: int = 2024) -> dict[str, Any]:
     kin = PinocchioKinematics(robot)
     poses = reachable_hand_poses(robot, count, seed=seed, kinematics=kin)
     kin.solve(poses[0][0], PoseTarget(poses[0][1]), robot.q_rest)  # warm the chain caches
-    times, position_errors, angle_errors = [], [], []
+    times, cpu_times, position_errors, angle_errors = [], [], [], []
     solved, iterations, restarts = 0, 0, 0
     for side, target, _ in poses:
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         result = kin.solve(side, PoseTarget(target), robot.q_rest, seed=0)
+        cpu_times.append(time.process_time() - start_cpu)
         times.append(time.perf_counter() - start)
         iterations += result.iterations
         restarts += result.restarts
@@ -41,12 +43,14 @@ def bench_robot(name: str, count: int, seed: int = 2024) -> dict[str, Any]:
             distance, angle = kin.hand_pose(result.q, side).distance_to(target)
             position_errors.append(distance)
             angle_errors.append(angle)
-    ms = 1000 * np.array(times)
+    ms, cpu_ms = 1000 * np.array(times), 1000 * np.array(cpu_times)
     return {
         "success_rate": solved / count,
         "median_ms": float(np.median(ms)),
         "p95_ms": float(np.percentile(ms, 95)),
         "max_ms": float(np.max(ms)),
+        "median_cpu_ms": float(np.median(cpu_ms)),
+        "p95_cpu_ms": float(np.percentile(cpu_ms, 95)),
         "position_error_max_mm": 1000 * float(max(position_errors, default=float("nan"))),
         "angle_error_max_rad": float(max(angle_errors, default=float("nan"))),
         "iterations_mean": iterations / count,

@@ -31,6 +31,7 @@ from bench.common import (
     NOT_RECORDED,
     REPORT,
     RESULTS_DIR,
+    code_state,
     provenance,
     report_path,
     results_root,
@@ -124,12 +125,12 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
         if unknown:
             raise InputError(f"bench {name} takes no option {', '.join(unknown)}")
         kwargs.update(extra)
-        started = utc_now()
+        started, code = utc_now(), code_state()
         t0 = time.perf_counter()
         result = module.run(**kwargs)
         result.setdefault("bench_wall_s", round(time.perf_counter() - t0, 1))
         recorded = {k: v for k, v in kwargs.items() if k != "quick"}
-        block = provenance(quick=quick, started=started, note=note,
+        block = provenance(quick=quick, started=started, note=note, code=code,
                            options={k: list(v) if isinstance(v, tuple) else v
                                     for k, v in recorded.items()})
         path = write(name, result, directory, quick=quick, provenance_block=block)
