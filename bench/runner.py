@@ -22,6 +22,7 @@ from __future__ import annotations
 import importlib
 import inspect
 import json
+import shlex
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -186,8 +187,11 @@ def _provenance(result: dict[str, Any]) -> dict[str, Any]:
 
 
 def _short(commit: Any) -> str:
+    """A commit's short hash; anything else up to its first ';' (``not recorded``)."""
     text = str(commit)
-    return text[:7] if len(text) == 40 and all(c in "0123456789abcdef" for c in text) else text
+    if len(text) == 40 and all(c in "0123456789abcdef" for c in text):
+        return text[:7]
+    return text.split(";")[0]
 
 
 def _tree(p: dict[str, Any]) -> str:
@@ -198,19 +202,48 @@ def _tree(p: dict[str, Any]) -> str:
         paths = p.get("dirty_paths") or []
         return "changed: " + ", ".join(f"`{x}`" for x in paths[:5]) + (" …" if len(paths) > 5
                                                                        else "")
-    return str(dirty)
+    return str(dirty).split(";")[0]
 
 
-def _machine(p: dict[str, Any]) -> str:
+def _command(p: dict[str, Any]) -> str:
+    """The command, readable: ``taskmatrix ...`` or ``python ...`` for the interpreter's and
+    the console script's paths, without ``--note`` (each result says its note).
+    """
+    text = str(p.get("command", NOT_RECORDED))
+    try:
+        argv = shlex.split(text)
+    except ValueError:
+        argv = []
+    if not argv or not Path(argv[0]).name.startswith("python"):
+        return text.split(" (")[0].split(";")[0]  # a command stated, or not recorded
+    argv = ["python", *argv[1:]]
+    if len(argv) > 1 and Path(argv[1]).name == "taskmatrix":
+        argv = ["taskmatrix", *argv[2:]]
+    out: list[str] = []
+    skip = False
+    for arg in argv:
+        if skip:
+            skip = False
+        elif arg == "--note":
+            skip = True
+        elif not arg.startswith("--note="):
+            out.append(arg)
+    return shlex.join(out)
+
+
+def _machine(p: dict[str, Any], *, short: bool = False) -> str:
     m = p.get("machine", {})
+    cpu = str(m.get("cpu", NOT_RECORDED))
+    if cpu == NOT_RECORDED:
+        return NOT_RECORDED + (f" (Python {m['python'].split(' ')[0]})" if "python" in m else "")
     load = m.get("load_average_1_5_15_min")
-    parts = [str(m.get("cpu", NOT_RECORDED)),
-             f"{m.get('logical_cores', NOT_RECORDED)} logical cores",
-             f"{m.get('memory_gib', NOT_RECORDED)} GiB",
-             f"{m.get('os', 'OS ' + NOT_RECORDED)}", f"Python {m.get('python', NOT_RECORDED)}"]
+    parts = [cpu.replace("(R)", "").replace(" Processor", ""),
+             f"{m.get('logical_cores', '?')} logical cores", f"{m.get('memory_gib', '?')} GiB"]
+    if not short:
+        parts += [str(m.get("os", "?")), f"Python {m.get('python', '?')}"]
     if isinstance(load, list):
-        parts.append("load average " + "/".join(f"{x:g}" for x in load) + " (1/5/15 min)")
-    return "; ".join(parts)
+        parts.append("load " + "/".join(f"{x:g}" for x in load))
+    return ", ".join(parts)
 
 
 def _when(result: dict[str, Any]) -> str:
@@ -219,9 +252,10 @@ def _when(result: dict[str, Any]) -> str:
     quick = p.get("quick", result.get("config", {}).get("quick"))
     text = (f"{p.get('date', NOT_RECORDED)}" + (" (quick)" if quick else "")
             + f" at commit `{_short(p.get('commit', NOT_RECORDED))}` ({_tree(p)}) by "
-            f"`{p.get('command', NOT_RECORDED)}`")
+            f"`{_command(p)}` on {_machine(p)}")
     if p.get("note"):
-        text += f". {str(p['note']).rstrip('.')}"
+        note = str(p["note"]).rstrip(".")
+        text += f". {note[:1].upper()}{note[1:]}"
     return text
 
 
@@ -234,7 +268,8 @@ def _provenance_table(results: dict[str, dict[str, Any]], directory: Path, base:
         p = _provenance(results[name])
         rows.append([f"[`{name}.json`]({_rel(directory / f'{name}.json', base)})",
                      str(p.get("date", NOT_RECORDED)), f"`{_short(p.get('commit'))}`",
-                     _tree(p), f"`{p.get('command', NOT_RECORDED)}`", _machine(p)])
+                     _tree(p), f"`{_command(p)}`" + (" (quick)" if p.get("quick") else ""),
+                     _machine(p, short=True)])
     return _md_table(["result", "date (UTC)", "commit", "tree", "command", "machine"], rows)
 
 
@@ -359,14 +394,21 @@ def _collision_section(result: dict[str, Any]) -> list[str]:
              "Baselines: the plain full mesh check (Pinocchio's `computeCollisions` over "
              "every pair of the whole model and the scene, no broad phase, no early stop) "
              "and Pinocchio's broad phase (the same pairs behind coal's broad phase, "
-             "stopping at the first contact). Ours: the group's fast sphere check, batched "
+             "stopping at the first contact), and the group's own exact check (only the "
+             "pairs the group can change, behind the broad phase: what the planner can use "
+             "instead). Ours: the group's fast sphere check, batched "
              f"({result.get('batch', '?')} a call) and one configuration a call. A speed-up "
              "below 1 is a slow-down.", "",
              "On CPU time (the process's own; waiting for a core on a shared machine does "
              "not add to it):", ""]
     head = ["robot", "group", "full mesh µs", "broad phase µs", "group exact µs",
             "fast batched µs", "fast single µs", "batched vs full mesh",
-            "batched vs broad phase", "single vs full mesh", "single vs broad phase"]
+            "batched vs broad phase", "batched vs group exact", "single vs full mesh",
+            "single vs broad phase"]
+
+    def ratio(f: dict[str, Any], over: str, under: str) -> float | None:
+        a, b = f.get(over), f.get(under)
+        return a / b if isinstance(a, float) and isinstance(b, float) and b > 0 else None
 
     def rows(clock: str) -> list[list[str]]:
         out = []
@@ -378,6 +420,7 @@ def _collision_section(result: dict[str, Any]) -> list[str]:
                         _num(f.get(f"group_single{clock}_us")),
                         _x(f.get(f"speedup_group_batched{clock}")),
                         _x(f.get(f"speedup_group_batched_vs_broadphase{clock}")),
+                        _x(ratio(f, f"group_exact{clock}_us", f"group_batched{clock}_us")),
                         _x(f.get(f"speedup_group_single{clock}")),
                         _x(f.get(f"speedup_group_single_vs_broadphase{clock}"))])
         return out
@@ -463,6 +506,10 @@ def write_report(results_dir: Path | None = None, report: Path | None = None,
     if results:
         lines += ["Where each section's figures come from:", "",
                   *_provenance_table(results, results_dir, report.parent), "",
+                  "Each file's `provenance` holds the rest: the exact command line, the "
+                  "commit's date, the changed paths, the OS, the library versions, and for "
+                  "results measured before there was a provenance block, what was not "
+                  "recorded and how the rest was filled in.", "",
                   "Times depend on the machine and on what else ran on it (each result "
                   "records the load average when it was written; this project's machine is "
                   "shared): ratios against a baseline measured in the same run are what to "
