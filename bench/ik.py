@@ -3,7 +3,10 @@
 The poses are the forward kinematics of random collision-free configurations of a hand's
 arm and torso (both hands in turn); each is solved from the robot's rest configuration with
 the default tolerances (1 mm, 0.01 rad), restarts seeded. Errors are measured again by
-forward kinematics. Run ``python -m bench.ik [--quick]`` or ``taskmatrix bench ik``.
+forward kinematics. Times are wall time (``*_ms``) and this process's CPU time
+(``*_cpu_ms``, which waiting for a core on a shared machine does not add to). Every bundled
+robot is measured: one that cannot be loaded fails the benchmark (nothing is written), it is
+never left out. Run ``python -m bench.ik [--quick]`` or ``taskmatrix bench ik``.
 """
 
 from __future__ import annotations
@@ -26,11 +29,12 @@ def bench_robot(name: str, count: int, seed: int = 2024) -> dict[str, Any]:
     kin = PinocchioKinematics(robot)
     poses = reachable_hand_poses(robot, count, seed=seed, kinematics=kin)
     kin.solve(poses[0][0], PoseTarget(poses[0][1]), robot.q_rest)  # warm the chain caches
-    times, position_errors, angle_errors = [], [], []
+    times, cpu_times, position_errors, angle_errors = [], [], [], []
     solved, iterations, restarts = 0, 0, 0
     for side, target, _ in poses:
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         result = kin.solve(side, PoseTarget(target), robot.q_rest, seed=0)
+        cpu_times.append(time.process_time() - start_cpu)
         times.append(time.perf_counter() - start)
         iterations += result.iterations
         restarts += result.restarts
@@ -39,12 +43,14 @@ def bench_robot(name: str, count: int, seed: int = 2024) -> dict[str, Any]:
             distance, angle = kin.hand_pose(result.q, side).distance_to(target)
             position_errors.append(distance)
             angle_errors.append(angle)
-    ms = 1000 * np.array(times)
+    ms, cpu_ms = 1000 * np.array(times), 1000 * np.array(cpu_times)
     return {
         "success_rate": solved / count,
         "median_ms": float(np.median(ms)),
         "p95_ms": float(np.percentile(ms, 95)),
         "max_ms": float(np.max(ms)),
+        "median_cpu_ms": float(np.median(cpu_ms)),
+        "p95_cpu_ms": float(np.percentile(cpu_ms, 95)),
         "position_error_max_mm": 1000 * float(max(position_errors, default=float("nan"))),
         "angle_error_max_rad": float(max(angle_errors, default=float("nan"))),
         "iterations_mean": iterations / count,
@@ -53,26 +59,25 @@ def bench_robot(name: str, count: int, seed: int = 2024) -> dict[str, Any]:
     }
 
 
-def run(quick: bool) -> dict[str, Any]:
-    """The benchmark: 100 poses per robot when ``quick``, else 1000."""
-    count = 100 if quick else 1000
-    robots, skipped = per_robot(bundled_robots(), bench_robot, count)
-    result: dict[str, Any] = {"robots": robots, "poses_per_robot": count}
-    if skipped:
-        result["skipped"] = skipped
-    return result
+def run(quick: bool, *, count: int | None = None,
+        robots: tuple[str, ...] | None = None) -> dict[str, Any]:
+    """The benchmark: 100 poses per robot when ``quick``, else 1000 (or ``count``), on every
+    bundled robot (or ``robots``).
+    """
+    count = count or (100 if quick else 1000)
+    names = tuple(robots or bundled_robots())
+    return {"robots": per_robot(names, bench_robot, count), "poses_per_robot": count,
+            "config": {"quick": quick, "robots": list(names), "poses_per_robot": count}}
 
 
 def main() -> None:
-    """Run, write ``bench/results/ik.json`` and print a table."""
+    """Run, write ``bench/results/ik.json`` (quick: ``bench/results/quick/``), print a table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="100 poses per robot")
     args = parser.parse_args()
     result = run(quick=args.quick)
-    path = write_result("ik", result)
+    path = write_result("ik", result, quick=args.quick)
     print(format_table(result))
-    for name, reason in result.get("skipped", {}).items():
-        print(f"{name}: skipped ({reason})")
     print(f"written to {path}")
 
 
