@@ -379,11 +379,32 @@ EXTRA = [TrialKey("g1", "position", 1, False), TrialKey("g1", "put_down", 2, Fal
 """And an enclosed and an inside-obstacle one."""
 DISTRIBUTED = [TrialKey("g1", "reach", 0, True), TrialKey("g1", "position", 1, False),
                TrialKey("g1", "pick_up", 0, False)]
+MENDED = {
+    TrialKey("g1", "put_down", 0, True): "fixate chased the ball in G1's hand with the waist",
+    TrialKey("g1", "put_down", 13, True): "the waist left twisted by the reach, arm alone",
+    TrialKey("tiago", "put_down", 44, True): "the nearest lift put the elbow in the clutter",
+    TrialKey("tiago", "put_down", 6, True): "the walk's arm, as it was, hit the table there",
+    TrialKey("romeo", "put_down", 28, True): "the walk to the grasp, arms as they were, ended "
+                                             "with the reaching arm in the table",
+    TrialKey("romeo", "put_down", 46, True): "the same, the fingers in the table",
+    TrialKey("talos", "put_down", 18, True): "bent over the side table, the other gripper "
+                                             "in the leg, at every place to stand",
+}
+"""Feasible trials that failed at an earlier commit, and why (each mended since)."""
 
 
 @pytest.fixture(scope="module")
-def suite_outcomes():
-    return {o["label"]: o for o in run_trials([*SUITE, *EXTRA], workers=2)}
+def trial_outcomes():
+    """The outcomes of the suite, the extra and the mended trials, by label, from one pool:
+    each robot is loaded once (a key in two lists runs once: a trial is a function of its
+    key)."""
+    ran = list(dict.fromkeys([*SUITE, *EXTRA, *MENDED]))
+    return {o["label"]: o for o in run_trials(ran, workers=2)}
+
+
+@pytest.fixture(scope="module")
+def suite_outcomes(trial_outcomes):
+    return {k.label: trial_outcomes[k.label] for k in [*SUITE, *EXTRA]}
 
 
 @pytest.mark.slow
@@ -400,25 +421,10 @@ def test_every_trial_ends_and_no_infeasible_one_reports_success(suite_outcomes):
     assert set(figures) == set(ROBOTS) and all(set(v) == set(TASKS) for v in figures.values())
 
 
-MENDED = {
-    TrialKey("g1", "put_down", 0, True): "fixate chased the ball in G1's hand with the waist",
-    TrialKey("g1", "put_down", 13, True): "the waist left twisted by the reach, arm alone",
-    TrialKey("tiago", "put_down", 44, True): "the nearest lift put the elbow in the clutter",
-    TrialKey("tiago", "put_down", 6, True): "the walk's arm, as it was, hit the table there",
-    TrialKey("romeo", "put_down", 28, True): "the walk to the grasp, arms as they were, ended "
-                                             "with the reaching arm in the table",
-    TrialKey("romeo", "put_down", 46, True): "the same, the fingers in the table",
-    TrialKey("talos", "put_down", 18, True): "bent over the side table, the other gripper "
-                                             "in the leg, at every place to stand",
-}
-"""Feasible trials that failed at an earlier commit, and why (each mended since)."""
-
-
 @pytest.mark.slow
-def test_trials_that_failed_for_a_mended_cause_pass():
-    outcomes = {o["label"]: o for o in run_trials(list(MENDED), workers=2)}
+def test_trials_that_failed_for_a_mended_cause_pass(trial_outcomes):
     for key, cause in MENDED.items():
-        o = outcomes[f"{key.robot}/{key.task}/{key.seed}/feasible"]
+        o = trial_outcomes[f"{key.robot}/{key.task}/{key.seed}/feasible"]
         assert o["passed"], f"{o['label']} (once: {cause}): {o['verdict']}"
 
 
