@@ -12,8 +12,10 @@ measures (``taskmatrix bench trials``), not what these tests assert.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import secrets
 import shutil
 import signal
 import socket
@@ -435,7 +437,7 @@ def free_port() -> int:
 
 
 @pytest.mark.slow
-def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes):
+def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes, monkeypatch):
     missing = ""
     try:
         import ray
@@ -449,6 +451,9 @@ def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes):
             pytest.fail(missing)
         pytest.skip(missing)
     assert ray_bin is not None
+    # Ray enables token authentication by default: the head and this driver (and the
+    # workers the head starts) share a fresh token, for this cluster only
+    monkeypatch.setenv("RAY_AUTH_TOKEN", secrets.token_hex(32))
     port = free_port()
     head_log = tempfile.TemporaryFile("w+")
     head = subprocess.Popen([ray_bin, "start", "--head", "--port", str(port), "--num-cpus", "2",
@@ -478,12 +483,14 @@ def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes):
     finally:
         if ray.is_initialized():
             ray.shutdown()
-        os.killpg(head.pid, signal.SIGTERM)  # the head's session: only what it started
+        with contextlib.suppress(ProcessLookupError):  # none left when the head failed
+            os.killpg(head.pid, signal.SIGTERM)  # the head's session: only what it started
         try:
-            head.wait(timeout=5)
+            head.wait(timeout=5)  # cleaning up, not judged: what does not stop is killed
         except subprocess.TimeoutExpired:
-            os.killpg(head.pid, signal.SIGKILL)
-            head.wait(timeout=20)
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(head.pid, signal.SIGKILL)
+            head.wait()
         head_log.close()
     assert [o["label"] for o in on_ray] == [k.label for k in DISTRIBUTED]
     for o in on_ray:
