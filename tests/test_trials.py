@@ -14,8 +14,10 @@ benchmark measures (``taskmatrix bench trials``), not what these tests assert.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import secrets
 import shutil
 import signal
 import socket
@@ -418,11 +420,32 @@ EXTRA = [TrialKey("g1", "position", 1, False), TrialKey("g1", "put_down", 2, Fal
 """And an enclosed and an inside-obstacle one."""
 DISTRIBUTED = [TrialKey("g1", "reach", 0, True), TrialKey("g1", "position", 1, False),
                TrialKey("g1", "pick_up", 0, False)]
+MENDED = {
+    TrialKey("g1", "put_down", 0, True): "fixate chased the ball in G1's hand with the waist",
+    TrialKey("g1", "put_down", 13, True): "the waist left twisted by the reach, arm alone",
+    TrialKey("tiago", "put_down", 44, True): "the nearest lift put the elbow in the clutter",
+    TrialKey("tiago", "put_down", 6, True): "the walk's arm, as it was, hit the table there",
+    TrialKey("romeo", "put_down", 28, True): "the walk to the grasp, arms as they were, ended "
+                                             "with the reaching arm in the table",
+    TrialKey("romeo", "put_down", 46, True): "the same, the fingers in the table",
+    TrialKey("talos", "put_down", 18, True): "bent over the side table, the other gripper "
+                                             "in the leg, at every place to stand",
+}
+"""Feasible trials that failed at an earlier commit, and why (each mended since)."""
 
 
 @pytest.fixture(scope="module")
-def suite_outcomes():
-    return {o["label"]: o for o in run_trials([*SUITE, *EXTRA], workers=2)}
+def trial_outcomes():
+    """The outcomes of the suite, the extra and the mended trials, by label, from one pool:
+    each robot is loaded once (a key in two lists runs once: a trial is a function of its
+    key)."""
+    ran = list(dict.fromkeys([*SUITE, *EXTRA, *MENDED]))
+    return {o["label"]: o for o in run_trials(ran, workers=2)}
+
+
+@pytest.fixture(scope="module")
+def suite_outcomes(trial_outcomes):
+    return {k.label: trial_outcomes[k.label] for k in [*SUITE, *EXTRA]}
 
 
 @pytest.mark.slow
@@ -458,25 +481,10 @@ def test_infeasible_trials_fail_with_the_kind_of_failure_they_expect():
                        for task, kind in EXPECTED_FAILURES}
 
 
-MENDED = {
-    TrialKey("g1", "put_down", 0, True): "fixate chased the ball in G1's hand with the waist",
-    TrialKey("g1", "put_down", 13, True): "the waist left twisted by the reach, arm alone",
-    TrialKey("tiago", "put_down", 44, True): "the nearest lift put the elbow in the clutter",
-    TrialKey("tiago", "put_down", 6, True): "the walk's arm, as it was, hit the table there",
-    TrialKey("romeo", "put_down", 28, True): "the walk to the grasp, arms as they were, ended "
-                                             "with the reaching arm in the table",
-    TrialKey("romeo", "put_down", 46, True): "the same, the fingers in the table",
-    TrialKey("talos", "put_down", 18, True): "bent over the side table, the other gripper "
-                                             "in the leg, at every place to stand",
-}
-"""Feasible trials that failed at an earlier commit, and why (each mended since)."""
-
-
 @pytest.mark.slow
-def test_trials_that_failed_for_a_mended_cause_pass():
-    outcomes = {o["label"]: o for o in run_trials(list(MENDED), workers=2)}
+def test_trials_that_failed_for_a_mended_cause_pass(trial_outcomes):
     for key, cause in MENDED.items():
-        o = outcomes[f"{key.robot}/{key.task}/{key.seed}/feasible"]
+        o = trial_outcomes[f"{key.robot}/{key.task}/{key.seed}/feasible"]
         assert o["passed"], f"{o['label']} (once: {cause}): {o['verdict']}"
 
 
@@ -487,7 +495,7 @@ def free_port() -> int:
 
 
 @pytest.mark.slow
-def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes):
+def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes, monkeypatch):
     missing = ""
     try:
         import ray
@@ -501,6 +509,9 @@ def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes):
             pytest.fail(missing)
         pytest.skip(missing)
     assert ray_bin is not None
+    # Ray enables token authentication by default: the head and this driver (and the
+    # workers the head starts) share a fresh token, for this cluster only
+    monkeypatch.setenv("RAY_AUTH_TOKEN", secrets.token_hex(32))
     port = free_port()
     head_log = tempfile.TemporaryFile("w+")
     head = subprocess.Popen([ray_bin, "start", "--head", "--port", str(port), "--num-cpus", "2",
@@ -530,12 +541,14 @@ def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes):
     finally:
         if ray.is_initialized():
             ray.shutdown()
-        os.killpg(head.pid, signal.SIGTERM)  # the head's session: only what it started
+        with contextlib.suppress(ProcessLookupError):  # none left when the head failed
+            os.killpg(head.pid, signal.SIGTERM)  # the head's session: only what it started
         try:
-            head.wait(timeout=5)
+            head.wait(timeout=5)  # cleaning up, not judged: what does not stop is killed
         except subprocess.TimeoutExpired:
-            os.killpg(head.pid, signal.SIGKILL)
-            head.wait(timeout=20)
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(head.pid, signal.SIGKILL)
+            head.wait()
         head_log.close()
     assert [o["label"] for o in on_ray] == [k.label for k in DISTRIBUTED]
     for o in on_ray:
