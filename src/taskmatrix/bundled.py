@@ -61,3 +61,11 @@ def find_example(kind: Kind, name: str) -> Path | None:
         return None
     path = examples_dir(kind) / f"{stem}{SUFFIX[kind]}"
     return path if path.is_file() else None
+
+
+def file_or_example(kind: Kind, name_or_path: str) -> Path | None:
+    """``name_or_path`` if it is a file that exists, else the bundled example of ``kind`` of
+    that name, else None (the caller says what was expected).
+    """
+    path = Path(name_or_path)
+    return path if path.exists() else find_example(kind, name_or_path)

@@ -357,14 +357,12 @@ def behaviour_file(name_or_path: str) -> Path:
     A bare name (no folder, no suffix) that is neither a file nor a bundled program is an
     error that lists the programs; anything else is read as a path (no such file).
     """
-    from taskmatrix.bundled import example_names, find_example
+    from taskmatrix.bundled import example_names, file_or_example
 
+    found = file_or_example("programs", name_or_path)
+    if found is not None:
+        return found
     path = Path(name_or_path)
-    if path.exists():
-        return path
-    bundled = find_example("programs", name_or_path)
-    if bundled is not None:
-        return bundled
     if path.name == name_or_path and not path.suffix:
         raise UsageError(f"no behaviour file or bundled program '{name_or_path}'; bundled "
                          f"programs: {', '.join(example_names('programs'))}", field="FILE")

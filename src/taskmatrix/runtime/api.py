@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from taskmatrix.bundled import example_names, find_example
+from taskmatrix.bundled import example_names, file_or_example
 from taskmatrix.errors import SceneError
 from taskmatrix.runtime.executor import Executor, RunResult
 from taskmatrix.tasks.base import TaskProgram
@@ -15,12 +15,9 @@ from taskmatrix.world.state import WorldState
 
 def scene_path(name_or_path: str) -> Path:
     """A scene file from a path, or the name of a bundled example scene (``living_room``)."""
-    p = Path(name_or_path)
-    if p.exists():
-        return p
-    bundled = find_example("scenes", name_or_path)
-    if bundled is not None:
-        return bundled
+    found = file_or_example("scenes", name_or_path)
+    if found is not None:
+        return found
     known = ", ".join(example_names("scenes"))
     raise SceneError(f"no scene file '{name_or_path}'; example scenes: {known}")
 
