@@ -96,6 +96,10 @@ def check_tidy_up(world, result, start):
         xy = state.object_poses[name].translation[:2]
         assert np.all(xy > lo[:2]) and np.all(xy < hi[:2]), f"{name} is in the shelf"
         assert on_support(state, name, 0.85), f"{name} rests on the middle board"
+    let_go = [m.data for m in result.messages
+              if m.kind == "task-complete" and m.source.endswith("/let_go")]
+    assert len(let_go) == 3 and all(d["retreated"] for d in let_go), (
+        f"each hand drew back from what it put on the shelf: {let_go}")
 
 
 CHECKS = {"pick_up": check_pick_up, "put_down": check_put_down, "vacuum": check_vacuum,
@@ -203,10 +207,6 @@ def test_a_disturbed_grasp_is_caught_and_the_other_hand_takes_over(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=(
-    "the roll does not disturb TIAGo's grasp since the planner shortcuts with OMPL's "
-    "simplifier: the run completes, even with the roll timed at the middle of the grasp of an "
-    "undisturbed run; the scripted roll needs to follow the run's own grasp (issue 20 note)"))
 def test_tiago_has_one_hand_so_the_other_hand_recovery_fails_for_want_of_it(tmp_path):
     """A known limit, asserted: TIAGo has one hand, so when its grasp is disturbed,
     pick_and_place's recovery (tidy_up's, for each object) reaches with a left hand it has

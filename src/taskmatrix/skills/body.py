@@ -18,7 +18,10 @@ from taskmatrix.world.pose import FloatArray
 
 @dataclass(frozen=True)
 class HandInfo:
-    """A hand by role: the groups of its arm (with torso, when the robot has one) and fingers."""
+    """A hand by role: the groups of its arm (with torso, when the robot has one) and fingers;
+    ``approach_axis`` (unit, in the hand's frame ``hand.<side>``), the way the hand moves in to
+    grasp, when it is known (a hand backs off the other way).
+    """
 
     side: str
     arm: str
@@ -26,6 +29,7 @@ class HandInfo:
     fingers: str
     open: FloatArray
     closed: FloatArray
+    approach_axis: FloatArray | None = None
 
 
 @dataclass(frozen=True)

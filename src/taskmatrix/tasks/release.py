@@ -45,10 +45,11 @@ class Release(TaskProgram):
     The hand is named, or found: ``object`` names what to let go of (the hand holding it),
     and with neither, the one hand that holds something. The object it held stays where it
     was put, resting on the support beneath it (see :func:`settle`). Then, with ``retreat``
-    (metres, the default 10 cm), the open hand is drawn straight up, the arm alone, so that
-    it is clear of what it let go of and of the support before anything else moves (a hand
-    whose grasp failed backs off so too); when that move would collide, the hand stays
-    (the result says ``retreated: false``). Releasing an empty, open hand completes at once.
+    (metres, the default 10 cm), the open hand is drawn straight away, the arm alone, so
+    that it is clear of what it let go of and of the support before anything else moves (a
+    hand whose grasp failed backs off so too): up, or else back the way it came in (see
+    :meth:`_retreat`); when every such move would collide, the hand stays (the result says
+    ``retreated: false``). Releasing an empty, open hand completes at once.
     """
 
     task_name = "release"
@@ -115,22 +116,55 @@ class Release(TaskProgram):
         return None
 
     def _retreat(self, ctx: TaskContext, opened: WorldState) -> TimedTrajectory | None:
-        """The open hand drawn straight up by ``retreat``, the arm alone, checked; or None."""
+        """The open hand drawn straight by ``retreat``, the arm alone, checked; or None.
+
+        The ways tried, in turn: straight up; back against the hand's approach axis (the way
+        it came in, as MoveIt's post-place retreat goes); the two together (up and back, at
+        45 degrees); and horizontally away from what it let go of. The first the arm can
+        follow without a collision is taken: a hand under a shelf's board cannot go up, but
+        it can draw back out of the shelf.
+        """
         T = opened.frames[f"hand.{self.side}"]
-        goal = PoseTarget(Pose(T.rotation, T.translation + np.array([0.0, 0.0,
-                                                                      self.params["retreat"]])),
-                          position_tolerance=0.02, angle_tolerance=0.2)
-        res = ctx.skills.kinematics.solve(self.side, goal, opened.q, use_torso=False,
-                                          max_restarts=2)
-        if not res.ok:
-            return None
         arm = ctx.body.hands[self.side].arm
         idx = ctx.body.group_indices(arm)
-        path = np.array([opened.q[idx], np.asarray(res.q)[idx]])
-        # what it let go of may still touch the open hand at the start: left out of the check
-        up = timed_path(ctx, arm, path, state=opened,
-                        ignore=[self.released] if self.released else [])
-        return None if isinstance(up, Fail) else up
+        for way in self._retreat_ways(ctx, opened):
+            goal = PoseTarget(Pose(T.rotation, T.translation + self.params["retreat"] * way),
+                              position_tolerance=0.02, angle_tolerance=0.2)
+            res = ctx.skills.kinematics.solve(self.side, goal, opened.q, use_torso=False,
+                                              max_restarts=2)
+            if not res.ok:
+                continue
+            path = np.array([opened.q[idx], np.asarray(res.q)[idx]])
+            # what it let go of may still touch the open hand at the start: left out of the
+            # check
+            up = timed_path(ctx, arm, path, state=opened,
+                            ignore=[self.released] if self.released else [])
+            if not isinstance(up, Fail):
+                return up
+        return None
+
+    def _retreat_ways(self, ctx: TaskContext, opened: WorldState) -> list[np.ndarray]:
+        """The unit directions (world) a retreat tries, in order, each once."""
+        T = opened.frames[f"hand.{self.side}"]
+        up = np.array([0.0, 0.0, 1.0])
+        ways = [up]
+        axis = ctx.body.hands[self.side].approach_axis
+        if axis is not None:
+            back = -(T.rotation @ np.asarray(axis, dtype=float))
+            ways += [back, up + back]
+        if self.released:
+            away = T.translation - opened.object_poses[self.released].translation
+            away[2] = 0.0
+            ways.append(away)
+        out: list[np.ndarray] = []
+        for w in ways:
+            n = float(np.linalg.norm(w))
+            if n < 1e-6:
+                continue
+            w = w / n
+            if all(float(w @ o) < 0.999 for o in out):
+                out.append(w)
+        return out
 
     def _data(self) -> dict:
         if not self.released:

@@ -21,7 +21,8 @@ def make_body(robot: Robot) -> Body:
     torso = robot.profile.torso
     for side, hand in robot.hands.items():
         hands[side] = HandInfo(side, hand.arm.name, f"{side}_arm_torso", hand.fingers.name,
-                               hand.open.copy(), hand.closed.copy())
+                               hand.open.copy(), hand.closed.copy(),
+                               np.asarray(hand.approach_axis, dtype=float).copy())
         resources[f"{side}_arm"] = np.asarray(hand.arm.q_indices)
         resources[f"{side}_hand"] = np.asarray(hand.fingers.q_indices)
     if robot.head is not None:
