@@ -5,10 +5,17 @@ What the loader does, in order:
 1. Builds the Pinocchio model from the URDF. A ``planar`` base gets a root joint named
    ``base`` made of x and y translations and a yaw rotation (three configuration entries
    ``base_x``, ``base_y``, ``base_yaw``): walking is abstracted as the paper's kinematic Asimo
-   turned on its base. A ``fixed`` base gets no root joint.
+   turned on its base. A ``fixed`` base gets a root joint named ``mount`` (x, y and z
+   translations and a yaw: ``mount_x``, ``mount_y``, ``mount_z``, ``mount_yaw``) that holds
+   where the scene puts it: no group contains it and no task drives it, so one model serves
+   every scene. The root link is turned about z under that joint so that the profile's
+   ``base.front`` lies along the joint's +x: a yaw (``base_yaw``, ``mount_yaw``, a
+   placement's, a walk's) is the heading of the robot's front.
 2. Holds the profile's ``locked`` groups or joints (a humanoid's legs) at the ``standing``
    posture and removes them from the configuration (``pinocchio.buildReducedModel``), then
-   raises the base so that the ``soles`` touch the floor (z = 0).
+   raises a planar base so that the ``soles`` touch the floor (z = 0); ``base.height``, when
+   given, is the root's height instead (for a fixed base, the mounting height that
+   ``mount_z`` starts from).
 3. Resolves the SRDF's groups against the kinematic tree, gathers named postures (the SRDF's
    group states, the profile's postures, and ``<side>_hand_open`` / ``<side>_hand_closed`` from
    the finger limits), and builds the rest configuration from the profile's ``rest`` list.
@@ -60,6 +67,13 @@ from taskmatrix.world.pose import FloatArray, Pose
 
 BASE_JOINT = "base"
 BASE_COORDINATES = ("base_x", "base_y", "base_yaw")
+MOUNT_JOINT = "mount"
+MOUNT_COORDINATES = ("mount_x", "mount_y", "mount_z", "mount_yaw")
+"""A fixed base's placement in the scene: configuration entries that no task drives."""
+MOUNT_REACH = 1000.0
+"""Metres: the mount's position limits (a scene puts it anywhere)."""
+FRONT_YAW = {"+x": 0.0, "-x": np.pi, "+y": -np.pi / 2, "-y": np.pi / 2}
+"""Radians: the turn about the root's z that brings the profile's ``base.front`` onto +x."""
 
 
 @dataclass(frozen=True)
@@ -158,8 +172,8 @@ class Robot:
             height = self._standing_height(full, q_ref, full_collision)
             full.jointPlacements[1] = pin.SE3(np.eye(3), np.array([0.0, 0.0, height]))
             self.standing_height = height
-        else:
-            self.standing_height = 0.0
+        else:  # the mounting height: mount_z's value where a scene gives none
+            self.standing_height = profile.base.height or 0.0
         self.locked_values = {
             self._full_joint_names[j]: float(q_ref[full.joints[j].idx_q]) for j in locked_ids
         }
@@ -215,14 +229,17 @@ class Robot:
         read_urdf(urdf)  # a clear line for what Pinocchio's parser would only call invalid
         try:
             with pinocchio_quiet():
+                root = pin.JointModelComposite()
+                root.addJoint(pin.JointModelPX())
+                root.addJoint(pin.JointModelPY())
                 if self.profile.base.type == "planar":
-                    root = pin.JointModelComposite()
-                    root.addJoint(pin.JointModelPX())
-                    root.addJoint(pin.JointModelPY())
                     root.addJoint(pin.JointModelRZ())
                     model = pin.buildModelFromUrdf(urdf, root, BASE_JOINT)
                 else:
-                    model = pin.buildModelFromUrdf(urdf)
+                    root.addJoint(pin.JointModelPZ())
+                    root.addJoint(pin.JointModelRZ())
+                    model = pin.buildModelFromUrdf(urdf, root, MOUNT_JOINT)
+                self._face_front(model)
                 collision = pin.buildGeomFromUrdf(
                     model, urdf, pin.GeometryType.COLLISION,
                     package_dirs=list(self.profile.package_dirs),
@@ -230,6 +247,25 @@ class Robot:
         except (ValueError, RuntimeError) as exc:
             raise RobotDescriptionError(f"the URDF cannot be loaded: {exc}", file=urdf) from exc
         return model, collision
+
+    def _face_front(self, model: pin.Model) -> None:
+        """Turn the root link about z under the root joint, its ``base.front`` onto +x.
+
+        Everything the root joint carries directly (its child joints, the frames on it, its
+        inertia) is turned; the geometry, built afterwards from the frames, follows.
+        """
+        yaw = FRONT_YAW[self.profile.base.front]
+        if yaw == 0.0:
+            return
+        c, s = float(np.cos(yaw)), float(np.sin(yaw))
+        turn = pin.SE3(np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), np.zeros(3))
+        for j in range(2, model.njoints):
+            if model.parents[j] == 1:
+                model.jointPlacements[j] = turn * model.jointPlacements[j]
+        for frame in model.frames:
+            if frame.parentJoint == 1:
+                frame.placement = turn * frame.placement
+        model.inertias[1] = model.inertias[1].se3Action(turn)
 
     def _fail(self, field: str, message: str) -> RobotDescriptionError:
         return RobotDescriptionError(message, file=self.profile.path, field=field)
@@ -425,6 +461,7 @@ class Robot:
             self._apply(full, q_ref, postures[spec.standing])
         self._apply(full, q_ref, self.profile.locked_joints)
         locked.discard(BASE_JOINT)
+        locked.discard(MOUNT_JOINT)
         ids = sorted(full.getJointId(n) for n in locked)
         return ids, q_ref
 
@@ -467,7 +504,7 @@ class Robot:
         for j in range(1, self.model.njoints):
             name = str(self.model.names[j])
             jm = self.model.joints[j]
-            if name == BASE_JOINT:
+            if name in (BASE_JOINT, MOUNT_JOINT):
                 continue
             if jm.nq == 2 and jm.nv == 1:
                 raise self._fail(
@@ -515,7 +552,12 @@ class Robot:
         return out
 
     def _set_base_limits(self) -> None:
-        if self.profile.base.type != "planar":
+        if self.profile.base.type != "planar":  # the mount: anywhere a scene puts it
+            self.model.lowerPositionLimit[:4] = [-MOUNT_REACH, -MOUNT_REACH, -MOUNT_REACH,
+                                                 -2 * np.pi]
+            self.model.upperPositionLimit[:4] = [MOUNT_REACH, MOUNT_REACH, MOUNT_REACH,
+                                                 2 * np.pi]
+            self.model.velocityLimit[:4] = 0.0
             return
         lim = self.profile.base.xy_limit
         self.model.lowerPositionLimit[:3] = [-lim, -lim, -2 * np.pi]
@@ -526,7 +568,8 @@ class Robot:
         names: list[str] = []
         for j in range(1, self.model.njoints):
             name = str(self.model.names[j])
-            names.extend(BASE_COORDINATES if name == BASE_JOINT else [name])
+            names.extend(BASE_COORDINATES if name == BASE_JOINT
+                         else MOUNT_COORDINATES if name == MOUNT_JOINT else [name])
         return names
 
     def _add_profile_frames(self) -> None:
@@ -572,7 +615,7 @@ class Robot:
                     groups[gname] = self._make_group(gname, joints)
         if self.profile.base.type == "planar":
             groups["base"] = self._make_group("base", [BASE_JOINT])
-        driven = [str(n) for n in self.model.names[1:]]
+        driven = [str(n) for n in self.model.names[1:] if n != MOUNT_JOINT]
         groups["all"] = self._make_group("all", driven)
         return groups
 
@@ -649,9 +692,11 @@ class Robot:
 
     def _postures(self, full_postures: dict[str, dict[str, float]]) -> dict[str, dict[str, float]]:
         out = {}
+        hand_postures = {f"{s}_hand_{w}" for s in self.hands for w in ("open", "closed")}
+        hand_postures |= {"hands_open", "hands_closed"} if self.hands else set()
         for name, values in full_postures.items():
             kept = {j: v for j, v in values.items() if self.model.existJointName(j)}
-            if kept:
+            if kept or name in hand_postures:  # a hand without fingers: its postures set none
                 out[name] = kept
         for name in self.profile.rest:
             if name in full_postures and name not in out:
@@ -697,6 +742,11 @@ class Robot:
         return int(self.model.nq)
 
     @property
+    def dof(self) -> int:
+        """Degrees of freedom tasks drive: ``nq`` less a fixed base's mount."""
+        return self.nq - (len(MOUNT_COORDINATES) if self.profile.base.type == "fixed" else 0)
+
+    @property
     def lower(self) -> np.ndarray:
         """Lower joint limits, shape (nq,)."""
         return np.asarray(self.model.lowerPositionLimit)
@@ -717,13 +767,49 @@ class Robot:
             self._apply(self.model, out, self.postures[name])
         return out
 
-    def with_base(self, q: np.ndarray, placement: Pose) -> np.ndarray:
-        """``q`` with the planar base set from a floor pose (x, y, and yaw about z)."""
-        out = np.array(q, dtype=float)
+    @property
+    def root_joint(self) -> int:
+        """The Pinocchio joint that places the root: the planar ``base``, or the ``mount``."""
+        return 1
+
+    @property
+    def root_indices(self) -> np.ndarray:
+        """Configuration entries of the root's x, y and heading (the front's yaw), shape (3,).
+
+        The planar base's ``base_x``, ``base_y``, ``base_yaw``; a fixed base's ``mount_x``,
+        ``mount_y``, ``mount_yaw``.
+        """
+        return np.array([0, 1, 2] if self.profile.base.type == "planar" else [0, 1, 3])
+
+    @cached_property
+    def mount_geometries(self) -> frozenset[int]:
+        """Collision geometries a fixed base's mount alone carries (its root link, a
+        pedestal): they never move in a run, and may rest on what the robot is mounted on.
+        Empty for a planar base.
+        """
         if self.profile.base.type == "planar":
-            R = placement.rotation
-            out[0], out[1] = placement.translation[0], placement.translation[1]
-            out[2] = float(np.arctan2(R[1, 0], R[0, 0]))
+            return frozenset()
+        return frozenset(i for i, g in enumerate(self.collision_model.geometryObjects)
+                         if int(g.parentJoint) == self.root_joint)
+
+    def with_base(self, q: np.ndarray, placement: Pose, height: float | None = None
+                  ) -> np.ndarray:
+        """``q`` with the root placed at a floor pose: x, y and the yaw about z (the
+        heading of the front).
+
+        A planar base stands on the floor (its standing height is in the model). A fixed
+        base's ``mount_z`` is ``placement``'s z plus ``height`` (metres above it; the
+        profile's ``base.height`` when None).
+        """
+        out = np.array(q, dtype=float)
+        R = placement.rotation
+        x, y, z = (float(v) for v in placement.translation)
+        yaw = float(np.arctan2(R[1, 0], R[0, 0]))
+        if self.profile.base.type == "planar":
+            out[0], out[1], out[2] = x, y, yaw
+        else:
+            up = self.standing_height if height is None else height
+            out[0], out[1], out[2], out[3] = x, y, z + up, yaw
         return out
 
     def frame_id(self, name: str) -> int:
@@ -750,9 +836,10 @@ class Robot:
             "description": self.profile.description,
             "profile": self.profile.path,
             "urdf": self.profile.urdf,
-            "dof": self.nq,
-            "driven_joints": len(self.coordinate_names),
+            "dof": self.dof,
+            "driven_joints": self.dof,
             "base": self.profile.base.type,
+            "front": self.profile.base.front,
             "standing_height_m": round(self.standing_height, 4),
             "locked_joints": len(self.locked_values),
             "hands": {

@@ -40,6 +40,10 @@ from taskmatrix.yamlio import Node, load_yaml
 
 BASE_TYPES = ("planar", "fixed")
 HAND_SIDES = ("left", "right")
+FRONTS = ("+x", "-x", "+y", "-y")
+"""The axes of the root link a robot may face along (``base.front``)."""
+MAX_HEIGHT = 3.0
+"""Metres: the highest root above the floor a profile may give (``base.height``)."""
 
 
 @dataclass(frozen=True)
@@ -89,6 +93,16 @@ class BaseSpec:
     ``type_given`` is False when the profile does not write ``type``: the SRDF's
     ``virtual_joint`` then decides (planar or floating: ``planar``; fixed: ``fixed``), and
     without one the base is ``planar``.
+
+    ``height`` is the root link's height above the floor in metres, 0 to
+    :data:`MAX_HEIGHT`: for a fixed base its mounting height (an arm on a table, a torso on
+    a pedestal; a scene's placement may give its own ``z``), for a planar one the standing
+    height in place of the one the soles give. None: the soles (or the lowest geometry of
+    locked legs) on the floor, else the root on the floor.
+
+    ``front`` is the axis of the root link the robot faces along (:data:`FRONTS`; the URDF
+    convention is ``+x``). The robot's heading (a placement's or a walk's yaw, where a
+    wave or a step back goes) is the direction of its front.
     """
 
     type: str = "planar"
@@ -98,6 +112,7 @@ class BaseSpec:
     soles: tuple[str, ...] = ()
     height: float | None = None
     xy_limit: float = 10.0
+    front: str = "+x"
 
 
 @dataclass(frozen=True)
@@ -204,7 +219,10 @@ def _group(name: str, node: Node) -> SrdfGroup:
 def _hand(side: str, node: Node) -> HandSpec:
     m = node.mapping(allowed=["arm", "grasp_frame", "approach_axis", "fingers"])
     fingers = []
-    for joint, spec in node.child("fingers").items():
+    # a hand without finger joints (a tool flange, a suction cup, a fixed hand) writes
+    # 'fingers: {}' or leaves the field out: it reaches, positions and fixates, and a grasp
+    # with it fails saying it has no fingers
+    for joint, spec in m["fingers"].items() if "fingers" in m else []:
         s = spec.mapping(allowed=["open", "closed"])
         fingers.append(
             FingerSpec(joint=joint, open=spec.child("open").float(),
@@ -212,10 +230,6 @@ def _hand(side: str, node: Node) -> HandSpec:
         )
         if fingers[-1].open == fingers[-1].closed:
             raise s["closed"].fail("open and closed values are the same")
-    if not fingers:
-        raise node.child("fingers").fail(
-            "a hand needs at least one finger joint: taskmatrix does not support a hand "
-            "without fingers yet (grasping opens and closes them)")
     return HandSpec(
         side=side,
         arm=node.child("arm").str(),
@@ -244,18 +258,33 @@ def load_profile(path: str | Path, *, extra_package_dirs: list[str] | None = Non
     base = BaseSpec()
     if "base" in m:
         b = m["base"].mapping(allowed=["type", "locked", "standing", "soles", "height",
-                                       "xy_limit"])
+                                       "xy_limit", "front"])
         btype = b["type"].str() if "type" in b else "planar"
         if btype not in BASE_TYPES:
             raise b["type"].fail(f"unknown base type '{btype}'; known: {', '.join(BASE_TYPES)}")
+        front = "+x"
+        if "front" in b:
+            front = str(b["front"].plain()).strip()
+            if front not in FRONTS:
+                raise b["front"].fail(
+                    f"'{b['front'].plain()}' is not an axis of the root link: write the axis "
+                    f"the robot faces along, one of {', '.join(FRONTS)} (default +x)")
+        height = None
+        if "height" in b:
+            height = b["height"].float()
+            if not 0.0 <= height <= MAX_HEIGHT:
+                raise b["height"].fail(
+                    f"{height} m: the height is the root link's height above the floor in "
+                    f"metres, from 0 to {MAX_HEIGHT:g} (a table top is about 0.75)")
         base = BaseSpec(
             type=btype,
             type_given="type" in b,
             locked=tuple(b["locked"].strs()) if "locked" in b else (),
             standing=b["standing"].str() if "standing" in b else None,
             soles=tuple(b["soles"].strs()) if "soles" in b else (),
-            height=b["height"].float() if "height" in b else None,
+            height=height,
             xy_limit=b["xy_limit"].float(positive=True) if "xy_limit" in b else 10.0,
+            front=front,
         )
         if base.locked and base.standing is None:
             raise m["base"].fail("'locked' joints need a 'standing' posture to be held at")

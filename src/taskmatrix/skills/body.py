@@ -17,7 +17,11 @@ from taskmatrix.world.pose import FloatArray
 
 @dataclass(frozen=True)
 class HandInfo:
-    """A hand by role: the groups of its arm (with torso, when the robot has one) and fingers."""
+    """A hand by role: the groups of its arm (with torso, when the robot has one) and fingers.
+
+    A hand without finger joints (a tool flange, a suction cup, a fixed hand) has an empty
+    ``fingers`` group: it reaches, positions and fixates, and cannot grasp.
+    """
 
     side: str
     arm: str
@@ -25,6 +29,11 @@ class HandInfo:
     fingers: str
     open: FloatArray
     closed: FloatArray
+
+    @property
+    def has_fingers(self) -> bool:
+        """Whether the hand has finger joints to grasp with."""
+        return bool(np.asarray(self.open).size)
 
 
 @dataclass(frozen=True)
@@ -44,6 +53,9 @@ class Body:
             resources; two running tasks may not claim the same one.
         view_axis: the axis the head looks along, in its view frame (``head.view``).
         velocity_limits: per configuration entry, radians or metres per second.
+        root: the configuration entries of where the robot stands, shape (3,): x, y and the
+            heading (the yaw of its front). A planar base's, or a fixed base's placement
+            (entries no task drives); None when unknown.
     """
 
     name: str
@@ -59,6 +71,11 @@ class Body:
     upper: FloatArray | None = None  # (nq,), joint upper limits
     view_axis: FloatArray | None = None  # (3,), unit, in the head's view frame
     velocity_limits: FloatArray | None = None  # (nq,), per second
+    root: np.ndarray | None = None  # (3,): x, y, heading entries of the configuration
+
+    def heading(self, q: FloatArray) -> float:
+        """Radians: the yaw of the robot's front at ``q`` (0 when :attr:`root` is None)."""
+        return 0.0 if self.root is None else float(np.asarray(q)[self.root[2]])
 
     def group_indices(self, group: str) -> np.ndarray:
         """Indices of ``group`` in the configuration (several groups joined by ``+``, as the

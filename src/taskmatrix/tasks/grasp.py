@@ -48,6 +48,11 @@ class Grasp(TaskProgram):
             return f"there is no object '{obj}' in the scene"
         if hand != "auto" and hand not in ctx.body.hands:
             return f"{ctx.body.name} has no {hand} hand"
+        if hand != "auto" and not ctx.body.hands[hand].has_fingers:
+            return (f"the {hand} hand of {ctx.body.name} has no fingers (no finger joints in "
+                    "its profile): it cannot grasp")
+        if hand == "auto" and not any(h.has_fingers for h in ctx.body.hands.values()):
+            return f"{ctx.body.name} has no hand with fingers: it cannot grasp"
         return None
 
     def _side(self, ctx: TaskContext) -> str | None:
@@ -56,7 +61,7 @@ class Grasp(TaskProgram):
         """
         if self.params["hand"] != "auto":
             return str(self.params["hand"])
-        for side in sorted(ctx.body.hands):
+        for side in sorted(s for s, h in ctx.body.hands.items() if h.has_fingers):
             if Graspable(self.params["object"], side, REACH_TOLERANCE).evaluate(ctx.state,
                                                                               ctx.body):
                 return side

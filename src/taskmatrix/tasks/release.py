@@ -98,7 +98,8 @@ class Release(TaskProgram):
         hand = ctx.body.hands[side]
         idx = ctx.body.group_indices(hand.fingers)
         self.retreated = False
-        if np.max(np.abs(ctx.state.q[idx] - hand.open)) < 1e-6:
+        if idx.size == 0 or np.max(np.abs(ctx.state.q[idx] - hand.open)) < 1e-6:
+            # open already, or a hand without fingers (a flange, a fixed hand): nothing opens
             return Done(self._data())
         traj = ctx.skills.grasping.open_trajectory(ctx.state, side)
         trajectories = [traj]

@@ -55,8 +55,8 @@ class Wave(TaskProgram):
 
     def _spot(self, ctx: TaskContext, swing: float) -> Pose:
         state = ctx.state
-        if ctx.body.base is not None:
-            yaw = float(state.q[ctx.body.group_indices(ctx.body.base)[2]])
+        if ctx.body.root is not None:  # the heading of the front, fixed base or planar
+            yaw = ctx.body.heading(state.q)
         else:
             x_axis = state.frames[f"hand.{self.side}"].rotation[:, 0]
             yaw = float(np.arctan2(x_axis[1], x_axis[0]))

@@ -51,6 +51,7 @@ def make_body(robot: Robot) -> Body:
         upper=robot.upper.copy(),
         view_axis=robot.head.view_axis.copy() if robot.head is not None else None,
         velocity_limits=np.asarray(robot.model.velocityLimit).copy(),
+        root=robot.root_indices.copy(),
     )
 
 

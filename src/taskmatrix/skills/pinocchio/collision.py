@@ -38,6 +38,11 @@ afterwards: if any of them is in collision, :attr:`PinocchioChecker.static_conta
 them and every configuration is reported in collision (the conservative answer). Pairs that
 can never meet (from the joint origins and the lengths of the links: every moving body stays
 in a ball) are left out of the fast check, and scene parts out of a body's reach out of both.
+A fixed base's mount (the root link, a pedestal: :attr:`Robot.mount_geometries`) is not checked
+against fixed objects: neither moves during a run, the mount may rest on the table it stands
+on, and where the robot is placed was checked when it was placed
+(:mod:`~taskmatrix.skills.pinocchio.placement`). The mount's coordinates never move, with
+``group`` None too.
 
 The world is a snapshot: objects at their poses in the state (scripted motions are not
 followed), the scene's agents (other robots, e.g. a walking human) are not checked. A
@@ -56,7 +61,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from taskmatrix.errors import SceneError
-from taskmatrix.robot.model import BASE_COORDINATES, BASE_JOINT, Robot
+from taskmatrix.robot.model import BASE_COORDINATES, BASE_JOINT, MOUNT_JOINT, Robot
 from taskmatrix.skills.pinocchio.spheres import (
     DEFAULT_TOLERANCE,
     SphereSet,
@@ -800,8 +805,9 @@ class PinocchioChecker:
         self.model: pin.Model = robot.model
         self.state = state
         self.group = group
-        if group is None:
-            moving = list(range(1, self.model.njoints))
+        if group is None:  # every joint but a fixed base's mount (where the scene put it)
+            moving = [j for j in range(1, self.model.njoints)
+                      if str(self.model.names[j]) != MOUNT_JOINT]
             self.q_indices = np.arange(self.model.nq)
         else:
             g = robot.group(group)
@@ -960,13 +966,19 @@ class PinocchioChecker:
         pair_list: list[tuple[int, int, str]] = []
         for a, b, kind in self._body_pairs:
             pair_list.append((geom_of[a], geom_of[b], kind))
-        # bodies against scene parts, unless the part is out of the body's reach
+        # bodies against scene parts, unless the part is out of the body's reach, or a fixed
+        # base's mount against a fixed object: neither moves in a run, and the mount may
+        # rest on it (the robot's placement was checked when it was placed)
         parts_of_body: list[list[int]] = [[] for _ in self.bodies]
+        mount = robot.mount_geometries
         for k, part in enumerate(self._fast_parts):
             dist = self._point_part(reach_c, part)
+            fixed = self.state.scene.object(self._scene_parts[k][0]).fixed
             for i, body in enumerate(self.bodies):
                 if np.isfinite(reach_r[i]) and dist[i] > reach_r[i] + 1e-6:
                     continue  # the body can never reach this part
+                if fixed and i < self.n_robot and i in mount:
+                    continue
                 parts_of_body[i].append(k)
                 pair_list.append((geom_of[i], scene_index[k],
                                   "scene" if body.held is None else "attached"))

@@ -217,6 +217,7 @@ class _Body:
     radius: float  # metres: every point of it is this close to ``centre`` (or the segment)
     axis: FloatArray | None = None  # shape (3,): a cylinder's or capsule's axis, world
     half_length: float = 0.0  # metres: the segment ``centre +- half_length * axis``
+    fixed: bool = False  # a part of a fixed object (a fixed base's mount may rest on it)
     _centre: tuple[float, ...] = field(init=False, repr=False)
     _axis: tuple[float, ...] | None = field(init=False, repr=False)
 
@@ -322,6 +323,8 @@ class PinocchioGrasping:
         if side in self._hands:
             return self._hands[side]
         hand = self.robot.hand(side)
+        if hand.fingers.size == 0:
+            raise GraspError(no_fingers(self.robot.name, side))
         model, geometry_model = self.model, self.geometry_model
         objects = geometry_model.geometryObjects
         joint_ids = [int(model.getJointId(j)) for j in hand.fingers.joints]
@@ -572,8 +575,10 @@ class PinocchioGrasping:
         out = []
         for part in obj.parts:
             T_world_part = T @ part.T_object_part
-            out.append(_make_body(name, part.name, part.shape,
-                                  self._part_geometry(part.shape), T_world_part))
+            body = _make_body(name, part.name, part.shape, self._part_geometry(part.shape),
+                              T_world_part)
+            body.fixed = obj.fixed
+            out.append(body)
         return out
 
     def _obstacles(self, state: WorldState, target: str, centre: FloatArray, radius: float
@@ -1021,7 +1026,11 @@ class PinocchioGrasping:
         holder = state.holder(object_name)
         if holder is not None:
             raise GraspError(f"object '{object_name}' is held by hand '{holder}' already")
-        sides = [side] if side is not None else list(self.robot.hands)
+        sides = [side] if side is not None else [s for s, h in self.robot.hands.items()
+                                                  if h.fingers.size]
+        if not sides:
+            raise GraspError(f"robot '{self.robot.name}' has no hand with fingers: it cannot "
+                             "grasp (its hands reach poses, position what they hold, fixate)")
         for s in sides:
             self.robot.hand(s)
         if limit < 1:
@@ -1261,6 +1270,7 @@ class PinocchioGrasping:
         objects = self.geometry_model.geometryObjects
         request = coal.DistanceRequest()
         best = CLEARANCE_CAP
+        mount = self.robot.mount_geometries  # it rests on what it is mounted on: not counted
         for i, g in enumerate(objects):
             M = self.data.oMi[g.parentJoint] * g.placement
             origin = np.asarray(M.translation)
@@ -1268,6 +1278,8 @@ class PinocchioGrasping:
             radius = self._query_radius[i]
             tf = None
             for body in obstacles:
+                if body.fixed and i in mount:
+                    continue
                 if body.gap(origin, radius) >= best:
                     continue
                 if tf is None:
@@ -1281,6 +1293,8 @@ class PinocchioGrasping:
         """A robot link that is not a finger and penetrates the object at ``q``, or None."""
         finger: set[int] = set()
         for hand in self.robot.hands:
+            if self.robot.hands[hand].fingers.size == 0:
+                continue
             finger.update(self._hand_model(hand).finger_geometries)
             finger.update(self._hand_model(hand).envelopes)
         pin.forwardKinematics(self.model, self.data, q)
@@ -1305,6 +1319,12 @@ class PinocchioGrasping:
 
 # -------------------------------------------------------------------------------------------
 # small geometry
+
+
+def no_fingers(robot: str, side: str) -> str:
+    """Why hand ``side`` of ``robot`` cannot grasp: it has no finger joints."""
+    return (f"the {side} hand of {robot} has no fingers (no finger joints in its profile): "
+            "it cannot grasp; it can reach a pose, position what it holds and fixate")
 
 
 def _replace(candidate: GraspCandidate, **changes: Any) -> GraspCandidate:
