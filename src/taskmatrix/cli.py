@@ -112,7 +112,7 @@ def _check_one(path: Path) -> tuple[str, str]:
         robot = Robot(load_profile(path))
         for warning in robot.warnings:
             sys.stderr.write(f"taskmatrix check: warning: {warning}\n")
-        return "robot profile", f"{robot.name}: {robot.nq} dof, hands {', '.join(robot.hands)}"
+        return "robot profile", f"{robot.name}: {robot.dof} dof, hands {', '.join(robot.hands)}"
     if keys & {"machine", "sequence", "task"}:
         from taskmatrix.mdm import check_behaviour
 
@@ -284,6 +284,9 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
         raise UsageError(f"--max-time must be positive, got {args.max_time}", field="--max-time")
     scene_file = resolve_scene_path(args.scene)
     world = World.load(args.robot, str(scene_file), seed=args.seed)
+    note = world.standing.note() if world.standing is not None else None
+    if note:
+        sys.stderr.write(f"{note}\n")
     executor = Executor(world.state, world.skills.body, world.skills, dt=args.dt)
     if not args.json:
         progress = Progress(sys.stderr)
@@ -307,6 +310,8 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
         "messages": [m.to_dict() for m in result.messages],
         "world": world_summary(world.state),
     }
+    if world.standing is not None:
+        payload["placement"] = world.standing.to_dict()
     failed = None
     if not result.ok:
         last = [m for m in result.messages if m.kind == "task-failed"]
@@ -379,6 +384,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     if args.name in DEMOS:
         payload, text = run_demo(args.name, robot=args.robot, scene=args.scene)
+        note = payload.get("placement", {}).get("note")
+        if note:
+            sys.stderr.write(f"{note}\n")
         _emit(args, payload, text)
         return EXIT_OK if payload.get("ok", True) else EXIT_FAILED
     path = find_example("programs", args.name)

@@ -52,22 +52,28 @@ def reachability(robot_name: str, scene_name: str) -> tuple[dict[str, Any], str]
                     entry[side]["clearance_m"] = round(float(best.clearance), 4)
                     break
         objects[name] = entry
-    placement = state.scene.placement_for(skills.body.name)
+    # where the robot stands: the scene's spot, or the nearest free one (the note says so)
+    placement = world.standing.spot
     x, y = float(placement.translation[0]), float(placement.translation[1])
+    stands_at = {"x": x, "y": y, "yaw": float(np.arctan2(placement.rotation[1, 0],
+                                                         placement.rotation[0, 0]))}
+    if world.standing.height is not None:
+        stands_at["height"] = world.standing.height
     payload: dict[str, Any] = {
         "ok": not report.in_collision,
         "robot": skills.body.name,
         "scene": state.scene.name,
-        "dof": len(skills.body.coordinates),
-        "stands_at": {"x": x, "y": y, "yaw": float(np.arctan2(placement.rotation[1, 0],
-                                                              placement.rotation[0, 0]))},
+        "dof": skills.kinematics.robot.dof,
+        "stands_at": stands_at,
+        "placement": world.standing.to_dict(),
         "rest_collision_free": not report.in_collision,
         "contacts": [f"{c.first}~{c.second}" for c in report.contacts],
         "objects": objects,
         "wall_s": round(time.perf_counter() - t0, 3),
     }
+    mounted = f" z={world.standing.height:.2f}" if world.standing.height is not None else ""
     lines = [f"{payload['robot']} ({payload['dof']} dof) in {payload['scene']}, standing at "
-             f"x={x:.2f} y={y:.2f}: "
+             f"x={x:.2f} y={y:.2f}{mounted}: "
              + ("collision-free" if payload["rest_collision_free"] else
                 f"IN COLLISION {payload['contacts']}")]
     for name, entry in objects.items():

@@ -27,22 +27,29 @@ def scene_path(name_or_path: str) -> Path:
 
 @dataclass
 class World:
-    """A robot in a scene: the world state and the robot's skill set."""
+    """A robot in a scene: the world state, the robot's skill set, and where it stands.
+
+    ``standing`` (from :meth:`load`) is a
+    :class:`~taskmatrix.skills.pinocchio.placement.Standing`: the scene's spot for the
+    robot and the one it took (the nearest collision-free one, when the scene's was in
+    collision), or None for a world put together by hand.
+    """
 
     state: WorldState
     skills: Any  # a SkillSet
+    standing: Any = None
 
     @staticmethod
     def load(robot: str, scene: str, *, seed: int = 0) -> World:
         """Load a bundled robot (or a profile path) into a scene file (or example name)."""
         from taskmatrix.robot.model import load_robot
         from taskmatrix.skills.pinocchio import make_skills
-        from taskmatrix.skills.pinocchio.world import initial_state
+        from taskmatrix.skills.pinocchio.world import place
         from taskmatrix.world.scene import load_scene
 
         r = load_robot(robot)
-        state = initial_state(r, load_scene(scene_path(scene)))
-        return World(state, make_skills(r, seed=seed))
+        state, standing = place(r, load_scene(scene_path(scene)))
+        return World(state, make_skills(r, seed=seed), standing)
 
 
 def run(program: TaskProgram, world: World, *, dt: float = 0.01, max_time: float = 120.0,

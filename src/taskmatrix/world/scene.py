@@ -39,6 +39,8 @@ Color = tuple[float, float, float, float]
 """Red, green, blue, alpha, each in [0, 1]."""
 
 DEFAULT_COLOR: Color = (0.7, 0.7, 0.7, 1.0)
+MAX_MOUNT_HEIGHT = 3.0
+"""Metres: the highest mounting height (``z``) a placement may give."""
 DEFAULT_MASS = 1.0
 """Mass in kg of an object whose file gives none."""
 
@@ -276,7 +278,12 @@ class Scene:
         objects: fixtures and objects by name, in file order (fixtures first).
         agents: agents by name, in file order.
         placements: where each robot stands, ``T_world_base`` on the floor, by robot name;
-            ``default`` is always present.
+            ``default`` is always present. The yaw is the heading of the robot's front.
+            Where none is for a robot, or where it is in collision, the robot layer finds
+            the nearest free spot (``skills.pinocchio.placement``).
+        heights: the mounting heights (``z``, metres above the floor) the placements give,
+            by the same names: where a robot with a fixed base is mounted (on a table,
+            a pedestal). A robot with a planar base stands on the floor.
         bounds: floor extents, the mobile base's limits.
         floor_height: z of the floor, metres.
         description: free text.
@@ -287,6 +294,7 @@ class Scene:
     bounds: Bounds
     placements: dict[str, Pose] = field(default_factory=lambda: {"default": Pose.identity()})
     agents: dict[str, Agent] = field(default_factory=dict)
+    heights: dict[str, float] = field(default_factory=dict)
     floor_height: float = 0.0
     source: Path | None = None
     description: str = ""
@@ -306,6 +314,13 @@ class Scene:
     def placement_for(self, robot_name: str) -> Pose:
         """Return where ``robot_name`` stands (``T_world_base``), else the ``default`` spot."""
         return self.placements.get(robot_name, self.placements["default"])
+
+    def height_for(self, robot_name: str) -> float | None:
+        """Return the mounting height (metres above the floor) the placement of
+        ``robot_name`` gives (else the ``default`` one's), or None when it gives none.
+        """
+        name = robot_name if robot_name in self.placements else "default"
+        return self.heights.get(name)
 
     @property
     def fixtures(self) -> tuple[SceneObject, ...]:
@@ -343,7 +358,7 @@ def load_scene(path: str | Path) -> Scene:
         name: living_room                      # required
         bounds: {min: [x, y], max: [x, y]}     # default: the objects' floor extents
         floor_height: 0.0
-        placements: {default: {x, y, yaw}, talos: {x, y, yaw}, ...}   # yaw optional
+        placements: {default: {x, y, yaw}, talos: {x, y, yaw}, ...}   # yaw, z optional
         fixtures: [OBJECT, ...]                # fixed: true by default
         objects: [OBJECT, ...]                 # fixed: false by default
         agents: [{name, model, pose, motion, joints: {joint: value}, frames}, ...]
@@ -391,10 +406,12 @@ def load_scene(path: str | Path) -> Scene:
         _claim_name(node.child("name"), "agent", name_lines)
         agents[agent.name] = agent
 
-    placements = _parse_placements(top.get("placements"), floor)
     bounds = _parse_bounds(top["bounds"]) if "bounds" in top else _bounds_of(objects)
+    placements, heights = _parse_placements(top.get("placements"), floor,
+                                            bounds if "bounds" in top else None)
     return Scene(name=name, objects=objects, bounds=bounds, placements=placements,
-                 agents=agents, floor_height=floor, source=source, description=description)
+                 agents=agents, floor_height=floor, source=source, description=description,
+                 heights=heights)
 
 
 def _claim_name(node: Node, kind: str, seen: dict[str, tuple[str, int | None]]) -> None:
@@ -651,18 +668,37 @@ def _parse_agent(node: Node) -> Agent:
                  frames=frames)
 
 
-def _parse_placements(node: Node | None, floor: float) -> dict[str, Pose]:
+def _parse_placements(node: Node | None, floor: float, bounds: Bounds | None
+                      ) -> tuple[dict[str, Pose], dict[str, float]]:
+    """The placements (x, y, the yaw of the robot's front) and the mounting heights given.
+
+    With ``bounds`` (the file's), a spot must lie on the floor inside them.
+    """
     placements = {"default": Pose.planar(0.0, 0.0, 0.0, floor)}
+    heights: dict[str, float] = {}
     if node is None:
-        return placements
+        return placements, heights
     for robot, entry in node.items():
-        entry.mapping(allowed=("x", "y", "yaw"))
+        entry.mapping(allowed=("x", "y", "yaw", "z"))
         x = entry.child("x").float()
         y = entry.child("y").float()
         yaw_node = entry.get("yaw")
         yaw = _check_radians(yaw_node, yaw_node.float()) if yaw_node is not None else 0.0
+        z_node = entry.get("z")
+        if z_node is not None:
+            z = z_node.float()
+            if not 0.0 <= z <= MAX_MOUNT_HEIGHT:
+                raise z_node.fail(f"{z} m: z is the mounting height of a fixed base, metres "
+                                  f"above the floor, from 0 to {MAX_MOUNT_HEIGHT:g} (a table "
+                                  "top is about 0.75)")
+            heights[robot] = z
+        if bounds is not None and not bounds.contains((x, y)):
+            raise entry.fail(
+                f"({x:g}, {y:g}) is off the floor: the bounds are x {bounds.min[0]:g} to "
+                f"{bounds.max[0]:g}, y {bounds.min[1]:g} to {bounds.max[1]:g}; put the robot "
+                "inside them")
         placements[robot] = Pose.planar(x, y, yaw, floor)
-    return placements
+    return placements, heights
 
 
 def _parse_bounds(node: Node) -> Bounds:

@@ -4,17 +4,22 @@ from __future__ import annotations
 
 from taskmatrix.robot.model import Robot
 from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
+from taskmatrix.skills.pinocchio.placement import Standing, stand
 from taskmatrix.world.scene import Scene
 from taskmatrix.world.state import WorldState
 
 
-def initial_state(robot: Robot, scene: Scene) -> WorldState:
-    """The world at time 0: the robot at rest at its spot in the scene, objects as placed.
+def place(robot: Robot, scene: Scene) -> tuple[WorldState, Standing]:
+    """The world at time 0, and where the robot stands in it and why.
 
-    The robot stands at ``scene.placement_for(robot.name)`` (the scene's ``default`` spot
-    when it has none for this robot); frames are computed for the rest configuration.
+    The robot is at rest at :func:`~taskmatrix.skills.pinocchio.placement.stand`'s spot:
+    ``scene.placement_for(robot.name)`` (the scene's ``default`` spot when it has none for
+    this robot), or the nearest collision-free spot to it with the same heading when that
+    one is in collision (:meth:`Standing.note` says so). Frames are computed for the rest
+    configuration; objects are as placed.
     """
-    q = robot.with_base(robot.q_rest, scene.placement_for(robot.name))
+    standing = stand(robot, scene)
+    q = robot.with_base(robot.q_rest, standing.spot, standing.height)
     state = WorldState(
         scene=scene,
         q=q,
@@ -22,4 +27,9 @@ def initial_state(robot: Robot, scene: Scene) -> WorldState:
         object_poses={name: obj.pose for name, obj in scene.objects.items()},
     )
     PinocchioKinematics(robot).update(state)
-    return state
+    return state, standing
+
+
+def initial_state(robot: Robot, scene: Scene) -> WorldState:
+    """The world at time 0: the robot at rest where :func:`place` puts it."""
+    return place(robot, scene)[0]
