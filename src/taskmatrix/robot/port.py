@@ -680,8 +680,8 @@ class _Drafter:
         out["base"] = self.base(legs, wheels)
         out["head"] = self.head(head, torso, torso_joints)
         if out["head"] is None:
-            self.say("front", f"+x of {mdl.urdf.root}", "the URDF convention (REP 103); no "
-                     "camera tells otherwise", "which way the robot faces")
+            self.say("base.front", "+x", f"+x of {mdl.urdf.root}, the URDF convention (REP "
+                     "103); no camera tells otherwise", "which way the robot faces")
         out["hands"] = self.hands(arms, torso_joints)
         for limb in others:
             self.say("unused", mdl.names[limb.leaf],
@@ -842,10 +842,11 @@ class _Drafter:
         self.say("head.view_frame", name, why)
         self.say("head.view_axis", _vec(axis), axis_why, check)
         ahead = float(front @ world) > 0.5
-        self.say("front", f"+x of {mdl.urdf.root}", "the URDF convention (REP 103); the view "
-                 "axis " + ("points that way" if ahead else "does not: the camera looks "
-                            f"along {_vec(np.round(world, 2))} of the root"),
-                 "" if ahead else "which way the robot faces (placements' yaw)")
+        self.say("base.front", "+x", f"+x of {mdl.urdf.root}, the URDF convention (REP 103); "
+                 "the view axis " + ("points that way" if ahead else "does not: the camera "
+                                     f"looks along {_vec(np.round(world, 2))} of the root"),
+                 "" if ahead else "which way the robot faces: write the root's axis it faces "
+                 "along (-x, +y, -y) in base.front")
         return {"group": group, "view_frame": name, "view_axis": axis}
 
     def hands(self, arms: list[_Limb], torso_joints: list[int]) -> dict[str, Any]:
@@ -882,8 +883,9 @@ class _Drafter:
         hand = arm.hand
         wrist = np.asarray(mdl.origin0[arm.leaf])
         if hand is None:
-            self.say(f"{f}.fingers", "{}", "no finger joints on this arm",
-                     "taskmatrix does not support a hand without fingers yet")
+            self.say(f"{f}.fingers", "{}", "no finger joints on this arm: a hand without "
+                     "fingers (a flange, a fixed hand) reaches, positions and fixates, and "
+                     "cannot grasp", "that it has none")
             link = mdl.child_link(arm.leaf)
             mdl.update(mdl.q0)
             pts = mdl.centres(mdl.geoms_of[arm.leaf])
@@ -1015,7 +1017,7 @@ def _profile_text(name: str, urdf_text: str, srdf_text: str | None, package_dirs
         lines.append(f"  standing: {_s(base['standing'])}")
     if "soles" in base:
         lines.append(f"  soles: {_strs(base['soles'])}")
-    comments("front")
+    lines.append('  front: "+x"                       # the root\'s axis the robot faces along')
     if content["torso"]:
         comments("torso")
         lines.append(f"torso: {_s(content['torso'])}")

@@ -24,6 +24,11 @@ rest: [half_sitting, arms_rest, hands_open]
 
 Paths are relative to the profile file, or ``package://`` URIs resolved against the package
 directories (example-robot-data's is always among them).
+
+``base.front`` (default ``+x``) is the root's axis the robot faces along, ``base.height`` a
+fixed base's mounting height (see :class:`BaseSpec`); a hand may have no ``fingers`` (a tool
+flange, a fixed hand: it reaches and positions, and cannot grasp). docs/porting.md has the
+whole format.
 """
 
 from __future__ import annotations
