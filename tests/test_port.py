@@ -108,7 +108,7 @@ def test_port_finds_what_talos_has_by_hand(capsys, tmp_path: Path):
     out = tmp_path / "talos.yaml"
     assert port(capsys, ROBOTS / urdf, out, "--srdf", str(srdf))[0] == 0
     draft, bundled = read(out), read(BUNDLED_DIR / "talos" / "profile.yaml")
-    assert draft["base"] == bundled["base"]
+    assert draft["base"] == {**bundled["base"], "front": "+x"}
     assert draft["head"] == bundled["head"]
     assert draft["torso"] == bundled["torso"]
     assert draft["rest"] == bundled["rest"]
@@ -159,7 +159,7 @@ def test_port_of_panda_with_its_srdf(capsys, tmp_path: Path):
     assert result["check"] == {"ok": True, "error": None, "warnings": [],
                                "rest_collisions": []}
     draft = read(out)
-    assert draft["base"] == {"type": "fixed"}
+    assert draft["base"] == {"type": "fixed", "front": "+x"}
     assert "head" not in draft and "torso" not in draft
     hand = draft["hands"]["right"]
     assert hand["arm"] == "arm"  # the SRDF's group
@@ -194,7 +194,7 @@ def test_port_of_baxter_warns_once_about_the_prefixed_srdf(capsys, tmp_path: Pat
     code, result, _ = port(capsys, BAXTER_URDF, out, "--srdf", str(BAXTER_SRDF))
     assert code == 0 and result["check"]["ok"], result["check"]["error"]
     draft = read(out)
-    assert draft["base"] == {"type": "fixed"}
+    assert draft["base"] == {"type": "fixed", "front": "+x"}
     assert draft["head"]["group"] == "head" and draft["groups"]["head"] == ["head_pan"]
     assert draft["head"]["view_frame"] == "head_camera_link"
     assert draft["groups"]["left_arm"] == ["left_s0", "left_s1", "left_e0", "left_e1",
@@ -230,17 +230,17 @@ def test_pr2_draft_fails_check_on_its_continuous_joints_in_one_line(capsys, tmp_
                      r"'locked_joints'", lines[0])
 
 
-def test_a_fingerless_hand_fails_check_saying_so(capsys, tmp_path: Path):
+def test_a_fingerless_hand_is_drafted_and_passes_check(capsys, tmp_path: Path):
     urdf = ROBOTS / "alex_description/urdf/alex_nub_hands.urdf"
     srdf = ROBOTS / "alex_description/srdf/alex_nub_hands.srdf"
     out = tmp_path / "alex.yaml"
     code, result, _ = port(capsys, urdf, out, "--srdf", str(srdf), "--samples", "300")
-    assert code == 0 and not result["check"]["ok"]
+    assert code == 0 and result["check"]["ok"], result["check"]
+    assert read(out)["hands"]["left"]["fingers"] == {}
+    guess = next(g for g in result["guesses"] if g["field"] == "hands.left.fingers")
+    assert "cannot grasp" in guess["why"]
     code, err = check(capsys, out)
-    assert code == 2
-    assert len(err.strip().splitlines()) == 1
-    assert "hands.left.fingers: a hand needs at least one finger joint: taskmatrix does not " \
-        "support a hand without fingers yet" in err
+    assert code == 0, err
 
 
 def test_port_prints_one_line_per_guess_to_stderr(capsys, tmp_path: Path):
@@ -319,11 +319,11 @@ def test_a_fixed_virtual_joint_is_a_fixed_base(capsys, tmp_path: Path):
                                'type="fixed" parent_frame="world" child_link="panda_link0"/>')
     out = tmp_path / "panda.yaml"
     assert port(capsys, PANDA_URDF, out, "--srdf", str(srdf))[0] == 0
-    assert read(out)["base"] == {"type": "fixed"}
-    text = out.read_text().replace("base:\n  type: fixed\n", "")
+    assert read(out)["base"] == {"type": "fixed", "front": "+x"}
+    text = re.sub(r"base:\n  type: fixed\n  front: .*\n", "", out.read_text())
     out.write_text(text)
     robot = Robot(load_profile(out))
-    assert robot.profile.base.type == "fixed" and robot.nq == 9
+    assert robot.profile.base.type == "fixed" and robot.dof == 9
 
 
 def test_an_srdf_group_the_profile_uses_must_name_urdf_joints(capsys, tmp_path: Path):

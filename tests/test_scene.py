@@ -132,8 +132,8 @@ def test_kitchen_contents(kitchen: Scene) -> None:
 def test_placements_fall_back_to_default(tmp_path: Path, living_room: Scene) -> None:
     default = living_room.placement_for("default")
     assert living_room.placement_for("atlas") is default
-    talos = living_room.placement_for("talos")
-    assert talos.translation == pytest.approx([0.0, 0.0, 0.0])
+    assert living_room.placement_for("talos") is default
+    assert default.translation == pytest.approx([0.0, 0.0, 0.0])
     tiago = living_room.placement_for("tiago")
     assert tiago.translation[0] == pytest.approx(-0.07)
     path = write(tmp_path, """
@@ -150,13 +150,17 @@ def test_placements_fall_back_to_default(tmp_path: Path, living_room: Scene) -> 
 
 @pytest.mark.parametrize("path", [LIVING_ROOM, KITCHEN], ids=["living_room", "kitchen"])
 def test_placements_are_in_open_floor_facing_the_work(path: Path) -> None:
+    # the robots stand at the default spot; only TIAGo has its own, in the living room (why:
+    # the scene's comment). Where a spot is in collision the robot finds a free one
+    # (tests/test_bases.py); these are in open floor for every bundled robot.
     scene = load_scene(path)
-    assert set(scene.placements) == {"default", *ROBOTS}
+    assert set(scene.placements) == ({"default", "tiago"} if scene.name == "living_room"
+                                     else {"default"})
     target = scene.object("ball" if scene.name == "living_room" else "cup_1")
     for robot in ("default", *ROBOTS):
         spot = scene.placement_for(robot)
         centre = spot.translation[:2]
-        clearance = 0.45 if robot == "tiago" else 0.35
+        clearance = 0.35
         assert scene.bounds.contains(centre, margin=clearance)
         for obj in scene.objects.values():
             for part in obj.parts:
@@ -681,8 +685,29 @@ def test_placement_needs_x_and_y(tmp_path: Path) -> None:
     for entry, missing in (("{y: 0.0, yaw: 0.0}", "x"), ("{x: 0.0}", "y")):
         path = write(tmp_path, f"name: test\nplacements:\n  talos: {entry}\n")
         expect_error(path, "placements.talos", 3, f"missing required field '{missing}'")
-    path = write(tmp_path, "name: test\nplacements:\n  talos: {x: 0, y: 0, z: 1}\n")
-    expect_error(path, "placements.talos.z", 3, "unknown field 'z'")
+    path = write(tmp_path, "name: test\nplacements:\n  talos: {x: 0, y: 0, height: 1}\n")
+    expect_error(path, "placements.talos.height", 3, "unknown field 'height'")
+
+
+def test_a_placement_gives_a_mounting_height_and_stays_on_the_floor(tmp_path: Path) -> None:
+    path = write(tmp_path, """
+        name: test
+        bounds: {min: [-1, -1], max: [2, 1]}
+        placements:
+          default: {x: 0, y: 0}
+          panda: {x: 1.0, y: 0.5, yaw: 3.14, z: 0.75}
+    """)
+    scene = load_scene(path)
+    assert scene.height_for("panda") == pytest.approx(0.75)
+    assert scene.height_for("talos") is None  # the default gives none
+    assert scene.placement_for("panda").translation == pytest.approx([1.0, 0.5, 0.0])
+    for z, why in (("-0.2", "-0.2 m"), ("12", "12.0 m")):
+        path = write(tmp_path, f"name: test\nplacements:\n  panda: {{x: 0, y: 0, z: {z}}}\n")
+        expect_error(path, "placements.panda.z", 3, why, "mounting height", "from 0 to 3")
+    path = write(tmp_path, "name: test\nbounds: {min: [-1, -1], max: [1, 1]}\n"
+                           "placements:\n  talos: {x: 4, y: 0}\n")
+    expect_error(path, "placements.talos", 4, "(4, 0) is off the floor", "x -1 to 1",
+                 "put the robot inside")
 
 
 def test_bad_bounds(tmp_path: Path) -> None:
