@@ -7,12 +7,9 @@ name: kitchen
 description: Kitchen counter with upper and lower cupboards, cups, a plate and a bottle.
 bounds: {min: [-2.0, -1.75], max: [2.0, 1.75]}
 
+# Every robot stands at the default spot (or the nearest free one, were it in collision).
 placements:
   default: {x: 0.98, y: 0.0, yaw: 0.0}     # worktop edge 0.40 m ahead
-  talos: {x: 0.98, y: 0.0, yaw: 0.0}       # 0.40 m
-  romeo: {x: 1.01, y: 0.0, yaw: 0.0}       # 0.37 m
-  g1: {x: 1.025, y: 0.0, yaw: 0.0}         # 0.355 m
-  tiago: {x: 0.91, y: 0.0, yaw: 0.0}       # 0.47 m
 
 fixtures:
   - name: wall_north

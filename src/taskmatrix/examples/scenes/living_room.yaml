@@ -1,5 +1,5 @@
 # A living room, 6 m x 5 m (x from -3 to 3, y from -2.5 to 2.5), walls 2.5 m high.
-# The robot stands near the room's centre facing +x, with the table's near edge 0.35-0.47 m
+# The robot stands near the room's centre facing +x, with the table's near edge 0.40 m
 # in front of it and a tennis ball on the table close to that edge. A bookshelf stands
 # against the north wall (+y), a sofa against the south wall, a broom leans on the east wall,
 # a vacuum cleaner stands on the floor and four bits of debris lie in open floor.
@@ -9,12 +9,15 @@ description: Living room with a table, bookshelf, sofa, broom, vacuum cleaner an
 bounds: {min: [-3.0, -2.5], max: [3.0, 2.5]}
 floor_height: 0.0
 
+# A robot stands at the default spot (it would step back to the nearest free spot if that
+# put it into the table; it puts none of the bundled robots there), TIAGo at its own.
 placements:
   default: {x: 0.0, y: 0.0, yaw: 0.0}      # table edge 0.40 m ahead
-  talos: {x: 0.0, y: 0.0, yaw: 0.0}        # 1.75 m, long arms: 0.40 m
-  romeo: {x: 0.03, y: 0.0, yaw: 0.0}       # 1.4 m: 0.37 m
-  g1: {x: 0.045, y: 0.0, yaw: 0.0}         # 1.3 m, short arms: 0.355 m
-  tiago: {x: -0.07, y: 0.0, yaw: 0.0}      # base radius 0.27 m: 0.47 m
+  # TIAGo at the default spot is collision-free and passes pick_up, put_down, greet and
+  # tidy_up; but the vacuum demo then fails at seed 0 (the sweep's walk with the vacuum
+  # held finds no path for base+right_arm_torso within its 4 s RRTConnect budget) and passes
+  # at seed 1: the planning of that walk is fragile, not the spot. Kept until it is not.
+  tiago: {x: -0.07, y: 0.0, yaw: 0.0}
 
 fixtures:
   - name: wall_north
