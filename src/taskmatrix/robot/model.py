@@ -262,8 +262,10 @@ class Robot:
         for j in range(2, model.njoints):
             if model.parents[j] == 1:
                 model.jointPlacements[j] = turn * model.jointPlacements[j]
-        for frame in model.frames:
-            if frame.parentJoint == 1:
+        root = str(model.names[1])
+        for frame in model.frames:  # not the root joint's own frame: its +x is the heading
+            if frame.parentJoint == 1 and not (frame.type == pin.FrameType.JOINT
+                                               and frame.name == root):
                 frame.placement = turn * frame.placement
         model.inertias[1] = model.inertias[1].se3Action(turn)
 

@@ -12,7 +12,9 @@ the same heading:
   :data:`REACH`; on each ring the points are :data:`STEP` apart along it, tried in order of
   their angle from straight behind the robot (left before right at equal angles): stepping
   back from what the robot faces comes first, since the spot faces its work;
-- a point must lie inside the scene's ``bounds``;
+- a point must lie inside the scene's ``bounds`` (when the spot itself does: a scene without
+  ``bounds`` has its objects' extents as bounds, and a robot standing beside them is not
+  kept within them);
 - the first free point is the spot. The search is deterministic: no randomness, one order.
 
 A fixed base's mount (the root link, a pedestal, carried by no driven joint) may rest on
@@ -232,10 +234,11 @@ def stand(robot: Robot, scene: Scene, q: np.ndarray | None = None) -> Standing:
     if not hits:
         return Standing(name, asked, named, asked, height)
     hit = max(hits, key=lambda h: h[1])
+    bounded = scene.bounds.contains((x0, y0))
     for k in range(1, int(round(REACH / STEP)) + 1):
         for dx, dy in _ring(k * STEP, yaw):
             x, y = x0 + dx, y0 + dy
-            if not scene.bounds.contains((x, y)):
+            if bounded and not scene.bounds.contains((x, y)):
                 continue
             if not _collisions(body, world, x, y, yaw, first=True):
                 spot = Pose.planar(x, y, yaw, float(asked.translation[2]))
