@@ -63,15 +63,16 @@ def panda_profile(tmp_path: Path, *, base: str = "{type: fixed, height: 0.75}",
     return path
 
 
-def turned_panda_urdf(tmp_path: Path) -> Path:
-    """Panda's URDF under a new root link turned half a turn: that root faces -x."""
+def turned_panda_urdf(tmp_path: Path, yaw: float = math.pi, z: float = 0.0) -> Path:
+    """Panda's URDF under a new root link, turned by ``yaw`` (half a turn: that root faces
+    -x) and ``z`` metres above it."""
     text = (PANDA / "urdf/panda.urdf").read_text()
     head, sep, rest = text.partition('    <link name="panda_link0">')
     assert sep
     turned = ('    <link name="turned_root"/>\n'
               '    <joint name="turned_root_joint" type="fixed">\n'
               '        <parent link="turned_root"/>\n        <child link="panda_link0"/>\n'
-              '        <origin xyz="0 0 0" rpy="0 0 3.141592653589793"/>\n    </joint>\n')
+              f'        <origin xyz="0 0 {z}" rpy="0 0 {yaw}"/>\n    </joint>\n')
     path = tmp_path / "panda_turned.urdf"
     path.write_text(head + turned + sep + rest)
     return path
@@ -167,6 +168,20 @@ def test_a_mounted_base_rests_on_its_bench_and_the_checks_leave_it_be(tmp_path: 
     else:
         raise AssertionError("no configuration with the hand in the bench")
     assert "bench" in {c.second for c in checker.report(q).contacts if c.kind == "scene"}
+
+
+def test_check_warns_of_a_robot_reaching_under_the_floor(tmp_path: Path):
+    # the arm hangs 0.3 m below its root, as a pedestal would: placed by its root on the
+    # floor, it is under it
+    urdf = turned_panda_urdf(tmp_path, yaw=0.0, z=-0.3)
+    low = Robot(load_profile(panda_profile(tmp_path, base="{type: fixed}", urdf=str(urdf),
+                                           name="hanging")))
+    warning = next(w for w in low.warnings if "under the floor" in w)
+    assert "reaches 0.30 m under the floor (panda_link0) with its root 0.00 m above it" in warning
+    assert "give base.height" in warning and "(0.30 puts the lowest point on it)" in warning
+    mounted = Robot(load_profile(panda_profile(tmp_path, base="{type: fixed, height: 0.3}",
+                                               urdf=str(urdf), name="hanging")))
+    assert not [w for w in mounted.warnings if "under the floor" in w]
 
 
 def test_a_panda_on_a_bench_picks_up_a_cube(tmp_path: Path):

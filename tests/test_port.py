@@ -194,7 +194,8 @@ def test_port_of_baxter_warns_once_about_the_prefixed_srdf(capsys, tmp_path: Pat
     code, result, _ = port(capsys, BAXTER_URDF, out, "--srdf", str(BAXTER_SRDF))
     assert code == 0 and result["check"]["ok"], result["check"]["error"]
     draft = read(out)
-    assert draft["base"] == {"type": "fixed", "front": "+x"}
+    # placed by its root: the pedestal, 0.92 m below it, on the floor
+    assert draft["base"] == {"type": "fixed", "front": "+x", "height": pytest.approx(0.924)}
     assert draft["head"]["group"] == "head" and draft["groups"]["head"] == ["head_pan"]
     assert draft["head"]["view_frame"] == "head_camera_link"
     assert draft["groups"]["left_arm"] == ["left_s0", "left_s1", "left_e0", "left_e1",

@@ -201,6 +201,7 @@ class Robot:
         self._setup_collision_pairs()
         self._warn_missing()
         self._warn_no_disabled_pairs()
+        self._warn_below_floor()
 
     # ---------------------------------------------------------------------------------------
     # construction
@@ -420,6 +421,33 @@ class Robot:
         self.warnings.append(
             f"{self.srdf.path}: {'; '.join(parts)}, which the URDF lacks: left out. "
             f"To fix: {self._missing_fix(list(dict.fromkeys(every)))}")
+
+    BELOW_FLOOR = 0.05
+    """Metres: geometry this far under the floor at rest gets a warning (a pedestal)."""
+
+    def _warn_below_floor(self) -> None:
+        """A warning when the robot at rest, its root at its height, reaches under the floor
+        (a pedestal robot placed by its root, with no mounting height given).
+        """
+        q = self.with_base(self.q_rest, Pose.identity())
+        data, gdata = self.model.createData(), pin.GeometryData(self.collision_model)
+        pin.updateGeometryPlacements(self.model, data, self.collision_model, gdata, q)
+        objects = self.collision_model.geometryObjects
+        if not len(objects):
+            return
+        lowest, i = min((_lowest_z(g.geometry, gdata.oMg[i]), i) for i, g in enumerate(objects))
+        if lowest >= -self.BELOW_FLOOR:
+            return
+        link = self.geometry_links[i]
+        up = self.standing_height
+        if self.profile.base.type == "fixed":
+            how = (f"give base.height, the root's height above the floor ({up - lowest:.2f} "
+                   "puts the lowest point on it), or a placement's z")
+        else:
+            how = "name the soles (base.soles) or give base.height"
+        self.warnings.append(
+            f"{self.profile.path}: base: at rest the robot reaches {-lowest:.2f} m under the "
+            f"floor ({link}) with its root {up:.2f} m above it: {how}")
 
     def _warn_no_disabled_pairs(self) -> None:
         """A warning, with the command that computes them, when no pair is disabled."""

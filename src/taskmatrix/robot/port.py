@@ -73,6 +73,8 @@ from taskmatrix.robot.urdf import Urdf, read_urdf
 
 HAND_EXTENT = 0.25
 """Metres: a finger's subtree reaches less than this far from its first joint."""
+PEDESTAL = 0.05
+"""Metres: a fixed base whose geometry reaches farther below its root gets a height."""
 
 LEG_DROP = 0.3
 """Metres: a leg ends at least this far below the root at the neutral posture."""
@@ -715,6 +717,22 @@ class _Drafter:
             self.say("base.type", "fixed", f"no legs, no wheels, root link "
                      f"'{mdl.urdf.root}': the robot stands where it is put",
                      "planar if it moves about")
+        if base["type"] == "fixed":  # placed by its root: a pedestal below it stands on the floor
+            from taskmatrix.robot.model import _lowest_z
+
+            mdl.update(mdl.q0)
+            objects = mdl.geom.geometryObjects
+            if len(objects):
+                low, i = min((_lowest_z(g.geometry, mdl.gdata.oMg[i]), i)
+                             for i, g in enumerate(objects))
+                root_z = float(mdl.origin0[0][2])
+                if low < root_z - PEDESTAL:
+                    base["height"] = round(root_z - low, 3)
+                    self.say("base.height", f"{base['height']:g}",
+                             f"the geometry reaches {base['height']:.2f} m below the root, "
+                             f"at link '{mdl.frame_name(int(objects[i].parentFrame))}' (a "
+                             "pedestal?): the robot stands with that point on the floor",
+                             "the mounting height (a scene's placement may give its own z)")
         for w in wheels:
             self.locked[mdl.names[w.leaf]] = 0.0
         if wheels:
@@ -1017,6 +1035,8 @@ def _profile_text(name: str, urdf_text: str, srdf_text: str | None, package_dirs
         lines.append(f"  standing: {_s(base['standing'])}")
     if "soles" in base:
         lines.append(f"  soles: {_strs(base['soles'])}")
+    if "height" in base:
+        lines.append(f"  height: {base['height']:g}")
     lines.append('  front: "+x"                       # the root\'s axis the robot faces along')
     if content["torso"]:
         comments("torso")
