@@ -52,6 +52,7 @@ def make_body(robot: Robot) -> Body:
         view_axis=robot.head.view_axis.copy() if robot.head is not None else None,
         velocity_limits=np.asarray(robot.model.velocityLimit).copy(),
         continuous=robot.continuous.copy(),
+        root=robot.root_indices.copy(),
     )
 
 
