@@ -73,6 +73,8 @@ from taskmatrix.robot.urdf import Urdf, read_urdf
 
 HAND_EXTENT = 0.25
 """Metres: a finger's subtree reaches less than this far from its first joint."""
+PEDESTAL = 0.05
+"""Metres: a fixed base whose geometry reaches farther below its root gets a height."""
 
 LEG_DROP = 0.3
 """Metres: a leg ends at least this far below the root at the neutral posture."""
@@ -680,8 +682,8 @@ class _Drafter:
         out["base"] = self.base(legs, wheels)
         out["head"] = self.head(head, torso, torso_joints)
         if out["head"] is None:
-            self.say("front", f"+x of {mdl.urdf.root}", "the URDF convention (REP 103); no "
-                     "camera tells otherwise", "which way the robot faces")
+            self.say("base.front", "+x", f"+x of {mdl.urdf.root}, the URDF convention (REP "
+                     "103); no camera tells otherwise", "which way the robot faces")
         out["hands"] = self.hands(arms, torso_joints)
         for limb in others:
             self.say("unused", mdl.names[limb.leaf],
@@ -715,6 +717,22 @@ class _Drafter:
             self.say("base.type", "fixed", f"no legs, no wheels, root link "
                      f"'{mdl.urdf.root}': the robot stands where it is put",
                      "planar if it moves about")
+        if base["type"] == "fixed":  # placed by its root: a pedestal below it stands on the floor
+            from taskmatrix.robot.model import _lowest_z
+
+            mdl.update(mdl.q0)
+            objects = mdl.geom.geometryObjects
+            if len(objects):
+                low, i = min((_lowest_z(g.geometry, mdl.gdata.oMg[i]), i)
+                             for i, g in enumerate(objects))
+                root_z = float(mdl.origin0[0][2])
+                if low < root_z - PEDESTAL:
+                    base["height"] = round(root_z - low, 3)
+                    self.say("base.height", f"{base['height']:g}",
+                             f"the geometry reaches {base['height']:.2f} m below the root, "
+                             f"at link '{mdl.frame_name(int(objects[i].parentFrame))}' (a "
+                             "pedestal?): the robot stands with that point on the floor",
+                             "the mounting height (a scene's placement may give its own z)")
         for w in wheels:
             self.locked[mdl.names[w.leaf]] = 0.0
         if wheels:
@@ -842,10 +860,11 @@ class _Drafter:
         self.say("head.view_frame", name, why)
         self.say("head.view_axis", _vec(axis), axis_why, check)
         ahead = float(front @ world) > 0.5
-        self.say("front", f"+x of {mdl.urdf.root}", "the URDF convention (REP 103); the view "
-                 "axis " + ("points that way" if ahead else "does not: the camera looks "
-                            f"along {_vec(np.round(world, 2))} of the root"),
-                 "" if ahead else "which way the robot faces (placements' yaw)")
+        self.say("base.front", "+x", f"+x of {mdl.urdf.root}, the URDF convention (REP 103); "
+                 "the view axis " + ("points that way" if ahead else "does not: the camera "
+                                     f"looks along {_vec(np.round(world, 2))} of the root"),
+                 "" if ahead else "which way the robot faces: write the root's axis it faces "
+                 "along (-x, +y, -y) in base.front")
         return {"group": group, "view_frame": name, "view_axis": axis}
 
     def hands(self, arms: list[_Limb], torso_joints: list[int]) -> dict[str, Any]:
@@ -882,8 +901,9 @@ class _Drafter:
         hand = arm.hand
         wrist = np.asarray(mdl.origin0[arm.leaf])
         if hand is None:
-            self.say(f"{f}.fingers", "{}", "no finger joints on this arm",
-                     "taskmatrix does not support a hand without fingers yet")
+            self.say(f"{f}.fingers", "{}", "no finger joints on this arm: a hand without "
+                     "fingers (a flange, a fixed hand) reaches, positions and fixates, and "
+                     "cannot grasp", "that it has none")
             link = mdl.child_link(arm.leaf)
             mdl.update(mdl.q0)
             pts = mdl.centres(mdl.geoms_of[arm.leaf])
@@ -1015,7 +1035,9 @@ def _profile_text(name: str, urdf_text: str, srdf_text: str | None, package_dirs
         lines.append(f"  standing: {_s(base['standing'])}")
     if "soles" in base:
         lines.append(f"  soles: {_strs(base['soles'])}")
-    comments("front")
+    if "height" in base:
+        lines.append(f"  height: {base['height']:g}")
+    lines.append('  front: "+x"                       # the root\'s axis the robot faces along')
     if content["torso"]:
         comments("torso")
         lines.append(f"torso: {_s(content['torso'])}")

@@ -123,7 +123,8 @@ def read_urdf(path: str | Path) -> Urdf:
                 what = f"type '{jtype}'" if jtype else "no type"
                 raise RobotDescriptionError(
                     f"{what}, which is not a URDF joint type ({', '.join(JOINT_TYPES)}); "
-                    "taskmatrix drives revolute and prismatic joints: write one of those, or "
+                    "taskmatrix drives revolute, continuous and prismatic joints: write one of "
+                    "those, or "
                     "fixed", file=p, line=line, field=f"joint[{name}].type")
             drafts[:] = [_JointDraft(name=name, type=jtype, line=line)]
         elif depth == 2 and stack[1] == "joint" and drafts:
