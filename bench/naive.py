@@ -66,12 +66,52 @@ class IndependentCheck:
                                           np.asarray(q, dtype=float), True))
 
     def path_hits(self, q_base, group, waypoints, step=0.01) -> int:
-        """Configurations in collision along a path, sampled at max-norm ``step``."""
-        hits = 0
+        """Configurations in collision along a path, sampled at max-norm ``step``.
+
+        Only ``group``'s joints move along the path, so a pair whose two geometries hang on
+        the same side of every one of them (two finger links while the arm moves; a foot and
+        the floor) keeps its relative pose: it is checked once, at the path's first
+        configuration, and if it collides there every configuration counts as a hit. The
+        pairs that can change are checked at every sample, exactly, as :meth:`hit` does.
+        """
+        varying, constant = self._pairs_of(group)
         q = np.array(q_base, dtype=float)
+        q[group.q_indices] = waypoints[0]
+        fixed_hit = bool(pin.computeCollisions(self.robot.model, constant[2], constant[0],
+                                               constant[1], q, True))
+        hits = 0
         for a, b in zip(waypoints[:-1], waypoints[1:], strict=True):
             n = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
             for s in np.linspace(0.0, 1.0, n + 1):
                 q[group.q_indices] = a + s * (b - a)
-                hits += self.hit(q)
+                hits += fixed_hit or bool(pin.computeCollisions(
+                    self.robot.model, varying[2], varying[0], varying[1], q, True))
         return hits
+
+    def _pairs_of(self, group):
+        """The pairs ``group``'s joints can move relative to each other, and the others,
+        each as (geometry model, geometry data, model data); made once per group."""
+        key = tuple(int(i) for i in group.q_indices)
+        cache = self.__dict__.setdefault("_split", {})
+        if key not in cache:
+            model = self.robot.model
+            moving = set(key)
+            ancestors = [frozenset()] * model.njoints  # the moving joints above each joint
+            for j in range(1, model.njoints):
+                idx, nq = model.idx_qs[j], model.nqs[j]
+                own = frozenset([j]) if moving & set(range(idx, idx + nq)) else frozenset()
+                ancestors[j] = ancestors[model.parents[j]] | own
+            split = {True: [], False: []}
+            objects = self.gm.geometryObjects
+            for p in self.gm.collisionPairs:
+                ja, jb = objects[p.first].parentJoint, objects[p.second].parentJoint
+                split[bool(ancestors[ja] ^ ancestors[jb])].append(p)
+            built = []
+            for changes in (True, False):
+                gm = self.gm.copy()
+                gm.removeAllCollisionPairs()
+                for p in split[changes]:
+                    gm.addCollisionPair(pin.CollisionPair(p.first, p.second))
+                built.append((gm, pin.GeometryData(gm), model.createData()))
+            cache[key] = tuple(built)
+        return cache[key]
