@@ -85,7 +85,7 @@ def table_of(name: str, result: dict[str, Any]) -> str:
 
 def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int | None = None,
         ray: str | None = None, counts: tuple[int, int] | None = None,
-        results_dir: Path | None = None, report: Path | bool | None = True,
+        seed: int | None = None, results_dir: Path | None = None, report: Path | bool | None = True,
         plots_dir: Path | None = None, echo: Callable[[str], Any] | None = None,
         note: str | None = None, options: dict[str, dict[str, Any]] | None = None
         ) -> dict[str, Any]:
@@ -96,13 +96,20 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
     to its ``quick/`` subdirectory. The report (``report=True``) is
     :func:`bench.common.report_path` for the default directory, else ``REPORT.md`` in the
     directory the results went to; or the path given. ``counts`` (feasible, infeasible) sets
-    the trials per robot and task of ``trials``; ``options`` maps a benchmark to more
+    the trials per robot and task of ``trials``, ``seed`` their first seed (a name that takes
+    no seed given one is an InputError); ``options`` maps a benchmark to more
     keyword arguments of its ``run`` (sizes; they are recorded in the provenance); ``note``
     goes into every result's provenance (e.g. that the machine was shared). ``echo`` (e.g.
     ``sys.stdout.write``) hears each table as it is ready. Returns the results by name.
     """
     chosen = list(names or DEFAULT)
     modules = {name: load_module(name) for name in chosen}  # every name checked first
+    if seed is not None:
+        seedless = [n for n, m in modules.items()
+                    if "seed" not in inspect.signature(m.run).parameters]
+        if seedless:
+            raise InputError(f"--seed is the first seed of bench trials; {', '.join(seedless)} "
+                             "takes none", field="--seed")
     for name in options or {}:
         if name not in modules:
             raise InputError(f"options for '{name}', which is not run; run: {', '.join(chosen)}")
@@ -121,6 +128,8 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
             kwargs["ray"] = ray
         if "counts" in accepted and counts is not None:
             kwargs["counts"] = counts
+        if seed is not None:
+            kwargs["seed"] = seed
         extra = dict((options or {}).get(name, {}))
         unknown = sorted(set(extra) - set(accepted))
         if unknown:
@@ -276,10 +285,12 @@ def _provenance_table(results: dict[str, dict[str, Any]], directory: Path, base:
 def _trials_section(result: dict[str, Any], plots: dict[str, str]) -> list[str]:
     cfg = result.get("config", {})
     overall = result.get("overall", {})
+    first_seed = cfg.get("first_seed", 0)  # a result from before --seed: its seeds began at 0
     lines = ["## Randomized trials (`bench trials`)", "",
              f"Written {_when(result)}. {cfg.get('trials')} trials, "
              f"{cfg.get('feasible_per_cell')} feasible and {cfg.get('infeasible_per_cell')} "
-             f"infeasible per robot and task, on {cfg.get('workers')} "
+             f"infeasible per robot and task, seeds from {first_seed}, "
+             f"on {cfg.get('workers')} "
              f"{cfg.get('backend')} worker(s), {cfg.get('wall_s')} s. Targets: feasible "
              "success >= 98 %, infeasible trials failing cleanly with the right reason "
              "100 %. Success is over the trials whose set-up (the reach before `grasp`, "

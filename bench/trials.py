@@ -14,12 +14,19 @@ deliberating skills), ``exec_p50_s``/``exec_p95_s`` (the robot's time), and
 ``infeasible_clean_failure_rate`` (target 100 %) with the time to fail
 (``fail_p50_ms``/``fail_p95_ms``/``fail_max_ms``). ``outcomes`` holds every trial.
 
-Run: ``taskmatrix bench trials [--quick] [--workers N] [--ray ADDRESS]``
+The trial set: per robot and task, the feasible trials have seeds ``N, N+1, ...`` and the
+infeasible ones ``N, N+1, ...`` too (a trial's key says which it is); a quick run has one of
+each, the feasible one of seed ``N``, the infeasible one of seed ``N`` plus the robot's index.
+``N``, the first seed, is 0 unless ``--seed N`` says otherwise; ``config.first_seed`` records
+it, and the report states it.
+
+Run: ``taskmatrix bench trials [--quick] [--seed N] [--workers N] [--ray ADDRESS]``
 (writes bench/results/trials.json; quick: bench/results/quick/trials.json).
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 import subprocess
 import sys
@@ -28,13 +35,16 @@ from pathlib import Path
 from typing import Any
 
 from bench.common import write_result
+from taskmatrix.errors import InputError
 from taskmatrix.trials import ROBOTS, TASKS, TrialKey, keys, run_trials, summarize
 
 FULL = (50, 12)
 """Feasible and infeasible trials per robot and task, in a full run."""
 QUICK = (1, 1)
-"""The same in a quick run: the infeasible trial's seed is the robot's index, so that the
-kinds of infeasible trials differ from robot to robot."""
+"""The same in a quick run: the infeasible trial's seed is the first seed plus the robot's
+index, so that the kinds of infeasible trials differ from robot to robot."""
+FIRST_SEED = 0
+"""The first seed of the trial set when none is given (``--seed``)."""
 TARGET_SUCCESS = 0.98
 TARGET_CLEAN = 1.0
 
@@ -69,18 +79,33 @@ def _progress(started: float, total: int) -> Any:
     return said
 
 
+def trial_set(quick: bool = False, *, robots: tuple[str, ...] = ROBOTS,
+              tasks: tuple[str, ...] = TASKS, counts: tuple[int, int] | None = None,
+              seed: int = FIRST_SEED) -> list[TrialKey]:
+    """The keys of the trials a run draws (see the module's docstring): ``counts`` feasible
+    and infeasible trials per robot and task (QUICK or FULL by default), seeds from ``seed``.
+    """
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise InputError(f"the first seed is a whole number, 0 or more; got {seed!r}",
+                         field="--seed")
+    if quick and counts is None:
+        return [k for i, robot in enumerate(robots) for task in tasks
+                for k in (TrialKey(robot, task, seed, True),
+                          TrialKey(robot, task, seed + i, False))]
+    feasible, infeasible = counts or FULL
+    return keys(robots, tasks, feasible, infeasible, first_seed=seed)
+
+
 def run(quick: bool = False, *, workers: int | None = None, ray: str | None = None,
         robots: tuple[str, ...] = ROBOTS, tasks: tuple[str, ...] = TASKS,
-        counts: tuple[int, int] | None = None, progress: bool = True) -> dict[str, Any]:
+        counts: tuple[int, int] | None = None, seed: int = FIRST_SEED,
+        progress: bool = True) -> dict[str, Any]:
     """Run the suite (``counts`` feasible and infeasible trials per robot and task: QUICK
-    or FULL by default); return the figures and every outcome.
+    or FULL by default; seeds from ``seed`` on, see the module's docstring); return the
+    figures and every outcome.
     """
     feasible, infeasible = counts or (QUICK if quick else FULL)
-    if quick and counts is None:
-        suite = [k for i, robot in enumerate(robots) for task in tasks
-                 for k in (TrialKey(robot, task, 0, True), TrialKey(robot, task, i, False))]
-    else:
-        suite = keys(robots, tasks, feasible, infeasible)
+    suite = trial_set(quick, robots=robots, tasks=tasks, counts=counts, seed=seed)
     n_workers = workers or default_workers()
     code = code_version()
     t0 = time.perf_counter()
@@ -94,7 +119,8 @@ def run(quick: bool = False, *, workers: int | None = None, ray: str | None = No
         "targets": {"feasible_success_rate": TARGET_SUCCESS,
                     "infeasible_clean_failure_rate": TARGET_CLEAN},
         "config": {"quick": quick, "feasible_per_cell": feasible,
-                   "infeasible_per_cell": infeasible, "robots": list(robots),
+                   "infeasible_per_cell": infeasible, "first_seed": seed,
+                   "robots": list(robots),
                    "tasks": list(tasks), "workers": n_workers, "backend": "ray" if ray
                    else "local", "trials": len(suite), "wall_s": round(wall, 1),
                    "code": code},
@@ -131,9 +157,15 @@ def format_table(result: dict[str, Any]) -> str:
 
 
 def main() -> None:
-    """Run the suite (``--quick``: small), write its result file, print the table."""
-    quick = "--quick" in sys.argv
-    result = run(quick=quick)
+    """Run the suite (``--quick``: small; ``--seed N``: the first seed), write its result
+    file, print the table.
+    """
+    parser = argparse.ArgumentParser(prog="python -m bench.trials")
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--seed", type=int, default=FIRST_SEED)
+    args = parser.parse_args()
+    quick = args.quick
+    result = run(quick=quick, seed=args.seed)
     print(f"written to {write_result('trials', result, quick=quick)}")
     print(format_table(result))
 

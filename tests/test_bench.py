@@ -137,3 +137,50 @@ def test_a_robot_that_does_not_load_fails_the_ik_bench(results, tmp_path):
     with pytest.raises(RobotDescriptionError, match="g1.srdf"):
         runner.run(["ik"], options={"ik": {"count": 2, "robots": ("talos", str(profile))}})
     assert not results.exists() or not list(results.rglob("*.json"))
+
+
+# -- the trials' first seed -------------------------------------------------------------------
+def test_the_trial_set_starts_at_the_seed_given_and_the_default_is_unchanged():
+    from bench import trials
+
+    robots, tasks = ("talos", "g1"), ("reach",)
+    quick = trials.trial_set(True, robots=robots, tasks=tasks)
+    assert [(k.robot, k.seed, k.feasible) for k in quick] == [
+        ("talos", 0, True), ("talos", 0, False), ("g1", 0, True), ("g1", 1, False)]
+    moved = trials.trial_set(True, robots=robots, tasks=tasks, seed=40)
+    assert [k.seed for k in moved] == [40, 40, 40, 41]
+    full = trials.trial_set(robots=("talos",), tasks=tasks, counts=(3, 2), seed=7)
+    assert [(k.seed, k.feasible) for k in full] == [(7, True), (8, True), (9, True),
+                                                   (7, False), (8, False)]
+    assert [k.seed for k in trials.trial_set(robots=("talos",), tasks=tasks,
+                                              counts=(2, 1))] == [0, 1, 0]
+    from taskmatrix.errors import InputError
+
+    with pytest.raises(InputError, match="--seed"):
+        trials.trial_set(seed=-1)
+
+
+def test_a_trials_run_with_a_seed_records_it_and_the_report_states_it(results):
+    """Two trials of TALOS's reach from seed 7: the keys, the config, the provenance and the
+    report all say 7."""
+    runner.run(["trials"], seed=7, options={"trials": {
+        "robots": ("talos",), "tasks": ("reach",), "counts": (1, 1), "workers": 1,
+        "progress": False}})
+    written = json.loads((results / "trials.json").read_text())
+    assert written["config"]["first_seed"] == 7
+    assert written["provenance"]["options"]["seed"] == 7
+    assert sorted(o["label"] for o in written["outcomes"]) == [
+        "talos/reach/7/feasible", "talos/reach/7/infeasible"]
+    assert "seeds from 7," in (results / "REPORT.md").read_text()
+
+
+def test_a_seed_for_a_benchmark_that_takes_none_or_below_0_is_bad_input(results, capsys):
+    from taskmatrix.cli import main
+    from taskmatrix.errors import InputError
+
+    with pytest.raises(InputError, match="--seed.* ik takes none"):
+        runner.run(["ik"], seed=3, options=TINY)
+    assert not results.exists()
+    assert main(["bench", "trials", "--seed=-2"]) == 2
+    err = capsys.readouterr().err
+    assert "--seed" in err and "-2" in err and len(err.strip().splitlines()) == 1

@@ -218,8 +218,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
             raise UsageError(f"--trials must be two counts, not negative, not both 0, got "
                              f"{args.trials!r}", field="--trials")
         counts = (feasible, infeasible)
+    if args.seed is not None and args.seed < 0:
+        raise UsageError(f"--seed must be 0 or more, got {args.seed}", field="--seed")
     out = runner.run(args.names, quick=args.quick, workers=args.workers, ray=args.ray,
-                     counts=counts, note=args.note,
+                     counts=counts, seed=args.seed, note=args.note,
                      echo=None if args.json else sys.stdout.write)
     if args.json:
         payload = out[args.names[0]] if len(args.names) == 1 else out
@@ -486,6 +488,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "'taskmatrix[ray]')")
     p.add_argument("--trials", metavar="F,I",
                    help="feasible and infeasible trials per robot and task (default 50,12)")
+    p.add_argument("--seed", type=int, metavar="N",
+                   help="the first seed of the trials (default 0): each robot and task's "
+                        "trials have seeds N, N+1, ...; the report states it")
     p.add_argument("--note", metavar="TEXT",
                    help="a remark recorded in each result's provenance (e.g. that the "
                         "machine was shared)")
