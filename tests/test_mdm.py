@@ -279,6 +279,200 @@ def test_machine_parameters_are_checked_when_it_is_made():
         Machine(spec, n=1, m=2)
 
 
+# -- rule 9: lists, selectors and foreach (taskmatrix.mdm.foreach) ------------------------------
+def test_foreach_runs_one_element_after_the_other_and_completes_with_the_last(executor):
+    m = states_of(MachineBuilder("loop").param("ns", "list", items="integer", default=[2, 1])
+                  .state("each", "count", foreach="$ns", as_="n", ticks="$n")
+                  .state("after", "count", ticks=1).start("each")
+                  .on("each", "task-complete", execute="after"))
+    executor.start(m)
+    run_ticks(executor, 4)
+    assert endings(executor) == [("task-complete", "loop/each[0]", 0.02),
+                                 ("task-complete", "loop/each[1]", 0.03),
+                                 ("task-complete", "loop/each", 0.03),
+                                 ("task-complete", "loop/after", 0.04),
+                                 ("task-complete", "loop", 0.04)]
+    each = m.current["each"]
+    assert each.current.params["ticks"] == 1 and each.task_name == "machine"
+
+
+def test_foreach_over_an_empty_list_completes_at_its_start(executor):
+    m = Machine(MachineBuilder("none").param("ns", "list", items="integer", default=[1])
+                .state("each", "count", foreach="$ns", as_="n", ticks="$n")
+                .start("each").build(), ns=[])
+    executor.start(m)
+    assert endings(executor) == [("task-complete", "none/each", 0.0),
+                                 ("task-complete", "none", 0.0)]
+
+
+def test_an_element_that_fails_fails_the_foreach_and_the_rest_do_not_run(executor):
+    m = states_of(MachineBuilder("stop").param("ns", "list", default=[1, 2, 1])
+                  .state("each", "count", foreach="$ns", as_="n", ticks=5, fail_at="$n",
+                         fail_kind="collision").start("each"))
+    executor.start(m)
+    run_ticks(executor, 6)
+    assert endings(executor) == [("task-failed", "stop/each[0]", 0.01),
+                                 ("task-failed", "stop/each", 0.01),
+                                 ("task-failed", "stop", 0.01)]
+    failed = executor.heard[-1]
+    assert failed.reason == ("state 'each' failed: element 0 (1) failed: it failed at step 1")
+    assert failed.causes == ("stop/each: element 0 (1) failed: it failed at step 1",
+                             "stop/each[0]: it failed at step 1")
+    assert failed.failure_kind is FailureKind.COLLISION
+
+
+def test_a_foreach_force_quit_from_outside_force_quits_its_element(executor):
+    m = states_of(MachineBuilder("long").param("ns", "list", default=[None, None])
+                  .state("each", "count", foreach="$ns", as_="n", ticks="$n").start("each"))
+    executor.start(m)
+    executor.tick()
+    m.force_quit(executor, "enough")
+    executor._deliver()
+    assert [(k, s) for k, s, _ in endings(executor)] == [
+        ("force-quit", "long/each[0]"), ("force-quit", "long/each"), ("force-quit", "long")]
+
+
+def test_a_foreach_over_records_binds_their_fields(executor):
+    m = states_of(MachineBuilder("pairs")
+                  .param("moves", "list", items={"steps": "integer", "at": "integer"},
+                         default=[{"steps": 3, "at": 2}, {"steps": 1, "at": -1}])
+                  .state("each", "count", foreach="$moves", as_="move", ticks="$move.steps",
+                         fail_at="$move.at").start("each"))
+    executor.start(m)
+    run_ticks(executor, 3)
+    assert endings(executor)[:2] == [("task-failed", "pairs/each[0]", 0.02),
+                                     ("task-failed", "pairs/each", 0.02)]
+    assert "element 0 (steps=3, at=2) failed" in executor.heard[-1].reason
+
+
+def test_a_selector_is_every_object_of_the_scene_with_that_tag_still_there(executor):
+    spec = (MachineBuilder("sweep").param("pieces", "list", items="string",
+                                           default={"tagged": "debris"})
+            .state("each", "count", foreach="$pieces", as_="piece", ticks=1)
+            .start("each").build())
+    executor.state.removed.add("debris_2")
+    m = Machine(spec)
+    assert m.params["pieces"] == {"tagged": "debris"}, "resolved when the machine starts"
+    executor.start(m)
+    assert m.params["pieces"] == ["debris_1", "debris_3", "debris_4"], "in the scene's order"
+    run_ticks(executor, 3)
+    assert [s for k, s, _ in endings(executor)] == [
+        "sweep/each[0]", "sweep/each[1]", "sweep/each[2]", "sweep/each", "sweep"]
+    assert [m.current["each"].items] == [["debris_1", "debris_3", "debris_4"]]
+
+
+def test_an_element_whose_object_went_before_its_turn_is_skipped(executor):
+    """Sweeping one piece may take in the next: its turn is skipped, not failed."""
+    spec = (MachineBuilder("sweep").param("pieces", "list", items="string",
+                                           default={"tagged": "debris"})
+            .state("each", "count", foreach="$pieces", as_="piece", ticks=1)
+            .start("each").build())
+    m = Machine(spec)
+    executor.start(m)
+    executor.state.removed |= {"debris_2", "debris_4"}  # taken in while debris_1 is swept
+    run_ticks(executor, 3)
+    assert [s for k, s, _ in endings(executor)] == [
+        "sweep/each[0]", "sweep/each[1]", "sweep/each", "sweep"]
+    assert m.current["each"].current.name == "sweep/each[1]"
+    done = next(h for h in executor.heard if h.source == "sweep/each")
+    assert done.data["skipped"] == ["debris_2", "debris_4"]
+
+
+def test_user_messages_of_the_elements_come_up_as_the_foreach_states(executor):
+    m = states_of(MachineBuilder("outer").param("ns", "list", items="integer", default=[1, 1])
+                  .state("each", machine=inner(), foreach="$ns", as_="k", n="$k")
+                  .state("note", "count", ticks=1).start("each")
+                  .on("each", "half_way", execute="note")
+                  .on("each", "task-failed", execute="note"))
+    executor.start(m)
+    run_ticks(executor, 1)
+    assert [(k, s) for k, s, _ in endings(executor)][:2] == [
+        ("task-complete", "outer/each[0]/x"), ("half_way", "outer/each[0]")]
+    assert ("half_way", "outer/each") in [(k, s) for k, s, _ in endings(executor)]
+
+
+def test_a_selector_of_a_tag_that_no_object_has_fails_the_machine_as_bad_input(executor):
+    spec = (MachineBuilder("sweep").param("pieces", "list", items="string",
+                                           default={"tagged": "debris"})
+            .state("each", "count", foreach="$pieces", as_="piece", ticks=1)
+            .start("each").build())
+    m = Machine(spec, pieces={"tagged": "crumbs"})
+    executor.start(m)
+    assert endings(executor) == [("task-failed", "sweep", 0.0)]
+    failed = executor.heard[-1]
+    assert failed.failure_kind is FailureKind.BAD_INPUT
+    assert failed.reason == ("parameter 'pieces': no object of scene 'living_room' is tagged "
+                             "'crumbs'; its tags: debris")
+
+
+def test_list_parameters_are_checked_element_by_element():
+    spec = (MachineBuilder("typed").param("pieces", "list", items="string", default=["a"])
+            .param("moves", "list", items={"object": "string", "place": "string"},
+                   default=[])
+            .state("each", "count", foreach="$pieces", as_="piece", ticks=1)
+            .start("each").build())
+    with pytest.raises(ProgramError, match=r"'pieces' is a list of string, got \['a', 2\]"):
+        Machine(spec, pieces=["a", 2])
+    with pytest.raises(ProgramError, match=r"'moves' is a list of \{object: string, place: "
+                                           r"string\}, got \[\{'object': 'ball'\}\]"):
+        Machine(spec, moves=[{"object": "ball"}])
+    with pytest.raises(ProgramError, match="'moves' is a list of"):
+        Machine(spec, moves={"tagged": "toy"})  # a selector stands for names only
+    assert Machine(spec, pieces={"tagged": "toy"}).params["pieces"] == {"tagged": "toy"}
+
+
+LOOP = """\
+machine: sweep
+params:
+  pieces: {type: list, items: string, default: {tagged: debris}}
+  moves: {type: list, items: {object: string, place: string}, default: []}
+states:
+  look: {foreach: $pieces, as: piece, task: fixate, args: {target: $piece}}
+  move: {foreach: $moves, as: move, task: position,
+         args: {object: $move.object, target: $move.place}}
+start: [look, move]
+"""
+
+
+def test_a_good_loop_file_loads(tmp_path):
+    spec = load_behaviour(write(tmp_path, LOOP))
+    assert spec.states["look"].foreach == "$pieces" and spec.states["move"].loop == "move"
+    assert spec.params["moves"].items == {"object": "string", "place": "string"}
+    assert "for each piece in $pieces" in to_dot(spec)
+
+
+@pytest.mark.parametrize("old, new, line, field, message", [
+    ("foreach: $pieces,", "foreach: $piece,", 6, "states.look.foreach",
+     "'foreach' names a list parameter of machine 'sweep' as '$name'; got '$piece'; its "
+     "lists: pieces, moves"),
+    (" as: piece,", "", 6, "states.look.as", "a 'foreach' needs 'as'"),
+    ("as: piece,", "as: pieces,", 6, "states.look.as", "'pieces' is already a parameter"),
+    ("object: $move.object", "object: $pieces", 8, "states.move.args.object",
+     "'$pieces' is a list of string"),
+    ("$move.place}", "$move.shelf}", 8, "states.move.args.target",
+     "'$move.shelf': 'move' has no field 'shelf'; its fields: object, place"),
+    ("target: $piece}", "target: $piece.colour}", 6, "states.look.args.target",
+     "'$piece.colour': 'piece' is a string, not a record of fields"),
+    ("items: string,", "items: lists,", 3, "params.pieces.items", "an item's type is one of"),
+    ("{type: list, items: string", "{type: string, items: string", 3, "params.pieces.items",
+     "'items' is for a list"),
+    ("default: {tagged: debris}", "default: {tags: debris}", 3, "params.pieces",
+     "the default {'tags': 'debris'} is not of type list of string (nor a selector"),
+    ("default: []", "default: [{object: ball}]", 4, "params.moves",
+     "is not of type list of {object: string, place: string}"),
+    ("as: piece, task", "as: piece, hand: left, task", 6, "states.look.hand",
+     "unknown field 'hand'"),
+])
+def test_bad_loops_name_the_file_line_and_field(tmp_path, old, new, line, field, message):
+    assert old in LOOP
+    path = write(tmp_path, LOOP.replace(old, new))
+    with pytest.raises(ProgramError) as err:
+        load_behaviour(path)
+    assert err.value.file == str(path)
+    assert (err.value.line, err.value.field) == (line, field)
+    assert message in err.value.message
+
+
 # -- checks before anything runs ----------------------------------------------------------------
 GOOD = """\
 machine: put_down

@@ -15,8 +15,10 @@ put_down = (MachineBuilder("put_down", "look at it while it is put down, then le
             .build())
 ```
 
-A state that runs another machine passes it as ``machine=`` (a spec or a builder). An error
-names the Python file and line where the state or transition was written.
+A state that runs another machine passes it as ``machine=`` (a spec or a builder); a state
+run once per element of a list parameter passes ``foreach="$list"`` and ``as_="name"`` (the
+file's ``as``). An error names the Python file and line where the state or transition was
+written.
 """
 
 from __future__ import annotations
@@ -51,21 +53,27 @@ class MachineBuilder:
         self._where = _caller(name)
 
     def param(self, name: str, type: str = "any", *, default: Any = None,
-              required: bool = False, help: str = "") -> MachineBuilder:
-        """Declare a parameter (types: string, number, integer, boolean, list, mapping)."""
-        self._params[name] = ParamSpec(name, type, default, required, help)
+              required: bool = False, help: str = "",
+              items: str | dict[str, str] | None = None) -> MachineBuilder:
+        """Declare a parameter (types: string, number, integer, boolean, list, mapping; a
+        list's ``items``: a type, or a record ``{field: type}``).
+        """
+        self._params[name] = ParamSpec(name, type, default, required, help, items=items)
         return self
 
     def state(self, name: str, task: str | None = None, *,
               machine: MachineSpec | MachineBuilder | None = None,
+              foreach: str | None = None, as_: str | None = None,
               **args: Any) -> MachineBuilder:
-        """Add a state running primitive ``task`` (or ``machine``) with ``args``."""
+        """Add a state running primitive ``task`` (or ``machine``) with ``args``; with
+        ``foreach`` and ``as_``, once per element of a list parameter.
+        """
         where = _caller(f"states.{name}")
         nested = machine.build() if isinstance(machine, MachineBuilder) else machine
         if name in self._states:
             raise where.fail(f"machine '{self.name}' already has a state '{name}'")
         self._states[name] = StateSpec(name, task=task, machine=nested, args=dict(args),
-                                       where=where)
+                                       where=where, foreach=foreach, loop=as_)
         return self
 
     def start(self, *states: str) -> MachineBuilder:

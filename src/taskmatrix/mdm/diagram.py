@@ -3,7 +3,8 @@
 In both: a black dot points at the start states; a solid arrow is ``execute`` labelled with
 the message, a dashed arrow ``terminate`` (``message / terminate``), and ``send`` is written
 on a transition's label (``task-complete / send done``). A state that runs a machine is a
-box around that machine's own diagram. :func:`render` writes SVG or PNG when Graphviz's
+box around that machine's own diagram; a ``foreach`` state says what it loops over
+(``for each piece in $pieces``). :func:`render` writes SVG or PNG when Graphviz's
 ``dot`` program is installed, and says so when it is not.
 """
 
@@ -14,7 +15,11 @@ import subprocess
 from pathlib import Path
 
 from taskmatrix.errors import InputError
-from taskmatrix.mdm.spec import MachineSpec, Transition
+from taskmatrix.mdm.spec import MachineSpec, StateSpec, Transition
+
+
+def _loop(state: StateSpec) -> str:
+    return f"for each {state.loop} in {state.foreach}" if state.foreach else ""
 
 
 def _label(t: Transition, action: str = "") -> str:
@@ -44,13 +49,15 @@ def _dot_body(spec: MachineSpec, prefix: str, indent: str) -> list[str]:
         node = f"{prefix}_{name}"
         if state.machine is not None:
             out.append(f"{indent}subgraph cluster_{node} {{")
-            out.append(f"{indent}  label={_quote(name + ' (machine ' + state.machine.name + ')')};"
+            what = ", ".join(filter(None, ["machine " + state.machine.name, _loop(state)]))
+            out.append(f"{indent}  label={_quote(name + ' (' + what + ')')};"
                        ' style="rounded"; color="#7a8ca8";')
             out.append(f'{indent}  {node} [label={_quote(name)}, shape=folder];')
             out += _dot_body(state.machine, node, indent + "  ")
             out.append(f"{indent}}}")
         else:
-            out.append(f"{indent}{node} [label={_quote(name + chr(10) + str(state.task))}];")
+            text = "\n".join(filter(None, [name, str(state.task), _loop(state)]))
+            out.append(f"{indent}{node} [label={_quote(text)}];")
     for s in spec.start:
         out.append(f"{indent}{prefix}__start -> {prefix}_{s};")
     for i, t in enumerate(spec.transitions):
@@ -81,11 +88,13 @@ def _mermaid_body(spec: MachineSpec, prefix: str, indent: str) -> list[str]:
     for name, state in spec.states.items():
         node = f"{prefix}_{name}"
         if state.machine is not None:
-            out.append(f'{indent}state "{name} (machine {state.machine.name})" as {node} {{')
+            what = ", ".join(filter(None, ["machine " + state.machine.name, _loop(state)]))
+            out.append(f'{indent}state "{name} ({what})" as {node} {{')
             out += _mermaid_body(state.machine, node, indent + "  ")
             out.append(f"{indent}}}")
         else:
-            out.append(f'{indent}state "{name}: {state.task}" as {node}')
+            loop = f" ({_loop(state)})" if state.foreach else ""
+            out.append(f'{indent}state "{name}: {state.task}{loop}" as {node}')
     for s in spec.start:
         out.append(f"{indent}[*] --> {prefix}_{s}")
     for t in spec.transitions:

@@ -112,15 +112,16 @@ def _machine(root: Node, path: Path, stack: tuple[Path, ...]) -> MachineSpec:
     params: dict[str, ParamSpec] = {}
     if "params" in m:
         for pname, pnode in m["params"].items():
-            pm = pnode.mapping(allowed=["type", "default", "required", "help"])
+            pm = pnode.mapping(allowed=["type", "items", "default", "required", "help"])
             params[pname] = ParamSpec(
                 pname, type=pm["type"].str() if "type" in pm else "any",
                 default=pm["default"].plain() if "default" in pm else None,
                 required=pm["required"].bool() if "required" in pm else False,
-                help=pm["help"].str() if "help" in pm else "")
+                help=pm["help"].str() if "help" in pm else "",
+                items=_items(pm["items"]) if "items" in pm else None, where=_where(pnode))
     states: dict[str, StateSpec] = {}
     for sname, snode in root.child("states").items():
-        sm = snode.mapping(allowed=["task", "machine", "args"])
+        sm = snode.mapping(allowed=["task", "machine", "args", "foreach", "as"])
         args_node = sm.get("args")
         args = args_node.plain() if args_node is not None else {}
         if not isinstance(args, dict):
@@ -137,7 +138,9 @@ def _machine(root: Node, path: Path, stack: tuple[Path, ...]) -> MachineSpec:
                 raise sm["machine"].fail(exc.message) from exc
         states[sname] = StateSpec(sname, task=sm["task"].str() if "task" in sm else None,
                                   machine=nested, args=args, where=_where(snode),
-                                  arg_where=arg_where)
+                                  arg_where=arg_where,
+                                  foreach=sm["foreach"].str() if "foreach" in sm else None,
+                                  loop=sm["as"].str() if "as" in sm else None)
     start = _names(m["start"]) if "start" in m else ()
     transitions = []
     for tnode in (m["transitions"].list() if "transitions" in m else []):
@@ -151,6 +154,13 @@ def _machine(root: Node, path: Path, stack: tuple[Path, ...]) -> MachineSpec:
                        params=params, description=m["description"].str()
                        if "description" in m else "", path=str(path), where=_where(root),
                        start_where=_where(m["start"]) if "start" in m else None)
+
+
+def _items(node: Node) -> str | dict[str, str]:
+    """A list's ``items``: a type name, or a record ``{field: type, ...}``."""
+    if node.is_mapping():
+        return {k: v.str() for k, v in node.items()}
+    return node.str()
 
 
 def _task_state(node: Node, name: str) -> StateSpec:

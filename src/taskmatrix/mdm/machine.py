@@ -35,6 +35,12 @@ tick in which it was sent, in the order sent. The rules, each with a tick-by-tic
    an uncaught failure there) force-quits its running states first.
 8. **User messages.** ``send: M`` sends the user message ``M`` from the machine to its
    parent, where a transition ``(from this machine's state, on M)`` catches it.
+9. **Lists.** When the machine starts, before its start states, a list parameter given as a
+   selector (``{tagged: debris}``) becomes the list of the objects it selects
+   (:func:`~taskmatrix.mdm.spec.resolve_selector`); a tag that no object has fails the
+   machine with kind ``bad-input``. A ``foreach`` state runs as a
+   :class:`~taskmatrix.mdm.foreach.ForEach` over its list, the loop variable bound to each
+   element in turn.
 """
 
 from __future__ import annotations
@@ -43,7 +49,8 @@ from typing import Any
 
 from taskmatrix.errors import ProgramError
 from taskmatrix.failures import FailureKind
-from taskmatrix.mdm.spec import MachineSpec, bind
+from taskmatrix.mdm.foreach import ForEach
+from taskmatrix.mdm.spec import MachineSpec, StateSpec, bind, is_selector, resolve_selector
 from taskmatrix.tasks import PRIMITIVES
 from taskmatrix.tasks.base import RUNNING, Done, Fail, Outcome, TaskContext, TaskProgram
 from taskmatrix.tasks.messages import FORCE_QUIT, TASK_COMPLETE, TASK_FAILED, Message
@@ -71,7 +78,13 @@ class Machine(TaskProgram):
 
     # -- lifecycle hooks ------------------------------------------------------------------
     def on_start(self, ctx: TaskContext) -> Outcome:
-        """Execute the start states (rule 1)."""
+        """Resolve the selectors (rule 9), execute the start states (rule 1)."""
+        for key, value in self.params.items():
+            if self.spec.params[key].type == "list" and is_selector(value):
+                try:
+                    self.params[key] = resolve_selector(value, ctx.state)
+                except ProgramError as exc:
+                    return Fail(FailureKind.BAD_INPUT, f"parameter '{key}': {exc.message}")
         for state in self.spec.start:
             outcome = self._execute(ctx, state)
             if outcome is not None:
@@ -132,15 +145,16 @@ class Machine(TaskProgram):
         spec = self.spec.states[state]
         n = self.runs.get(state, 0) + 1
         name = f"{self.name}/{state}" + (f"#{n}" if n > 1 else "")
-        args = bind(spec.args, self.params)
-        args = {k: v for k, v in args.items() if v is not None}
         try:
             task: TaskProgram
-            if spec.machine is not None:
-                task = Machine(spec.machine, name=name, **args)
+            if spec.foreach is not None:
+                assert spec.loop is not None
+                loop = spec.loop
+                items = self.params[self.spec.foreach_list(spec).name] or []
+                task = ForEach(name, items, lambda element_name, item: self._build(
+                    spec, element_name, self.params | {loop: item}))
             else:
-                assert spec.task is not None
-                task = PRIMITIVES[spec.task](name=name, **args)
+                task = self._build(spec, name, self.params)
         except ProgramError as exc:
             return Fail(FailureKind.BAD_INPUT, f"state '{state}' cannot start: {exc.message}")
         self.runs[state] = n
@@ -148,3 +162,13 @@ class Machine(TaskProgram):
         self.live[name] = state
         ctx.start(task, parent=self)
         return None
+
+    @staticmethod
+    def _build(spec: StateSpec, name: str, params: dict[str, Any]) -> TaskProgram:
+        """The program of a state (of one element of a ``foreach``), its arguments bound."""
+        args = bind(spec.args, params)
+        args = {k: v for k, v in args.items() if v is not None}
+        if spec.machine is not None:
+            return Machine(spec.machine, name=name, **args)
+        assert spec.task is not None
+        return PRIMITIVES[spec.task](name=name, **args)

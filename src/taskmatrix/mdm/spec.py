@@ -18,7 +18,19 @@ ways of writing one give the same errors:
 Arguments are bound when a state starts: a value that is exactly ``"$name"`` is replaced
 by the machine's parameter ``name`` (any type); ``"${name}"`` inside a longer string is
 replaced by the parameter's text (``"${tool}.nozzle"``); lists and mappings are bound
-element by element.
+element by element. ``"$name.field"`` (and ``"${name.field}"``) is a field of a record: the
+loop variable of a ``foreach`` over a list whose ``items`` are records.
+
+Lists (scene-independent behaviours):
+
+- a ``list`` parameter may say what its ``items`` are: a type (``items: string``) or a record
+  of typed fields (``items: {object: string, place: string}``); every element is checked;
+- a list of object names (``items: string``, or no ``items``) may be given as a *selector*,
+  ``{tagged: WORD}``: every object of the scene tagged ``WORD`` that is still there, in the
+  scene file's order, resolved when the machine starts (:func:`resolve_selector`);
+- a state with ``foreach: $list`` and ``as: NAME`` runs its task or machine once per element,
+  one after the other, ``$NAME`` being the element in its ``args``
+  (:class:`taskmatrix.mdm.foreach.ForEach`).
 """
 
 from __future__ import annotations
@@ -32,6 +44,7 @@ from taskmatrix.errors import ProgramError
 from taskmatrix.tasks import PRIMITIVES
 from taskmatrix.tasks.base import TaskProgram
 from taskmatrix.tasks.messages import SYSTEM_MESSAGES
+from taskmatrix.world.state import WorldState
 
 PARAM_TYPES: dict[str, tuple[type, ...]] = {
     "string": (str,), "number": (float, int), "integer": (int,), "boolean": (bool,),
@@ -39,8 +52,8 @@ PARAM_TYPES: dict[str, tuple[type, ...]] = {
 }
 """The parameter types of a behaviour file, and the Python values each accepts."""
 
-_REF = re.compile(r"^\$([A-Za-z_][A-Za-z0-9_]*)$")
-_INTERP = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)\}")
+_REF = re.compile(r"^\$([A-Za-z_][A-Za-z0-9_]*)(?:\.([A-Za-z_][A-Za-z0-9_]*))?$")
+_INTERP = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)(?:\.([A-Za-z_][A-Za-z0-9_]*))?\}")
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
 
 
@@ -62,27 +75,96 @@ class Where:
         return Where(self.file, line if line is not None else self.line, name)
 
 
+def _of_type(type_name: str, value: Any) -> bool:
+    types = PARAM_TYPES[type_name]
+    if isinstance(value, bool) and bool not in types:
+        return False
+    return isinstance(value, types)
+
+
+def is_selector(value: Any) -> bool:
+    """Whether ``value`` is a selector of objects, ``{tagged: WORD}``."""
+    return (isinstance(value, dict) and set(value) == {"tagged"}
+            and isinstance(value["tagged"], str) and bool(value["tagged"]))
+
+
+def resolve_selector(selector: Mapping[str, Any], state: WorldState) -> list[str]:
+    """The objects a selector stands for: every object of the scene tagged
+    ``selector["tagged"]`` that has not been removed (taken in by a tool), in the scene
+    file's order. A tag that no object of the scene has is a ProgramError (a misspelling, or
+    the wrong scene); a tag whose objects are all gone gives an empty list.
+    """
+    tag = selector["tagged"]
+    objects = state.scene.objects.values()
+    if not any(tag in o.tags for o in objects):
+        tags = sorted({t for o in objects for t in o.tags})
+        raise ProgramError(f"no object of scene '{state.scene.name}' is tagged '{tag}'; its "
+                           f"tags: {', '.join(tags) or 'none'}", field="tagged")
+    return [o.name for o in objects if tag in o.tags and o.name not in state.removed]
+
+
 @dataclass(frozen=True)
 class ParamSpec:
-    """A machine parameter: its type (a key of :data:`PARAM_TYPES`), default, meaning."""
+    """A machine parameter: its type (a key of :data:`PARAM_TYPES`), default, meaning.
+
+    A ``list`` may say what its ``items`` are: a type name, or a record (a mapping of field
+    names to type names). A ``mapping`` with ``fields`` is such a record: the loop variable
+    of a ``foreach`` over a list of records.
+    """
 
     name: str
     type: str = "any"
     default: Any = None
     required: bool = False
     help: str = ""
+    items: str | dict[str, str] | None = None
+    fields: dict[str, str] | None = None
+    where: Where | None = None
 
     def accepts(self, value: Any) -> bool:
-        """Whether ``value`` is of this parameter's type."""
-        types = PARAM_TYPES[self.type]
-        if isinstance(value, bool) and bool not in types:
-            return False
-        return isinstance(value, types)
+        """Whether ``value`` is of this parameter's type (a list's elements of its items'
+        type; a selector for a list of names).
+        """
+        if not _of_type(self.type, value):
+            return self.type == "list" and self.items in (None, "string") \
+                and is_selector(value)
+        if self.type == "list" and self.items is not None:
+            return all(_item_ok(self.items, v) for v in value)
+        if self.fields is not None:
+            return _item_ok(self.fields, value)
+        return True
+
+    def type_name(self) -> str:
+        """The type in words: ``list of string``, ``list of {object: string}``."""
+        if self.type == "list" and self.items is not None:
+            return f"list of {_items_text(self.items)}"
+        return self.type
+
+    def item(self, name: str) -> ParamSpec:
+        """The loop variable ``name`` of a ``foreach`` over this list."""
+        if isinstance(self.items, dict):
+            return ParamSpec(name, "mapping", fields=dict(self.items))
+        return ParamSpec(name, self.items or "any")
+
+
+def _items_text(items: str | dict[str, str]) -> str:
+    if isinstance(items, str):
+        return items
+    return "{" + ", ".join(f"{k}: {v}" for k, v in items.items()) + "}"
+
+
+def _item_ok(items: str | dict[str, str], value: Any) -> bool:
+    if isinstance(items, str):
+        return _of_type(items, value) or (items == "number" and _of_type("integer", value))
+    return (isinstance(value, dict) and set(value) == set(items)
+            and all(_item_ok(t, value[k]) for k, t in items.items()))
 
 
 @dataclass(frozen=True)
 class StateSpec:
-    """A state: a primitive task (``task``) or a machine (``machine``), with arguments."""
+    """A state: a primitive task (``task``) or a machine (``machine``), with arguments;
+    with ``foreach`` (a ``$list`` parameter) and ``as`` (``loop``), run once per element.
+    """
 
     name: str
     task: str | None = None
@@ -90,6 +172,8 @@ class StateSpec:
     args: dict[str, Any] = field(default_factory=dict)
     where: Where = Where()
     arg_where: dict[str, Where] = field(default_factory=dict)
+    foreach: str | None = None
+    loop: str | None = None
 
     @property
     def kind(self) -> str:
@@ -150,9 +234,11 @@ class MachineSpec:
         return {
             "name": self.name, "description": self.description, "path": self.path,
             "params": {n: {"type": p.type, "default": p.default, "required": p.required}
+                       | ({"items": p.items} if p.items is not None else {})
                        for n, p in self.params.items()},
             "states": {n: ({"task": s.task} if s.task is not None
                            else {"machine": s.machine_spec.describe()}) | {"args": s.args}
+                       | ({"foreach": s.foreach, "as": s.loop} if s.foreach else {})
                        for n, s in self.states.items()},
             "start": list(self.start),
             "transitions": [{"from": t.source, "on": t.on,
@@ -172,12 +258,17 @@ class MachineSpec:
             raise self.where.fail(f"a machine's name is a word (letters, digits, _ and -), "
                                   f"got {self.name!r}")
         for p in self.params.values():
+            where = p.where or self.where.sub(f"params.{p.name}")
             if p.type not in PARAM_TYPES:
-                raise self.where.sub(f"params.{p.name}").fail(
+                raise where.fail(
                     f"unknown parameter type '{p.type}'; types: {', '.join(PARAM_TYPES)}")
+            if p.items is not None:
+                self._check_items(p, where.sub("items"))
             if p.default is not None and not p.accepts(p.default):
-                raise self.where.sub(f"params.{p.name}").fail(
-                    f"the default {p.default!r} is not of type {p.type}")
+                raise where.fail(
+                    f"the default {p.default!r} is not of type {p.type_name()}"
+                    + (" (nor a selector {tagged: WORD})" if p.type == "list"
+                       and p.items in (None, "string") else ""))
         if not self.states:
             raise self.where.sub("states").fail("a machine needs at least one state")
         for state in self.states.values():
@@ -216,6 +307,21 @@ class MachineSpec:
                                 "'start' and no transition executes it)")
         return warnings
 
+    @staticmethod
+    def _check_items(p: ParamSpec, where: Where) -> None:
+        if p.type != "list":
+            raise where.fail(f"'items' is for a list; '{p.name}' is a {p.type}")
+        fields = p.items if isinstance(p.items, dict) else {"": p.items}
+        if not fields:
+            raise where.fail("a record of items has at least one field")
+        for key, t in fields.items():
+            if key and not _NAME.match(key):
+                raise where.fail(f"a field's name is a word, got {key!r}")
+            if not isinstance(t, str) or t not in PARAM_TYPES or t == "list":
+                raise (where.sub(key) if key else where).fail(
+                    f"an item's type is one of {', '.join(n for n in PARAM_TYPES if n != 'list')}"
+                    f", got {t!r}")
+
     def _known_state(self, name: str, where: Where) -> None:
         if name not in self.states:
             raise where.fail(f"no state '{name}' in machine '{self.name}'; its states: "
@@ -226,48 +332,98 @@ class MachineSpec:
             raise state.where.fail(f"a state's name is a word, got {state.name!r}")
         if (state.task is None) == (state.machine is None):
             raise state.where.fail("a state names either a 'task' or a 'machine'")
+        scope = self._scope(state)
         if state.machine is not None:
             warnings = state.machine.check()
-            self._check_args(state, _machine_checker(state.machine))
+            self._check_args(state, _machine_checker(state.machine), scope)
             return warnings
         assert state.task is not None
         if state.task not in PRIMITIVES:
             raise state.where.sub("task").fail(
                 f"unknown task '{state.task}'; tasks: {', '.join(sorted(PRIMITIVES))}")
-        self._check_args(state, _task_checker(PRIMITIVES[state.task]))
+        self._check_args(state, _task_checker(PRIMITIVES[state.task]), scope)
         return []
 
-    def _check_args(self, state: StateSpec, checker: _ArgChecker) -> None:
+    def foreach_list(self, state: StateSpec) -> ParamSpec:
+        """The list parameter a ``foreach`` state runs over."""
+        assert state.foreach is not None
+        m = _REF.match(state.foreach)
+        assert m is not None
+        return self.params[m.group(1)]
+
+    def _scope(self, state: StateSpec) -> dict[str, ParamSpec]:
+        """What a state's arguments may name: the parameters, and a foreach's loop
+        variable.
+        """
+        if state.foreach is None and state.loop is None:
+            return self.params
+        where = state.where.sub("foreach")
+        if state.foreach is None:
+            raise state.where.sub("as").fail("'as' names the element of a 'foreach'; this "
+                                             "state has no 'foreach'")
+        m = _REF.match(state.foreach) if isinstance(state.foreach, str) else None
+        lists = [n for n, p in self.params.items() if p.type == "list"]
+        if m is None or m.group(2) is not None or m.group(1) not in self.params \
+                or self.params[m.group(1)].type != "list":
+            raise where.fail(f"'foreach' names a list parameter of machine '{self.name}' as "
+                             f"'$name'; got {state.foreach!r}; its lists: "
+                             f"{', '.join(lists) or 'none'}")
+        if state.loop is None:
+            raise state.where.sub("as").fail("a 'foreach' needs 'as', the name its element "
+                                             "has in 'args' (as: piece, then $piece)")
+        if not _NAME.match(state.loop) or "-" in state.loop:
+            raise state.where.sub("as").fail(f"'as' is a name (letters, digits, _), got "
+                                             f"{state.loop!r}")
+        if state.loop in self.params:
+            raise state.where.sub("as").fail(f"'{state.loop}' is already a parameter of "
+                                             f"machine '{self.name}'; 'as' needs another name")
+        return self.params | {state.loop: self.params[m.group(1)].item(state.loop)}
+
+    def _check_args(self, state: StateSpec, checker: _ArgChecker,
+                    scope: Mapping[str, ParamSpec]) -> None:
         for key, value in state.args.items():
             where = state.arg_where.get(key, state.where.sub(f"args.{key}"))
             if key not in checker.known:
                 raise where.fail(f"{checker.what} has no parameter '{key}'; its parameters: "
                                  f"{', '.join(checker.known) or 'none'}")
-            self._check_value(checker, key, value, where)
+            self._check_value(checker, key, value, where, scope)
         for key in checker.required:
             if key not in state.args:
                 raise state.where.sub("args").fail(
                     f"{checker.what} needs argument '{key}'")
 
-    def _check_value(self, checker: _ArgChecker, key: str, value: Any, where: Where) -> None:
+    def _check_value(self, checker: _ArgChecker, key: str, value: Any, where: Where,
+                     scope: Mapping[str, ParamSpec]) -> None:
         refs = _references(value)
-        for ref in refs:
-            if ref not in self.params:
+        for ref, sub in refs:
+            if ref not in scope:
                 raise where.fail(f"'${ref}' names no parameter of machine '{self.name}'; its "
-                                 f"parameters: {', '.join(self.params) or 'none'}")
-        if isinstance(value, str) and _REF.match(value):
-            param = self.params[refs[0]]
+                                 f"parameters: {', '.join(scope) or 'none'}")
+            fields = scope[ref].fields
+            if sub is not None and (fields is None or sub not in fields):
+                raise where.fail(f"'${ref}.{sub}': " + (
+                    f"'{ref}' has no field '{sub}'; its fields: {', '.join(fields)}"
+                    if fields is not None else f"'{ref}' is a {scope[ref].type_name()}, "
+                    "not a record of fields"))
+        m = _REF.match(value) if isinstance(value, str) else None
+        if m is not None:
+            param = scope[m.group(1)]
+            if m.group(2) is not None:
+                assert param.fields is not None
+                param = ParamSpec(f"{param.name}.{m.group(2)}", param.fields[m.group(2)])
             if not checker.accepts_type(key, PARAM_TYPES[param.type]):
                 raise where.fail(f"{checker.what}: parameter '{key}' must be "
                                  f"{checker.type_names(key)}; '${param.name}' is a "
-                                 f"{param.type}")
-            if param.default is not None:
+                                 f"{param.type_name()}")
+            if param.default is not None and not is_selector(param.default):
                 self._check_literal(checker, key, param.default, where)
             return
         if refs:  # a value built from parameters: check it with the defaults, if all given
-            if all(self.params[r].default is not None for r in refs):
+            names = {r for r, _ in refs}
+            if all(scope[r].default is not None and not is_selector(scope[r].default)
+                   for r in names):
                 self._check_literal(checker, key, bind(value, {
-                    r: self.params[r].default for r in refs}), where)
+                    r: scope[r].default for r in names}), where)
             return
         self._check_literal(checker, key, value, where)
 
@@ -298,18 +454,22 @@ class MachineSpec:
             if p.type == "number" and isinstance(value, int) and not isinstance(value, bool):
                 value = float(value)
             if not p.accepts(value):
-                raise ProgramError(f"machine '{self.name}': parameter '{key}' is a {p.type}, "
-                                   f"got {value!r}", field=key)
+                raise ProgramError(f"machine '{self.name}': parameter '{key}' is a "
+                                   f"{p.type_name()}, got {value!r}", field=key)
             out[key] = value
         return out
 
 
 # -- arguments ---------------------------------------------------------------------------------
-def _references(value: Any) -> list[str]:
-    """The parameter names a value refers to (``$name`` or ``${name}``), in order."""
+def _references(value: Any) -> list[tuple[str, str | None]]:
+    """The parameters a value refers to (``$name``, ``${name}``, ``$name.field``), in order:
+    (name, field or None) pairs.
+    """
     if isinstance(value, str):
         m = _REF.match(value)
-        return [m.group(1)] if m else _INTERP.findall(value)
+        if m:
+            return [(m.group(1), m.group(2))]
+        return [(g.group(1), g.group(2)) for g in _INTERP.finditer(value)]
     if isinstance(value, list):
         return [r for v in value for r in _references(v)]
     if isinstance(value, dict):
@@ -322,13 +482,18 @@ def bind(value: Any, params: Mapping[str, Any]) -> Any:
     if isinstance(value, str):
         m = _REF.match(value)
         if m:
-            return params[m.group(1)]
-        return _INTERP.sub(lambda g: str(params[g.group(1)]), value)
+            return _lookup(params, m.group(1), m.group(2))
+        return _INTERP.sub(lambda g: str(_lookup(params, g.group(1), g.group(2))), value)
     if isinstance(value, list):
         return [bind(v, params) for v in value]
     if isinstance(value, dict):
         return {k: bind(v, params) for k, v in value.items()}
     return value
+
+
+def _lookup(params: Mapping[str, Any], name: str, sub: str | None) -> Any:
+    value = params[name]
+    return value if sub is None else value[sub]
 
 
 @dataclass(frozen=True)
@@ -365,8 +530,8 @@ def _machine_checker(spec: MachineSpec) -> _ArgChecker:
     def check(key: str, value: Any) -> None:
         p = spec.params[key]
         if not p.accepts(value) and not (p.type == "number" and isinstance(value, int)):
-            raise ProgramError(f"machine '{spec.name}': parameter '{key}' is a {p.type}, "
-                               f"got {value!r}", field=key)
+            raise ProgramError(f"machine '{spec.name}': parameter '{key}' is a "
+                               f"{p.type_name()}, got {value!r}", field=key)
 
     return _ArgChecker(
         what=f"machine '{spec.name}'", known=tuple(spec.params),
