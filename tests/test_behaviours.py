@@ -11,6 +11,7 @@ disturbance, an uncaught failure, bad input.
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 import textwrap
@@ -20,7 +21,7 @@ import numpy as np
 import pytest
 
 from conftest import EXAMPLES, HANG_S
-from taskmatrix.mdm import PROGRAMS_DIR, load_behaviour, single_program
+from taskmatrix.mdm import PROGRAMS_DIR, Machine, load_behaviour, single_program
 from taskmatrix.runtime.api import World, run
 
 ROBOTS = ["talos", "romeo", "g1", "tiago"]
@@ -142,6 +143,55 @@ def test_every_demo_on_every_robot(loaded, demo, robot):
                 if m.kind == "task-failed"]  # the first, caught ones too
     assert result.ok, f"{demo} on {robot}: {result.status}: {result.reason}; {failures}"
     CHECKS[demo](world, result, start)
+
+
+# -- scene-independent demos: their lists ---------------------------------------------------
+SCENES = Path(__file__).parent / "scenes"
+
+
+@pytest.mark.slow
+def test_vacuum_takes_every_piece_tagged_debris_whatever_their_number():
+    """In a room of two pieces of debris (and a pebble, not debris), the unchanged vacuum
+    demo takes in both pieces, and only them."""
+    world = World.load("talos", str(SCENES / "two_crumbs.yaml"))
+    program = single_program(load_behaviour(PROGRAMS_DIR / "vacuum.yaml"))
+    result = run(program, world, max_time=300.0)
+    assert result.ok, f"{result.status}: {result.reason}"
+    assert program.params["pieces"] == ["crumb_a", "crumb_b"], "the scene's debris, in order"
+    assert world.state.removed == {"crumb_a", "crumb_b"}
+    taken = [m.source for m in result.messages if m.kind == "taken-in"]
+    assert sorted(taken) == ["crumb_a", "crumb_b"]
+    swept = [m.source for m in result.messages
+             if m.kind == "task-complete" and re.fullmatch(r"vacuum/clean\[\d\]", m.source)]
+    done = next(m for m in result.messages
+                if m.kind == "task-complete" and m.source == "vacuum/clean")
+    assert swept == [f"vacuum/clean[{i}]" for i in range(2 - len(done.data["skipped"]))], (
+        "one clean_spot a piece (the second skipped if the first one's sweep took it in)")
+
+
+@pytest.mark.slow
+def test_tidy_up_puts_what_it_is_given_where_it_is_told(loaded):
+    """tidy_up with another list than its default: cup_2 on the shelf's left slot, and
+    nothing else moved."""
+    world = loaded("talos")
+    start = {n: p.translation.copy() for n, p in world.state.object_poses.items()}
+    spec = load_behaviour(PROGRAMS_DIR / "tidy_up.yaml")
+    program = Machine(spec, moves=[{"object": "cup_2", "place": "shelf.slot_1"}])
+    result = run(program, world, max_time=300.0)
+    assert result.ok, f"{result.status}: {result.reason}"
+    state = world.state
+    lo, hi = shelf_footprint(state)
+    xy = state.object_poses["cup_2"].translation[:2]
+    assert np.all(xy > lo[:2]) and np.all(xy < hi[:2]) and on_support(state, "cup_2", 0.85)
+    slot = state.scene.object("shelf").frame("slot_1")
+    slot_xy = (state.object_poses["shelf"] @ slot).translation[:2]
+    off = float(np.linalg.norm(xy - slot_xy))
+    assert off < 0.08, f"cup_2 stands at slot_1, not {off:.3f} m from it (slots 0.22 m apart)"
+    for name in ("ball", "cup_1"):
+        moved = np.linalg.norm(state.object_poses[name].translation - start[name])
+        assert moved < 1e-6, f"{name} was not in the list, yet moved {moved:.3f} m"
+    assert [m.source for m in result.messages if m.kind == "task-complete"
+            and re.fullmatch(r"tidy_up/move\[\d\]", m.source)] == ["tidy_up/move[0]"]
 
 
 # -- the command line -------------------------------------------------------------------------
@@ -300,6 +350,11 @@ def test_an_uncaught_failure_exits_1_naming_the_state_and_reason(tmp_path):
     (["run", str(PROGRAMS_DIR / "pick_up.yaml"), "--robot", "talos", "--scene", "garage"],
      "--scene: no scene file 'garage'"),
     (["demo", "juggle"], "unknown demo 'juggle'"),
+    (["run", "tidy_up", "--robot", "talos", "--scene", "living_room", "--param",
+      "moves=[{object: ball}]"],
+     "parameter 'moves' is a list of {object: string, place: string}, got [{'object': 'ball'}]"),
+    (["run", "vacuum", "--robot", "talos", "--scene", "living_room", "--param",
+      "pieces={tagged: [debris]}"], "parameter 'pieces' is a list of string"),
 ])
 def test_bad_input_exits_2_with_one_line(args, message, tmp_path):
     out = taskmatrix(*args, "--record", str(tmp_path / "rec"))
@@ -332,6 +387,24 @@ def test_every_bundled_program_matches_the_json_schema():
         assert not errors, f"{path.name}: {errors[0].message}"
     bad = {"machine": "m", "states": {"a": {"task": "reach", "colour": 1}}, "start": ["a"]}
     assert list(validator.iter_errors(bad)), "an unknown field is flagged"
+
+
+def test_the_lists_of_the_tutorial_are_the_bundled_demos(tmp_path):
+    """docs/behaviours.md section 10: its two files load, pass the checks, and are vacuum.yaml
+    and tidy_up.yaml (but for their comments, descriptions and help)."""
+    doc = (Path(__file__).parents[1] / "docs" / "behaviours.md").read_text()
+    section = doc.split("## 10. Lists: the same behaviour in any scene")[1]
+    blocks = [b.split("```")[0] for b in section.split("```yaml")[1:]]
+    assert len(blocks) == 2
+    for block in blocks:
+        name = block.split("machine: ", 1)[1].split("\n", 1)[0]
+        path = tmp_path / f"{name}.yaml"
+        path.write_text(block)
+        written, bundled = load_behaviour(path), load_behaviour(PROGRAMS_DIR / path.name)
+        assert written.check() == []
+        assert ({k: v for k, v in written.describe().items() if k not in ("description", "path")}
+                == {k: v for k, v in bundled.describe().items()
+                    if k not in ("description", "path")}), name
 
 
 def test_the_python_builder_of_the_tutorial_runs():

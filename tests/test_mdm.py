@@ -603,8 +603,10 @@ def test_diagrams_nest_and_render(tmp_path):
 
     spec = load_behaviour(PROGRAMS_DIR / "tidy_up.yaml")
     dot, mermaid = to_dot(spec), to_mermaid(spec)
-    assert "subgraph cluster_m_ball" in dot and "m_ball_reach -> m_ball_grasp" in dot
-    assert 'state "ball (machine pick_and_place)" as m_ball {' in mermaid
+    assert "subgraph cluster_m_move" in dot and "m_move_reach -> m_move_grasp" in dot
+    assert "(machine pick_and_place, for each move in $moves)" in dot
+    assert ('state "move (machine pick_and_place, for each move in $moves)" as m_move {'
+            in mermaid)
     assert render(spec, tmp_path / "m.mmd").read_text() == mermaid
     with pytest.raises(DiagramError, match="a diagram is .dot, .mmd, .svg or .png"):
         render(spec, tmp_path / "m.txt")

@@ -1,22 +1,22 @@
 # Vacuum the floor (paper Fig. 7): grasp the vacuum cleaner by its handle, then position its
 # nozzle over each piece of debris while fixating on it. A piece is taken in when the nozzle
-# passes over it (the vacuum's suction in the scene).
+# passes over it (the vacuum's suction in the scene). Which pieces: every object of the scene
+# tagged debris, whatever their number, in the scene file's order (or --param pieces=[...]).
 #   taskmatrix demo vacuum --robot talos
 machine: vacuum
 description: grasp the vacuum, then pass its nozzle over each piece of debris while looking at it
 params:
-  tool: {type: string, default: vacuum}
+  tool: {type: string, default: vacuum, help: the vacuum cleaner}
+  pieces:
+    type: list
+    items: string
+    default: {tagged: debris}
+    help: the pieces to take in, in order (default every object tagged debris)
 states:
   reach: {task: reach, args: {target: $tool, use_base: true}}
   grasp: {task: grasp, args: {object: $tool}}
-  spot_1: {machine: clean_spot.yaml, args: {tool: $tool, piece: debris_1}}
-  spot_2: {machine: clean_spot.yaml, args: {tool: $tool, piece: debris_3}}
-  spot_3: {machine: clean_spot.yaml, args: {tool: $tool, piece: debris_2}}
-  spot_4: {machine: clean_spot.yaml, args: {tool: $tool, piece: debris_4}}
+  clean: {foreach: $pieces, as: piece, machine: clean_spot.yaml, args: {tool: $tool, piece: $piece}}
 start: [reach]
 transitions:
   - {from: reach, on: task-complete, execute: grasp}
-  - {from: grasp, on: task-complete, execute: spot_1}
-  - {from: spot_1, on: task-complete, execute: spot_2}
-  - {from: spot_2, on: task-complete, execute: spot_3}
-  - {from: spot_3, on: task-complete, execute: spot_4}
+  - {from: grasp, on: task-complete, execute: clean}

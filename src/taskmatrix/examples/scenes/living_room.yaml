@@ -141,25 +141,27 @@ objects:
     mass: 3.2
     color: "#c0392b"
 
-  # Debris on the floor, in open space between the vacuum and the sofa.
+  # Debris on the floor, in open space between the vacuum and the sofa. Listed in the order
+  # the vacuum demo takes them (every object tagged debris, in this file's order): going
+  # from debris_1 to debris_2 first, the nozzle would pass over debris_3 and take it in.
   - name: debris_1
     tags: [debris]
     shape: {box: [0.03, 0.02, 0.015]}
     pose: {xyz: [-1.0, -0.5, 0.0075], rpy: [0.0, 0.0, 0.4]}
     mass: 0.004
     color: "#6b5b45"
-  - name: debris_2
-    tags: [debris]
-    shape: {sphere: {radius: 0.012}}
-    pose: {xyz: [-1.25, -0.7, 0.012]}
-    mass: 0.006
-    color: "#7a7a70"
   - name: debris_3
     tags: [debris]
     shape: {box: [0.025, 0.025, 0.02]}
     pose: {xyz: [-0.85, -0.85, 0.01], rpy: [0.0, 0.0, 0.6]}
     mass: 0.005
     color: "#5c4a32"
+  - name: debris_2
+    tags: [debris]
+    shape: {sphere: {radius: 0.012}}
+    pose: {xyz: [-1.25, -0.7, 0.012]}
+    mass: 0.006
+    color: "#7a7a70"
   - name: debris_4
     tags: [debris]
     shape: {sphere: {radius: 0.01}}
