@@ -172,6 +172,35 @@ def test_goal_set_reaches_one_of_the_goals(living_room):
     assert check.path_hits(state.q, g, plan.path) == 0
 
 
+@pytest.mark.parametrize("name", ["tiago", "talos"])
+def test_the_path_recheck_counts_what_a_check_of_every_pair_at_every_sample_counts(
+        name, living_room):
+    """``path_hits`` checks the pairs the group cannot move once per path: it must count
+    the same configurations in collision as :meth:`IndependentCheck.hit` at every sample,
+    on paths through collisions too (TIAGo's fingers are such pairs, in near contact)."""
+    robot = load_robot(name)
+    state = initial_state(robot, living_room)
+    g = robot.group(reach_group(robot))
+    check = IndependentCheck(robot, state)
+    rng = np.random.default_rng(11)
+    rest = state.q[g.q_indices]
+    lo = robot.model.lowerPositionLimit[g.q_indices]
+    hi = robot.model.upperPositionLimit[g.q_indices]
+    counted = 0
+    for _ in range(4):
+        path = np.array([rest, *np.clip(rest + rng.normal(0.0, 0.6, (2, g.size)), lo, hi)])
+        every = 0
+        q = state.q.copy()
+        for a, b in zip(path[:-1], path[1:], strict=True):
+            n = max(1, int(np.ceil(np.max(np.abs(b - a)) / 0.05)))
+            for s in np.linspace(0.0, 1.0, n + 1):
+                q[g.q_indices] = a + s * (b - a)
+                every += check.hit(q)
+        assert check.path_hits(state.q, g, path, step=0.05) == every
+        counted += every
+    assert counted > 0, "some of the paths collide: the count is tested, not only zero"
+
+
 SAME_SEED_SCRIPT = """
 import sys, numpy as np
 sys.path.insert(0, {tests!r})
