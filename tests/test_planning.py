@@ -201,6 +201,44 @@ def test_the_path_recheck_counts_what_a_check_of_every_pair_at_every_sample_coun
     assert counted > 0, "some of the paths collide: the count is tested, not only zero"
 
 
+def test_a_scene_with_the_same_names_and_poses_but_other_shapes_gets_its_own_checker(
+        living_room):
+    """The planner keeps a checker per world: two scenes whose objects have the same names
+    and poses but other shapes are two worlds. A probe's small sphere, far from the arm, in
+    one; in the other the same probe (same name, same pose) has a sphere around the hand at
+    the goal: there the goal is in collision, though the first scene's plan reached it."""
+    from dataclasses import replace
+
+    from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
+    from taskmatrix.world.pose import Pose
+    from taskmatrix.world.shapes import Part, Sphere
+
+    robot = load_robot("talos")
+    state = initial_state(robot, living_room)
+    g = robot.group("r_arm")
+    goal = random_queries(robot, state, "r_arm", IndependentCheck(robot, state), 1,
+                          np.random.default_rng(5))[0]
+    at_goal = state.copy()
+    at_goal.q[g.q_indices] = goal
+    PinocchioKinematics(robot).update(at_goal)
+    hand = at_goal.frames["hand.right"].translation
+    P = Pose(np.eye(3), np.array([3.0, 3.0, 0.5]))  # the probe's pose, in both scenes
+    ball = living_room.objects["ball"]
+
+    def with_probe(part: Part):
+        probe = replace(ball, name="probe", parts=(part,), pose=P, floating=True,
+                        graspable=False, graspable_parts=(), motion=None, location=None)
+        return replace(living_room, objects={**living_room.objects, "probe": probe})
+
+    far = with_probe(Part(Sphere(0.01)))
+    around = with_probe(Part(Sphere(0.08), Pose(np.eye(3), hand - P.translation)))
+    planner = OmplPlanner(robot, PinocchioCollision(robot), seed=3)
+    assert planner.plan(initial_state(robot, far), "r_arm", goal).ok
+    blocked = planner.plan(initial_state(robot, around), "r_arm", goal)
+    assert blocked.status == PlanStatus.GOAL_IN_COLLISION, blocked.reason
+    assert "probe" in blocked.reason
+
+
 SAME_SEED_SCRIPT = """
 import sys, numpy as np
 sys.path.insert(0, {tests!r})

@@ -547,7 +547,7 @@ class OmplPlanner:
         self.robot = robot
         self.collision = collision
         self.checks = checks
-        self._checkers: dict[tuple[object, ...], tuple[object, CheckCosts]] = {}
+        self._checkers: dict[tuple[object, ...], tuple[object, CheckCosts, object]] = {}
         self._group_costs: dict[tuple[str, bool], CheckCosts] = {}
         _seed_ompl(seed)
 
@@ -701,12 +701,14 @@ class OmplPlanner:
         while the world is the same.
 
         A checker precomputes everything the group's motion cannot change, which costs far
-        more than a plan; it is kept for the same joints outside the group, the same object
+        more than a plan; it is kept for the same scene (the same ``Scene``: its objects'
+        shapes, not only their names), the same joints outside the group, the same object
         poses, attachments and ignored objects. The costs are measured on a group's first
         checker and kept for the group: they are the robot's more than the world's.
         """
         outside = np.delete(state.q, g.q_indices)
         key = (
+            id(state.scene),  # the scene is kept with the checker: its id is not reused
             g.name, tuple(sorted(ignore)), outside.tobytes(),
             tuple((n, p.translation.tobytes(), p.rotation.tobytes())
                   for n, p in sorted(state.object_poses.items())),
@@ -721,11 +723,11 @@ class OmplPlanner:
             costs = self._group_costs.get((g.name, named))
             if costs is None:
                 costs = self._group_costs[(g.name, named)] = self._costs(checker, state.q, g)
-            cached = (checker, costs)
+            cached = (checker, costs, state.scene)
             if len(self._checkers) >= 8:
                 self._checkers.pop(next(iter(self._checkers)))
             self._checkers[key] = cached
-        return cached
+        return cached[0], cached[1]
 
     def _costs(self, checker: object, q: FloatArray, g: Group) -> CheckCosts:
         if self.checks == "exact":
