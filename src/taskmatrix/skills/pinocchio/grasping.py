@@ -315,6 +315,7 @@ class PinocchioGrasping:
         self._placements: dict[tuple[Any, ...], list[HandPlacement]] = {}
         self._shape_geometries: dict[int, tuple[Shape, Any]] = {}
         self._checkers: list[tuple[Any, Any, Any]] = []  # (key, checker, scene kept alive)
+        self._frames: tuple[list[int], list[pin.SE3]] | None = None
 
     # ---------------------------------------------------------------------------------------
     # the hand, measured
@@ -615,11 +616,11 @@ class PinocchioGrasping:
     def _touches(self, indices: Sequence[int], bodies: Sequence[_Body],
                  request: coal.CollisionRequest) -> bool:
         """Whether any of the geometries ``indices`` (placed by the last FK) touches a body."""
-        objects = self.geometry_model.geometryObjects
+        oMi = self.data.oMi
+        parents, placements = self._geometry_frames()
         for i in indices:
-            g = objects[i]
-            M = self.data.oMi[g.parentJoint] * g.placement
-            origin = np.asarray(M.translation)
+            M = oMi[parents[i]] * placements[i]
+            origin = M.translation
             geometry = self._geometry(i)
             radius = self._query_radius[i]
             tf = None
@@ -632,6 +633,14 @@ class PinocchioGrasping:
                 if coal.collide(geometry, tf, body.geometry, body.transform, request, result):
                     return True
         return False
+
+    def _geometry_frames(self) -> tuple[list[int], list[pin.SE3]]:
+        """Per robot geometry: its parent joint and its placement on it (read once)."""
+        if self._frames is None:
+            objects = self.geometry_model.geometryObjects
+            self._frames = ([int(g.parentJoint) for g in objects],
+                            [pin.SE3(g.placement) for g in objects])
+        return self._frames
 
     def _close_fingers(self, hand: _HandModel, q: FloatArray, bodies: Sequence[_Body],
                        step: float) -> tuple[FloatArray, list[str]]:
@@ -660,7 +669,7 @@ class PinocchioGrasping:
                 i = int(q_idx[k])
                 current = q[i]
                 target = float(closed[k])
-                nxt = current + float(np.clip(target - current, -step, step))
+                nxt = current + min(max(target - current, -step), step)
                 q[i] = nxt
                 pin.forwardKinematics(model, self.data, q)
                 if self._touches(hand.moved[k], bodies, request):
