@@ -7,6 +7,8 @@ metres, angles in radians, finger values in radians or metres as their joints ar
 
 from __future__ import annotations
 
+from collections import Counter
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -83,12 +85,16 @@ class HandPlacement:
         T_grasp_part: the part's pose in the hand's grasp frame.
         family: how the part lies in the hand (``centre`` for a sphere, ``across`` for a
             cylinder or capsule lying across the palm, ``box:<approach>/<closing>`` naming the
-            box axes along the approach and the closing axis).
+            box axes along the approach and the closing axis); ``|rest<direction>`` after it
+            for a part taken off a surface it rests on, the hand coming along ``approach``.
         robustness: the fraction, in [0, 1], of the neighbouring placements (± one grid step
             along the approach and the closing axes) where the closing holds the part too.
         opposition: radians, the closing's contact opposition (see :class:`FingerClosure`).
         contacts: the hand's links touching the part after the closing.
         distance: metres from the grasp frame's origin to the part (0 when inside it).
+        approach: shape (3,), unit, grasp frame: the direction the hand moves in to take the
+            part (for a part resting on a surface, toward the surface); None for the hand's
+            approach axis.
     """
 
     side: str
@@ -99,6 +105,7 @@ class HandPlacement:
     opposition: float
     contacts: tuple[str, ...]
     distance: float = 0.0
+    approach: FloatArray | None = None
 
 
 @dataclass(frozen=True)
@@ -151,3 +158,36 @@ class GraspCandidate:
     def valid(self) -> bool:
         """Whether the hand can be put there: reachable and collision-free."""
         return self.reachable and self.collision_free
+
+
+NO_FREE_APPROACH = "no free approach"
+"""The cause of a candidate the hand cannot come to: the open hand there, or the robot at its
+configuration, touches another body, named in the reason."""
+OUT_OF_REACH = "out of reach"
+"""The cause of a candidate inverse kinematics does not reach."""
+NOT_HELD = "not held there"
+"""The cause of a candidate where the fingers, closed, would not hold the object."""
+
+
+def why_no_grasp(tried: Sequence[GraspCandidate]) -> str:
+    """One line on why none of ``tried`` (the invalid candidates of a search) is valid.
+
+    The reasons are grouped by their cause (the words before the first colon:
+    :data:`NO_FREE_APPROACH`, :data:`OUT_OF_REACH`, :data:`NOT_HELD`), most frequent first,
+    each with its count and its most frequent detail (up to the first parenthesis).
+    """
+    causes: dict[str, Counter[str]] = {}
+    for candidate in tried:
+        if candidate.valid or not candidate.reason:
+            continue
+        cause, _, detail = candidate.reason.partition(": ")
+        causes.setdefault(cause, Counter())[detail.split(" (")[0]] += 1
+    if not causes:
+        return "no hand pose to try"
+    parts = []
+    for cause, details in sorted(causes.items(), key=lambda kv: -sum(kv[1].values())):
+        detail, _ = details.most_common(1)[0]
+        count = sum(details.values())
+        parts.append(f"{cause} ({count} pose{'s' if count > 1 else ''}"
+                     + (f"; {detail}" if detail else "") + ")")
+    return ", ".join(parts)

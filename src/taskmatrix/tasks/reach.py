@@ -6,7 +6,7 @@ import numpy as np
 
 from taskmatrix.conditions.grasping import Grasping
 from taskmatrix.errors import GraspError, SceneError
-from taskmatrix.skills.grasp_types import GraspCandidate
+from taskmatrix.skills.grasp_types import GraspCandidate, why_no_grasp
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
 from taskmatrix.tasks.approach import Approach, find_approach
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
@@ -62,9 +62,11 @@ class Reach(TaskProgram):
     - every timed trajectory is checked for collision again, sample by sample
       (:func:`~taskmatrix.tasks.motion.timed_path`).
 
-    A failure names, candidate by candidate, why each was given up. Returns at once when
-    ``grasping(target)`` holds. Covers the MTM-1 reach cases A, B and D (a fixed, a varying
-    or a small object); not C (search and select) nor E (an indefinite location).
+    A failure names, candidate by candidate, why each was given up; when the grasp skill has
+    no valid candidate, what stood in the way of the poses it tried, by cause (no free
+    approach, naming what the hand or arm touches; out of reach; not held there). Returns at
+    once when ``grasping(target)`` holds. Covers the MTM-1 reach cases A, B and D (a fixed, a
+    varying or a small object); not C (search and select) nor E (an indefinite location).
     """
 
     task_name = "reach"
@@ -173,13 +175,15 @@ class Reach(TaskProgram):
     def _try(self, ctx: TaskContext, target: str, use_base: bool) -> Fail | None:
         """Plan a reach of ``target`` standing where the robot is, or walking."""
         try:
-            candidates = ctx.skills.grasping.candidates(
+            tried = ctx.skills.grasping.candidates(
                 ctx.state, target, None if self.params["hand"] == "auto" else self.params["hand"],
-                use_base=use_base)
+                use_base=use_base, include_invalid=True)
         except (GraspError, SceneError) as exc:
             return Fail(f"no grasp of {target}: {exc}")
+        candidates = [c for c in tried if c.valid]
         if not candidates:
-            return Fail(f"no reachable, collision-free grasp of {target}")
+            return Fail(f"no reachable, collision-free grasp of {target}: "
+                        f"{why_no_grasp(tried)}")
         return self._plan_candidates(ctx, candidates, use_base)
 
     def _plan_candidates(self, ctx: TaskContext, candidates: list[GraspCandidate],

@@ -77,7 +77,11 @@ toward its closed value in steps of ``step`` (radians or metres), all of them in
 independently: a joint stops when any geometry it moves (its link and the links distal to it)
 would touch the object or another body of the scene near the hand (its last step is bisected
 to within ``step / 32``); the joints distal to it go on until they touch too or reach their
-closed values. A joint that touches at the start does not move (``blocked``). The links in
+closed values. A joint that touches at the start does not move (``blocked``). When the
+closing so ended does not hold the object (below), it goes on: a joint that stopped at a
+contact its distal joints then took away (a fingertip that touched first and curled on, off
+the part) closes on, as an underactuated finger does, up to :data:`RESUMPTIONS` times, and
+the end of that is the closing's (a closing that held is left as it was). The links in
 contact at the end are those within :data:`CONTACT_TOLERANCE` of a body, palm links included.
 Hand geometry is taken as the convex hull of each collision mesh: fast, and a little
 conservative (a finger stops a fraction of a millimetre early at a concave spot).
@@ -104,6 +108,9 @@ import pinocchio as pin
 from taskmatrix.errors import GraspError
 from taskmatrix.robot.model import Hand, Robot
 from taskmatrix.skills.grasp_types import (
+    NO_FREE_APPROACH,
+    NOT_HELD,
+    OUT_OF_REACH,
     FingerClosure,
     FingerContact,
     GraspCandidate,
@@ -127,6 +134,9 @@ CLEARANCE_CAP = 0.1
 BISECTIONS = 5
 """Halvings of the step at which a finger joint touched: to within ``step / 32``."""
 
+RESUMPTIONS = 3
+"""Times at most that the joints whose contact the distal joints took away close on."""
+
 GRASPABLE_SHAPES = (Sphere, Cylinder, Capsule, Box)
 
 STANDING_RATIO = 2.0
@@ -135,6 +145,17 @@ stand along the approach, taken from its end (family ``along``)."""
 
 SHIFT_STEP = 0.02
 """Metres between the offsets along ``e`` at which a short part is placed in the hand."""
+
+REST_GAP = 0.003
+"""Metres: a part this close to another body rests on it (or against it) there."""
+
+REST_APPROACHES = ("+a", "+c", "-c")
+"""The directions, in the hand's axes, a hand may come in to take a part off a surface: along
+its approach axis (fingers first), or across it, along the closing axis either way (palm
+first, for a hand whose palm faces along it)."""
+
+SUPPORT_SIZE = (0.6, 0.6, 0.05)
+"""Metres: the slab that stands for the surface a part rests on in the placement search."""
 
 
 # -------------------------------------------------------------------------------------------
@@ -217,15 +238,21 @@ class _Body:
     radius: float  # metres: every point of it is this close to ``centre`` (or the segment)
     axis: FloatArray | None = None  # shape (3,): a cylinder's or capsule's axis, world
     half_length: float = 0.0  # metres: the segment ``centre +- half_length * axis``
+    box: tuple[FloatArray, FloatArray] | None = None  # a box's rotation (3, 3), half size (3,)
     _centre: tuple[float, ...] = field(init=False, repr=False)
     _axis: tuple[float, ...] | None = field(init=False, repr=False)
+    _box: tuple[tuple[float, ...], ...] | None = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         self._centre = tuple(float(v) for v in self.centre)
         self._axis = None if self.axis is None else tuple(float(v) for v in self.axis)
+        self._box = None if self.box is None else (
+            *(tuple(float(v) for v in column) for column in np.asarray(self.box[0]).T),
+            tuple(float(v) for v in self.box[1]))
 
-    def gap(self, point: FloatArray, radius: float) -> float:
-        """A lower bound of the distance from a ball (``point``, ``radius``) to the body."""
+    def sphere_gap(self, point: FloatArray, radius: float) -> float:
+        """A lower bound of the distance from a ball to the body's bounding sphere (or
+        capsule, about a cylinder's axis)."""
         cx, cy, cz = self._centre
         dx, dy, dz = float(point[0]) - cx, float(point[1]) - cy, float(point[2]) - cz
         if self._axis is not None:
@@ -234,6 +261,20 @@ class _Body:
             dx, dy, dz = dx - along * ux, dy - along * uy, dz - along * uz
         return math.sqrt(dx * dx + dy * dy + dz * dz) - radius - self.radius
 
+    def gap(self, point: FloatArray, radius: float) -> float:
+        """A lower bound of the distance from a ball (``point``, ``radius``) to the body: to
+        a box itself, to the others' bounding sphere or capsule."""
+        if self._box is None:
+            return self.sphere_gap(point, radius)
+        cx, cy, cz = self._centre
+        dx, dy, dz = float(point[0]) - cx, float(point[1]) - cy, float(point[2]) - cz
+        out = 0.0
+        for (ux, uy, uz), half in zip(self._box[:3], self._box[3], strict=True):
+            excess = abs(dx * ux + dy * uy + dz * uz) - half
+            if excess > 0.0:
+                out += excess * excess
+        return math.sqrt(out) - radius
+
 
 def _make_body(name: str, part: str, shape: Shape, geometry: Any, T_world_part: Pose) -> _Body:
     """A body for a part of ``shape`` placed at ``T_world_part``."""
@@ -241,7 +282,10 @@ def _make_body(name: str, part: str, shape: Shape, geometry: Any, T_world_part: 
     if isinstance(shape, Cylinder | Capsule):
         return _Body(name, part, geometry, _transform(T_world_part), centre, shape.radius,
                      np.array(T_world_part.rotation[:, 2]), shape.length / 2.0)
-    return _Body(name, part, geometry, _transform(T_world_part), centre, _shape_radius(shape))
+    box = ((np.array(T_world_part.rotation), np.array(shape.half_extents))
+           if isinstance(shape, Box) else None)
+    return _Body(name, part, geometry, _transform(T_world_part), centre, _shape_radius(shape),
+                 box=box)
 
 
 # -------------------------------------------------------------------------------------------
@@ -270,6 +314,8 @@ class _HandModel:
     reach: float  # metres: radius about the grasp frame that holds the hand at any closing
     T_grasp_geometry: dict[int, pin.SE3]  # finger and palm geometries of the open hand
     arm_length: float  # metres: from the arm's first joint to the grasp frame, stretched
+    open_points: FloatArray  # shape (N, 3): the open hand's geometry (envelopes too), grasp
+    swept_points: FloatArray  # shape (M, 3): the fingers' geometry over the closing, grasp
 
 
 class PinocchioGrasping:
@@ -316,6 +362,8 @@ class PinocchioGrasping:
         self._shape_geometries: dict[int, tuple[Shape, Any]] = {}
         self._checkers: list[tuple[Any, Any, Any]] = []  # (key, checker, scene kept alive)
         self._frames: tuple[list[int], list[pin.SE3]] | None = None
+        self._rest_placements: dict[tuple[Any, ...], list[HandPlacement]] = {}
+        self._rest_notes: dict[tuple[Any, ...], str] = {}
 
     # ---------------------------------------------------------------------------------------
     # the hand, measured
@@ -382,6 +430,7 @@ class PinocchioGrasping:
             reach=float(np.max(np.linalg.norm(np.vstack([swept, open_all]), axis=1))),
             T_grasp_geometry=self._open_placements(hand, finger + palm, q_open),
             arm_length=self._arm_length(hand),
+            open_points=open_all, swept_points=swept,
         )
         self._hands[side] = model_hand
         return model_hand
@@ -427,8 +476,8 @@ class PinocchioGrasping:
                     tf = _transform(M)
                 if coal.collide(geometry, tf, body.geometry, body.transform, request,
                                 coal.CollisionResult()):
-                    return (f"the open hand at the {label} pose touches '{body.object}' "
-                            f"(link '{self.robot.geometry_links[i]}')")
+                    return (f"{NO_FREE_APPROACH}: the open hand at the {label} pose touches "
+                            f"'{body.object}' (link '{self.robot.geometry_links[i]}')")
         return ""
 
     def _fingertips(self, joint_ids: list[int], moved: list[list[int]]) -> list[list[int]]:
@@ -585,7 +634,7 @@ class PinocchioGrasping:
             if name == target:
                 continue
             for body in self._bodies(state, name):
-                if body.gap(centre, radius) <= 0.0:
+                if body.sphere_gap(centre, radius) <= 0.0:
                     out.append(body)
         return out
 
@@ -644,18 +693,17 @@ class PinocchioGrasping:
 
     def _close_fingers(self, hand: _HandModel, q: FloatArray, bodies: Sequence[_Body],
                        step: float) -> tuple[FloatArray, list[str]]:
-        """The closing of the module's docstring, from ``q``.
+        """The closing of the module's docstring, from ``q`` (without resumption).
 
         Returns:
             The configuration where it ended, and why each finger joint stopped.
         """
-        model = self.model
         q = np.array(q, dtype=float)
         q_idx = hand.hand.fingers.q_indices
         closed = hand.hand.closed
         request = coal.CollisionRequest()
         stopped = [""] * len(q_idx)
-        pin.forwardKinematics(model, self.data, q)
+        pin.forwardKinematics(self.model, self.data, q)
         active = []
         for k in range(len(q_idx)):
             if q[q_idx[k]] == closed[k]:
@@ -664,6 +712,40 @@ class PinocchioGrasping:
                 stopped[k] = "blocked"
             else:
                 active.append(k)
+        self._run_joints(hand, q, active, stopped, bodies, step, request)
+        return q, stopped
+
+    def _close_on(self, hand: _HandModel, q: FloatArray, stopped: list[str],
+                  bodies: Sequence[_Body], step: float) -> tuple[FloatArray, list[str], bool]:
+        """The resumption of the module's docstring, from where a closing ended.
+
+        Returns:
+            The configuration and the stops after it, and whether any joint closed on.
+        """
+        q = np.array(q, dtype=float)
+        stopped = list(stopped)
+        request = coal.CollisionRequest()
+        moved = False
+        for _ in range(RESUMPTIONS):
+            active = self._loose_joints(hand, q, stopped, bodies, step, request)
+            if not active:
+                break
+            moved = True
+            for k in active:
+                stopped[k] = ""
+            self._run_joints(hand, q, active, stopped, bodies, step, request)
+        return q, stopped, moved
+
+    def _run_joints(self, hand: _HandModel, q: FloatArray, active: list[int],
+                    stopped: list[str], bodies: Sequence[_Body], step: float,
+                    request: coal.CollisionRequest) -> None:
+        """Step the ``active`` finger joints in turn until each touches or reaches its closed
+        value; ``q`` and ``stopped`` are updated in place.
+        """
+        model = self.model
+        q_idx = hand.hand.fingers.q_indices
+        closed = hand.hand.closed
+        active = list(active)
         while active:
             for k in list(active):
                 i = int(q_idx[k])
@@ -688,7 +770,28 @@ class PinocchioGrasping:
                 elif nxt == target:
                     stopped[k] = "limit"
                     active.remove(k)
-        return q, stopped
+
+    def _loose_joints(self, hand: _HandModel, q: FloatArray, stopped: list[str],
+                      bodies: Sequence[_Body], step: float, request: coal.CollisionRequest
+                      ) -> list[int]:
+        """The finger joints stopped at a contact that one more bisection step no longer
+        makes: the geometries they move have come away from what they touched.
+        """
+        q_idx = hand.hand.fingers.q_indices
+        closed = hand.hand.closed
+        nudge = step / 2**BISECTIONS * 1.01
+        out = []
+        for k, why in enumerate(stopped):
+            if why != "contact":
+                continue
+            i = int(q_idx[k])
+            current = q[i]
+            q[i] = current + min(max(float(closed[k]) - current, -nudge), nudge)
+            pin.forwardKinematics(self.model, self.data, q)
+            if not self._touches(hand.moved[k], bodies, request):
+                out.append(k)
+            q[i] = current
+        return out
 
     def _contacts(self, hand: _HandModel, q: FloatArray, bodies: Sequence[_Body]
                   ) -> list[FingerContact]:
@@ -766,12 +869,18 @@ class PinocchioGrasping:
                  q_start: FloatArray, bodies: Sequence[_Body], step: float,
                  part: Part | None = None) -> FingerClosure:
         q, stopped = self._close_fingers(hand, q_start, bodies, step)
-        contacts = self._contacts(hand, q, bodies)
-        on_object = [c for c in contacts if c.body == obj.name]
-        if part is None:
-            part = self._held_part(obj, on_object)
-        opposition = self._opposition(on_object, part, T_world_object @ part.T_object_part)
-        links = {c.link for c in on_object}
+        given_part = part
+        for attempt in range(2):
+            contacts = self._contacts(hand, q, bodies)
+            on_object = [c for c in contacts if c.body == obj.name]
+            part = self._held_part(obj, on_object) if given_part is None else given_part
+            opposition = self._opposition(on_object, part, T_world_object @ part.T_object_part)
+            links = {c.link for c in on_object}
+            if attempt or (len(links) >= 2 and opposition > self.opposition_angle):
+                break
+            q, stopped, moved = self._close_on(hand, q, stopped, bodies, step)
+            if not moved:
+                break
         reason = ""
         if not on_object:
             reason = f"no link of hand '{hand.side}' touches '{obj.name}'"
@@ -991,6 +1100,202 @@ class PinocchioGrasping:
         return [placement for _, placement in chosen]
 
     # ---------------------------------------------------------------------------------------
+    # placements of a part resting on a surface
+    def rest_placements(self, side: str, shape: Shape, rest: FloatArray) -> list[HandPlacement]:
+        """Where a part of this shape, resting on a surface, sits in hand ``side`` to be
+        taken off it, best first (see the module's docstring: *resting on a surface*).
+
+        Args:
+            side: the hand.
+            shape: the part's shape (a cylinder, a capsule or a box; others have none).
+            rest: shape (3,), unit, the part's frame: the direction from the part to the
+                surface (for a cylinder or capsule, perpendicular to its axis; for a box,
+                along one of its axes).
+
+        Returns:
+            Up to :attr:`placements_per_family` placements per approach direction; empty
+            when none lets the closing hold the part with the surface there
+            (:meth:`rest_note` says why).
+        """
+        hand = self._hand_model(side)
+        out: list[HandPlacement] = []
+        for family, R, d, width in self._rest_families(hand, shape, rest):
+            key = (side, *_shape_key(shape), family)
+            if key not in self._rest_placements:
+                if width >= hand.opening:
+                    self._rest_placements[key] = []
+                    self._rest_notes[key] = (
+                        f"{width * 100:.1f} cm across, wider than the hand's opening "
+                        f"({hand.opening * 100:.1f} cm)")
+                else:
+                    self._rest_placements[key] = self._rest_search(hand, shape, family, R, d,
+                                                                   key)
+            out.extend(self._rest_placements[key])
+        h = self.placement_step
+        out.sort(key=lambda p: (-p.robustness, round(p.distance / h), -len(p.contacts),
+                                -p.opposition))
+        return out
+
+    def rest_note(self, side: str, shape: Shape, rest: FloatArray) -> str:
+        """Why :meth:`rest_placements` found nothing for these arguments, per approach
+        direction ('' when it found placements).
+        """
+        if self.rest_placements(side, shape, rest):
+            return ""
+        hand = self._hand_model(side)
+        notes = [self._rest_notes.get((side, *_shape_key(shape), family), "")
+                 for family, _, _, _ in self._rest_families(hand, shape, rest)]
+        notes = list(dict.fromkeys(n for n in notes if n))
+        return "; ".join(notes) or "it has no family that rests on a surface"
+
+    def _rest_families(self, hand: _HandModel, shape: Shape, rest: FloatArray
+                       ) -> list[tuple[str, FloatArray, FloatArray, float]]:
+        """(family, R_grasp_part, approach d in the grasp frame, width across the closing)
+        for a part resting along ``rest`` (part frame), one per :data:`REST_APPROACHES`.
+        """
+        A = hand.axes
+        directions = {"+a": A[:, 0], "+c": A[:, 1], "-c": -A[:, 1]}
+        out = []
+        if isinstance(shape, Cylinder | Capsule):
+            # lying across the palm (part z along e), the surface beyond it along d
+            for name in REST_APPROACHES:
+                out.append((f"across|rest{name}", A.copy(), directions[name],
+                            2.0 * shape.radius))
+            return out
+        if not isinstance(shape, Box):
+            return []
+        size = np.asarray(shape.size)
+        names = "xyz"
+        k = int(np.argmax(np.abs(np.asarray(rest, dtype=float))))  # the box axis on the surface
+        others = [i for i in range(3) if i != k]
+        thin, long = sorted(others, key=lambda i: (size[i], i))
+        for name in REST_APPROACHES:
+            d = directions[name]
+            # the box axis k along d, the thinner of the two others across the fingers' way
+            # (c when the hand comes along a, a when it comes along c), the longer along e
+            across = A[:, 1] if name == "+a" else A[:, 0]
+            R = np.zeros((3, 3))
+            R[:, k], R[:, thin], R[:, long] = d, across, A[:, 2]
+            if np.linalg.det(R) < 0:
+                R[:, long] = -A[:, 2]
+            along_a, along_c = (k, thin) if name == "+a" else (thin, k)
+            out.append((f"box:{names[along_a]}/{names[along_c]}|rest{name}", R, d,
+                        float(size[thin])))
+        return out
+
+    def _rest_search(self, hand: _HandModel, shape: Shape, family: str,
+                     R_grasp_part: FloatArray, d: FloatArray, key: tuple[Any, ...]
+                     ) -> list[HandPlacement]:
+        """The search for a part resting on a surface beyond it along ``d`` (grasp frame).
+
+        The part's positions are on a grid of :attr:`placement_step` across ``d`` and half
+        of it along ``d``, from where the surface (a slab tangent to the part's far side)
+        just clears the open hand to where the closing fingers no longer reach the part.
+        A position is skipped where the open hand touches the part or the surface, or where
+        the part, moved along ``d`` out of the hand (the hand's way in, seen from the
+        hand), touches the open hand; at the others the fingers are closed on the part with
+        the surface there.
+        """
+        h = self.placement_step
+        a, e = hand.axes[:, 0], hand.axes[:, 2]
+        along = 0 if abs(float(d @ a)) > 0.5 else 1  # the hand axis d is on (a or c)
+        sign = float(np.sign(d @ hand.axes[:, along]))
+        across = 1 - along
+        u_along, u_across = hand.axes[:, along], hand.axes[:, across]
+        half = self._extent(hand, shape, R_grasp_part)
+        half_d = float(half[along])
+        open_far = float(np.max(hand.open_points @ d))
+        swept_far = max(open_far, float(np.max(hand.swept_points @ d)))
+        hd = h / 2.0
+        # positions of the part's centre along d (signed by d), then across it
+        lows = [hand.extent_a[0], hand.extent_c[0]]
+        highs = [hand.extent_a[1], hand.extent_c[1]]
+        ks = range(math.ceil((open_far - half_d) / hd - 1e-9),
+                   math.floor((swept_far + half_d) / hd + 1e-9) + 1)
+        js = range(math.ceil((lows[across] - half[across]) / h),
+                   math.floor((highs[across] + half[across]) / h) + 1)
+        q_ref = np.array(self.robot.q_rest)
+        q_ref[hand.hand.fingers.q_indices] = hand.hand.open
+        pin.forwardKinematics(self.model, self.data, q_ref)
+        T_world_grasp_se3 = pin.updateFramePlacement(self.model, self.data,
+                                                     hand.hand.grasp_frame_id)
+        T_world_grasp = Pose(np.array(T_world_grasp_se3.rotation),
+                             np.array(T_world_grasp_se3.translation))
+        part = Part(shape, Pose.identity(), "part0")
+        obj = SceneObject(name="__placement__", kind="object", parts=(part,),
+                          pose=Pose.identity(), graspable=True, graspable_parts=("part0",))
+        geometry = self._part_geometry(shape)
+        slab_shape = Box(np.array(SUPPORT_SIZE))
+        slab_geometry = self._part_geometry(slab_shape)
+        R_slab = np.column_stack([np.cross(d, e), e, d])  # its z along d
+        request = coal.CollisionRequest()
+        open_hand = hand.finger_geometries + hand.palm_geometries
+        grid: dict[tuple[int, int], FingerClosure | None] = {}
+        surface_first = tried = 0
+        for k, j in itertools.product(ks, js):
+            p = (k * hd * sign) * u_along + (j * h) * u_across + hand.centre_e * e
+            T_world_part = T_world_grasp @ Pose(R_grasp_part, p)
+            body = _make_body("__placement__", "part0", shape, geometry, T_world_part)
+            T_world_slab = T_world_grasp @ Pose(R_slab, p + (half_d + SUPPORT_SIZE[2] / 2) * d)
+            slab = _make_body("__surface__", "top", slab_shape, slab_geometry, T_world_slab)
+            pin.forwardKinematics(self.model, self.data, q_ref)
+            grid[k, j] = None
+            # a safety envelope round the fingers holds the part, but clears the surface
+            if (self._touches(open_hand, [body, slab], request)
+                    or self._touches(hand.envelopes, [slab], request)):
+                continue
+            # the way in: the part from beyond the open hand along d to here
+            way = max(0.0, open_far - (float(p @ d) - half_d))
+            steps = int(math.ceil(way / hd))
+            if any(self._touches(open_hand, [_make_body(
+                    "__placement__", "part0", shape, geometry,
+                    T_world_grasp @ Pose(R_grasp_part, p + (n * hd) * d))], request)
+                   for n in range(1, steps + 1)):
+                continue
+            held = self._closure(hand, obj, T_world_part, q_ref, [body, slab], self.step, part)
+            grid[k, j] = held
+            tried += 1
+            if not held.grasped and any(b == "__surface__" for _, b in held.contacts):
+                surface_first += 1
+        ranked: list[tuple[tuple[float, int, int, float], tuple[int, int], HandPlacement]] = []
+        for (k, j), closure in grid.items():
+            if closure is None or not closure.grasped:
+                continue
+            neighbours = [grid.get((k + dk, j + dj)) for dk in (-1, 0, 1) for dj in (-1, 0, 1)
+                          if (dk, dj) != (0, 0)]
+            robustness = sum(1 for n in neighbours if n is not None and n.grasped) / 8.0
+            p = (k * hd * sign) * u_along + (j * h) * u_across + hand.centre_e * e
+            distance = point_distance(shape, Pose(R_grasp_part, p), np.zeros(3))
+            links = closure.links_in_contact
+            rank = (robustness, -round(distance / h), len(links), closure.opposition)
+            ranked.append((rank, (k, j), HandPlacement(
+                side=hand.side, shape=type(shape).__name__.lower(),
+                T_grasp_part=Pose(R_grasp_part, p), family=family, robustness=robustness,
+                opposition=closure.opposition, contacts=links, distance=distance,
+                approach=np.array(d))))
+        if not ranked:
+            thickness = 2.0 * half_d * 100
+            if tried and surface_first * 2 >= tried:
+                self._rest_notes[key] = (
+                    f"too thin to pinch ({thickness:.1f} cm): the fingers of hand "
+                    f"'{hand.side}' touch the surface before they hold it")
+            elif tried:
+                self._rest_notes[key] = (f"the closing of hand '{hand.side}' holds it at no "
+                                         f"position ({tried} tried)")
+            else:
+                self._rest_notes[key] = (f"the open hand '{hand.side}' cannot be put round it "
+                                         f"on a surface")
+            return []
+        ranked.sort(key=lambda r: r[0], reverse=True)
+        chosen: list[tuple[tuple[int, int], HandPlacement]] = []
+        for _, cell, placement in ranked:  # the best, then others not next to a chosen one
+            if all(max(abs(cell[0] - o[0]), abs(cell[1] - o[1])) > 1 for o, _ in chosen):
+                chosen.append((cell, placement))
+            if len(chosen) >= self.placements_per_family:
+                break
+        return [placement for _, placement in chosen]
+
+    # ---------------------------------------------------------------------------------------
     # candidates in the world
     def candidates(
         self,
@@ -1073,31 +1378,30 @@ class PinocchioGrasping:
         reach = max(h.reach for h in self._hands.values()) + self.pregrasp_distance
         obstacles = self._obstacles(state, object_name, middle,
                                     reach + float(np.linalg.norm(highs - lows)) / 2.0)
-        valid: list[GraspCandidate] = []
-        invalid: list[GraspCandidate] = []
-        evaluated = 0
-        for pose in poses:
-            if evaluated >= self.max_evaluations or (valid and evaluated >= self.enough):
-                break
-            candidate = self._candidate(obj, pose)
-            hand_model = self._hands[candidate.side]
-            why = (self._hand_blocked(hand_model, candidate.T_world_grasp, obstacles, bodies,
-                                      "grasp")
-                   or self._hand_blocked(hand_model, candidate.T_world_pregrasp,
-                                         obstacles + bodies, [], "pre-grasp"))
-            if why:
-                if include_invalid:
-                    invalid.append(_replace(candidate, reason=why))
-                continue
-            evaluated += 1
-            checked = self._check(candidate, state, q0, checker, bodies, obstacles, use_base,
-                                  seed, include_invalid)
-            if checked.valid:
-                valid.append(checked)
-            elif include_invalid:
-                invalid.append(checked)
-            if len(valid) >= limit:
-                break
+        valid, invalid = self._evaluate(obj, poses, state, q0, checker, bodies, obstacles,
+                                        use_base, seed, limit, include_invalid)
+        if not valid:
+            # a part resting on a surface (lying on a table, against a wall): taken off it
+            rest_poses: list[_Pose] = []
+            notes: list[str] = []
+            for part in parts:
+                T_world_part = T_world_object @ part.T_object_part
+                for rest, support in self._rests(part, T_world_part, obstacles):
+                    for s in sides:
+                        rest_poses += self._rest_poses(obj, T_world_object, part, s, rest, q0)
+                        if not self.rest_placements(s, part.shape, rest):
+                            notes.append(f"part '{part.name}' on '{support}', hand '{s}': "
+                                         + self.rest_note(s, part.shape, rest))
+            rest_poses.sort(key=lambda x: x.cost)
+            valid, more = self._evaluate(obj, rest_poses, state, q0, checker, bodies,
+                                         obstacles, use_base, seed, limit, include_invalid)
+            invalid += more
+            # nothing rests where a hand can take it from, and nothing else was in the way:
+            # the hands cannot take it off the surface
+            if (not valid and notes and not rest_poses
+                    and all(c.reason.startswith(NO_FREE_APPROACH) for c in invalid)):
+                raise GraspError(f"object '{object_name}' cannot be taken off the surface it "
+                                 f"lies on by the hands tried: " + "; ".join(notes))
         valid.sort(key=lambda c: -c.score)
         out = valid[:limit]
         if include_invalid:
@@ -1139,7 +1443,6 @@ class PinocchioGrasping:
         hand = self._hand_model(side)
         A_h = hand.axes
         R_P = np.asarray(placement.T_grasp_part.rotation)
-        p_P = np.asarray(placement.T_grasp_part.translation)
         T_world_part = T_world_object @ part.T_object_part
         R_part = np.asarray(T_world_part.rotation)
         centre = np.asarray(T_world_part.translation)
@@ -1168,20 +1471,139 @@ class PinocchioGrasping:
             x_w = np.broadcast_to(centre, (len(A_w), 3))
         else:
             return []
-        a_w = A_w[:, :, 0]
-        facing = a_w @ toward
+        return self._costed(hand, side, part.name, placement, rank, A_w @ A_h.T, x_w,
+                            A_w[:, :, 0], toward, shoulder, current)
+
+    def _costed(self, hand: _HandModel, side: str, part_name: str, placement: HandPlacement,
+                rank: int, R: FloatArray, x_w: FloatArray, approach: FloatArray,
+                toward: FloatArray, shoulder: FloatArray, current: FloatArray) -> list[_Pose]:
+        """The poses ``R`` (N, 3, 3), the part's centre at ``x_w`` (N, 3), the hand moving
+        along ``approach`` (N, 3), less those from behind or below, with their prior costs.
+        """
+        facing = approach @ toward
         # not from behind (but from above, whatever the shoulder's height), nor steeply from
         # below
-        keep = ((facing >= 0.0) | (a_w[:, 2] <= -0.7)) & (a_w[:, 2] <= 0.5)
-        A_w, x_w, a_w, facing = A_w[keep], x_w[keep], a_w[keep], facing[keep]
-        R = A_w @ A_h.T
-        p = x_w - R @ p_P
+        keep = ((facing >= 0.0) | (approach[:, 2] <= -0.7)) & (approach[:, 2] <= 0.5)
+        R, x_w, approach, facing = R[keep], x_w[keep], approach[keep], facing[keep]
+        p = x_w - R @ np.asarray(placement.T_grasp_part.translation)
         stretch = np.abs(np.linalg.norm(x_w - shoulder, axis=1) - 0.55 * hand.arm_length)
         turn = np.arccos(np.clip((np.einsum("ij,nij->n", current, R) - 1.0) / 2.0, -1.0, 1.0))
         cost = ((1.0 - facing) + stretch / hand.arm_length + 0.25 * turn / math.pi
                 + 0.5 * (1.0 - placement.robustness) + 0.25 * rank)
-        return [_Pose(float(cost[n]), side, part.name, placement, R[n], p[n], a_w[n])
+        return [_Pose(float(cost[n]), side, part_name, placement, R[n], p[n], approach[n])
                 for n in range(len(cost))]
+
+    def _rests(self, part: Part, T_world_part: Pose, obstacles: Sequence[_Body]
+               ) -> list[tuple[FloatArray, str]]:
+        """Where a part rests on (or against) other bodies: per surface, the direction from
+        the part to it (unit, the part's frame; for a cylinder or capsule perpendicular to
+        its axis, for a box along one of its axes) and the body's object.
+
+        A part rests on a body within :data:`REST_GAP` of it; a cylinder or capsule standing
+        on its end, or a sphere, rests on nothing here (the other families take it).
+        """
+        shape = part.shape
+        if not isinstance(shape, Cylinder | Capsule | Box):
+            return []
+        geometry = self._part_geometry(shape)
+        tf = _transform(T_world_part)
+        centre = np.asarray(T_world_part.translation)
+        R = np.asarray(T_world_part.rotation)
+        radius = _shape_radius(shape)
+        request = coal.DistanceRequest()
+        request.enable_signed_distance = True
+        out: list[tuple[FloatArray, str]] = []
+        for body in obstacles:
+            if body.gap(centre, radius) > REST_GAP:
+                continue
+            result = coal.DistanceResult()
+            if coal.distance(geometry, tf, body.geometry, body.transform, request,
+                             result) > REST_GAP:
+                continue
+            n = R.T @ np.asarray(result.normal, dtype=float)  # from the part to the body
+            if isinstance(shape, Box):
+                k = int(np.argmax(np.abs(n)))
+                n = np.eye(3)[k] * math.copysign(1.0, float(n[k]))
+            else:
+                n = np.array([n[0], n[1], 0.0])
+                if float(np.linalg.norm(n)) < 0.7:  # on its end
+                    continue
+                n /= np.linalg.norm(n)
+            if all(float(n @ m) < 0.999 for m, _ in out):
+                out.append((n, body.object))
+        return out
+
+    def _rest_poses(self, obj: SceneObject, T_world_object: Pose, part: Part, side: str,
+                    rest: FloatArray, q0: FloatArray) -> list[_Pose]:
+        """Candidate poses to take a part off the surface it rests on along ``rest`` (the
+        part's frame), from :meth:`rest_placements`: each placement turned about the part by
+        its symmetries so that the hand comes toward the surface (both ways round), and for
+        a cylinder or capsule at the points along it :meth:`_slides` gives.
+        """
+        hand = self._hand_model(side)
+        T_world_part = T_world_object @ part.T_object_part
+        R_part = np.asarray(T_world_part.rotation)
+        centre = np.asarray(T_world_part.translation)
+        shoulder = self._shoulder(side, q0)
+        current = self.kinematics.hand_pose(q0, side).rotation
+        toward = centre - shoulder
+        toward /= max(float(np.linalg.norm(toward)), 1e-9)
+        shape = part.shape
+        out: list[_Pose] = []
+        for rank, placement in enumerate(self.rest_placements(side, shape, rest)):
+            R_P = np.asarray(placement.T_grasp_part.rotation)
+            assert placement.approach is not None
+            u = R_P.T @ placement.approach  # the approach, in the part's frame
+            if isinstance(shape, Cylinder | Capsule):
+                turns = []
+                for flip in (np.eye(3), _FLIP):  # the hand either way round along the axis
+                    w = flip @ u
+                    turns.append(_rot_z(math.atan2(w[0] * rest[1] - w[1] * rest[0],
+                                                   float(w @ rest))) @ flip)
+                slides = np.array(self._slides(obj, part, T_world_part, hand, shoulder))
+            else:
+                turns = [S for S in _BOX_SYMMETRIES if float((S @ u) @ rest) > 0.999]
+                slides = np.zeros(1)
+            R = np.array([R_part @ S @ R_P.T for S in turns])
+            R = np.broadcast_to(R, (len(slides), len(turns), 3, 3)).reshape(-1, 3, 3)
+            x_w = np.repeat(centre + slides[:, None] * R_part[:, 2], len(turns), axis=0)
+            out += self._costed(hand, side, part.name, placement, rank, R, x_w,
+                                R @ placement.approach, toward, shoulder, current)
+        return out
+
+    def _evaluate(self, obj: SceneObject, poses: Sequence[_Pose], state: WorldState,
+                  q0: FloatArray, checker: Any, bodies: list[_Body], obstacles: list[_Body],
+                  use_base: bool, seed: int, limit: int, explain: bool
+                  ) -> tuple[list[GraspCandidate], list[GraspCandidate]]:
+        """The valid and (with ``explain``) the invalid candidates of ``poses``, cheapest
+        first, tried until the limits of :meth:`candidates`.
+        """
+        valid: list[GraspCandidate] = []
+        invalid: list[GraspCandidate] = []
+        evaluated = 0
+        for pose in poses:
+            if evaluated >= self.max_evaluations or (valid and evaluated >= self.enough):
+                break
+            candidate = self._candidate(obj, pose)
+            hand_model = self._hands[candidate.side]
+            why = (self._hand_blocked(hand_model, candidate.T_world_grasp, obstacles, bodies,
+                                      "grasp")
+                   or self._hand_blocked(hand_model, candidate.T_world_pregrasp,
+                                         obstacles + bodies, [], "pre-grasp"))
+            if why:
+                if explain:
+                    invalid.append(_replace(candidate, reason=why))
+                continue
+            evaluated += 1
+            checked = self._check(candidate, state, q0, checker, bodies, obstacles, use_base,
+                                  seed, explain)
+            if checked.valid:
+                valid.append(checked)
+            elif explain:
+                invalid.append(checked)
+            if len(valid) >= limit:
+                break
+        return valid, invalid
 
     def _candidate(self, obj: SceneObject, pose: _Pose) -> GraspCandidate:
         """The unchecked candidate of a pose."""
@@ -1232,29 +1654,32 @@ class PinocchioGrasping:
                                        use_torso=True, use_base=use_base, seed=seed,
                                        max_restarts=self.ik_restarts)
         if not result.ok:
-            return _replace(candidate, reason=f"inverse kinematics: {result.reason}")
+            return _replace(candidate, reason=f"{OUT_OF_REACH}: inverse kinematics: "
+                            f"{result.reason}")
         q = np.array(result.q)
         joint_distance = float(np.linalg.norm(q - q0))
         base = dict(q=q, reachable=True, joint_distance=joint_distance)
         hit = self._penetrating_link(q, bodies)
         if hit is not None:
-            return _replace(candidate, **base, reason=f"link '{hit}' penetrates "
-                            f"'{candidate.object}'")
+            return _replace(candidate, **base, reason=f"{NO_FREE_APPROACH}: link '{hit}' "
+                            f"would go through '{candidate.object}'")
         # the fast check is conservative: the exact one decides
         if checker.in_collision(q) and checker.exact_in_collision(q):
-            pairs = "the exact check"
+            what, pairs = "something", "the exact check"
             if explain:
-                pairs = ", ".join(f"{c.first} ~ {c.second}"
-                                  for c in checker.report(q).contacts[:3])
-            return _replace(candidate, **base, reason=f"in collision: {pairs}")
+                contacts = checker.report(q).contacts
+                pairs = ", ".join(f"{c.first} ~ {c.second}" for c in contacts[:3])
+                what = ", ".join(dict.fromkeys(
+                    "itself" if c.kind == "self" else f"'{c.second}'" for c in contacts))
+            return _replace(candidate, **base, reason=f"{NO_FREE_APPROACH}: the robot there "
+                            f"touches {what} ({pairs})")
         # the closing there, as the grasp will do it: the placement was found for the part
         # alone in the hand, and the inverse kinematics reaches the pose to within millimetres
         closure = self._closure(self._hands[side], self._graspable(state, candidate.object),
                                 state.pose(candidate.object), q,
                                 [*bodies, *obstacles], self.step)
         if not closure.grasped:
-            return _replace(candidate, **base, reason=f"the fingers closed there would not "
-                            f"hold it: {closure.reason}")
+            return _replace(candidate, **base, reason=f"{NOT_HELD}: {closure.reason}")
         clearance = self._clearance(q, obstacles)
         score = (candidate.placement.robustness - candidate.placement.distance / 0.02
                  + min(clearance, 0.05) / 0.05 - 0.1 * joint_distance)
