@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from taskmatrix.errors import GraspError
 from taskmatrix.world.pose import FloatArray, Pose
 
 
@@ -95,6 +96,8 @@ class HandPlacement:
         approach: shape (3,), unit, grasp frame: the direction the hand moves in to take the
             part (for a part resting on a surface, toward the surface); None for the hand's
             approach axis.
+        preshape: the fraction of their closing the fingers are at when the hand comes in
+            (0: open); a candidate's ``q`` has them there.
     """
 
     side: str
@@ -106,6 +109,7 @@ class HandPlacement:
     contacts: tuple[str, ...]
     distance: float = 0.0
     approach: FloatArray | None = None
+    preshape: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -158,6 +162,13 @@ class GraspCandidate:
     def valid(self) -> bool:
         """Whether the hand can be put there: reachable and collision-free."""
         return self.reachable and self.collision_free
+
+
+class NoGraspError(GraspError):
+    """No hand can take the object where it is, for a reason of its shape there (lying on a
+    surface: too wide for the hand's opening, too thin to pinch); the message says which,
+    then why the other poses tried failed.
+    """
 
 
 NO_FREE_APPROACH = "no free approach"

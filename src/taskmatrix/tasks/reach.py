@@ -6,7 +6,7 @@ import numpy as np
 
 from taskmatrix.conditions.grasping import Grasping
 from taskmatrix.errors import GraspError, SceneError
-from taskmatrix.skills.grasp_types import GraspCandidate, why_no_grasp
+from taskmatrix.skills.grasp_types import GraspCandidate, NoGraspError, why_no_grasp
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
 from taskmatrix.tasks.approach import Approach, find_approach
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
@@ -34,6 +34,20 @@ NEARER_TRIES = 3
 NEARER_DISTANCES = (0.5, 0.8, 1.1)
 """Metres from a far object of the places to stand a reach walks to (from there it reaches
 standing, or with a step more)."""
+
+
+def shaped(ctx: TaskContext, state: WorldState, candidate: GraspCandidate) -> WorldState:
+    """``state`` with the candidate's hand's fingers as its configuration has them (a grasp
+    skill may shape a hand before it comes in: for a part lying on a surface); ``state``
+    itself when they are so already.
+    """
+    idx = ctx.body.group_indices(ctx.body.hands[candidate.side].fingers)
+    if candidate.q is None or np.allclose(state.q[idx], np.asarray(candidate.q)[idx],
+                                          atol=1e-9):
+        return state
+    out = state.copy()
+    out.q[idx] = np.asarray(candidate.q)[idx]
+    return out
 
 
 class Reach(TaskProgram):
@@ -97,11 +111,13 @@ class Reach(TaskProgram):
 
     def resources(self, ctx: TaskContext) -> frozenset[str]:
         """The arm(s) and torso that may move (both arms' for ``auto``, until one is
-        chosen), the base with ``use_base``.
+        chosen) and their fingers (shaped for a grasp on the way in), the base with
+        ``use_base``.
         """
         out: set[str] = set()
         for side in self._sides(ctx):
             out |= ctx.body.resources_of(ctx.body.hands[side].arm_torso)
+            out |= ctx.body.resources_of(ctx.body.hands[side].fingers)
         if self.params["use_base"] and ctx.body.base:
             out.add("base")
         return frozenset(out)
@@ -178,6 +194,8 @@ class Reach(TaskProgram):
             tried = ctx.skills.grasping.candidates(
                 ctx.state, target, None if self.params["hand"] == "auto" else self.params["hand"],
                 use_base=use_base, include_invalid=True)
+        except NoGraspError as exc:
+            return Fail(f"no reachable, collision-free grasp of {target}: {exc}")
         except (GraspError, SceneError) as exc:
             return Fail(f"no grasp of {target}: {exc}")
         candidates = [c for c in tried if c.valid]
@@ -200,7 +218,8 @@ class Reach(TaskProgram):
                 reasons.append(f"candidate {n} ({cand.side} hand): closing the fingers there "
                                f"would not hold {cand.object}: {loose}")
                 continue
-            approach = find_approach(ctx, ctx.state, group, cand, use_base=use_base)
+            approach = find_approach(ctx, shaped(ctx, ctx.state, cand), group, cand,
+                                     use_base=use_base)
             if isinstance(approach, str):
                 reasons.append(f"candidate {n} ({cand.side} hand): no straight approach: "
                                f"{approach}")
@@ -226,7 +245,8 @@ class Reach(TaskProgram):
         not hold the object (empty when it would): the reach goes only where ``grasp``
         will succeed.
         """
-        moving = list(ctx.body.group_indices(ctx.body.hands[cand.side].arm_torso))
+        hand = ctx.body.hands[cand.side]
+        moving = [*ctx.body.group_indices(hand.arm_torso), *ctx.body.group_indices(hand.fingers)]
         if use_base and ctx.body.base is not None:
             moving += list(ctx.body.group_indices(ctx.body.base))
         there = ctx.state.copy()
@@ -325,7 +345,20 @@ class Reach(TaskProgram):
             if isinstance(timed_plan, Fail):
                 return timed_plan
             to_pregrasp.append(timed_plan)
-        straight_in = timed_path(ctx, approach.group, approach.path, state=state,
+        # at the pre-grasp, the fingers shaped as the grasp skill's candidate has them
+        fingers = ctx.body.hands[side].fingers
+        f_idx = ctx.body.group_indices(fingers)
+        at_pregrasp = state.copy()
+        at_pregrasp.q[idx] = np.asarray(approach.q_pregrasp)[idx]
+        if not np.allclose(state.q[f_idx], np.asarray(approach.q_grasp)[f_idx], atol=1e-9):
+            shaping = timed_path(ctx, fingers, np.array([state.q[f_idx],
+                                                         np.asarray(approach.q_grasp)[f_idx]]),
+                                 state=at_pregrasp)
+            if isinstance(shaping, Fail):
+                return shaping
+            to_pregrasp.append(shaping)
+            at_pregrasp.q[f_idx] = np.asarray(approach.q_grasp)[f_idx]
+        straight_in = timed_path(ctx, approach.group, approach.path, state=at_pregrasp,
                                  ignore=[approach.object])
         if isinstance(straight_in, Fail):
             return straight_in

@@ -43,7 +43,29 @@ opposition; up to
 :attr:`~PinocchioGrasping.placements_per_family` of them, none next to another, are returned,
 and the held position farthest out along ``a`` (nearest the fingertips: the one that keeps the
 fingers highest over a table under a part taken from above) when it is not among them.
-The search runs once per hand and shape size, and is cached.
+The search runs once per hand and shape size, and is cached (shared by the grasp skills of
+one robot in a process).
+
+**A part resting on a surface** (:meth:`PinocchioGrasping.rest_placements`): a cylinder or
+capsule lying on its side (a tool's handle, a bottle lying down), a box lying on a face (a
+phone, a book), or either against a wall. Such a part is taken *toward* the surface, the
+surface beyond it: the search puts a slab (:data:`SUPPORT_SIZE`) tangent to the part's far
+side along the direction ``d`` the hand comes in along, and keeps the positions where the open
+hand (its safety envelope too) clears the slab and the part, where the part, moved out of the
+hand along ``d`` (the hand's way in), does not touch the open hand, and where the fingers,
+closed with the slab there, hold the part. ``d`` is the approach axis ``a`` (fingers first),
+or ``c`` palm first for a hand whose palm faces along it (its centre :data:`PALM_OFFSET` or
+more from that of the fingers' sweep along ``c``: Romeo's, G1's and TIAGo's hands, not TALOS's
+gripper). A cylinder lies along ``e`` (family ``across|rest<d>``); a box has the axis it rests
+on along ``d``, coming along ``a`` its thinner other axis across ``c``, palm first either
+other axis along ``a`` (``box:<axis along a>/<axis along c>|rest<d>``). The grid is
+:attr:`~PinocchioGrasping.placement_step` across ``d`` and half of it along ``d``, from where
+the slab just clears the open hand to where the fingers' sweep ends. A hand with no placement
+so is searched again shaped to each of :data:`PRESHAPES` of its closing (the fingers put
+there before it comes in: G1's open thumb stands out across its palm), and a placement
+records the fraction (``preshape``) and ``d`` (``approach``). Where no placement is found,
+:meth:`~PinocchioGrasping.rest_note` says why: too wide for the hand's opening (both widths),
+too thin to pinch (most closings met the surface before the part), or no position held it.
 
 **Grasp candidates in the world** (:meth:`PinocchioGrasping.candidates`). Each placement is put
 on the part in the world through the part's symmetries: for a sphere, hand orientations over
@@ -71,6 +93,20 @@ candidates, at :attr:`~PinocchioGrasping.enough` tried with one valid, or at
 robustness - distance / 0.02 m + min(clearance, 0.05 m) / 0.05 m - 0.1 * |q - state.q|``: the
 placement's robustness and distance from the grasp frame's origin to the part, the robot's
 clearance to the scene's bodies near the object, and how far it moves.
+
+When none of those is valid, the parts that rest on something (within :data:`REST_GAP` of
+another body: the direction to it, snapped to a cylinder's cross-section or a box's axis) are
+tried by the families of a part resting on a surface: each placement turned about the part
+so that the hand comes toward the surface, both ways round (a cylinder's two ends), at the
+points along a long part as above, its fingers shaped as the placement says (the
+candidate's ``q`` has them so; the reach shapes the hand at the pre-grasp). The upright
+families' candidates, where there are any, are thus those they always were. An invalid
+candidate's reason starts with its cause (:data:`~taskmatrix.skills.grasp_types.NO_FREE_APPROACH`
+naming what the hand or the robot touches, :data:`~taskmatrix.skills.grasp_types.OUT_OF_REACH`,
+:data:`~taskmatrix.skills.grasp_types.NOT_HELD`); when no candidate is valid and a hand had no
+placement for a resting part, :class:`~taskmatrix.skills.grasp_types.NoGraspError` says why
+(the surface, the part, the hands and :meth:`~PinocchioGrasping.rest_note`), then what stood
+in the way of the poses tried.
 
 **Closing** (:meth:`PinocchioGrasping.close`). Every finger joint moves from its current value
 toward its closed value in steps of ``step`` (radians or metres), all of them in turn, each
@@ -115,6 +151,8 @@ from taskmatrix.skills.grasp_types import (
     FingerContact,
     GraspCandidate,
     HandPlacement,
+    NoGraspError,
+    why_no_grasp,
 )
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
 from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
@@ -122,7 +160,16 @@ from taskmatrix.skills.pinocchio.timing import ToppraTiming
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
 from taskmatrix.world.pose import FloatArray, Pose
 from taskmatrix.world.scene import SceneObject
-from taskmatrix.world.shapes import Box, Capsule, Cylinder, Part, Shape, Sphere, point_distance
+from taskmatrix.world.shapes import (
+    Box,
+    Capsule,
+    Cylinder,
+    Part,
+    Shape,
+    Sphere,
+    point_distance,
+    shape_type,
+)
 from taskmatrix.world.state import WorldState
 
 CONTACT_TOLERANCE = 1e-3
@@ -139,6 +186,9 @@ RESUMPTIONS = 3
 
 GRASPABLE_SHAPES = (Sphere, Cylinder, Capsule, Box)
 
+_SHARED: dict[int, tuple[Robot, dict[Any, Any], dict[Any, Any], dict[Any, Any]]] = {}
+"""Per robot (by identity, kept alive here): the placement searches' caches."""
+
 STANDING_RATIO = 2.0
 """A cylinder or capsule no longer than this many times its diameter (a cup, a can) may also
 stand along the approach, taken from its end (family ``along``)."""
@@ -149,10 +199,15 @@ SHIFT_STEP = 0.02
 REST_GAP = 0.003
 """Metres: a part this close to another body rests on it (or against it) there."""
 
-REST_APPROACHES = ("+a", "+c", "-c")
-"""The directions, in the hand's axes, a hand may come in to take a part off a surface: along
-its approach axis (fingers first), or across it, along the closing axis either way (palm
-first, for a hand whose palm faces along it)."""
+PALM_OFFSET = 0.01
+"""Metres: a palm whose centre lies this far or more from the fingers' (along the closing
+axis) faces that way: the hand may come palm first to take a part off a surface."""
+
+PRESHAPES = (0.0, 0.25)
+"""Fractions of the closing a hand is shaped to before it comes in to take a part off a
+surface, tried in turn for each family until one gives placements: a hand opened no wider
+than the part needs keeps its fingers clear of the surface (G1's thumb, open, stands out
+across its palm)."""
 
 SUPPORT_SIZE = (0.6, 0.6, 0.05)
 """Metres: the slab that stands for the surface a part rests on in the placement search."""
@@ -252,7 +307,8 @@ class _Body:
 
     def sphere_gap(self, point: FloatArray, radius: float) -> float:
         """A lower bound of the distance from a ball to the body's bounding sphere (or
-        capsule, about a cylinder's axis)."""
+        capsule, about a cylinder's axis).
+        """
         cx, cy, cz = self._centre
         dx, dy, dz = float(point[0]) - cx, float(point[1]) - cy, float(point[2]) - cz
         if self._axis is not None:
@@ -263,7 +319,8 @@ class _Body:
 
     def gap(self, point: FloatArray, radius: float) -> float:
         """A lower bound of the distance from a ball (``point``, ``radius``) to the body: to
-        a box itself, to the others' bounding sphere or capsule."""
+        a box itself, to the others' bounding sphere or capsule.
+        """
         if self._box is None:
             return self.sphere_gap(point, radius)
         cx, cy, cz = self._centre
@@ -314,8 +371,9 @@ class _HandModel:
     reach: float  # metres: radius about the grasp frame that holds the hand at any closing
     T_grasp_geometry: dict[int, pin.SE3]  # finger and palm geometries of the open hand
     arm_length: float  # metres: from the arm's first joint to the grasp frame, stretched
-    open_points: FloatArray  # shape (N, 3): the open hand's geometry (envelopes too), grasp
+    moved_reach: list[float]  # per finger joint: metres from it that its geometries stay in
     swept_points: FloatArray  # shape (M, 3): the fingers' geometry over the closing, grasp
+    palm_c: float  # metres: the mean of the palm's geometry along c, grasp frame
 
 
 class PinocchioGrasping:
@@ -358,12 +416,17 @@ class PinocchioGrasping:
         self._hands: dict[str, _HandModel] = {}
         self._query_geometry: dict[int, Any] = {}  # robot geometry index -> coal geometry
         self._query_radius: dict[int, float] = {}
-        self._placements: dict[tuple[Any, ...], list[HandPlacement]] = {}
+        # the placement searches' results, shared by the grasp skills of one robot in a
+        # process (they depend on the robot, the shape and the search's settings only)
+        shared = _SHARED.setdefault(id(robot), (robot, {}, {}, {}))
+        self._placements: dict[tuple[Any, ...], list[HandPlacement]] = shared[1]
         self._shape_geometries: dict[int, tuple[Shape, Any]] = {}
         self._checkers: list[tuple[Any, Any, Any]] = []  # (key, checker, scene kept alive)
         self._frames: tuple[list[int], list[pin.SE3]] | None = None
-        self._rest_placements: dict[tuple[Any, ...], list[HandPlacement]] = {}
-        self._rest_notes: dict[tuple[Any, ...], str] = {}
+        self._rest_placements: dict[tuple[Any, ...], list[HandPlacement]] = shared[2]
+        self._rest_notes: dict[tuple[Any, ...], tuple[str, float, int]] = shared[3]
+        self._preshapes: dict[tuple[str, float], tuple[FloatArray, dict[int, pin.SE3],
+                                                       FloatArray]] = {}
 
     # ---------------------------------------------------------------------------------------
     # the hand, measured
@@ -430,10 +493,33 @@ class PinocchioGrasping:
             reach=float(np.max(np.linalg.norm(np.vstack([swept, open_all]), axis=1))),
             T_grasp_geometry=self._open_placements(hand, finger + palm, q_open),
             arm_length=self._arm_length(hand),
-            open_points=open_all, swept_points=swept,
+            swept_points=swept,
+            palm_c=float((points_in_grasp(q_open, palm) @ axes[:, 1]).mean()) if palm else 0.0,
+            moved_reach=[self._moved_reach(j, m) for j, m in zip(joint_ids, moved, strict=True)],
         )
         self._hands[side] = model_hand
         return model_hand
+
+    def _moved_reach(self, joint: int, geometries: list[int]) -> float:
+        """Metres: a radius about joint ``joint``'s origin that holds the geometries it moves
+        at any value of the joints between (the lengths along the chain: revolute joints);
+        infinite when a prismatic joint is on the way.
+        """
+        model = self.model
+        objects = self.geometry_model.geometryObjects
+        out = 0.0
+        for i in geometries:
+            self._geometry(i)
+            j = int(objects[i].parentJoint)
+            length = float(np.linalg.norm(objects[i].placement.translation))
+            length += self._query_radius[i]
+            while j != joint:
+                if "Prismatic" in model.joints[j].shortname() or j == 0:
+                    return math.inf
+                length += float(np.linalg.norm(model.jointPlacements[j].translation))
+                j = int(model.parents[j])
+            out = max(out, length)
+        return out
 
     def _arm_length(self, hand: Hand) -> float:
         """Metres: the sum of the link lengths from the arm's first joint to the grasp frame."""
@@ -455,15 +541,18 @@ class PinocchioGrasping:
                 for i in indices}
 
     def _hand_blocked(self, hand: _HandModel, T_world_grasp: Pose, obstacles: list[_Body],
-                      target: list[_Body], label: str) -> str:
+                      target: list[_Body], label: str, preshape: float = 0.0) -> str:
         """Why the open hand alone at ``T_world_grasp`` cannot be there ('' if it can).
 
-        The hand must not touch an obstacle, and its palm must not penetrate the object.
+        The hand must not touch an obstacle, and its palm must not penetrate the object;
+        ``preshape``: the fraction of the closing its fingers are at (:data:`PRESHAPES`).
         """
         T = pin.SE3(np.asarray(T_world_grasp.rotation), np.asarray(T_world_grasp.translation))
         request = coal.CollisionRequest()
         palm = set(hand.palm_geometries)
-        for i, T_grasp_geometry in hand.T_grasp_geometry.items():
+        placements = (hand.T_grasp_geometry if not preshape
+                      else self._preshape(hand, preshape)[1])
+        for i, T_grasp_geometry in placements.items():
             M = T * T_grasp_geometry
             origin = np.asarray(M.translation)
             geometry = self._geometry(i)
@@ -479,6 +568,26 @@ class PinocchioGrasping:
                     return (f"{NO_FREE_APPROACH}: the open hand at the {label} pose touches "
                             f"'{body.object}' (link '{self.robot.geometry_links[i]}')")
         return ""
+
+    def _preshape(self, hand: _HandModel, fraction: float
+                  ) -> tuple[FloatArray, dict[int, pin.SE3], FloatArray]:
+        """The hand shaped to ``fraction`` of its closing: the finger values (k,), the
+        placements of its finger and palm geometries in the grasp frame, and the points of
+        those and of its envelopes (N, 3), grasp frame.
+        """
+        key = (hand.side, fraction)
+        if key not in self._preshapes:
+            fingers = hand.hand.fingers.q_indices
+            q = np.array(self.robot.q_rest)
+            q[fingers] = hand.hand.open + fraction * (hand.hand.closed - hand.hand.open)
+            indices = hand.finger_geometries + hand.palm_geometries
+            placements = self._open_placements(hand.hand, indices + hand.envelopes, q)
+            points = np.vstack([
+                _local_points(self._geometry(i)) @ np.asarray(M.rotation).T
+                + np.asarray(M.translation) for i, M in placements.items()])
+            self._preshapes[key] = (q[fingers].copy(), {i: placements[i] for i in indices},
+                                    points)
+        return self._preshapes[key]
 
     def _fingertips(self, joint_ids: list[int], moved: list[list[int]]) -> list[list[int]]:
         """The geometries of each finger's last segment (a finger joint with none below)."""
@@ -663,8 +772,17 @@ class PinocchioGrasping:
         return out
 
     def _touches(self, indices: Sequence[int], bodies: Sequence[_Body],
-                 request: coal.CollisionRequest) -> bool:
-        """Whether any of the geometries ``indices`` (placed by the last FK) touches a body."""
+                 request: coal.CollisionRequest,
+                 around: tuple[FloatArray, float] | None = None) -> bool:
+        """Whether any of the geometries ``indices`` (placed by the last FK) touches a body.
+
+        ``around``: a ball (centre, radius) that holds them all; the bodies it clears are
+        left out.
+        """
+        if around is not None:
+            bodies = [b for b in bodies if b.gap(around[0], around[1]) <= 0.0]
+            if not bodies:
+                return False
         oMi = self.data.oMi
         parents, placements = self._geometry_frames()
         for i in indices:
@@ -682,6 +800,14 @@ class PinocchioGrasping:
                 if coal.collide(geometry, tf, body.geometry, body.transform, request, result):
                     return True
         return False
+
+    def _moved_touches(self, hand: _HandModel, k: int, bodies: Sequence[_Body],
+                       request: coal.CollisionRequest) -> bool:
+        """Whether a geometry finger joint ``k`` moves touches a body (placed by the last
+        FK).
+        """
+        origin = self.data.oMi[hand.joint_ids[k]].translation
+        return self._touches(hand.moved[k], bodies, request, (origin, hand.moved_reach[k]))
 
     def _geometry_frames(self) -> tuple[list[int], list[pin.SE3]]:
         """Per robot geometry: its parent joint and its placement on it (read once)."""
@@ -708,7 +834,7 @@ class PinocchioGrasping:
         for k in range(len(q_idx)):
             if q[q_idx[k]] == closed[k]:
                 stopped[k] = "limit"
-            elif self._touches(hand.moved[k], bodies, request):
+            elif self._moved_touches(hand, k, bodies, request):
                 stopped[k] = "blocked"
             else:
                 active.append(k)
@@ -754,13 +880,13 @@ class PinocchioGrasping:
                 nxt = current + min(max(target - current, -step), step)
                 q[i] = nxt
                 pin.forwardKinematics(model, self.data, q)
-                if self._touches(hand.moved[k], bodies, request):
+                if self._moved_touches(hand, k, bodies, request):
                     free, hit = current, nxt
                     for _ in range(BISECTIONS):
                         middle = 0.5 * (free + hit)
                         q[i] = middle
                         pin.forwardKinematics(model, self.data, q)
-                        if self._touches(hand.moved[k], bodies, request):
+                        if self._moved_touches(hand, k, bodies, request):
                             hit = middle
                         else:
                             free = middle
@@ -788,7 +914,7 @@ class PinocchioGrasping:
             current = q[i]
             q[i] = current + min(max(float(closed[k]) - current, -nudge), nudge)
             pin.forwardKinematics(self.model, self.data, q)
-            if not self._touches(hand.moved[k], bodies, request):
+            if not self._moved_touches(hand, k, bodies, request):
                 out.append(k)
             q[i] = current
         return out
@@ -985,7 +1111,7 @@ class PinocchioGrasping:
         the grid (see the module's docstring); an empty list when the part is too wide for
         the hand or no placement lets the closing hold it.
         """
-        key = (side, *_shape_key(shape))
+        key = (side, *_shape_key(shape), *self._settings())
         if key in self._placements:
             return self._placements[key]
         hand = self._hand_model(side)
@@ -1001,6 +1127,11 @@ class PinocchioGrasping:
                                 -p.opposition))
         self._placements[key] = out
         return out
+
+    def _settings(self) -> tuple[float, ...]:
+        """The attributes the placement searches depend on (their caches' keys)."""
+        return (self.step, self.placement_step, self.opposition_angle,
+                self.placements_per_family)
 
     def _shifts(self, hand: _HandModel, shape: Shape, R_grasp_part: FloatArray
                 ) -> list[float]:
@@ -1120,16 +1251,25 @@ class PinocchioGrasping:
         hand = self._hand_model(side)
         out: list[HandPlacement] = []
         for family, R, d, width in self._rest_families(hand, shape, rest):
-            key = (side, *_shape_key(shape), family)
+            key = (side, *_shape_key(shape), family, *self._settings())
             if key not in self._rest_placements:
                 if width >= hand.opening:
                     self._rest_placements[key] = []
-                    self._rest_notes[key] = (
-                        f"{width * 100:.1f} cm across, wider than the hand's opening "
-                        f"({hand.opening * 100:.1f} cm)")
+                    self._rest_notes[key] = ("wide", width, 0)
                 else:
-                    self._rest_placements[key] = self._rest_search(hand, shape, family, R, d,
-                                                                   key)
+                    found: list[HandPlacement] = []
+                    tried = surface_first = 0
+                    for fraction in PRESHAPES:
+                        found, n, m = self._rest_search(hand, shape, family, R, d, fraction)
+                        tried, surface_first = tried + n, surface_first + m
+                        if found:
+                            break
+                    self._rest_placements[key] = found
+                    # the fingers met the surface first in most closings: too thin to pinch
+                    thin = tried > 0 and surface_first * 2 >= tried
+                    self._rest_notes[key] = ("thin" if thin else "none",
+                                             float(2.0 * self._extent(hand, shape, R) @ np.abs(
+                                                 hand.axes.T @ d)), tried)
             out.extend(self._rest_placements[key])
         h = self.placement_step
         out.sort(key=lambda p: (-p.robustness, round(p.distance / h), -len(p.contacts),
@@ -1137,28 +1277,57 @@ class PinocchioGrasping:
         return out
 
     def rest_note(self, side: str, shape: Shape, rest: FloatArray) -> str:
-        """Why :meth:`rest_placements` found nothing for these arguments, per approach
-        direction ('' when it found placements).
+        """Why :meth:`rest_placements` found nothing for these arguments ('' when it found
+        placements): too wide for the hand's opening (every approach direction), too thin to
+        pinch (the fingers, closing, touched the surface first at most positions of a
+        direction), or no position held it.
         """
         if self.rest_placements(side, shape, rest):
             return ""
         hand = self._hand_model(side)
-        notes = [self._rest_notes.get((side, *_shape_key(shape), family), "")
+        notes = [self._rest_notes[(side, *_shape_key(shape), family, *self._settings())]
                  for family, _, _, _ in self._rest_families(hand, shape, rest)]
-        notes = list(dict.fromkeys(n for n in notes if n))
-        return "; ".join(notes) or "it has no family that rests on a surface"
+        if not notes:
+            return f"no family of hand '{side}' takes a {shape_type(shape)} off a surface"
+        if all(kind == "wide" for kind, _, _ in notes):
+            width = min(value for _, value, _ in notes)
+            return (f"too wide for the hand's opening: {width * 100:.1f} cm across as it "
+                    f"lies, the opening {hand.opening * 100:.1f} cm")
+        thin = [value for kind, value, _ in notes if kind == "thin"]
+        if thin:
+            return (f"too thin to pinch: {min(thin) * 100:.1f} cm thick, the fingers touch "
+                    f"the surface before they hold it")
+        tried = sum(count for kind, _, count in notes if kind == "none")
+        return (f"no position in the hand holds it with the surface there ({tried} "
+                f"closings tried)")
+
+    def _rest_approaches(self, hand: _HandModel) -> dict[str, FloatArray]:
+        """The directions (grasp frame) a hand may come in along to take a part off a
+        surface: its approach axis (fingers first, ``+a``), and palm first along the closing
+        axis (``+c`` or ``-c``) when its palm faces that way: when the palm's centre and the
+        centre of the fingers' sweep are :data:`PALM_OFFSET` or more apart along ``c`` (the
+        fingers curl toward the side the palm faces). A gripper whose fingers close from
+        both sides of its palm has no palm-first direction.
+        """
+        A = hand.axes
+        out = {"+a": A[:, 0]}
+        offset = float((hand.swept_points @ A[:, 1]).mean()) - hand.palm_c
+        if abs(offset) >= PALM_OFFSET:
+            out["+c" if offset > 0 else "-c"] = math.copysign(1.0, offset) * A[:, 1]
+        return out
 
     def _rest_families(self, hand: _HandModel, shape: Shape, rest: FloatArray
                        ) -> list[tuple[str, FloatArray, FloatArray, float]]:
         """(family, R_grasp_part, approach d in the grasp frame, width across the closing)
-        for a part resting along ``rest`` (part frame), one per :data:`REST_APPROACHES`.
+        for a part resting along ``rest`` (part frame), per direction of
+        :meth:`_rest_approaches`.
         """
         A = hand.axes
-        directions = {"+a": A[:, 0], "+c": A[:, 1], "-c": -A[:, 1]}
+        directions = self._rest_approaches(hand)
         out = []
         if isinstance(shape, Cylinder | Capsule):
             # lying across the palm (part z along e), the surface beyond it along d
-            for name in REST_APPROACHES:
+            for name in directions:
                 out.append((f"across|rest{name}", A.copy(), directions[name],
                             2.0 * shape.radius))
             return out
@@ -1168,25 +1337,30 @@ class PinocchioGrasping:
         names = "xyz"
         k = int(np.argmax(np.abs(np.asarray(rest, dtype=float))))  # the box axis on the surface
         others = [i for i in range(3) if i != k]
-        thin, long = sorted(others, key=lambda i: (size[i], i))
-        for name in REST_APPROACHES:
+        for name in directions:
             d = directions[name]
-            # the box axis k along d, the thinner of the two others across the fingers' way
-            # (c when the hand comes along a, a when it comes along c), the longer along e
+            # the box axis k along d; of the two others, one across the fingers' way (c when
+            # the hand comes along a, a when it comes along c), the other along e: coming
+            # along a, the thinner across (the closing); coming palm first, either
             across = A[:, 1] if name == "+a" else A[:, 0]
-            R = np.zeros((3, 3))
-            R[:, k], R[:, thin], R[:, long] = d, across, A[:, 2]
-            if np.linalg.det(R) < 0:
-                R[:, long] = -A[:, 2]
-            along_a, along_c = (k, thin) if name == "+a" else (thin, k)
-            out.append((f"box:{names[along_a]}/{names[along_c]}|rest{name}", R, d,
-                        float(size[thin])))
+            pairs = [sorted(others, key=lambda i: (size[i], i))]
+            if name != "+a":
+                pairs.append(pairs[0][::-1])
+            for side_on, end_on in pairs:
+                R = np.zeros((3, 3))
+                R[:, k], R[:, side_on], R[:, end_on] = d, across, A[:, 2]
+                if np.linalg.det(R) < 0:
+                    R[:, end_on] = -A[:, 2]
+                along_a, along_c = (k, side_on) if name == "+a" else (side_on, k)
+                out.append((f"box:{names[along_a]}/{names[along_c]}|rest{name}", R, d,
+                            float(size[side_on])))
         return out
 
     def _rest_search(self, hand: _HandModel, shape: Shape, family: str,
-                     R_grasp_part: FloatArray, d: FloatArray, key: tuple[Any, ...]
-                     ) -> list[HandPlacement]:
-        """The search for a part resting on a surface beyond it along ``d`` (grasp frame).
+                     R_grasp_part: FloatArray, d: FloatArray, preshape: float = 0.0
+                     ) -> tuple[list[HandPlacement], int, int]:
+        """The search for a part resting on a surface beyond it along ``d`` (grasp frame),
+        the hand shaped to ``preshape`` of its closing.
 
         The part's positions are on a grid of :attr:`placement_step` across ``d`` and half
         of it along ``d``, from where the surface (a slab tangent to the part's far side)
@@ -1204,7 +1378,8 @@ class PinocchioGrasping:
         u_along, u_across = hand.axes[:, along], hand.axes[:, across]
         half = self._extent(hand, shape, R_grasp_part)
         half_d = float(half[along])
-        open_far = float(np.max(hand.open_points @ d))
+        q_fingers, _, shaped_points = self._preshape(hand, preshape)
+        open_far = float(np.max(shaped_points @ d))
         swept_far = max(open_far, float(np.max(hand.swept_points @ d)))
         hd = h / 2.0
         # positions of the part's centre along d (signed by d), then across it
@@ -1215,7 +1390,7 @@ class PinocchioGrasping:
         js = range(math.ceil((lows[across] - half[across]) / h),
                    math.floor((highs[across] + half[across]) / h) + 1)
         q_ref = np.array(self.robot.q_rest)
-        q_ref[hand.hand.fingers.q_indices] = hand.hand.open
+        q_ref[hand.hand.fingers.q_indices] = q_fingers
         pin.forwardKinematics(self.model, self.data, q_ref)
         T_world_grasp_se3 = pin.updateFramePlacement(self.model, self.data,
                                                      hand.hand.grasp_frame_id)
@@ -1272,20 +1447,7 @@ class PinocchioGrasping:
                 side=hand.side, shape=type(shape).__name__.lower(),
                 T_grasp_part=Pose(R_grasp_part, p), family=family, robustness=robustness,
                 opposition=closure.opposition, contacts=links, distance=distance,
-                approach=np.array(d))))
-        if not ranked:
-            thickness = 2.0 * half_d * 100
-            if tried and surface_first * 2 >= tried:
-                self._rest_notes[key] = (
-                    f"too thin to pinch ({thickness:.1f} cm): the fingers of hand "
-                    f"'{hand.side}' touch the surface before they hold it")
-            elif tried:
-                self._rest_notes[key] = (f"the closing of hand '{hand.side}' holds it at no "
-                                         f"position ({tried} tried)")
-            else:
-                self._rest_notes[key] = (f"the open hand '{hand.side}' cannot be put round it "
-                                         f"on a surface")
-            return []
+                approach=np.array(d), preshape=preshape)))
         ranked.sort(key=lambda r: r[0], reverse=True)
         chosen: list[tuple[tuple[int, int], HandPlacement]] = []
         for _, cell, placement in ranked:  # the best, then others not next to a chosen one
@@ -1293,7 +1455,7 @@ class PinocchioGrasping:
                 chosen.append((cell, placement))
             if len(chosen) >= self.placements_per_family:
                 break
-        return [placement for _, placement in chosen]
+        return [placement for _, placement in chosen], tried, surface_first
 
     # ---------------------------------------------------------------------------------------
     # candidates in the world
@@ -1329,6 +1491,8 @@ class PinocchioGrasping:
             SceneError: no such object, or it was removed.
             GraspError: the object is not graspable, is held already, or no graspable part
                 fits in any of the hands considered.
+            NoGraspError: no candidate is valid, and a hand has no placement for a part as
+                it rests on a surface (see the module's docstring).
             RobotDescriptionError: the robot has no hand ``side``.
         """
         obj = self._graspable(state, object_name)
@@ -1359,8 +1523,11 @@ class PinocchioGrasping:
             for part in parts:
                 found = self.placements(s, part.shape)
                 if not found:
-                    widths.append(f"part '{part.name}' in hand '{s}' (opening "
-                                  f"{hand_model.opening:.3f} m)")
+                    narrowest = min((w for _, _, w in self._families(hand_model, part.shape)),
+                                    default=math.inf)
+                    widths.append(f"part '{part.name}' ({narrowest * 100:.1f} cm across at its "
+                                  f"narrowest) in hand '{s}' (opening "
+                                  f"{hand_model.opening * 100:.1f} cm)")
                 for rank, placement in enumerate(found):
                     poses.extend(self._poses(state, obj, T_world_object, part, s, placement,
                                              q0, rank))
@@ -1387,21 +1554,25 @@ class PinocchioGrasping:
             for part in parts:
                 T_world_part = T_world_object @ part.T_object_part
                 for rest, support in self._rests(part, T_world_part, obstacles):
+                    why: dict[str, list[str]] = {}
                     for s in sides:
                         rest_poses += self._rest_poses(obj, T_world_object, part, s, rest, q0)
-                        if not self.rest_placements(s, part.shape, rest):
-                            notes.append(f"part '{part.name}' on '{support}', hand '{s}': "
-                                         + self.rest_note(s, part.shape, rest))
+                        note = self.rest_note(s, part.shape, rest)
+                        if note:
+                            why.setdefault(note, []).append(s)
+                    notes += [f"resting on '{support}', {_part_label(obj, part)} is, for hand"
+                              f"{'s' if len(hands) > 1 else ''} "
+                              f"{', '.join(repr(h) for h in hands)}, {note}"
+                              for note, hands in why.items()]
             rest_poses.sort(key=lambda x: x.cost)
             valid, more = self._evaluate(obj, rest_poses, state, q0, checker, bodies,
-                                         obstacles, use_base, seed, limit, include_invalid)
+                                         obstacles, use_base, seed, limit, True)
             invalid += more
-            # nothing rests where a hand can take it from, and nothing else was in the way:
-            # the hands cannot take it off the surface
-            if (not valid and notes and not rest_poses
-                    and all(c.reason.startswith(NO_FREE_APPROACH) for c in invalid)):
-                raise GraspError(f"object '{object_name}' cannot be taken off the surface it "
-                                 f"lies on by the hands tried: " + "; ".join(notes))
+            if not valid and notes:  # say what the surface does, then what else was tried
+                tried = "; of the poses tried: " + why_no_grasp(invalid) if invalid else ""
+                raise NoGraspError("; ".join(notes) + tried)
+            if not include_invalid:
+                invalid = []
         valid.sort(key=lambda c: -c.score)
         out = valid[:limit]
         if include_invalid:
@@ -1586,10 +1757,11 @@ class PinocchioGrasping:
                 break
             candidate = self._candidate(obj, pose)
             hand_model = self._hands[candidate.side]
+            preshape = candidate.placement.preshape
             why = (self._hand_blocked(hand_model, candidate.T_world_grasp, obstacles, bodies,
-                                      "grasp")
+                                      "grasp", preshape)
                    or self._hand_blocked(hand_model, candidate.T_world_pregrasp,
-                                         obstacles + bodies, [], "pre-grasp"))
+                                         obstacles + bodies, [], "pre-grasp", preshape))
             if why:
                 if explain:
                     invalid.append(_replace(candidate, reason=why))
@@ -1657,6 +1829,9 @@ class PinocchioGrasping:
             return _replace(candidate, reason=f"{OUT_OF_REACH}: inverse kinematics: "
                             f"{result.reason}")
         q = np.array(result.q)
+        if candidate.placement.preshape:  # the fingers shaped before the hand comes in
+            hand = self._hands[side]
+            q[hand.hand.fingers.q_indices] = self._preshape(hand, candidate.placement.preshape)[0]
         joint_distance = float(np.linalg.norm(q - q0))
         base = dict(q=q, reachable=True, joint_distance=joint_distance)
         hit = self._penetrating_link(q, bodies)
@@ -1739,6 +1914,11 @@ class PinocchioGrasping:
 
 # -------------------------------------------------------------------------------------------
 # small geometry
+
+
+def _part_label(obj: SceneObject, part: Part) -> str:
+    """How a failure names a part: the object's only part is the object."""
+    return f"'{obj.name}'" if len(obj.parts) == 1 else f"part '{part.name}' of '{obj.name}'"
 
 
 def _replace(candidate: GraspCandidate, **changes: Any) -> GraspCandidate:
