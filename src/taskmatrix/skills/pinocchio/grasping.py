@@ -117,8 +117,11 @@ closed values. A joint that touches at the start does not move (``blocked``). Wh
 closing so ended does not hold the object (below), it goes on: a joint that stopped at a
 contact its distal joints then took away (a fingertip that touched first and curled on, off
 the part) closes on, as an underactuated finger does, up to :data:`RESUMPTIONS` times, and
-the end of that is the closing's (a closing that held is left as it was). The links in
-contact at the end are those within :data:`CONTACT_TOLERANCE` of a body, palm links included.
+the end of that is the closing's (a closing that held is left as it was). The upright
+families' search in the hand, and the world's check of their candidates, close without it,
+as they always did; the resting families' and :meth:`~PinocchioGrasping.close` with it. The
+links in contact at the end are those within :data:`CONTACT_TOLERANCE` of a body, palm links
+included.
 Hand geometry is taken as the convex hull of each collision mesh: fast, and a little
 conservative (a finger stops a fraction of a millimetre early at a concave spot).
 
@@ -993,7 +996,11 @@ class PinocchioGrasping:
 
     def _closure(self, hand: _HandModel, obj: SceneObject, T_world_object: Pose,
                  q_start: FloatArray, bodies: Sequence[_Body], step: float,
-                 part: Part | None = None) -> FingerClosure:
+                 part: Part | None = None, resume: bool = True) -> FingerClosure:
+        """The closing from ``q_start`` on the object among ``bodies``, judged; ``resume``:
+        a closing that does not hold goes on as the module's docstring says (the upright
+        families' search does without, as it always did).
+        """
         q, stopped = self._close_fingers(hand, q_start, bodies, step)
         given_part = part
         for attempt in range(2):
@@ -1002,7 +1009,8 @@ class PinocchioGrasping:
             part = self._held_part(obj, on_object) if given_part is None else given_part
             opposition = self._opposition(on_object, part, T_world_object @ part.T_object_part)
             links = {c.link for c in on_object}
-            if attempt or (len(links) >= 2 and opposition > self.opposition_angle):
+            if (attempt or not resume
+                    or (len(links) >= 2 and opposition > self.opposition_angle)):
                 break
             q, stopped, moved = self._close_on(hand, q, stopped, bodies, step)
             if not moved:
@@ -1200,7 +1208,7 @@ class PinocchioGrasping:
                 grid[it, js] = None
                 continue
             grid[it, js] = self._closure(hand, obj, T_world_part, q_ref, [body], self.step,
-                                         part)
+                                         part, resume=False)
         ranked: list[tuple[tuple[float, int, int, float], tuple[int, int], HandPlacement]] = []
         for (it, js), closure in grid.items():
             if closure is None or not closure.grasped:
@@ -1850,9 +1858,11 @@ class PinocchioGrasping:
                             f"touches {what} ({pairs})")
         # the closing there, as the grasp will do it: the placement was found for the part
         # alone in the hand, and the inverse kinematics reaches the pose to within millimetres
+        # (an upright family's, found without the resumption, is judged without it too)
         closure = self._closure(self._hands[side], self._graspable(state, candidate.object),
                                 state.pose(candidate.object), q,
-                                [*bodies, *obstacles], self.step)
+                                [*bodies, *obstacles], self.step,
+                                resume=candidate.placement.approach is not None)
         if not closure.grasped:
             return _replace(candidate, **base, reason=f"{NOT_HELD}: {closure.reason}")
         clearance = self._clearance(q, obstacles)
