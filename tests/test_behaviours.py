@@ -1,11 +1,11 @@
 """The demos as behaviour files, on every bundled robot, judged by the world they leave.
 
-Each demo runs unchanged on each robot (TIAGo where it has the parts: one arm, so no
-second-hand recovery, and the greeting's wave); the test checks the outcome in the final
-world state — the ball lifted and held, put back on the table, no debris left, the person
-fixated while the arm waved, the ball and cups on the shelf — not only the status. Then
-the command line: exit codes, the JSON summary, a recovery from a scripted disturbance, an
-uncaught failure, bad input.
+Each demo runs unchanged on each robot, TIAGo included (its one arm rules out only the
+second-hand recovery: a test asserts that it fails, and why); the test checks the outcome
+in the final world state — the ball lifted and held, put back on the table, no debris left,
+the person fixated while the arm waved, the ball and cups on the shelf — not only the
+status. Then the command line: exit codes, the JSON summary, a recovery from a scripted
+disturbance, an uncaught failure, bad input.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import EXAMPLES
+from conftest import EXAMPLES, HANG_S
 from taskmatrix.mdm import PROGRAMS_DIR, load_behaviour, single_program
 from taskmatrix.runtime.api import World, run
 
@@ -96,6 +96,10 @@ def check_tidy_up(world, result, start):
         xy = state.object_poses[name].translation[:2]
         assert np.all(xy > lo[:2]) and np.all(xy < hi[:2]), f"{name} is in the shelf"
         assert on_support(state, name, 0.85), f"{name} rests on the middle board"
+    let_go = [m.data for m in result.messages
+              if m.kind == "task-complete" and m.source.endswith("/let_go")]
+    assert len(let_go) == 3 and all(d["retreated"] for d in let_go), (
+        f"each hand drew back from what it put on the shelf: {let_go}")
 
 
 CHECKS = {"pick_up": check_pick_up, "put_down": check_put_down, "vacuum": check_vacuum,
@@ -123,30 +127,13 @@ def loaded():
     return world
 
 
-TIAGO_SKIPS: dict[str, str] = {}
-"""Demos TIAGo has not the parts for, with why: none since its Hey5 hand takes the cups off
-the table (from above, or with the hand standing out over a cup's rim). ``tidy_up``'s
-recovery reaches with a second hand TIAGo has not; only the disturbance test needs it."""
-KNOWN_SHORTFALLS: dict[tuple[str, str], str] = {}
-"""(demo, robot) pairs expected to fail, with why: none since fixation leaves G1's waist to
-the arm that holds the vacuum (it used to swing the vacuum, tilted 19-46 degrees, so that
-its nozzle swept 8-13 cm over the debris)."""
-
-
-def demo_cases():
-    for demo in DEMOS:
-        for robot in ROBOTS:
-            reason = KNOWN_SHORTFALLS.get((demo, robot))
-            # not strict: planning under a time budget passes it now and then
-            marks = [pytest.mark.xfail(reason=reason, strict=False)] if reason else []
-            yield pytest.param(demo, robot, marks=marks, id=f"{demo}-{robot}")
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("demo, robot", list(demo_cases()))
+@pytest.mark.parametrize("demo, robot", [pytest.param(d, r, id=f"{d}-{r}")
+                                         for d in DEMOS for r in ROBOTS])
 def test_every_demo_on_every_robot(loaded, demo, robot):
-    if robot == "tiago" and demo in TIAGO_SKIPS:
-        pytest.skip(TIAGO_SKIPS[demo])
+    """Every demo on every robot, TIAGo included (its Hey5 hand takes the cups off the
+    table, from above or standing out over a cup's rim). Only ``tidy_up``'s recovery, which
+    reaches with the other hand, is beyond TIAGo: see the one-hand test below."""
     world = loaded(robot)
     start = {n: p.translation.copy() for n, p in world.state.object_poses.items()}
     program = single_program(load_behaviour(PROGRAMS_DIR / f"{demo}.yaml"))
@@ -160,7 +147,7 @@ def test_every_demo_on_every_robot(loaded, demo, robot):
 # -- the command line -------------------------------------------------------------------------
 def taskmatrix(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "taskmatrix.cli", *args], capture_output=True,
-                          text=True, timeout=600, cwd=cwd)
+                          text=True, timeout=HANG_S, cwd=cwd)
 
 
 DISTURBED = """\
@@ -212,11 +199,40 @@ def test_a_disturbed_grasp_is_caught_and_the_other_hand_takes_over(tmp_path):
     status = {t["name"]: t["status"] for t in payload["tasks"]}
     assert status["catch_the_ball/grasp"] == "task-failed"
     failed = next(t for t in payload["tasks"] if t["name"] == "catch_the_ball/grasp")
-    assert "ball moved" in failed["reason"]
+    assert "ball moved" in failed["reason"] and failed["kind"] == "lost-object"
     assert status["catch_the_ball/grasp_other"] == "task-complete"
     assert payload["status"] == "complete" and payload["world"]["held"] == {"right": "ball"}
     rolled = payload["world"]["objects"]["ball"]
     assert rolled[1] == pytest.approx(-0.32, abs=0.02), "held where it rolled to"
+
+
+@pytest.mark.slow
+def test_tiago_has_one_hand_so_the_other_hand_recovery_fails_for_want_of_it(tmp_path):
+    """A known limit, asserted: TIAGo has one hand, so when its grasp is disturbed,
+    pick_and_place's recovery (tidy_up's, for each object) reaches with a left hand it has
+    not, and the run fails there, saying so. The ball rolls while the right hand closes: when
+    that is, an undisturbed run of the same program says (a planner change moves it)."""
+    args = ("--robot", "tiago", "--param", "object=ball", "--param", "place=shelf.slot_1",
+            "--json")
+    program = str(PROGRAMS_DIR / "pick_and_place.yaml")
+    calm = taskmatrix("run", program, "--scene", "living_room", *args)
+    assert calm.returncode == 0, calm.stderr
+    grasp = next(t for t in json.loads(calm.stdout)["tasks"]
+                 if t["name"] == "pick_and_place/grasp")
+    closing = round((grasp["start"] + grasp["end"]) / 2, 2)
+    out = taskmatrix("run", program, "--scene", str(disturbed_scene(tmp_path, closing)), *args)
+    assert out.returncode == 1, out.stderr
+    assert out.stderr == ("taskmatrix run: pick_and_place/reach_other failed [bad-input]: "
+                          "tiago has no left hand\n")
+    payload = json.loads(out.stdout)
+    status = {t["name"]: (t["status"], t["reason"]) for t in payload["tasks"]}
+    assert status["pick_and_place/grasp"][0] == "task-failed"
+    assert "ball moved" in status["pick_and_place/grasp"][1]
+    assert status["pick_and_place/back_off"][0] == "task-complete"
+    assert payload["failed"] == {"state": "pick_and_place/reach_other", "kind": "bad-input",
+                                 "reason": "tiago has no left hand",
+                                 "causes": ["pick_and_place/reach_other: tiago has no left hand"]}
+    assert payload["world"]["held"] == {}
 
 
 @pytest.mark.slow
@@ -254,11 +270,18 @@ def test_an_uncaught_failure_exits_1_naming_the_state_and_reason(tmp_path):
     out = taskmatrix("run", str(behaviour), "--robot", "talos", "--scene", "living_room",
                      "--json")
     assert out.returncode == 1
-    assert "drop/let_go failed: no hand holds ball" in out.stderr
+    assert "drop/let_go failed [lost-object]: no hand holds ball" in out.stderr
     payload = json.loads(out.stdout)
     assert payload["status"] == "failed"
     assert payload["failed"] == {"state": "drop/let_go", "reason": "no hand holds ball",
+                                 "kind": "lost-object",
                                  "causes": ["drop/let_go: no hand holds ball"]}
+    tasks = {t["name"]: (t["status"], t["kind"]) for t in payload["tasks"]}
+    assert tasks == {"drop": ("task-failed", "lost-object"),
+                     "drop/let_go": ("task-failed", "lost-object"),
+                     "drop/look": ("force-quit", None)}
+    failures = [m for m in payload["messages"] if m["kind"] == "task-failed"]
+    assert [m["failure_kind"] for m in failures] == ["lost-object", "lost-object"]
     kinds = [(m["kind"], m["source"]) for m in payload["messages"]]
     assert ("force-quit", "drop/look") in kinds, "the running state was stopped"
 

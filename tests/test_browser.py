@@ -1,6 +1,7 @@
 """A real browser: headless Chromium (WebGL in software) opens the live viewer and the HTML
 replay, takes screenshots, and checks that the robot is drawn where it stands and that
-moving the time slider moves it.
+moving the time slider moves it; in the replay, that what three.js placed is Pinocchio's
+``oMg``.
 
 Chromium is Debian's ``chromium``, installed by ``scripts/ensure_chromium.sh``; without it
 these tests are skipped, except under CI (``CI`` set), where a missing browser fails.
@@ -17,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import HANG_S
 from test_viz_support import grasp_playback_fixture, grasp_trace_fixture  # noqa: F401
 
 pytestmark = pytest.mark.slow
@@ -32,7 +34,7 @@ def browser() -> Iterator:
         if os.environ.get("CI"):
             pytest.fail("no Chromium: CI must run scripts/ensure_chromium.sh first")
         pytest.skip("no Chromium installed (run scripts/ensure_chromium.sh)")
-    with Chromium(WIDTH, HEIGHT) as b:
+    with Chromium(WIDTH, HEIGHT, timeout=HANG_S) as b:
         yield b
 
 
@@ -48,6 +50,8 @@ def _box(points: np.ndarray, margin: int, shape: tuple[int, ...]) -> tuple[slice
 
 
 def _until(condition: Callable[[], object], timeout: float, what: str) -> object:
+    """``condition()``'s first true value, polled; ``timeout`` (wall seconds) bounds a hang:
+    the tests pass :data:`~conftest.HANG_S`, never a bound on speed."""
     deadline = time.monotonic() + timeout
     while True:
         value = condition()
@@ -60,22 +64,39 @@ def _until(condition: Callable[[], object], timeout: float, what: str) -> object
 
 def test_replay_draws_the_robot_and_follows_the_slider(browser, grasp_trace: Path,
                                                        grasp_playback, tmp_path: Path) -> None:
+    import pinocchio as pin
+
     from taskmatrix.viz.cli import write_replay
+    from taskmatrix.viz.geometry import visual_model
+    from taskmatrix.viz.replay import THREE_VERSION
 
     pb = grasp_playback
     page = write_replay(grasp_trace)
-    browser.goto(page.as_uri())  # from disk: no server
+    browser.goto(page.as_uri(), timeout=HANG_S)  # from disk: no server
     browser.wait_for("window.taskmatrixReplay && (taskmatrixReplay.ready "
-                     "|| taskmatrixReplay.error)", timeout=60)
+                     "|| taskmatrixReplay.error)", timeout=HANG_S)
     assert browser.evaluate("taskmatrixReplay.error") is None
+    assert browser.evaluate("taskmatrixReplay.three") == THREE_VERSION.split(".")[1]
     n = browser.evaluate("taskmatrixReplay.nTicks")
     assert n == pb.n_ticks
 
-    # the page's forward kinematics is Pinocchio's
+    # what three.js placed is Pinocchio's oMg, for every object of the visual model
+    model, geometry_model = pb.robot.model, visual_model(pb.robot)[0]
+    data, geometry_data = model.createData(), geometry_model.createData()
+    names = browser.evaluate("taskmatrixReplay.robotNames()")
+    assert sorted(names) == sorted(g.name for g in geometry_model.geometryObjects)
     for tick in (0, n // 2, n - 1):
         browser.evaluate(f"taskmatrixReplay.setTick({tick})")
-        origins = np.array(browser.evaluate("taskmatrixReplay.jointOrigins()"))
-        assert np.abs(origins - pb.joint_poses(tick)[:, :3, 3]).max() < 2e-3
+        placed = browser.evaluate("taskmatrixReplay.placed()")
+        pin.forwardKinematics(model, data, pb.record.q[tick])
+        pin.updateGeometryPlacements(model, data, geometry_model, geometry_data)
+        for name, matrix in placed.items():
+            oMg = geometry_data.oMg[geometry_model.getGeometryId(name)].homogeneous
+            error = np.abs(np.array(matrix).reshape(4, 4).T - oMg).max()  # column-major
+            assert error < 1e-4, f"tick {tick}, {name}: {error}"
+    ball = next(b for b in pb.bodies if b.name == "ball")
+    matrix = browser.evaluate("taskmatrixReplay.bodyMatrix('ball')")
+    assert np.abs(np.array(matrix).reshape(4, 4).T - ball.pose(n - 1)).max() < 1e-4
 
     def shot(name: str) -> np.ndarray:
         browser.evaluate("taskmatrixReplay.drawn()", await_promise=True)
@@ -87,7 +108,7 @@ def test_replay_draws_the_robot_and_follows_the_slider(browser, grasp_trace: Pat
     empty = shot("replay_no_robot.png")
     browser.evaluate("taskmatrixReplay.setRobotVisible(true)")
     projected = np.array(browser.evaluate(
-        "taskmatrixReplay.jointOrigins().slice(1).map(p => taskmatrixReplay.project(p))"))
+        "taskmatrixReplay.robotOrigins().map(p => taskmatrixReplay.project(p))"))
     robot = _box(projected, 25, start.shape)
     drawn = _changed(start, empty)
     assert drawn[robot].mean() > 0.15, "the robot is not drawn where it stands"
@@ -106,10 +127,11 @@ def test_replay_draws_the_robot_and_follows_the_slider(browser, grasp_trace: Pat
     later = shot("replay_later.png")
     moved = _changed(start, later)
     assert moved[robot].mean() > 0.01, "moving the slider did not move the robot"
-    hand = pb.robot.hands[pb.record.meta["messages"][1]["data"]["hand"]].parent_joint
+    hand_joint = pb.robot.hands[pb.record.meta["messages"][1]["data"]["hand"]].parent_joint
+    palm = next(g.name for g in geometry_model.geometryObjects if g.parentJoint == hand_joint)
     before, after = (np.array(browser.evaluate(
         f"(taskmatrixReplay.setTick({k}), taskmatrixReplay.project("
-        f"taskmatrixReplay.jointOrigins()[{hand}]))")) for k in (0, tick))
+        f"taskmatrixReplay.placed([{palm!r}])[{palm!r}].slice(12, 15)))")) for k in (0, tick))
     assert np.linalg.norm(after - before) > 5  # pixels
 
 
@@ -121,9 +143,9 @@ def test_viewer_draws_the_robot_and_follows_the_slider(browser, grasp_playback,
     pb = grasp_playback
     viewer = Viewer(pb, shadows=False)
     try:
-        browser.goto(viewer.url)
+        browser.goto(viewer.url, timeout=HANG_S)
         browser.wait_for("document.querySelector('.mantine-Slider-track') !== null "
-                         "&& document.querySelector('canvas') !== null", timeout=120)
+                         "&& document.querySelector('canvas') !== null", timeout=HANG_S)
         canvas = browser.evaluate("(() => { const r = document.querySelector('canvas')"
                                   ".getBoundingClientRect(); return [r.left, r.top, r.width, "
                                   "r.height]; })()")
@@ -143,26 +165,26 @@ def test_viewer_draws_the_robot_and_follows_the_slider(browser, grasp_playback,
             return image if same and image[robot].std() > 10 else None
 
         seen: list[np.ndarray] = []
-        start = _until(lambda: settled(seen), 120, "the viewer drew a steady picture")
+        start = _until(lambda: settled(seen), HANG_S, "the viewer drew a steady picture")
         for handle in viewer.link_handles:
             handle.visible = False
         empty = _until(lambda: (lambda im: im if _changed(start, im)[robot].mean() > 0.1
-                                else None)(shot()), 60, "the robot disappeared when hidden")
+                                else None)(shot()), HANG_S, "the robot disappeared when hidden")
         drawn = _changed(start, empty)
         assert drawn[robot].mean() > 0.1, "the robot is not drawn where it stands"
         for handle in viewer.link_handles:
             handle.visible = True
-        _until(lambda: _changed(start, shot())[robot].mean() < 0.01, 60,
+        _until(lambda: _changed(start, shot())[robot].mean() < 0.01, HANG_S,
                "the robot came back")
 
         track = browser.evaluate("(() => { const r = document.querySelector("
                                  "'.mantine-Slider-track').getBoundingClientRect(); "
                                  "return [r.left, r.top, r.width, r.height]; })()")
         browser.click(track[0] + 0.9 * track[2], track[1] + track[3] / 2)
-        _until(lambda: viewer.tick > 0.5 * pb.n_ticks, 30, "the slider moved the time")
+        _until(lambda: viewer.tick > 0.5 * pb.n_ticks, HANG_S, "the slider moved the time")
         assert viewer.time == pytest.approx(0.9 * pb.duration, abs=0.1 * pb.duration)
         later = _until(lambda: (lambda im: im if _changed(start, im)[robot].mean() > 0.01
-                                else None)(shot()), 60, "the robot moved on the screen")
+                                else None)(shot()), HANG_S, "the robot moved on the screen")
         assert _changed(start, later)[robot].mean() > 0.01
         text = browser.evaluate("document.body.innerText")
         assert "grasp_2 (grasp)" in text

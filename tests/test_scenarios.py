@@ -22,7 +22,7 @@ import pinocchio as pin
 import pytest
 from bench.naive import IndependentCheck
 
-from conftest import EXAMPLES
+from conftest import EXAMPLES, HANG_S
 from taskmatrix.conditions import Graspable, Grasping, Near
 from taskmatrix.robot.model import load_robot
 from taskmatrix.runtime.api import World, run
@@ -280,6 +280,7 @@ def test_grasp_whose_precondition_fails_names_graspable(robot):
     assert len(failed) == 1 and failed[0].time == 0.0
     assert failed[0].reason.startswith("precondition graspable(ball")
     assert "grasp frame is" in failed[0].reason
+    assert failed[0].failure_kind == result.kind == "precondition"
     assert not Grasping("ball")(w.state, w.skills.body)
     assert len(result.trace.times) == 1, "nothing moved"
 
@@ -322,6 +323,7 @@ def test_incondition_that_becomes_false_fails_within_one_tick(robot):
     assert failed.kind == "task-failed" and failed.source == "wait_on_table"
     assert failed.time == pytest.approx(t)
     assert failed.reason.startswith("incondition near(ball, table, 0.05) became false")
+    assert failed.failure_kind == "precondition"
     assert result.trace.times[-1] == pytest.approx(t), "it ended in that very tick"
 
 
@@ -337,6 +339,7 @@ def test_two_programs_claiming_the_same_arm(robot):
     failed = [m for m in executor.trace.messages if m.kind == "task-failed"]
     assert [m.source for m in failed] == ["second"]
     assert "held by 'first' (reach)" in failed[0].reason
+    assert failed[0].failure_kind == "resource"
     assert failed[0].time == 0.0
     assert first.running
     while first.running:
@@ -377,6 +380,7 @@ def test_position_that_ends_off_its_target_fails_and_never_reports_it_reached():
     failed = [m for m in executor.trace.messages if m.kind == "task-failed"]
     assert [m.source for m in failed] == ["place"], executor.trace.messages
     assert "cm from it, its tolerance 2.0 cm, after 2 corrections" in failed[0].reason
+    assert failed[0].failure_kind == "timeout", "its own limit of corrections ran out"
     off = np.linalg.norm(w.state.object_poses["ball"].translation - np.asarray(goal))
     assert off > 0.02
 
@@ -432,16 +436,12 @@ def test_fixation_leaves_a_head_that_carries_a_held_object_alone(robot):
 
 # -- examples from the command line -------------------------------------------------------------
 def taskmatrix_command() -> str:
+    """The installed ``taskmatrix`` command: beside this Python, else on the PATH."""
     exe = Path(sys.executable).with_name("taskmatrix")
-    return str(exe) if exe.exists() else (shutil.which("taskmatrix") or "")
-
-
-def has_run_command() -> bool:
-    cmd = taskmatrix_command()
-    if not cmd:
-        return False
-    out = subprocess.run([cmd, "run", "--help"], capture_output=True, text=True)
-    return out.returncode == 0
+    found = str(exe) if exe.exists() else shutil.which("taskmatrix")
+    assert found, f"no `taskmatrix` command beside {sys.executable} nor on the PATH " \
+                  "(pip install -e . installs it)"
+    return found
 
 
 EXAMPLE_TASKS = sorted((EXAMPLES / "tasks").glob("*.yaml"))
@@ -452,7 +452,7 @@ CLI_ROBOT = {"reach_ball.yaml": "romeo", "grasp_ball.yaml": "romeo",
 def run_cli(path: Path, robot: str, seed: int = 0) -> dict:
     out = subprocess.run([taskmatrix_command(), "run", str(path), "--robot", robot, "--scene",
                           "living_room", "--json", "--seed", str(seed)],
-                         capture_output=True, text=True, timeout=300)
+                         capture_output=True, text=True, timeout=HANG_S)
     assert out.returncode == 0, f"{path.name}: exit {out.returncode}: {out.stderr[-2000:]}"
     return json.loads(out.stdout)
 
@@ -464,8 +464,6 @@ def test_every_example_task_file_is_run_here():
 @pytest.mark.slow
 @pytest.mark.parametrize("path", EXAMPLE_TASKS, ids=lambda p: p.name)
 def test_example_task_runs_from_the_command_line(path):
-    if not has_run_command():
-        pytest.skip("the `taskmatrix run` command is not there yet")
     payload = run_cli(path, CLI_ROBOT[path.name])
     assert payload["status"] == "complete"
     assert payload["robot"] == CLI_ROBOT[path.name]

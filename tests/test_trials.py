@@ -6,14 +6,18 @@ trial that hangs is killed and one that crashes is reported, the worker speaks i
 The slow ones run a small suite on every bundled robot (no infeasible trial may complete,
 time out or hang, none may raise) and some of its trials again on a local Ray cluster
 started here, in other chunks: they must give the same outcomes, fingerprints included.
-Whether each failure has the right reason, and the success rates, are what the benchmark
-measures (``taskmatrix bench trials``), not what these tests assert.
+The slow ones also assert that every infeasible trial they run fails cleanly (in the expected
+state, with the expected kind of failure, its reason naming what it must), on a sample of
+every kind of infeasible trial of every task on TALOS and G1. The success rates are what the
+benchmark measures (``taskmatrix bench trials``), not what these tests assert.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import secrets
 import shutil
 import signal
 import socket
@@ -28,9 +32,11 @@ import numpy as np
 import pytest
 import yaml
 
+from conftest import HANG_S
+from taskmatrix.failures import FailureKind
 from taskmatrix.trials import (
+    EXPECTED_FAILURES,
     INFEASIBLE_KINDS,
-    REASONS,
     ROBOTS,
     TASKS,
     TrialKey,
@@ -85,13 +91,21 @@ def test_a_trial_is_a_function_of_its_key():
     assert a.scene["placements"] != b.scene["placements"]
 
 
-def test_kinds_cycle_with_the_seed_and_every_one_has_its_reason():
+def test_kinds_cycle_with_the_seed_and_every_one_expects_its_kind_of_failure():
     for task in TASKS:
         assert kind_of(TrialKey("g1", task, 0, True)) == FEASIBLE
         seen = [kind_of(TrialKey("g1", task, s, False)) for s in range(len(INFEASIBLE_KINDS[task]))]
         assert seen == list(INFEASIBLE_KINDS[task])
         for kind in INFEASIBLE_KINDS[task]:
-            assert (task, kind) in REASONS
+            failing, kinds, _ = EXPECTED_FAILURES[(task, kind)]
+            assert kinds and all(isinstance(k, FailureKind) for k in kinds)
+            expect = generate(TrialKey("g1", task, seen.index(kind), False)).expect
+            assert (expect.failing, expect.kinds) == (failing, tuple(kinds))
+    place_in = {kind: EXPECTED_FAILURES[("put_down", kind)][1:]
+                for kind in INFEASIBLE_KINDS["put_down"]}
+    assert place_in == {OUT_OF_REACH: (("unreachable",), ()),
+                        ENCLOSED: (("collision",), ("case",)),
+                        INSIDE_OBSTACLE: (("collision",), ("block",))}
 
 
 def test_feasible_objects_lie_on_the_table_near_its_edge():
@@ -227,17 +241,20 @@ def place_point(trial):
 
 # -- judging ----------------------------------------------------------------------------------
 def fake_result(status, failures=()):
-    messages = [SimpleNamespace(kind="task-failed", source=s, reason=r, time=0.0)
-                for s, r in failures]
-    return SimpleNamespace(status=status, reason=failures[0][1] if failures else "",
+    messages = [SimpleNamespace(kind="task-failed", source=s, reason=r, time=0.0,
+                                failure_kind=FailureKind(k)) for s, k, r in failures]
+    return SimpleNamespace(status=status, reason=failures[0][2] if failures else "",
                            messages=messages)
 
 
 def verdict(key, status, failures=()):
+    """The verdict on a run that ended in ``status`` with ``failures`` (state, kind, reason),
+    the first first.
+    """
     trial = generate(key)
     outcome = Outcome.blank(trial)
     if failures:
-        outcome.failed_state, outcome.failed_reason = failures[0]
+        outcome.failed_state, outcome.failed_kind, outcome.failed_reason = failures[0]
     judge(trial, outcome, fake_result(status, failures), None, None, {})
     return outcome
 
@@ -251,27 +268,52 @@ def test_verdicts(monkeypatch):
     monkeypatch.setitem(CHECKS, "reach", lambda *a: "no hand can grasp it")
     out = verdict(feasible, "complete")
     assert not out.passed and out.verdict == "no hand can grasp it"
-    assert not verdict(feasible, "failed", [("reach", "no path")]).passed
+    assert not verdict(feasible, "failed", [("reach", "timeout", "no path")]).passed
     enclosed = TrialKey("g1", "pick_up", 1, False)
     assert kind_of(enclosed) == ENCLOSED
-    right = ("pick_up/reach", "no reachable, collision-free grasp of target; walking: ...")
-    assert verdict(enclosed, "failed", [right]).passed
+    right = ("pick_up/reach", "no-grasp",
+             "no reachable, collision-free grasp of target; walking: ...")
+    out = verdict(enclosed, "failed", [right])
+    assert out.passed and out.verdict == "failed cleanly, of the expected kind (no-grasp)"
     out = verdict(enclosed, "complete")
     assert not out.passed and "reported success" in out.verdict
     out = verdict(enclosed, "timeout", [right])
     assert not out.passed and "did not fail cleanly" in out.verdict
-    out = verdict(enclosed, "failed", [("pick_up/grasp", "the hand does not hold target")])
+    out = verdict(enclosed, "failed", [("pick_up/grasp", "no-grasp",
+                                        "the hand does not hold target")])
     assert not out.passed and "first failure" in out.verdict
-    out = verdict(enclosed, "failed", [("pick_up/reach", "resource 'base' is held")])
-    assert not out.passed and "wrong reason" in out.verdict
+    out = verdict(enclosed, "failed", [("pick_up/reach", "resource",
+                                        "resource 'base' is held, no grasp of target")])
+    assert not out.passed and out.verdict.startswith(
+        "the wrong kind of failure: resource, not no-grasp")
+    out = verdict(enclosed, "failed", [("pick_up/reach", "no-grasp",
+                                        "no reachable, collision-free grasp of cup")])
+    assert not out.passed and out.verdict.startswith("the reason does not name target")
     inside = TrialKey("g1", "put_down", 2, False)
     assert kind_of(inside) == INSIDE_OBSTACLE
-    ok = ("put_down/place", "no collision-free path to target 1: every goal of 'left_arm' is "
-                            "in collision (6 tried): left_wrist_pitch_link ~ block")
-    assert verdict(inside, "failed", [ok]).passed
-    table = ("put_down/place", "target 1 of 1 is out of the left hand's reach, walking or not: "
-                               "in collision there: body ~ table")
+    ok = ("put_down/place", "collision",
+          "no collision-free path to target 1: every goal of 'left_arm' is in collision (6 "
+          "tried): left_wrist_pitch_link ~ Block")
+    assert verdict(inside, "failed", [ok]).passed, "named whatever its case"
+    table = ("put_down/place", "collision",
+             "target 1 of 1 is out of the left hand's reach, walking or not: in collision "
+             "there: body ~ table")
     assert not verdict(inside, "failed", [table]).passed, "the block must be named"
+    blocked = ("put_down/place", "collision", "the way is blocked: body ~ table")
+    assert not verdict(inside, "failed", [blocked]).passed, "named as a word of its own"
+    beyond = ("put_down/place", "unreachable",
+              "target 1 of 1 is out of the left hand's reach: the target is 0.1 m beyond the "
+              "reach of chain 'left_arm'; in collision there: target ~ block")
+    assert not verdict(inside, "failed", [beyond]).passed, "out of reach is not a collision"
+    cabinet = TrialKey("g1", "put_down", 0, False)
+    assert kind_of(cabinet) == OUT_OF_REACH
+    assert verdict(cabinet, "failed", [beyond]).passed
+    grasp = TrialKey("g1", "grasp", 0, False)
+    away = ("grasp", "precondition", "precondition graspable(target) is false: the left hand's "
+                                     "grasp frame is 1.9 m from target")
+    assert verdict(grasp, "failed", [away]).passed
+    other = ("grasp", "precondition", "precondition hand_free(target) is false: ...")
+    assert not verdict(grasp, "failed", [other]).passed, "the graspable condition, named"
 
 
 def outcome(robot, task, feasible, passed, status, plan=0.0, wall=0.0, kind=FEASIBLE,
@@ -313,18 +355,23 @@ def test_chunks_share_out_the_keys_by_robot():
 
 
 def test_a_hanging_trial_is_killed_within_its_budget(monkeypatch):
+    """The budget is wall-clock seconds (the product's watchdog); the test holds no bound
+    that a busy machine could break: the trial is killed, not waited for (it would sleep
+    ``HANG_S``, far past its budget), and not before its budget.
+    """
     import taskmatrix.trials.isolation as isolation
 
     def hang(trial, robot, skills):
-        time.sleep(60)
+        time.sleep(HANG_S)
 
     monkeypatch.setattr(isolation, "run_trial", hang)
     trial = generate(TrialKey("g1", "reach", 0, False))
-    t0 = time.perf_counter()
+    t0 = time.monotonic()
     out = isolation.run_forked(trial, None, None, budget=1.0)
-    assert time.perf_counter() - t0 < 5.0
-    assert out.status == "killed" and not out.passed
+    waited = time.monotonic() - t0
+    assert out.status == "killed" and not out.passed, out.verdict
     assert "wall budget of 1 s" in out.verdict
+    assert 1.0 <= waited < HANG_S, f"waited {waited:.1f} s for a 1 s budget"
 
 
 def test_a_crashing_trial_is_reported(monkeypatch):
@@ -353,7 +400,8 @@ def test_the_worker_reports_a_robot_that_cannot_be_loaded():
     request = {"robot": "asimo",
                "keys": [["asimo", "reach", 0, True], ["asimo", "grasp", 1, False]]}
     proc = subprocess.run([sys.executable, "-m", "taskmatrix.trials.worker"],
-                          input=json.dumps(request), capture_output=True, text=True, timeout=120)
+                          input=json.dumps(request), capture_output=True, text=True,
+                          timeout=HANG_S)
     assert proc.returncode == 0, proc.stderr
     lines = [json.loads(x) for x in proc.stdout.splitlines()]
     assert [o["label"] for o in lines] == ["asimo/reach/0/feasible", "asimo/grasp/1/infeasible"]
@@ -372,28 +420,6 @@ EXTRA = [TrialKey("g1", "position", 1, False), TrialKey("g1", "put_down", 2, Fal
 """And an enclosed and an inside-obstacle one."""
 DISTRIBUTED = [TrialKey("g1", "reach", 0, True), TrialKey("g1", "position", 1, False),
                TrialKey("g1", "pick_up", 0, False)]
-
-
-@pytest.fixture(scope="module")
-def suite_outcomes():
-    return {o["label"]: o for o in run_trials([*SUITE, *EXTRA], workers=2)}
-
-
-@pytest.mark.slow
-def test_every_trial_ends_and_no_infeasible_one_reports_success(suite_outcomes):
-    assert len(suite_outcomes) == len(SUITE) + len(EXTRA)
-    for label, o in suite_outcomes.items():
-        assert o["status"] not in ("error", "crashed", "killed"), f"{label}: {o['verdict']}"
-        if not o["feasible"]:
-            assert o["status"] == "failed", f"{label} must end in task-failed: {o['verdict']}"
-            assert o["wall_ms"] / 1000 < generate(TrialKey(o["robot"], o["task"], o["seed"],
-                                                           False)).wall_budget
-        else:
-            assert o["status"] in ("complete", "failed", "setup-failed")
-    figures = summarize(suite_outcomes.values())["trials"]
-    assert set(figures) == set(ROBOTS) and all(set(v) == set(TASKS) for v in figures.values())
-
-
 MENDED = {
     TrialKey("g1", "put_down", 0, True): "fixate chased the ball in G1's hand with the waist",
     TrialKey("g1", "put_down", 13, True): "the waist left twisted by the reach, arm alone",
@@ -408,11 +434,57 @@ MENDED = {
 """Feasible trials that failed at an earlier commit, and why (each mended since)."""
 
 
+@pytest.fixture(scope="module")
+def trial_outcomes():
+    """The outcomes of the suite, the extra and the mended trials, by label, from one pool:
+    each robot is loaded once (a key in two lists runs once: a trial is a function of its
+    key)."""
+    ran = list(dict.fromkeys([*SUITE, *EXTRA, *MENDED]))
+    return {o["label"]: o for o in run_trials(ran, workers=2)}
+
+
+@pytest.fixture(scope="module")
+def suite_outcomes(trial_outcomes):
+    return {k.label: trial_outcomes[k.label] for k in [*SUITE, *EXTRA]}
+
+
 @pytest.mark.slow
-def test_trials_that_failed_for_a_mended_cause_pass():
-    outcomes = {o["label"]: o for o in run_trials(list(MENDED), workers=2)}
+def test_every_trial_ends_and_no_infeasible_one_reports_success(suite_outcomes):
+    assert len(suite_outcomes) == len(SUITE) + len(EXTRA)
+    for label, o in suite_outcomes.items():
+        assert o["status"] not in ("error", "crashed", "killed"), f"{label}: {o['verdict']}"
+        if not o["feasible"]:
+            # (one past its wall budget is 'killed', refused above: no wall-clock bound here)
+            assert o["status"] == "failed", f"{label} must end in task-failed: {o['verdict']}"
+            assert o["passed"], f"{label} ({o['kind']}) must fail cleanly: {o['verdict']}"
+        else:
+            assert o["status"] in ("complete", "failed", "setup-failed")
+    figures = summarize(suite_outcomes.values())["trials"]
+    assert set(figures) == set(ROBOTS) and all(set(v) == set(TASKS) for v in figures.values())
+
+
+INFEASIBLE_SAMPLE = [TrialKey(robot, task, seed, False) for robot in ("talos", "g1")
+                     for task in TASKS for seed in range(len(INFEASIBLE_KINDS[task]))]
+"""Every kind of infeasible trial of every task, once, on TALOS and on G1."""
+
+
+@pytest.mark.slow
+def test_infeasible_trials_fail_with_the_kind_of_failure_they_expect():
+    outcomes = run_trials(INFEASIBLE_SAMPLE, workers=2)
+    assert len(outcomes) == len(INFEASIBLE_SAMPLE)
+    for o in outcomes:
+        failing, kinds, _ = EXPECTED_FAILURES[(o["task"], o["kind"])]
+        assert o["passed"], f"{o['label']} ({o['kind']}): {o['verdict']}"
+        assert o["failed_state"].endswith(failing) and o["failed_kind"] in kinds
+    covered = {(o["robot"], o["task"], o["kind"]) for o in outcomes}
+    assert covered == {(robot, task, kind) for robot in ("talos", "g1")
+                       for task, kind in EXPECTED_FAILURES}
+
+
+@pytest.mark.slow
+def test_trials_that_failed_for_a_mended_cause_pass(trial_outcomes):
     for key, cause in MENDED.items():
-        o = outcomes[f"{key.robot}/{key.task}/{key.seed}/feasible"]
+        o = trial_outcomes[f"{key.robot}/{key.task}/{key.seed}/feasible"]
         assert o["passed"], f"{o['label']} (once: {cause}): {o['verdict']}"
 
 
@@ -423,7 +495,7 @@ def free_port() -> int:
 
 
 @pytest.mark.slow
-def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes):
+def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes, monkeypatch):
     missing = ""
     try:
         import ray
@@ -437,30 +509,47 @@ def test_ray_gives_the_same_outcomes_as_local_workers(suite_outcomes):
             pytest.fail(missing)
         pytest.skip(missing)
     assert ray_bin is not None
+    # Ray enables token authentication by default: the head and this driver (and the
+    # workers the head starts) share a fresh token, for this cluster only
+    monkeypatch.setenv("RAY_AUTH_TOKEN", secrets.token_hex(32))
     port = free_port()
+    head_log = tempfile.TemporaryFile("w+")
     head = subprocess.Popen([ray_bin, "start", "--head", "--port", str(port), "--num-cpus", "2",
                              "--include-dashboard=false", "--disable-usage-stats", "--block",
                              "--object-store-memory", str(100 * 1024 * 1024)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+                            stdout=head_log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
-        for _ in range(60):  # the head takes a few seconds to listen
+        deadline = time.monotonic() + HANG_S  # a bound for a hang: it starts in seconds
+        last_error = "none tried"
+        while not ray.is_initialized():
+            if head.poll() is not None:
+                head_log.seek(0)
+                pytest.fail(f"`ray start --head --port {port}` exited with code "
+                            f"{head.returncode} before accepting a connection: "
+                            f"{head_log.read()[-2000:]}")
+            if time.monotonic() > deadline:
+                pytest.fail(f"waited {HANG_S:g} s for the local Ray head "
+                            f"(`ray start --head --port {port}`, still running) to accept "
+                            f"ray.init(address='127.0.0.1:{port}'); last error: {last_error}")
             try:
                 ray.init(address=f"127.0.0.1:{port}", log_to_driver=False)
-                break
-            except Exception:  # noqa: BLE001 - not up yet
+            except Exception as exc:  # noqa: BLE001 - not up yet
+                last_error = f"{type(exc).__name__}: {exc}"
                 time.sleep(1.0)
-        assert ray.is_initialized(), "the local Ray head did not start"
         # the pool uses the connection made here (and leaves it open)
         on_ray = run_trials(DISTRIBUTED, workers=2, ray_address=f"127.0.0.1:{port}")
-        ray.shutdown()
     finally:
-        os.killpg(head.pid, signal.SIGTERM)  # the head's session: only what it started
+        if ray.is_initialized():
+            ray.shutdown()
+        with contextlib.suppress(ProcessLookupError):  # none left when the head failed
+            os.killpg(head.pid, signal.SIGTERM)  # the head's session: only what it started
         try:
-            head.wait(timeout=5)
+            head.wait(timeout=5)  # cleaning up, not judged: what does not stop is killed
         except subprocess.TimeoutExpired:
-            os.killpg(head.pid, signal.SIGKILL)
-            head.wait(timeout=20)
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(head.pid, signal.SIGKILL)
+            head.wait()
+        head_log.close()
     assert [o["label"] for o in on_ray] == [k.label for k in DISTRIBUTED]
     for o in on_ray:
         local = suite_outcomes[o["label"]]
@@ -489,7 +578,6 @@ def test_the_report_is_written_from_the_result_files(tmp_path):
     assert "| g1 | grasp | 2/2 | 100.0 % | ball 2/2 |" in text
     assert "| g1 | pick_up | 5.00 | 2.00 | 2.5 | `R20B G1A M7B` |" in text
     assert "not available: the run failed" in text
-    pytest.importorskip("matplotlib")
     assert (tmp_path / "plots" / "trials_success.png").stat().st_size > 1000
     assert "![Success per robot and task](plots/trials_success.png)" in text
 

@@ -70,6 +70,37 @@ def cmd_robots(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_port(args: argparse.Namespace) -> int:
+    """Draft a robot profile from a URDF (and an SRDF), saying what it guessed and what to check.
+
+    The guesses go to stderr, one a line (``--json``: all in one object on stdout). Exit 0
+    once the draft is written, even when it does not load yet (the last line says why); 2 on
+    bad input, with nothing written.
+    """
+    from taskmatrix.robot.port import port
+
+    result = port(args.urdf, args.output, srdf=args.srdf, package_dirs=args.package_dir,
+                  name=args.name, samples=args.samples, seed=args.seed, force=args.force)
+    if args.json:
+        sys.stdout.write(json.dumps(result.to_dict()) + "\n")
+        return EXIT_OK
+    for guess in result.guesses:
+        sys.stderr.write(f"taskmatrix port: guess: {guess.line()}\n")
+    for warning in result.warnings:
+        sys.stderr.write(f"taskmatrix port: warning: {warning}\n")
+    if result.rest_collisions:
+        pairs = ", ".join(f"{a}/{b}" for a, b in result.rest_collisions)
+        sys.stderr.write(f"taskmatrix port: check: the rest posture is in self-collision: "
+                         f"{pairs}\n")
+    wrote = f"wrote {result.profile}" + (f" and {result.srdf}" if result.srdf_written else "")
+    if result.loads:
+        sys.stdout.write(f"{wrote}; it loads (taskmatrix check {result.profile})\n")
+    else:
+        sys.stdout.write(f"{wrote}; it does not load yet\n")
+        sys.stderr.write(f"taskmatrix port: the draft does not load yet: {result.error}\n")
+    return EXIT_OK
+
+
 def _check_one(path: Path) -> tuple[str, str]:
     """Validate one file by its kind; return (kind, summary). Raises InputError."""
     root = load_yaml(path, error=SceneError)
@@ -79,7 +110,9 @@ def _check_one(path: Path) -> tuple[str, str]:
         from taskmatrix.robot.profile import load_profile
 
         robot = Robot(load_profile(path))
-        return "robot profile", f"{robot.name}: {robot.nq} dof, hands {', '.join(robot.hands)}"
+        for warning in robot.warnings:
+            sys.stderr.write(f"taskmatrix check: warning: {warning}\n")
+        return "robot profile", f"{robot.name}: {robot.dof} dof, hands {', '.join(robot.hands)}"
     if keys & {"machine", "sequence", "task"}:
         from taskmatrix.mdm import check_behaviour
 
@@ -90,9 +123,9 @@ def _check_one(path: Path) -> tuple[str, str]:
                              f"{len(spec.transitions)} transitions"
                              + (f", {len(warnings)} warnings" if warnings else ""))
     if keys & {"fixtures", "objects", "agents", "placements"}:
-        from taskmatrix.world.scene import load_scene
+        from taskmatrix.skills.pinocchio.scene_check import load_checked_scene
 
-        scene = load_scene(path)
+        scene = load_checked_scene(path)
         return "scene", f"{scene.name}: {len(scene.objects)} objects and fixtures"
     raise SceneError("not a file taskmatrix knows: expected a scene (with 'fixtures' or "
                      "'objects'), a behaviour (with 'machine', 'sequence' or 'task') or a "
@@ -129,9 +162,10 @@ def cmd_check(args: argparse.Namespace) -> int:
             results.append({"file": f, "ok": True, "kind": kind, "summary": summary})
         except InputError as exc:
             failed = True
-            results.append({"file": f, "ok": False, "error": str(exc)})
+            lines = str(exc).splitlines() or [str(exc)]
+            results.append({"file": f, "ok": False, "error": lines[0], "errors": lines})
             if not args.json:
-                sys.stderr.write(f"taskmatrix check: {exc}\n")
+                sys.stderr.writelines(f"taskmatrix check: {line}\n" for line in lines)
     text = "\n".join(f"ok  {r['file']} ({r['kind']}: {r['summary']})"
                      for r in results if r["ok"])
     _emit(args, {"ok": not failed, "files": results}, text or "no file was valid")
@@ -163,7 +197,8 @@ def bench_runner() -> Any:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    """Run benchmarks under bench/, write bench/results/NAME.json and bench/REPORT.md.
+    """Run benchmarks under bench/, write bench/results/NAME.json and bench/REPORT.md (a
+    quick run: bench/results/quick/), each result with its provenance.
 
     The benchmarks are part of the source checkout, not of the installed package: this
     runs when taskmatrix itself runs from a checkout (``pip install -e .``, or ``src`` on
@@ -184,7 +219,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
                              f"{args.trials!r}", field="--trials")
         counts = (feasible, infeasible)
     out = runner.run(args.names, quick=args.quick, workers=args.workers, ray=args.ray,
-                     counts=counts, echo=None if args.json else sys.stdout.write)
+                     counts=counts, note=args.note,
+                     echo=None if args.json else sys.stdout.write)
     if args.json:
         payload = out[args.names[0]] if len(args.names) == 1 else out
         sys.stdout.write(json.dumps(payload) + "\n")
@@ -229,7 +265,8 @@ class Progress:
         """A message was sent."""
         if message.kind == "planning-started":
             return
-        what = message.kind + (f": {message.reason}" if message.reason else "")
+        what = message.kind + (f" [{message.failure_kind}]" if message.failure_kind else "") \
+            + (f": {message.reason}" if message.reason else "")
         self.stream.write(f"[{message.time:7.2f} s] {'  ' * message.source.count('/')}"
                           f"{message.source} {what}\n")
 
@@ -251,6 +288,9 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
         raise UsageError(f"--max-time must be positive, got {args.max_time}", field="--max-time")
     scene_file = resolve_scene_path(args.scene)
     world = World.load(args.robot, str(scene_file), seed=args.seed)
+    note = world.standing.note() if world.standing is not None else None
+    if note:
+        sys.stderr.write(f"{note}\n")
     executor = Executor(world.state, world.skills.body, world.skills, dt=args.dt)
     if not args.json:
         progress = Progress(sys.stderr)
@@ -274,13 +314,16 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
         "messages": [m.to_dict() for m in result.messages],
         "world": world_summary(world.state),
     }
+    if world.standing is not None:
+        payload["placement"] = world.standing.to_dict()
     failed = None
     if not result.ok:
         last = [m for m in result.messages if m.kind == "task-failed"]
         chain = list(last[-1].causes) if last else []
         where, _, why = (chain[-1].partition(": ") if chain
                          else (program.name, "", result.reason))
-        failed = {"state": where, "reason": why or result.reason, "causes": chain}
+        failed = {"state": where, "reason": why or result.reason,
+                  "kind": None if result.kind is None else str(result.kind), "causes": chain}
         payload["failed"] = failed
     record_dir = args.record
     if getattr(args, "view", False) and not record_dir:
@@ -290,7 +333,8 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
 
         meta = {k: v for k, v in payload.items() if k not in ("tasks", "messages")}
         meta |= {"robot": args.robot, "robot_name": world.skills.body.name, "dt": args.dt,
-                 "reason": result.reason, "params": params,
+                 "reason": result.reason, "kind": failed["kind"] if failed else None,
+                 "params": params,
                  "machine": spec.describe() if program.task_name == "machine" else None}
         hands = sorted(world.skills.body.hands)
         save_record(record_dir, result.trace, meta,
@@ -305,8 +349,8 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
     _emit(args, payload, text + f"\n{result.status} after {payload['simulated_s']} s "
                                 f"simulated ({payload['wall_s']} s wall)")
     if failed is not None:
-        sys.stderr.write(f"taskmatrix {args.command}: {failed['state']} failed: "
-                         f"{failed['reason']}\n")
+        sys.stderr.write(f"taskmatrix {args.command}: {failed['state']} failed "
+                         f"[{failed['kind']}]: {failed['reason']}\n")
     if getattr(args, "view", False):
         view_after_run(record_dir, args)
     return EXIT_FAILED if failed is not None else EXIT_OK
@@ -318,14 +362,12 @@ def behaviour_file(name_or_path: str) -> Path:
     A bare name (no folder, no suffix) that is neither a file nor a bundled program is an
     error that lists the programs; anything else is read as a path (no such file).
     """
-    from taskmatrix.bundled import example_names, find_example
+    from taskmatrix.bundled import example_names, file_or_example
 
+    found = file_or_example("programs", name_or_path)
+    if found is not None:
+        return found
     path = Path(name_or_path)
-    if path.exists():
-        return path
-    bundled = find_example("programs", name_or_path)
-    if bundled is not None:
-        return bundled
     if path.name == name_or_path and not path.suffix:
         raise UsageError(f"no behaviour file or bundled program '{name_or_path}'; bundled "
                          f"programs: {', '.join(example_names('programs'))}", field="FILE")
@@ -346,6 +388,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     if args.name in DEMOS:
         payload, text = run_demo(args.name, robot=args.robot, scene=args.scene)
+        note = payload.get("placement", {}).get("note")
+        if note:
+            sys.stderr.write(f"{note}\n")
         _emit(args, payload, text)
         return EXIT_OK if payload.get("ok", True) else EXIT_FAILED
     path = find_example("programs", args.name)
@@ -382,6 +427,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_robots)
 
+    p = sub.add_parser("port", help="draft a robot profile from a URDF (and an SRDF)")
+    p.add_argument("urdf", metavar="URDF", help="the robot's URDF file")
+    p.add_argument("--srdf", metavar="FILE", help="its SRDF (MoveIt's, as it is); without "
+                   "one, or if it disables no collision pairs, one is computed")
+    p.add_argument("-o", "--output", required=True, metavar="PROFILE",
+                   help="the profile to write (.yaml); a computed SRDF goes next to it")
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
+                   help="directory that package:// mesh paths are resolved against "
+                        "(repeatable)")
+    p.add_argument("--name", help="the robot's name (default: the URDF's)")
+    p.add_argument("--samples", type=int, default=10000,
+                   help="random configurations to find the collision pairs to disable")
+    p.add_argument("--seed", type=int, default=0, help="random seed of those samples")
+    p.add_argument("--force", action="store_true", help="replace files that exist")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_port)
+
     p = sub.add_parser("check", help="validate scene, behaviour and robot profile files")
     p.add_argument("files", nargs="+", metavar="FILE",
                    help="a file, or a bundled scene, program or task's name (living_room)")
@@ -413,7 +475,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("names", nargs="*", metavar="NAME",
                    help="ik, collision, planning, grasping, executor, trials, mtm_demos, viewer "
                         "(default: all but viewer)")
-    p.add_argument("--quick", action="store_true", help="a short run (minutes)")
+    p.add_argument("--quick", action="store_true",
+                   help="a short run (minutes), written to bench/results/quick/, never over "
+                        "a full run's results")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--workers", type=int, metavar="N",
                    help="worker processes for the trials and the demo runs (default: one a core)")
@@ -422,6 +486,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "'taskmatrix[ray]')")
     p.add_argument("--trials", metavar="F,I",
                    help="feasible and infeasible trials per robot and task (default 50,12)")
+    p.add_argument("--note", metavar="TEXT",
+                   help="a remark recorded in each result's provenance (e.g. that the "
+                        "machine was shared)")
     p.set_defaults(func=cmd_bench)
     return parser
 
@@ -434,8 +501,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     warnings.simplefilter("ignore", UserWarning)  # Pinocchio's parser warnings, not ours
     try:
         return func(args)
-    except InputError as exc:
-        sys.stderr.write(f"taskmatrix {args.command}: {exc}\n")
+    except InputError as exc:  # one line each (a scene's layout may have several problems)
+        sys.stderr.writelines(f"taskmatrix {args.command}: {line}\n"
+                              for line in str(exc).splitlines() or [""])
         return EXIT_BAD_INPUT
     except TaskMatrixError as exc:
         sys.stderr.write(f"taskmatrix {args.command}: {exc}\n")

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from taskmatrix.errors import GraspError, InputError
+from taskmatrix.failures import FailureKind
 
 
 class DemoError(InputError):
@@ -38,36 +39,44 @@ def reachability(robot_name: str, scene_name: str) -> tuple[dict[str, Any], str]
         entry: dict[str, Any] = {}
         for side in sorted(skills.body.hands):
             for mode, use_base in (("standing", False), ("with_base", True)):
+                kind: str | None = None
                 try:
                     found = skills.grasping.candidates(state, name, side, limit=1,
                                                        use_base=use_base)
                     reason = "" if found else "no reachable, collision-free grasp"
+                    kind = None if found else FailureKind.NO_GRASP
                 except GraspError as exc:
-                    found, reason = [], str(exc)
+                    found, reason, kind = [], str(exc), exc.failure_kind
                 entry[side] = {"reaches": bool(found), "how": mode if found else None,
-                               "reason": reason}
+                               "reason": reason, "kind": kind}
                 if found:
                     best = found[0]
                     entry[side]["part"] = best.part
                     entry[side]["clearance_m"] = round(float(best.clearance), 4)
                     break
         objects[name] = entry
-    placement = state.scene.placement_for(skills.body.name)
+    # where the robot stands: the scene's spot, or the nearest free one (the note says so)
+    placement = world.standing.spot
     x, y = float(placement.translation[0]), float(placement.translation[1])
+    stands_at = {"x": x, "y": y, "yaw": float(np.arctan2(placement.rotation[1, 0],
+                                                         placement.rotation[0, 0]))}
+    if world.standing.height is not None:
+        stands_at["height"] = world.standing.height
     payload: dict[str, Any] = {
         "ok": not report.in_collision,
         "robot": skills.body.name,
         "scene": state.scene.name,
-        "dof": len(skills.body.coordinates),
-        "stands_at": {"x": x, "y": y, "yaw": float(np.arctan2(placement.rotation[1, 0],
-                                                              placement.rotation[0, 0]))},
+        "dof": skills.kinematics.robot.dof,
+        "stands_at": stands_at,
+        "placement": world.standing.to_dict(),
         "rest_collision_free": not report.in_collision,
         "contacts": [f"{c.first}~{c.second}" for c in report.contacts],
         "objects": objects,
         "wall_s": round(time.perf_counter() - t0, 3),
     }
+    mounted = f" z={world.standing.height:.2f}" if world.standing.height is not None else ""
     lines = [f"{payload['robot']} ({payload['dof']} dof) in {payload['scene']}, standing at "
-             f"x={x:.2f} y={y:.2f}: "
+             f"x={x:.2f} y={y:.2f}{mounted}: "
              + ("collision-free" if payload["rest_collision_free"] else
                 f"IN COLLISION {payload['contacts']}")]
     for name, entry in objects.items():

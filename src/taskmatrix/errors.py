@@ -6,11 +6,21 @@ line can print it as a one-line reason and exit with code 2.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
+from typing import ClassVar
+
+from taskmatrix.failures import FailureKind
 
 
 class TaskMatrixError(Exception):
-    """Root of every error raised by taskmatrix."""
+    """Root of every error raised by taskmatrix.
+
+    ``failure_kind`` is the kind of the failure of a task whose hook this error escapes (see
+    :meth:`taskmatrix.tasks.base.TaskProgram.start`): ``internal`` unless a subclass says.
+    """
+
+    failure_kind: ClassVar[FailureKind] = FailureKind.INTERNAL
 
 
 class InputError(TaskMatrixError):
@@ -22,6 +32,8 @@ class InputError(TaskMatrixError):
         line: 1-based line in ``file``, if known.
         field: dotted path of the field at fault (``objects[2].shape.size``), if any.
     """
+
+    failure_kind: ClassVar[FailureKind] = FailureKind.BAD_INPUT
 
     def __init__(
         self,
@@ -56,6 +68,26 @@ class SceneError(InputError):
     """A scene file that cannot be used, or an unknown object in a scene."""
 
 
+class SceneLayoutError(SceneError):
+    """A scene whose contents are misplaced at the start: things that overlap, float, or
+    stand outside its bounds (the scene check, ``taskmatrix.skills.pinocchio.scene_check``).
+
+    ``problems`` holds one :class:`SceneError` for each, naming its file, line and field;
+    ``str()`` gives them one a line. ``message``, ``file``, ``line`` and ``field`` are the
+    first one's.
+    """
+
+    def __init__(self, problems: Sequence[SceneError]) -> None:
+        if not problems:
+            raise ValueError("a SceneLayoutError needs at least one problem")
+        self.problems = tuple(problems)
+        first = self.problems[0]
+        super().__init__(first.message, file=first.file, line=first.line, field=first.field)
+
+    def __str__(self) -> str:
+        return "\n".join(str(problem) for problem in self.problems)
+
+
 class ProgramError(InputError):
     """A task program or behaviour file, or a task parameter, that cannot be used."""
 
@@ -70,3 +102,5 @@ class PlanningError(TaskMatrixError):
 
 class GraspError(TaskMatrixError):
     """A grasp request that cannot be posed (object not graspable, unknown hand)."""
+
+    failure_kind: ClassVar[FailureKind] = FailureKind.NO_GRASP

@@ -5,10 +5,20 @@ What the loader does, in order:
 1. Builds the Pinocchio model from the URDF. A ``planar`` base gets a root joint named
    ``base`` made of x and y translations and a yaw rotation (three configuration entries
    ``base_x``, ``base_y``, ``base_yaw``): walking is abstracted as the paper's kinematic Asimo
-   turned on its base. A ``fixed`` base gets no root joint.
+   turned on its base. A ``fixed`` base gets a root joint named ``mount`` (x, y and z
+   translations and a yaw: ``mount_x``, ``mount_y``, ``mount_z``, ``mount_yaw``) that holds
+   where the scene puts it: no group contains it and no task drives it, so one model serves
+   every scene. The root link is turned about z under that joint so that the profile's
+   ``base.front`` lies along the joint's +x: a yaw (``base_yaw``, ``mount_yaw``, a
+   placement's, a walk's) is the heading of the robot's front.
+   A continuous joint (Pinocchio's two entries, cos and sin) is built as the revolute joint
+   about the same axis, with limits -inf and inf: one entry, its angle
+   (:func:`continuous_as_revolute`; docs/architecture.md, "continuous joints").
 2. Holds the profile's ``locked`` groups or joints (a humanoid's legs) at the ``standing``
    posture and removes them from the configuration (``pinocchio.buildReducedModel``), then
-   raises the base so that the ``soles`` touch the floor (z = 0).
+   raises a planar base so that the ``soles`` touch the floor (z = 0); ``base.height``, when
+   given, is the root's height instead (for a fixed base, the mounting height that
+   ``mount_z`` starts from).
 3. Resolves the SRDF's groups against the kinematic tree, gathers named postures (the SRDF's
    group states, the profile's postures, and ``<side>_hand_open`` / ``<side>_hand_closed`` from
    the finger limits), and builds the rest configuration from the profile's ``rest`` list.
@@ -17,11 +27,30 @@ What the loader does, in order:
 
 Every frame, joint and group that the profile names must exist; otherwise a
 :class:`~taskmatrix.errors.RobotDescriptionError` names the profile field at fault.
+
+SRDFs as MoveIt writes them load as they are:
+
+- a ``virtual_joint`` is the base description when the profile writes no ``base.type``:
+  ``planar`` gives a planar base, ``fixed`` a fixed one, and ``floating`` (a humanoid's free
+  flyer) a planar base too, since taskmatrix's base moves on the floor or not at all; a
+  warning says so. Groups and group states that name the virtual joint load (it is the
+  ``base`` joint of a planar base, and nothing on a fixed one).
+- Joints (and chain links) that an SRDF group or group state names but the URDF lacks (a
+  prefix such as ``baxter/`` the URDF does not use, or joints of another model) are left out,
+  with one warning for the whole file that names the groups and the joints and says how to
+  fix it. A group the profile *uses* (an arm, the torso, the head, a locked group) must be
+  whole: there the same names are an error.
+- An SRDF without disabled collision pairs (or no SRDF) gets a warning with the command that
+  computes them (:mod:`taskmatrix.robot.srdf_gen`).
+
+Warnings are collected in :attr:`Robot.warnings`; ``taskmatrix check`` prints them.
 """
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import difflib
 import io
 import os
 from collections.abc import Iterable, Sequence
@@ -36,10 +65,18 @@ import pinocchio as pin
 from taskmatrix.errors import RobotDescriptionError
 from taskmatrix.robot.profile import FrameSpec, HandSpec, Profile, load_profile
 from taskmatrix.robot.srdf import Srdf, read_srdf
+from taskmatrix.robot.urdf import read_urdf
 from taskmatrix.world.pose import FloatArray, Pose
 
 BASE_JOINT = "base"
 BASE_COORDINATES = ("base_x", "base_y", "base_yaw")
+MOUNT_JOINT = "mount"
+MOUNT_COORDINATES = ("mount_x", "mount_y", "mount_z", "mount_yaw")
+"""A fixed base's placement in the scene: configuration entries that no task drives."""
+MOUNT_REACH = 1000.0
+"""Metres: the mount's position limits (a scene puts it anywhere)."""
+FRONT_YAW = {"+x": 0.0, "-x": np.pi, "+y": -np.pi / 2, "-y": np.pi / 2}
+"""Radians: the turn about the root's z that brings the profile's ``base.front`` onto +x."""
 
 
 @dataclass(frozen=True)
@@ -107,6 +144,37 @@ def _lowest_z(geometry: Any, placement: pin.SE3) -> float:
     return float(t[2] - np.linalg.norm(aabb.max_ - aabb.min_) / 2)
 
 
+def continuous_as_revolute(urdf: str | os.PathLike[str]) -> tuple[str | None, list[str]]:
+    """The URDF's text with its continuous joints made revolute, and their names.
+
+    Pinocchio models a continuous joint with two configuration entries (cos, sin) and one
+    velocity; taskmatrix keeps one entry per joint, the angle (unbounded: see
+    :mod:`taskmatrix.world.angles`), so a continuous joint is loaded as the revolute joint
+    about the same axis, whose limits the loader then sets to -inf and inf. The kinematics
+    are the same. Without continuous joints, None: the file is loaded as it is.
+    """
+    import xml.etree.ElementTree as ET
+
+    text = Path(urdf).read_text(encoding="utf-8")
+    if "continuous" not in text:
+        return None, []
+    root = ET.fromstring(text)
+    names: list[str] = []
+    for joint in root.iter("joint"):
+        if joint.get("type") != "continuous":
+            continue
+        names.append(str(joint.get("name")))
+        joint.set("type", "revolute")
+        limit = joint.find("limit")
+        if limit is None:  # no velocity limit: the profile's velocity_limits must give one
+            limit = ET.SubElement(joint, "limit", effort="0", velocity="0")
+        limit.set("lower", repr(-np.pi))  # placeholders: the loader makes them infinite
+        limit.set("upper", repr(np.pi))
+    if not names:
+        return None, []
+    return ET.tostring(root, encoding="unicode"), names
+
+
 def pinocchio_quiet() -> contextlib.AbstractContextManager[Any]:
     """Silence the warnings Pinocchio's URDF parser prints on standard output."""
     return contextlib.redirect_stdout(io.StringIO())
@@ -119,14 +187,17 @@ class Robot:
     """
 
     def __init__(self, profile: Profile) -> None:
-        self.profile = profile
         self.name = profile.name
         self.warnings: list[str] = []
         self.srdf: Srdf | None = read_srdf(profile.srdf) if profile.srdf else None
+        # what SRDF groups and group states name that the URDF lacks: (kind, name) -> names
+        self._missing: dict[tuple[str, str], list[str]] = {}
+        self._profile_groups = set(profile.groups)
         if profile.groups:  # groups written in the profile add to (or replace) the SRDF's
             if self.srdf is None:
                 self.srdf = Srdf(path=profile.path, robot_name=profile.name)
             self.srdf.groups.update(profile.groups)
+        self.profile = profile = self._base_from_srdf(profile)
         full, full_collision = self._build_full_model()
         self._full_joint_names = [str(n) for n in full.names]
         postures_full = self._gather_postures(full)
@@ -135,8 +206,8 @@ class Robot:
             height = self._standing_height(full, q_ref, full_collision)
             full.jointPlacements[1] = pin.SE3(np.eye(3), np.array([0.0, 0.0, height]))
             self.standing_height = height
-        else:
-            self.standing_height = 0.0
+        else:  # the mounting height: mount_z's value where a scene gives none
+            self.standing_height = profile.base.height or 0.0
         self.locked_values = {
             self._full_joint_names[j]: float(q_ref[full.joints[j].idx_q]) for j in locked_ids
         }
@@ -152,55 +223,127 @@ class Robot:
         self._set_base_limits()
         self.acceleration_limits = self._acceleration_limits()
         self.coordinate_names = self._coordinate_names()
+        self.continuous = np.array([n in self.continuous_joints for n in self.coordinate_names],
+                                   dtype=bool)
+        """Per configuration entry (nq,): whether it is a continuous joint's angle."""
         self._add_profile_frames()
         self.groups = self._resolve_groups()
+        for name in profile.groups:  # the profile's own groups are whole, or an error
+            self._require_whole(name, f"groups.{name}")
         self.hands = {side: self._hand(spec) for side, spec in profile.hands.items()}
         self._add_role_groups()
         self.head = self._head()
         self.postures = self._postures(postures_full)
         self.q_rest = self.configuration(*profile.rest) if profile.rest else self.q_neutral
         self._setup_collision_pairs()
+        self._warn_missing()
+        self._warn_no_disabled_pairs()
+        self._warn_below_floor()
 
     # ---------------------------------------------------------------------------------------
     # construction
+    def _base_from_srdf(self, profile: Profile) -> Profile:
+        """The profile, with its base type from the SRDF's virtual joint if it writes none."""
+        if self.srdf is None or not self.srdf.virtual_joints:
+            return profile
+        joint = self.srdf.virtual_joints[0]
+        where = f"{self.srdf.path}: virtual joint '{joint.name}' ({joint.type})"
+        reading = "fixed" if joint.type == "fixed" else "planar"
+        if profile.base.type_given:
+            if profile.base.type != reading:
+                self.warnings.append(f"{where}: the profile's base type "
+                                     f"'{profile.base.type}' is used instead")
+            return profile
+        if joint.type == "floating":
+            self.warnings.append(
+                f"{where}: read as a planar base (x, y and yaw on the floor, walking "
+                "abstracted), as taskmatrix's base is planar or fixed; write base.type in "
+                "the profile to choose")
+        return dataclasses.replace(profile, base=dataclasses.replace(profile.base,
+                                                                      type=reading))
+
     def _build_full_model(self) -> tuple[pin.Model, pin.GeometryModel]:
         urdf = self.profile.urdf
+        read_urdf(urdf)  # a clear line for what Pinocchio's parser would only call invalid
         try:
             with pinocchio_quiet():
+                xml, continuous = continuous_as_revolute(urdf)
+                root = pin.JointModelComposite()
+                root.addJoint(pin.JointModelPX())
+                root.addJoint(pin.JointModelPY())
                 if self.profile.base.type == "planar":
-                    root = pin.JointModelComposite()
-                    root.addJoint(pin.JointModelPX())
-                    root.addJoint(pin.JointModelPY())
                     root.addJoint(pin.JointModelRZ())
-                    model = pin.buildModelFromUrdf(urdf, root, BASE_JOINT)
+                    model = (pin.buildModelFromUrdf(urdf, root, BASE_JOINT) if xml is None
+                             else pin.buildModelFromXML(xml, root, BASE_JOINT))
                 else:
-                    model = pin.buildModelFromUrdf(urdf)
+                    root.addJoint(pin.JointModelPZ())
+                    root.addJoint(pin.JointModelRZ())
+                    model = (pin.buildModelFromUrdf(urdf, root, MOUNT_JOINT) if xml is None
+                             else pin.buildModelFromXML(xml, root, MOUNT_JOINT))
+                self._face_front(model)
                 collision = pin.buildGeomFromUrdf(
                     model, urdf, pin.GeometryType.COLLISION,
                     package_dirs=list(self.profile.package_dirs),
                 )
         except (ValueError, RuntimeError) as exc:
             raise RobotDescriptionError(f"the URDF cannot be loaded: {exc}", file=urdf) from exc
+        for name in continuous:  # revolute joints without limits
+            if model.existJointName(name):
+                iq = model.joints[model.getJointId(name)].idx_q
+                model.lowerPositionLimit[iq] = -np.inf
+                model.upperPositionLimit[iq] = np.inf
+        self.continuous_joints: tuple[str, ...] = tuple(continuous)
         return model, collision
+
+    def _face_front(self, model: pin.Model) -> None:
+        """Turn the root link about z under the root joint, its ``base.front`` onto +x.
+
+        Everything the root joint carries directly (its child joints, the frames on it, its
+        inertia) is turned; the geometry, built afterwards from the frames, follows.
+        """
+        yaw = FRONT_YAW[self.profile.base.front]
+        if yaw == 0.0:
+            return
+        c, s = float(np.cos(yaw)), float(np.sin(yaw))
+        turn = pin.SE3(np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), np.zeros(3))
+        for j in range(2, model.njoints):
+            if model.parents[j] == 1:
+                model.jointPlacements[j] = turn * model.jointPlacements[j]
+        root = str(model.names[1])
+        for frame in model.frames:  # not the root joint's own frame: its +x is the heading
+            if frame.parentJoint == 1 and not (frame.type == pin.FrameType.JOINT
+                                               and frame.name == root):
+                frame.placement = turn * frame.placement
+        model.inertias[1] = model.inertias[1].se3Action(turn)
 
     def _fail(self, field: str, message: str) -> RobotDescriptionError:
         return RobotDescriptionError(message, file=self.profile.path, field=field)
+
+    def _no_frame(self, field: str, name: str, model: pin.Model | None = None
+                  ) -> RobotDescriptionError:
+        """A profile field names a frame the URDF lacks: say so, with the nearest names."""
+        frames = [str(f.name) for f in (model or self.model).frames
+                  if f.type in (pin.FrameType.BODY, pin.FrameType.OP_FRAME)]
+        close = difflib.get_close_matches(name, frames, n=1)
+        hint = f"did you mean '{close[0]}'?" if close else "name a link or a frame of the URDF"
+        return self._fail(field, f"frame '{name}' is not in the URDF ({self.profile.urdf}); "
+                                 f"{hint}")
 
     def _gather_postures(self, full: pin.Model) -> dict[str, dict[str, float]]:
         """Named postures over the full model's joints: SRDF states, then the profile's."""
         out: dict[str, dict[str, float]] = {}
         names = set(self._full_joint_names)
         if self.srdf is not None:
+            virtual = self.srdf.virtual_joint_names
             for state in self.srdf.states.values():
                 values: dict[str, float] = {}
                 for joint, vals in state.values.items():
                     if joint not in names:
                         # SRDFs in the wild name joints their URDF lacks (Romeo's names toe
-                        # joints), and a free-flyer root pose is not used: note, go on.
-                        if len(vals) != 7:
-                            self.warnings.append(
-                                f"{self.srdf.path}: group state '{state.name}' names joint "
-                                f"'{joint}', which the URDF lacks; ignored")
+                        # joints, Baxter's a prefix), and a root pose (the virtual joint's,
+                        # or a free flyer's 7 values) is not used: noted, left out.
+                        if joint not in virtual and len(vals) != 7:
+                            self._note_missing("group state", state.name, joint)
                         continue
                     if len(vals) == 1:
                         values[joint] = vals[0]
@@ -237,19 +380,21 @@ class Robot:
         g = self.srdf.groups[group]
         names: list[str] = []
         model_names = [str(n) for n in model.names]
+        virtual = self.srdf.virtual_joint_names
         for j in g.joints:
-            if model.existJointName(j):
+            if j in virtual:  # the base: the planar base's joint, nothing on a fixed base
+                if model.existJointName(BASE_JOINT):
+                    names.append(BASE_JOINT)
+            elif model.existJointName(j):
                 names.append(j)
             elif not model.existFrame(j):  # fixed joints are frames in Pinocchio
-                raise RobotDescriptionError(
-                    f"group '{group}' names joint '{j}', which the URDF lacks",
-                    file=self.srdf.path, field=f"group[{group}]")
+                self._note_missing("group", group, j)
         for base_link, tip_link in g.chains:
-            for link in (base_link, tip_link):
-                if not model.existFrame(link):
-                    raise RobotDescriptionError(
-                        f"group '{group}' names link '{link}', which the URDF lacks",
-                        file=self.srdf.path, field=f"group[{group}]")
+            missing = [link for link in (base_link, tip_link) if not model.existFrame(link)]
+            for link in missing:
+                self._note_missing("group", group, link)
+            if missing:
+                continue
             base_joint = model.frames[model.getFrameId(base_link)].parentJoint
             j = model.frames[model.getFrameId(tip_link)].parentJoint
             chain = []
@@ -262,6 +407,114 @@ class Robot:
         order = {n: i for i, n in enumerate(model_names)}
         return sorted(set(names), key=lambda n: order[n])
 
+    def _note_missing(self, kind: str, name: str, joint: str) -> None:
+        names = self._missing.setdefault((kind, name), [])
+        if joint not in names:
+            names.append(joint)
+
+    def _group_closure(self, group: str) -> list[str]:
+        """``group`` and the groups it contains, each once."""
+        out: list[str] = []
+        todo = [group]
+        while todo:
+            g = todo.pop()
+            if g in out or self.srdf is None or g not in self.srdf.groups:
+                continue
+            out.append(g)
+            todo.extend(self.srdf.groups[g].subgroups)
+        return out
+
+    def _missing_fix(self, names: Sequence[str]) -> str:
+        """How to mend names the URDF lacks: drop a prefix they share, or drop them."""
+        known = {n for n in self._full_joint_names[1:] if n != BASE_JOINT}
+        prefixes = {next((n[:i] for i in range(1, len(n)) if n[i:] in known), None)
+                    for n in names}
+        if len(prefixes) == 1 and None not in prefixes:
+            return (f"the URDF names them without the prefix '{prefixes.pop()}': remove it "
+                    "from the SRDF, or write the groups in the profile's 'groups'")
+        return ("remove them from the SRDF (it may be for another model of the robot), or "
+                "write the groups and postures needed in the profile's 'groups' and 'postures'")
+
+    def _require_whole(self, group: str, field: str) -> None:
+        """A group the profile uses must not name joints or links the URDF lacks."""
+        for g in self._group_closure(group):
+            missing = self._missing.get(("group", g), [])
+            if not missing:
+                continue
+            if g in self._profile_groups:
+                raise self._fail(f"groups.{g}", f"names {', '.join(missing)}, which the URDF "
+                                 "lacks; write the URDF's joint and link names")
+            assert self.srdf is not None
+            raise RobotDescriptionError(
+                f"group '{g}' names {', '.join(missing)}, which the URDF lacks, and the "
+                f"profile's {field} uses it; {self._missing_fix(missing)}",
+                file=self.srdf.path, field=f"group[{g}]")
+
+    def _warn_missing(self) -> None:
+        """One warning for all the names the SRDF's groups and states have and the URDF lacks."""
+        if not self._missing or self.srdf is None:
+            return
+        by_names: dict[tuple[str, ...], list[str]] = {}
+        for (kind, name), joints in self._missing.items():
+            if kind == "group" and name in self._profile_groups:
+                continue
+            by_names.setdefault(tuple(joints), []).append(f"{kind} '{name}'")
+        if not by_names:
+            return
+        parts = [f"{' and '.join(owners)} name{'s' if len(owners) == 1 else ''} "
+                 f"{', '.join(names)}" for names, owners in by_names.items()]
+        every = [n for names in by_names for n in names]
+        self.warnings.append(
+            f"{self.srdf.path}: {'; '.join(parts)}, which the URDF lacks: left out. "
+            f"To fix: {self._missing_fix(list(dict.fromkeys(every)))}")
+
+    BELOW_FLOOR = 0.05
+    """Metres: geometry this far under the floor at rest gets a warning (a pedestal)."""
+
+    def _warn_below_floor(self) -> None:
+        """A warning when the robot at rest, its root at its height, reaches under the floor
+        (a pedestal robot placed by its root, with no mounting height given).
+        """
+        q = self.with_base(self.q_rest, Pose.identity())
+        data, gdata = self.model.createData(), pin.GeometryData(self.collision_model)
+        pin.updateGeometryPlacements(self.model, data, self.collision_model, gdata, q)
+        objects = self.collision_model.geometryObjects
+        if not len(objects):
+            return
+        lowest, i = min((_lowest_z(g.geometry, gdata.oMg[i]), i) for i, g in enumerate(objects))
+        if lowest >= -self.BELOW_FLOOR:
+            return
+        link = self.geometry_links[i]
+        up = self.standing_height
+        if self.profile.base.type == "fixed":
+            how = (f"give base.height, the root's height above the floor ({up - lowest:.2f} "
+                   "puts the lowest point on it), or a placement's z")
+        else:
+            how = "name the soles (base.soles) or give base.height"
+        self.warnings.append(
+            f"{self.profile.path}: base: at rest the robot reaches {-lowest:.2f} m under the "
+            f"floor ({link}) with its root {up:.2f} m above it: {how}")
+
+    def _warn_no_disabled_pairs(self) -> None:
+        """A warning, with the command that computes them, when no pair is disabled."""
+        profile = self.profile
+        if profile.srdf is not None and self.srdf is not None and self.srdf.disabled_pairs:
+            return
+        here = Path(profile.path).parent
+        dirs = " ".join(f"--package-dir {d}" for d in dict.fromkeys(profile.package_dirs))
+        if profile.srdf is None:
+            what, extend = "the profile names no SRDF", ""
+            out = here / f"{Path(profile.path).stem}.srdf"
+        else:
+            what, extend = f"{profile.srdf} has no disabled collision pairs", \
+                f" --extend {profile.srdf}"
+            out = here / f"{Path(profile.srdf).stem}_collisions.srdf"
+        self.warnings.append(
+            f"{what}: every pair of links is checked for collision, touching neighbours "
+            f"too. Compute the pairs to disable: python -m taskmatrix.robot.srdf_gen "
+            f"{profile.urdf} {dirs}{extend} --samples 100000 -o {out} and name that file in "
+            f"the profile's 'srdf'")
+
     def _locked_joints(self, full: pin.Model, postures: dict[str, dict[str, float]]
                        ) -> tuple[list[int], np.ndarray]:
         spec = self.profile.base
@@ -272,6 +525,7 @@ class Robot:
                 locked.add(entry)
             else:
                 locked.update(self._group_joint_names(full, entry, "base.locked"))
+                self._require_whole(entry, "base.locked")
         for joint in self.profile.locked_joints:
             if not full.existJointName(joint):
                 raise self._fail(f"locked_joints.{joint}", f"joint '{joint}' is not in the URDF")
@@ -283,6 +537,7 @@ class Robot:
             self._apply(full, q_ref, postures[spec.standing])
         self._apply(full, q_ref, self.profile.locked_joints)
         locked.discard(BASE_JOINT)
+        locked.discard(MOUNT_JOINT)
         ids = sorted(full.getJointId(n) for n in locked)
         return ids, q_ref
 
@@ -317,7 +572,7 @@ class Robot:
         zs = []
         for sole in spec.soles:
             if not full.existFrame(sole):
-                raise self._fail("base.soles", f"frame '{sole}' is not in the URDF")
+                raise self._no_frame("base.soles", sole, full)
             zs.append(float(data.oMf[full.getFrameId(sole)].translation[2]))
         return -min(zs)
 
@@ -325,7 +580,7 @@ class Robot:
         for j in range(1, self.model.njoints):
             name = str(self.model.names[j])
             jm = self.model.joints[j]
-            if name == BASE_JOINT:
+            if name in (BASE_JOINT, MOUNT_JOINT):
                 continue
             if jm.nq != 1 or jm.nv != 1:
                 raise self._fail(
@@ -367,7 +622,12 @@ class Robot:
         return out
 
     def _set_base_limits(self) -> None:
-        if self.profile.base.type != "planar":
+        if self.profile.base.type != "planar":  # the mount: anywhere a scene puts it
+            self.model.lowerPositionLimit[:4] = [-MOUNT_REACH, -MOUNT_REACH, -MOUNT_REACH,
+                                                 -2 * np.pi]
+            self.model.upperPositionLimit[:4] = [MOUNT_REACH, MOUNT_REACH, MOUNT_REACH,
+                                                 2 * np.pi]
+            self.model.velocityLimit[:4] = 0.0
             return
         lim = self.profile.base.xy_limit
         self.model.lowerPositionLimit[:3] = [-lim, -lim, -2 * np.pi]
@@ -378,7 +638,8 @@ class Robot:
         names: list[str] = []
         for j in range(1, self.model.njoints):
             name = str(self.model.names[j])
-            names.extend(BASE_COORDINATES if name == BASE_JOINT else [name])
+            names.extend(BASE_COORDINATES if name == BASE_JOINT
+                         else MOUNT_COORDINATES if name == MOUNT_JOINT else [name])
         return names
 
     def _add_profile_frames(self) -> None:
@@ -390,10 +651,10 @@ class Robot:
         for field, spec in specs:
             if spec.parent is None:
                 if not self.model.existFrame(spec.name):
-                    raise self._fail(field, f"frame '{spec.name}' is not in the URDF")
+                    raise self._no_frame(field, spec.name)
                 continue
             if not self.model.existFrame(spec.parent):
-                raise self._fail(f"{field}.parent", f"frame '{spec.parent}' is not in the URDF")
+                raise self._no_frame(f"{field}.parent", spec.parent)
             if self.model.existFrame(spec.name):
                 raise self._fail(f"{field}.name", f"frame '{spec.name}' already exists")
             parent_id = self.model.getFrameId(spec.parent)
@@ -424,7 +685,7 @@ class Robot:
                     groups[gname] = self._make_group(gname, joints)
         if self.profile.base.type == "planar":
             groups["base"] = self._make_group("base", [BASE_JOINT])
-        driven = [str(n) for n in self.model.names[1:]]
+        driven = [str(n) for n in self.model.names[1:] if n != MOUNT_JOINT]
         groups["all"] = self._make_group("all", driven)
         return groups
 
@@ -448,6 +709,7 @@ class Robot:
 
     def _hand(self, spec: HandSpec) -> Hand:
         field = f"hands.{spec.side}"
+        self._require_whole(spec.arm, f"{field}.arm")
         if spec.arm not in self.groups:
             raise self._fail(f"{field}.arm", f"no group '{spec.arm}' with driven joints; known: "
                              f"{', '.join(sorted(self.groups))}")
@@ -477,6 +739,8 @@ class Robot:
         ``<side>_fingers``.
         """
         torso = self.profile.torso
+        if torso is not None:
+            self._require_whole(torso, "torso")
         if torso is not None and torso not in self.groups:
             raise self._fail("torso", f"no group '{torso}' with driven joints; known: "
                              f"{', '.join(sorted(self.groups))}")
@@ -489,6 +753,7 @@ class Robot:
         spec = self.profile.head
         if spec is None:
             return None
+        self._require_whole(spec.group, "head.group")
         if spec.group not in self.groups:
             raise self._fail("head.group", f"no group '{spec.group}' with driven joints; known: "
                              f"{', '.join(sorted(self.groups))}")
@@ -497,11 +762,17 @@ class Robot:
 
     def _postures(self, full_postures: dict[str, dict[str, float]]) -> dict[str, dict[str, float]]:
         out = {}
+        hand_postures = {f"{s}_hand_{w}" for s in self.hands for w in ("open", "closed")}
+        hand_postures |= {"hands_open", "hands_closed"} if self.hands else set()
         for name, values in full_postures.items():
             kept = {j: v for j, v in values.items() if self.model.existJointName(j)}
-            if kept:
+            if kept or name in hand_postures:  # a hand without fingers: its postures set none
                 out[name] = kept
         for name in self.profile.rest:
+            if name in full_postures and name not in out:
+                raise self._fail("rest", f"posture '{name}' sets only joints the base holds "
+                                 "still (base.locked, locked_joints): they are at it already; "
+                                 "leave it out of 'rest'")
             if name not in out:
                 raise self._fail("rest", f"no posture '{name}'; known: {', '.join(sorted(out))}")
         return out
@@ -541,6 +812,11 @@ class Robot:
         return int(self.model.nq)
 
     @property
+    def dof(self) -> int:
+        """Degrees of freedom tasks drive: ``nq`` less a fixed base's mount."""
+        return self.nq - (len(MOUNT_COORDINATES) if self.profile.base.type == "fixed" else 0)
+
+    @property
     def lower(self) -> np.ndarray:
         """Lower joint limits, shape (nq,)."""
         return np.asarray(self.model.lowerPositionLimit)
@@ -549,6 +825,20 @@ class Robot:
     def upper(self) -> np.ndarray:
         """Upper joint limits, shape (nq,)."""
         return np.asarray(self.model.upperPositionLimit)
+
+    @property
+    def sample_lower(self) -> np.ndarray:
+        """Lower bounds to draw configurations within, shape (nq,): the joint limits, and
+        -pi for a continuous joint (whose limits are infinite).
+        """
+        return np.where(self.continuous, -np.pi, self.lower)
+
+    @property
+    def sample_upper(self) -> np.ndarray:
+        """Upper bounds to draw configurations within, shape (nq,): the joint limits, and
+        pi for a continuous joint.
+        """
+        return np.where(self.continuous, np.pi, self.upper)
 
     def configuration(self, *postures: str, q: np.ndarray | None = None) -> np.ndarray:
         """A configuration with the named postures applied in order, on ``q`` or the neutral."""
@@ -561,13 +851,49 @@ class Robot:
             self._apply(self.model, out, self.postures[name])
         return out
 
-    def with_base(self, q: np.ndarray, placement: Pose) -> np.ndarray:
-        """``q`` with the planar base set from a floor pose (x, y, and yaw about z)."""
-        out = np.array(q, dtype=float)
+    @property
+    def root_joint(self) -> int:
+        """The Pinocchio joint that places the root: the planar ``base``, or the ``mount``."""
+        return 1
+
+    @property
+    def root_indices(self) -> np.ndarray:
+        """Configuration entries of the root's x, y and heading (the front's yaw), shape (3,).
+
+        The planar base's ``base_x``, ``base_y``, ``base_yaw``; a fixed base's ``mount_x``,
+        ``mount_y``, ``mount_yaw``.
+        """
+        return np.array([0, 1, 2] if self.profile.base.type == "planar" else [0, 1, 3])
+
+    @cached_property
+    def mount_geometries(self) -> frozenset[int]:
+        """Collision geometries a fixed base's mount alone carries (its root link, a
+        pedestal): they never move in a run, and may rest on what the robot is mounted on.
+        Empty for a planar base.
+        """
         if self.profile.base.type == "planar":
-            R = placement.rotation
-            out[0], out[1] = placement.translation[0], placement.translation[1]
-            out[2] = float(np.arctan2(R[1, 0], R[0, 0]))
+            return frozenset()
+        return frozenset(i for i, g in enumerate(self.collision_model.geometryObjects)
+                         if int(g.parentJoint) == self.root_joint)
+
+    def with_base(self, q: np.ndarray, placement: Pose, height: float | None = None
+                  ) -> np.ndarray:
+        """``q`` with the root placed at a floor pose: x, y and the yaw about z (the
+        heading of the front).
+
+        A planar base stands on the floor (its standing height is in the model). A fixed
+        base's ``mount_z`` is ``placement``'s z plus ``height`` (metres above it; the
+        profile's ``base.height`` when None).
+        """
+        out = np.array(q, dtype=float)
+        R = placement.rotation
+        x, y, z = (float(v) for v in placement.translation)
+        yaw = float(np.arctan2(R[1, 0], R[0, 0]))
+        if self.profile.base.type == "planar":
+            out[0], out[1], out[2] = x, y, yaw
+        else:
+            up = self.standing_height if height is None else height
+            out[0], out[1], out[2], out[3] = x, y, z + up, yaw
         return out
 
     def frame_id(self, name: str) -> int:
@@ -594,9 +920,10 @@ class Robot:
             "description": self.profile.description,
             "profile": self.profile.path,
             "urdf": self.profile.urdf,
-            "dof": self.nq,
-            "driven_joints": len(self.coordinate_names),
+            "dof": self.dof,
+            "driven_joints": self.dof,
             "base": self.profile.base.type,
+            "front": self.profile.base.front,
             "standing_height_m": round(self.standing_height, 4),
             "locked_joints": len(self.locked_values),
             "hands": {

@@ -5,11 +5,13 @@ Free of Pinocchio, so that task programs can read them. Arrays say their shapes 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import StrEnum
 
 import numpy as np
 
+from taskmatrix.failures import FailureKind
 from taskmatrix.world.pose import FloatArray, Pose
 
 
@@ -20,6 +22,11 @@ class IKStatus(StrEnum):
     NOT_CONVERGED = "not-converged"  # no restart reached the tolerance
     OUT_OF_REACH = "out-of-reach"  # the target is farther than the chain can reach
     IN_COLLISION = "in-collision"  # solutions were found but all were in collision
+
+    @property
+    def kind(self) -> FailureKind:
+        """The kind of failure this status is (``SOLVED`` is none: a ValueError)."""
+        return _failure_kind(self, _IK_KINDS)
 
 
 @dataclass(frozen=True)
@@ -111,6 +118,26 @@ class PlanStatus(StrEnum):
     NO_IK_SOLUTION = "no-ik-solution"
     TIMEOUT = "time-budget-exhausted"
 
+    @property
+    def kind(self) -> FailureKind:
+        """The kind of failure this status is (``SOLVED`` is none: a ValueError)."""
+        return _failure_kind(self, _PLAN_KINDS)
+
+
+_IK_KINDS = {IKStatus.NOT_CONVERGED: FailureKind.UNREACHABLE,
+             IKStatus.OUT_OF_REACH: FailureKind.UNREACHABLE,
+             IKStatus.IN_COLLISION: FailureKind.COLLISION}
+_PLAN_KINDS = {PlanStatus.START_IN_COLLISION: FailureKind.COLLISION,
+               PlanStatus.GOAL_IN_COLLISION: FailureKind.COLLISION,
+               PlanStatus.NO_IK_SOLUTION: FailureKind.UNREACHABLE,
+               PlanStatus.TIMEOUT: FailureKind.TIMEOUT}
+
+
+def _failure_kind(status: StrEnum, kinds: dict) -> FailureKind:
+    if status not in kinds:
+        raise ValueError(f"status '{status}' is not a failure")
+    return kinds[status]
+
 
 @dataclass(frozen=True)
 class Plan:
@@ -121,10 +148,14 @@ class Plan:
         group: the group planned for.
         joints: one name per column of ``path``.
         path: waypoints, shape (N, k), radians or metres; empty (0, k) on failure.
-        planning_time: seconds spent.
+        planning_time: wall-clock seconds spent (for reports: it grows with the machine's
+            load).
         planner: the planner used (e.g. ``RRTConnect``).
         reason: a sentence saying why it failed (empty when solved).
         q_goal: the full goal configuration, shape (nq,), when solved.
+        processor_time: processor seconds this process spent on the request, on the clock
+            its time budget runs on (not slowed by other processes' turns); NaN when the
+            planner did not measure it.
     """
 
     status: PlanStatus
@@ -135,6 +166,7 @@ class Plan:
     planner: str = ""
     reason: str = ""
     q_goal: FloatArray | None = None
+    processor_time: float = math.nan
 
     @property
     def ok(self) -> bool:

@@ -6,8 +6,9 @@ up to 0.1 rad; the table's near edge is 0.37 m to 0.43 m ahead, its top 0.73 m t
 high. On the table, 4 cm to 14 cm in from its near edge and up to 0.3 m to either side, lies
 the object: a ball, a cup or a small carton, its size drawn too. Clutter: up to three other
 objects on the table (never between the robot and the object, never within 15 cm of it) and
-up to two crates on the floor, at least a metre from the robot. The arms start from the rest
-posture perturbed by up to 0.12 rad a joint (the runner keeps it collision-free).
+up to two crates on the floor, at least a metre from the robot and 0.6 m from each other
+(:data:`CRATE_SPACING`: they never overlap). The arms start from the rest posture perturbed
+by up to 0.12 rad a joint (the runner keeps it collision-free).
 
 Feasible trials, per task (every one may walk: ``use_base: true`` wherever it applies):
 
@@ -25,7 +26,7 @@ table), so that the trial would be feasible but for what makes it not.
 
 Infeasible trials (the kind cycles with the seed through the task's
 :data:`~taskmatrix.trials.spec.INFEASIBLE_KINDS`) add what makes them so, and say which
-state must fail and with what reason (:data:`REASONS`).
+state must fail, with what kind of failure and naming what (:data:`EXPECTED_FAILURES`).
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from taskmatrix.failures import FailureKind
 from taskmatrix.trials import scenes
 from taskmatrix.trials.spec import (
     ENCLOSED,
@@ -72,6 +74,9 @@ torso only turns, and its hand, held as when it took a cup or carton from the si
 table (level, the object upright), comes no lower than 0.75 m, which with the object under the
 hand is a top of 0.68 m at the least (``tests/test_trials.py`` measures both). A robot not
 listed: :data:`SIDE_TABLE`'s."""
+CRATE_SPACING = 0.6
+"""Metres: the least distance between the centres of two crates (each at most 0.4 m by
+0.4 m, turned any way: 0.57 m apart they cannot overlap)."""
 POSTURE_SPREAD = 0.12
 """Radians: the standard deviation of the start posture's perturbation of each arm joint."""
 
@@ -83,28 +88,37 @@ WALL_BUDGET = {"reach": 120.0, "grasp": 120.0, "position": 180.0, "pick_up": 180
 """Wall-clock seconds a whole trial (set-up included) may take before it is killed: several
 times what it takes on a loaded machine."""
 
-_NO_GRASP = r"no reachable, collision-free grasp of target"
-REASONS: dict[tuple[str, str], tuple[str, str]] = {
-    # (task, kind): (failing state, reason pattern)
-    ("reach", OUT_OF_REACH): ("reach", _NO_GRASP),
-    ("reach", ENCLOSED): ("reach", _NO_GRASP),
-    ("reach", INSIDE_OBSTACLE): ("reach", _NO_GRASP),
-    ("grasp", OUT_OF_REACH): ("grasp", r"graspable\(target"),
-    ("grasp", ENCLOSED): ("grasp", r"graspable\(target"),
-    ("position", OUT_OF_REACH): ("position", r"out of the (left|right) hand's reach"),
-    ("position", ENCLOSED): ("position", r"collision[^;]*\bcase\b"),
-    ("position", INSIDE_OBSTACLE): ("position", r"collision[^;]*\bblock\b"),
-    ("put_down", OUT_OF_REACH): ("put_down/place", r"out of the (left|right) hand's reach"),
-    ("put_down", ENCLOSED): ("put_down/place", r"collision[^;]*\bcase\b"),
-    ("put_down", INSIDE_OBSTACLE): ("put_down/place", r"collision[^;]*\bblock\b"),
-    ("pick_up", OUT_OF_REACH): ("pick_up/reach", _NO_GRASP),
-    ("pick_up", ENCLOSED): ("pick_up/reach", _NO_GRASP),
+_NO_GRASP = ((FailureKind.NO_GRASP,), ("target",))
+_NOT_AT_IT = ((FailureKind.PRECONDITION,), ("graspable", "target"))
+_BEYOND = ((FailureKind.UNREACHABLE,), ())
+_INTO_CASE = ((FailureKind.COLLISION,), ("case",))
+_INTO_BLOCK = ((FailureKind.COLLISION,), ("block",))
+EXPECTED_FAILURES: dict[tuple[str, str], tuple[str, tuple[FailureKind, ...], tuple[str, ...]]] = {
+    # (task, kind of trial): (failing state, kinds of failure, names its reason must name)
+    ("reach", OUT_OF_REACH): ("reach", *_NO_GRASP),
+    ("reach", ENCLOSED): ("reach", *_NO_GRASP),
+    ("reach", INSIDE_OBSTACLE): ("reach", *_NO_GRASP),
+    ("grasp", OUT_OF_REACH): ("grasp", *_NOT_AT_IT),
+    ("grasp", ENCLOSED): ("grasp", *_NOT_AT_IT),
+    ("position", OUT_OF_REACH): ("position", *_BEYOND),
+    ("position", ENCLOSED): ("position", *_INTO_CASE),
+    ("position", INSIDE_OBSTACLE): ("position", *_INTO_BLOCK),
+    ("put_down", OUT_OF_REACH): ("put_down/place", *_BEYOND),
+    ("put_down", ENCLOSED): ("put_down/place", *_INTO_CASE),
+    ("put_down", INSIDE_OBSTACLE): ("put_down/place", *_INTO_BLOCK),
+    ("pick_up", OUT_OF_REACH): ("pick_up/reach", *_NO_GRASP),
+    ("pick_up", ENCLOSED): ("pick_up/reach", *_NO_GRASP),
 }
-"""For each infeasible (task, kind): the state that must fail (a suffix of its instance
-name) and a pattern its reason must match (searched, case-insensitive). The patterns are
-the task programs' own words for that cause: a place in a case or a block must be refused
-for a collision with the case or the block (not, say, with the table on the way). ``reach``
-says only that no grasp is both reachable and collision-free, whatever the cause."""
+"""For each infeasible (task, kind of trial): the state that must fail first (a suffix of
+its instance name), the kinds of failure it may fail with
+(:class:`~taskmatrix.failures.FailureKind`), and the names its reason must name (each as a
+word, whatever its case). A place in a case or a block must be refused for a collision
+(``collision``) naming the case or the block; a place on the tall cabinet as out of reach
+(``unreachable``); a grasp with the hand away from the object by its precondition
+``graspable(target…)`` (``precondition``). ``reach`` (and the reach of ``pick_up``) says
+only that the grasp skill has no reachable, collision-free grasp of the target
+(``no-grasp``), whatever the cause (out of reach, in a case, in a block): it does not ask
+the skill which it was."""
 
 TARGET = "target"
 """The name of the object a trial is about (clutter is ``clutter_1``, ...)."""
@@ -236,7 +250,10 @@ class _Layout:
                 off_table = not (self.edge - 0.4 < x < self.edge + self.depth + 0.4
                                  and abs(y - self.table_y) < self.width / 2 + 0.4)
                 off_beside = np.hypot(x - self.beside_x, y - self.beside_y) > 0.8
-                if far and off_table and off_beside:
+                off_crates = all(np.hypot(x - f["pose"]["xyz"][0], y - f["pose"]["xyz"][1])
+                                 > CRATE_SPACING for f in self.fixtures
+                                 if f["name"].startswith("crate"))
+                if far and off_table and off_beside and off_crates:
                     size = (float(self.rng.uniform(0.2, 0.4)), float(self.rng.uniform(0.2, 0.4)),
                             float(self.rng.uniform(0.2, 0.6)))
                     self.fixtures.append(scenes.crate(f"crate_{i + 1}", float(x), float(y), size,
@@ -299,6 +316,7 @@ def generate(key: TrialKey) -> Trial:
             pad = rng.uniform(0.02, 0.05, 3)
             size = (2 * hx + 2 * pad[0], 2 * hy + 2 * pad[1], 2 * hz + pad[2])
             lay.fixtures.append(scenes.block(ox, oy, lay.height, size))
+            obj["overlaps"] = ["block"]  # on purpose (the scene check refuses overlaps)
             what += ", embedded in a solid block"
         else:
             sx, sy, sz = (float(s) for s in rng.uniform(*PLACE_SIZE, 3))
@@ -337,8 +355,9 @@ def generate(key: TrialKey) -> Trial:
             what += f", to go on the {target_name.replace('_', ' ')}"
 
     if not key.feasible:
-        failing, reason = REASONS[(key.task, kind)]
-        expect = Expectation(failing=failing, reason=reason)
+        failing, failure_kinds, names = EXPECTED_FAILURES[(key.task, kind)]
+        expect = Expectation(failing=failing, kinds=tuple(str(k) for k in failure_kinds),
+                             names=names)
     clutter = len(lay.objects) - 1
     crates = sum(f["name"].startswith("crate") for f in lay.fixtures)
     tags = {"shape": _shape(obj), "clutter": clutter, "crates": crates}

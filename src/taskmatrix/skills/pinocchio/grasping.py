@@ -161,7 +161,7 @@ from taskmatrix.skills.pinocchio.collision import PinocchioCollision
 from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
 from taskmatrix.skills.pinocchio.timing import ToppraTiming
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
-from taskmatrix.world.pose import FloatArray, Pose
+from taskmatrix.world.pose import FloatArray, Pose, rotation_about_z
 from taskmatrix.world.scene import SceneObject
 from taskmatrix.world.shapes import (
     Box,
@@ -297,6 +297,7 @@ class _Body:
     axis: FloatArray | None = None  # shape (3,): a cylinder's or capsule's axis, world
     half_length: float = 0.0  # metres: the segment ``centre +- half_length * axis``
     box: tuple[FloatArray, FloatArray] | None = None  # a box's rotation (3, 3), half size (3,)
+    fixed: bool = False  # a part of a fixed object (a fixed base's mount may rest on it)
     _centre: tuple[float, ...] = field(init=False, repr=False)
     _axis: tuple[float, ...] | None = field(init=False, repr=False)
     _box: tuple[tuple[float, ...], ...] | None = field(init=False, repr=False)
@@ -437,6 +438,8 @@ class PinocchioGrasping:
         if side in self._hands:
             return self._hands[side]
         hand = self.robot.hand(side)
+        if hand.fingers.size == 0:
+            raise GraspError(no_fingers(self.robot.name, side))
         model, geometry_model = self.model, self.geometry_model
         objects = geometry_model.geometryObjects
         joint_ids = [int(model.getJointId(j)) for j in hand.fingers.joints]
@@ -734,8 +737,10 @@ class PinocchioGrasping:
         out = []
         for part in obj.parts:
             T_world_part = T @ part.T_object_part
-            out.append(_make_body(name, part.name, part.shape,
-                                  self._part_geometry(part.shape), T_world_part))
+            body = _make_body(name, part.name, part.shape, self._part_geometry(part.shape),
+                              T_world_part)
+            body.fixed = obj.fixed
+            out.append(body)
         return out
 
     def _obstacles(self, state: WorldState, target: str, centre: FloatArray, radius: float
@@ -1507,7 +1512,11 @@ class PinocchioGrasping:
         holder = state.holder(object_name)
         if holder is not None:
             raise GraspError(f"object '{object_name}' is held by hand '{holder}' already")
-        sides = [side] if side is not None else list(self.robot.hands)
+        sides = [side] if side is not None else [s for s, h in self.robot.hands.items()
+                                                  if h.fingers.size]
+        if not sides:
+            raise GraspError(f"robot '{self.robot.name}' has no hand with fingers: it cannot "
+                             "grasp (its hands reach poses, position what they hold, fixate)")
         for s in sides:
             self.robot.hand(s)
         if limit < 1:
@@ -1737,8 +1746,8 @@ class PinocchioGrasping:
                 turns = []
                 for flip in (np.eye(3), _FLIP):  # the hand either way round along the axis
                     w = flip @ u
-                    turns.append(_rot_z(math.atan2(w[0] * rest[1] - w[1] * rest[0],
-                                                   float(w @ rest))) @ flip)
+                    turns.append(rotation_about_z(math.atan2(w[0] * rest[1] - w[1] * rest[0],
+                                                             float(w @ rest))) @ flip)
                 slides = np.array(self._slides(obj, part, T_world_part, hand, shoulder))
             else:
                 turns = [S for S in _BOX_SYMMETRIES if float((S @ u) @ rest) > 0.999]
@@ -1880,6 +1889,7 @@ class PinocchioGrasping:
         objects = self.geometry_model.geometryObjects
         request = coal.DistanceRequest()
         best = CLEARANCE_CAP
+        mount = self.robot.mount_geometries  # it rests on what it is mounted on: not counted
         for i, g in enumerate(objects):
             M = self.data.oMi[g.parentJoint] * g.placement
             origin = np.asarray(M.translation)
@@ -1887,6 +1897,8 @@ class PinocchioGrasping:
             radius = self._query_radius[i]
             tf = None
             for body in obstacles:
+                if body.fixed and i in mount:
+                    continue
                 if body.gap(origin, radius) >= best:
                     continue
                 if tf is None:
@@ -1900,6 +1912,8 @@ class PinocchioGrasping:
         """A robot link that is not a finger and penetrates the object at ``q``, or None."""
         finger: set[int] = set()
         for hand in self.robot.hands:
+            if self.robot.hands[hand].fingers.size == 0:
+                continue
             finger.update(self._hand_model(hand).finger_geometries)
             finger.update(self._hand_model(hand).envelopes)
         pin.forwardKinematics(self.model, self.data, q)
@@ -1931,13 +1945,14 @@ def _part_label(obj: SceneObject, part: Part) -> str:
     return f"'{obj.name}'" if len(obj.parts) == 1 else f"part '{part.name}' of '{obj.name}'"
 
 
+def no_fingers(robot: str, side: str) -> str:
+    """Why hand ``side`` of ``robot`` cannot grasp: it has no finger joints."""
+    return (f"the {side} hand of {robot} has no fingers (no finger joints in its profile): "
+            "it cannot grasp; it can reach a pose, position what it holds and fixate")
+
+
 def _replace(candidate: GraspCandidate, **changes: Any) -> GraspCandidate:
     return replace(candidate, **changes)
-
-
-def _rot_z(angle: float) -> FloatArray:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 class _Pose(NamedTuple):
@@ -1978,7 +1993,7 @@ def _half_sphere(toward: FloatArray, count: int = 24) -> list[FloatArray]:
 
 
 _FLIP = np.diag([1.0, -1.0, -1.0])  # a half turn about x: z to -z
-_CYLINDER_TURNS = np.array([_rot_z(k * math.pi / 6.0) @ flip for k in range(12)
+_CYLINDER_TURNS = np.array([rotation_about_z(k * math.pi / 6.0) @ flip for k in range(12)
                             for flip in (np.eye(3), _FLIP)])
 """Rotations of a cylinder or capsule onto itself about its centre: every 30 degrees about
 its axis, either way up."""

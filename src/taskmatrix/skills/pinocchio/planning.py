@@ -26,8 +26,12 @@ A query, step by step:
 3. Greedy vertex reduction, its shortcuts checked at the resolution; then every edge of the
    path that is still the search's is checked at the resolution, and one that fails is
    replaced by a detour searched at the resolution.
-4. Random shortcuts, each checked at the resolution with the two pieces of the edges it
-   cuts; the waypoints are checked once more by the exact check, the final word.
+4. OMPL's ``PathSimplifier`` (:func:`ompl_shortcuts`: vertex reduction, then rope
+   shortcuts), each shortcut checked at the resolution, and then the pieces of the edges it
+   cut (if one is not free, the path of step 3 is kept); the waypoints are checked once more
+   by the exact check, the final word. (``bench planning`` compares it with
+   :func:`shortcut_path`, our own random shortcuts, which this step used to be: its paths
+   are as short, in about half the processor time.)
 
 So every edge of a returned path has been checked whole at the resolution, by the samples a
 check at the same resolution takes (a detour's edges in the direction the search made them).
@@ -37,9 +41,10 @@ at :data:`FINISH_SHARE` of it (a shortcut's check gives up there, and the path i
 is); the checks of step 3 are never skipped.
 
 Determinism: OMPL takes one random seed per process, before it draws its first number (the
-planner's ``seed``, set when the first planner is made); a process that makes the same
-queries in the same order with the same seed plans the same paths. A query that runs into
-its time budget is the exception: what it finds depends on the machine's speed.
+planner's ``seed``, set when the first planner is made); the search and the simplifier draw
+from it, and a process that makes the same queries in the same order with the same seed
+plans the same paths. A query that runs into its time budget is the exception: what it
+finds depends on the machine's speed.
 """
 
 from __future__ import annotations
@@ -59,6 +64,7 @@ from ompl import util as ou
 from taskmatrix.errors import PlanningError
 from taskmatrix.robot.model import Group, Robot
 from taskmatrix.skills.types import Plan, PlanStatus
+from taskmatrix.world.angles import joint_difference, unwrap_path, wrap_angle
 from taskmatrix.world.pose import FloatArray
 from taskmatrix.world.state import WorldState
 
@@ -83,10 +89,16 @@ budget_clock = time.process_time
 """The clock a query's time budget runs on: this process's processor time, not the wall
 clock, so that other processes' turns on a shared, busy machine do not eat into the budget
 (a query given 2 s searches as long under load as on an idle machine; it only takes longer
-by the wall clock). The durations a plan reports are wall-clock seconds."""
+by the wall clock). A plan reports both: ``planning_time`` by the wall clock, for reports,
+and ``processor_time`` by this one, what its budget is judged against."""
 FINISH_SHARE = 0.98
 """The share of a query's time budget the search and the shortcuts may take; the rest is for
 the final check of the waypoints."""
+ROPE_STEP = 0.5
+"""Radians (joint-space Euclidean): OMPL's rope shortcutting puts states this far apart along
+the path's edges and shortcuts between them. On ``bench planning``'s 40 blocked queries the
+paths come out as short as our 30 random shortcuts make them (median ratio 1.00) in about
+half the processor time; at OMPL's default step, 1, about 6 % longer in a third of it."""
 
 ou.setLogLevel(ou.LOG_WARN)
 _SEEDED: list[int] = []
@@ -206,18 +218,56 @@ def bisection_order(n: int) -> tuple[int, ...]:
     return tuple(out)
 
 
-class _EdgeValidator(ob.MotionValidator):
-    """Checks a whole edge at ``resolution`` (see :meth:`_Query.edge_free`)."""
+EdgeKey = tuple[bytes, bytes]
+"""An edge, directed, by the bytes of its two ends."""
 
-    def __init__(self, si: ob.SpaceInformation, query: _Query, resolution: float) -> None:
+
+def _edge_key(a: FloatArray, b: FloatArray) -> EdgeKey:
+    return (np.asarray(a, dtype=float).tobytes(), np.asarray(b, dtype=float).tobytes())
+
+
+class _EdgeValidator(ob.MotionValidator):
+    """Checks a whole edge at ``resolution`` (see :meth:`_Query.edge_free`); past
+    ``deadline`` (a ``budget_clock()`` value) it answers False. The edges it passes are added
+    to ``passed`` when one is given.
+    """
+
+    def __init__(self, si: ob.SpaceInformation, query: _Query, resolution: float,
+                 deadline: float = float("inf"), passed: set[EdgeKey] | None = None) -> None:
         super().__init__(si)
         self.query = query
         self.resolution = resolution
+        self.deadline = deadline
+        self.passed = passed
 
     def checkMotion(self, s1: ob.State, s2: ob.State, *args: object) -> bool:  # noqa: N802
         a = self.query.to_array(s1)
         b = self.query.to_array(s2)
-        return self.query.edge_free(a, b, self.resolution)
+        free = self.query.edge_free(a, b, self.resolution, self.deadline)
+        if free and self.passed is not None:
+            self.passed.add(_edge_key(a, b))
+        return free
+
+
+def _space_information(query: _Query, resolution: float, deadline: float = float("inf"),
+                       passed: set[EdgeKey] | None = None) -> ob.SpaceInformation:
+    """OMPL's space of the query's group within its joint limits, states checked by
+    :meth:`_Query.state_free` and edges by :meth:`_Query.edge_free` at ``resolution``.
+    """
+    g = query.group
+    lower, upper = query.robot.lower[g.q_indices], query.robot.upper[g.q_indices]
+    space = query.make_space(lower, upper)
+    si = ob.SpaceInformation(space)
+    si.setStateValidityChecker(lambda s: query.state_free(query.to_array(s)))
+    si.setMotionValidator(_EdgeValidator(si, query, resolution, deadline, passed))
+    si.setup()
+    return si
+
+
+def _state(query: _Query, si: ob.SpaceInformation, x: FloatArray) -> ob.State:
+    s = si.allocState()
+    query.set_state(s, x)
+    return s
 
 
 class _Query:
@@ -235,9 +285,75 @@ class _Query:
         self._exact = checker.exact_in_collision  # type: ignore[attr-defined]
         self._fast = checker.in_collision  # type: ignore[attr-defined]
         self._fast_batch = checker.in_collision_batch  # type: ignore[attr-defined]
+        # continuous joints (one unbounded angle each) are planned on SO(2): see make_space
+        self.continuous = np.asarray(robot.continuous[group.q_indices], dtype=bool)
+        self.angles = np.flatnonzero(self.continuous)
+        self.bounded = np.flatnonzero(~self.continuous)
+
+    def make_space(self, lower: FloatArray, upper: FloatArray) -> ob.StateSpace:
+        """The group's OMPL state space: a real vector space within the joint limits; with
+        continuous joints, a compound of that space (the other joints, when there are any)
+        and one ``SO2StateSpace`` a continuous joint, whose distance and interpolation go
+        the shortest way round (the angles in [-pi, pi)).
+        """
+        def vector(indices: np.ndarray) -> ob.RealVectorStateSpace:
+            space = ob.RealVectorStateSpace(len(indices))
+            bounds = ob.RealVectorBounds(len(indices))
+            for n, i in enumerate(indices):
+                bounds.setLow(n, float(lower[i]))
+                bounds.setHigh(n, float(upper[i]))
+            space.setBounds(bounds)
+            return space
+
+        if not self.angles.size:
+            return vector(np.arange(self.k))
+        compound = ob.CompoundStateSpace()
+        if self.bounded.size:
+            compound.addSubspace(vector(self.bounded), 1.0)
+        for _ in self.angles:
+            compound.addSubspace(ob.SO2StateSpace(), 1.0)
+        return compound
 
     def to_array(self, s: ob.State) -> FloatArray:
-        return np.array([s[i] for i in range(self.k)])
+        """The group's values (k,) of a state of :meth:`make_space`'s space."""
+        if not self.angles.size:
+            return np.array([s[i] for i in range(self.k)])
+        x = np.empty(self.k)
+        first = 0
+        if self.bounded.size:
+            vector = s[0]
+            for n, i in enumerate(self.bounded):
+                x[i] = vector[n]
+            first = 1
+        for n, i in enumerate(self.angles):
+            x[i] = s[first + n].value
+        return x
+
+    def set_state(self, s: ob.State, x: FloatArray) -> None:
+        """Set a state of :meth:`make_space`'s space to the group's values ``x`` (k,)."""
+        if not self.angles.size:
+            for i in range(self.k):
+                s[i] = float(x[i])
+            return
+        first = 0
+        if self.bounded.size:
+            vector = s[0]
+            for n, j in enumerate(self.bounded.tolist()):
+                vector[n] = float(x[j])
+            first = 1
+        for n, j in enumerate(self.angles.tolist()):
+            s[first + n].value = float(wrap_angle(x[j]))
+
+    def unwrapped(self, path: FloatArray, start: FloatArray | None = None) -> FloatArray:
+        """``path`` (N, k) with its continuous joints' angles stepping the shortest way
+        round from ``start`` (its first row when None): every edge is then the one checked.
+        """
+        if not self.angles.size:
+            return path
+        out = np.array(path, dtype=float)
+        if start is not None:
+            out[0] = start
+        return unwrap_path(out, self.continuous)
 
     def full(self, x: FloatArray) -> FloatArray:
         q = self.q_base.copy()
@@ -262,9 +378,10 @@ class _Query:
         n equal steps of at most ``resolution`` (the query's by default), max-norm.
         """
         step = self.resolution if resolution is None else resolution
-        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
+        d = joint_difference(a, b, self.continuous)  # continuous joints: the shortest way
+        n = max(1, int(np.ceil(np.max(np.abs(d)) / step)))
         s = np.linspace(0.0, 1.0, n + 1)[1:, None]
-        return a[None, :] + s * (b - a)[None, :]
+        return a[None, :] + s * d[None, :]
 
     def edge_free(self, a: FloatArray, b: FloatArray, resolution: float | None = None,
                   deadline: float = float("inf")) -> bool:
@@ -364,13 +481,60 @@ def shortcut_path(waypoints: FloatArray, edge_free: Callable[[FloatArray, FloatA
     return random_shortcuts(reduced, edge_free, rng, iterations, deadline)
 
 
+def ompl_shortcuts(query: _Query, waypoints: FloatArray,
+                   deadline: float = float("inf")) -> FloatArray:
+    """Shorten a path (N, k) whose every edge is free at the query's resolution, by OMPL's
+    ``PathSimplifier``: ``reduceVertices``, then ``ropeShortcutPath`` at :data:`ROPE_STEP`.
+
+    OMPL checks every shortcut it makes by the query's edge check at the resolution. The
+    pieces of the edges it cuts it takes to be free, as parts of free edges; the samples a
+    check at the resolution takes of a piece are not those it took of the whole edge, so the
+    pieces are checked here, by the same check, and if one is not free (or ``deadline``, a
+    ``budget_clock()`` value, passes first) the path is returned as it was given. The ends
+    never move. OMPL's random numbers (``reduceVertices`` draws the vertices it tries to
+    join) come from its process-wide seed, as the search's do.
+    """
+    shortened, free = ompl_simplified(query, waypoints, _rope, deadline)
+    return shortened if free else np.asarray(waypoints, dtype=float)
+
+
+def _rope(simplifier: og.PathSimplifier, path: og.PathGeometric) -> None:
+    simplifier.reduceVertices(path)
+    simplifier.ropeShortcutPath(path, ROPE_STEP)
+
+
+def ompl_simplified(query: _Query, waypoints: FloatArray,
+                    simplify: Callable[[og.PathSimplifier, og.PathGeometric], object],
+                    deadline: float = float("inf")) -> tuple[FloatArray, bool]:
+    """The path (M, k) ``simplify(simplifier, path)`` makes of ``waypoints`` (N, k), a path
+    whose every edge is free at the query's resolution, with OMPL's ``PathSimplifier`` over
+    the query's checks; and whether every edge of it is free at the resolution: each edge
+    OMPL's motion check did not pass (the pieces of the edges it cut) is checked here, until
+    one is not free or ``deadline`` passes (then False).
+    """
+    path_in = np.asarray(waypoints, dtype=float)
+    if len(path_in) < 3:
+        return path_in, True
+    passed = {_edge_key(a, b) for a, b in zip(path_in[:-1], path_in[1:], strict=True)}
+    si = _space_information(query, query.resolution, deadline, passed)
+    path = og.PathGeometric(si)
+    for x in path_in:
+        path.append(_state(query, si, x))
+    simplify(og.PathSimplifier(si), path)
+    out = query.unwrapped(np.array([query.to_array(path.getState(i))
+                                    for i in range(path.getStateCount())]), path_in[0])
+    free = all(_edge_key(a, b) in passed or query.edge_free(a, b, deadline=deadline)
+               for a, b in zip(out[:-1], out[1:], strict=True))
+    return out, free
+
+
 class OmplPlanner:
     """Motion planning for a robot's groups with OMPL over the collision skill.
 
     Args:
         robot: the robot.
         collision: the collision skill (a checker per world and group).
-        seed: OMPL's random seed (one per process) and the shortcutting's.
+        seed: OMPL's random seed, one per process (the search's and the shortcutting's).
         checks: which check is asked first: ``"measured"`` (the cheaper one, measured on a
             group's first checker), ``"exact"`` or ``"fast"``. The answers, and so the
             paths, are the same; only the time differs.
@@ -383,7 +547,6 @@ class OmplPlanner:
         self.robot = robot
         self.collision = collision
         self.checks = checks
-        self.rng = np.random.default_rng(seed)
         self._checkers: dict[tuple[object, ...], tuple[object, CheckCosts]] = {}
         self._group_costs: dict[tuple[str, bool], CheckCosts] = {}
         _seed_ompl(seed)
@@ -427,12 +590,11 @@ class OmplPlanner:
         query = _Query(self.robot, g, state.q, checker, costs, resolution)
         start = np.clip(state.q[g.q_indices], lower, upper)
         until = b0 + FINISH_SHARE * time_budget  # the rest is for the final check
-        # one draw a query: a query cut short by its budget leaves the next ones as they were
-        shortcut_rng = np.random.default_rng(self.rng.integers(2**63))
 
         def failed(status: PlanStatus, reason: str) -> Plan:
             return Plan(status, g.name, g.joints, np.zeros((0, g.size)),
-                        time.perf_counter() - t0, planner, reason)
+                        time.perf_counter() - t0, planner, reason,
+                        processor_time=budget_clock() - b0)
 
         if not query.state_free(start):
             return failed(PlanStatus.START_IN_COLLISION,
@@ -446,7 +608,8 @@ class OmplPlanner:
         # a direct edge first: many queries need no search
         for x in free_goals:
             if query.edge_free(start, x):
-                return self._finish(g, np.array([start, x]), t0, planner, checker, query)
+                return self._finish(g, np.array([start, x]), (t0, b0), planner, checker,
+                                    query)
 
         # the search checks its edges coarsely; the path it finds is checked at the resolution
         found = self._search(query, start, free_goals, planner, until,
@@ -472,38 +635,20 @@ class OmplPlanner:
                           f"({planner}: the path found did not pass the check at "
                           f"{resolution:g} and could not be repaired in time)")
         if shortcut:
-            waypoints = random_shortcuts(waypoints, shortcut_free, shortcut_rng, deadline=until)
-        return self._finish(g, waypoints, t0, planner, checker, query)
+            waypoints = ompl_shortcuts(query, waypoints, deadline=until)
+        return self._finish(g, waypoints, (t0, b0), planner, checker, query)
 
     def _search(self, query: _Query, start: FloatArray, goals: Sequence[FloatArray],
                 planner: str, until: float, resolution: float) -> FloatArray | None:
         """OMPL's path (N, k) from ``start`` to one of ``goals``, edges checked at
         ``resolution``; None when none is found before ``until``.
         """
-        g = query.group
-        lower, upper = self.robot.lower[g.q_indices], self.robot.upper[g.q_indices]
-        space = ob.RealVectorStateSpace(g.size)
-        bounds = ob.RealVectorBounds(g.size)
-        for i in range(g.size):
-            bounds.setLow(i, float(lower[i]))
-            bounds.setHigh(i, float(upper[i]))
-        space.setBounds(bounds)
-        si = ob.SpaceInformation(space)
-        si.setStateValidityChecker(lambda s: query.state_free(query.to_array(s)))
-        validator = _EdgeValidator(si, query, resolution)
-        si.setMotionValidator(validator)
-        si.setup()
+        si = _space_information(query, resolution)
         pdef = ob.ProblemDefinition(si)
-        s_start = si.allocState()
-        for i in range(g.size):
-            s_start[i] = float(start[i])
-        pdef.addStartState(s_start)
+        pdef.addStartState(_state(query, si, start))
         goal_states = ob.GoalStates(si)
         for x in goals:
-            s = si.allocState()
-            for i in range(g.size):
-                s[i] = float(x[i])
-            goal_states.addState(s)
+            goal_states.addState(_state(query, si, x))
         pdef.setGoal(goal_states)
         algo = PLANNERS[planner](si)
         algo.setProblemDefinition(pdef)
@@ -512,7 +657,8 @@ class OmplPlanner:
         if not pdef.hasExactSolution():
             return None
         path = pdef.getSolutionPath()
-        return np.array([query.to_array(path.getState(i)) for i in range(path.getStateCount())])
+        found = np.array([query.to_array(path.getState(i)) for i in range(path.getStateCount())])
+        return query.unwrapped(found, start)
 
     def _checked(self, query: _Query, waypoints: FloatArray, checked: BoolArray, planner: str,
                  until: float) -> FloatArray | None:
@@ -531,17 +677,23 @@ class OmplPlanner:
             if detour is None:
                 return None
             out.extend(detour[1:])
-        return np.array(out)
+        return query.unwrapped(np.array(out))
 
-    def _finish(self, g: Group, waypoints: FloatArray, t0: float, planner: str,
-                checker: object, query: _Query) -> Plan:
+    def _finish(self, g: Group, waypoints: FloatArray, started: tuple[float, float],
+                planner: str, checker: object, query: _Query) -> Plan:
+        """The plan of ``waypoints``, each checked exactly; ``started``: the query's start
+        on the wall clock and on :data:`budget_clock`.
+        """
+        t0, b0 = started
+        waypoints = query.unwrapped(waypoints)  # a continuous joint: each edge the short way
         for x in waypoints:
             if self._exact_hit(checker, query.full(x)):  # pragma: no cover - conservative
                 return Plan(PlanStatus.TIMEOUT, g.name, g.joints, np.zeros((0, g.size)),
                             time.perf_counter() - t0, planner,
-                            "the exact check rejected a waypoint the fast check accepted")
+                            "the exact check rejected a waypoint the fast check accepted",
+                            processor_time=budget_clock() - b0)
         return Plan(PlanStatus.SOLVED, g.name, g.joints, waypoints, time.perf_counter() - t0,
-                    planner, "", query.full(waypoints[-1]))
+                    planner, "", query.full(waypoints[-1]), processor_time=budget_clock() - b0)
 
     def _checker(self, state: WorldState, g: Group, named: bool, ignore: Sequence[str]
                  ) -> tuple[object, CheckCosts]:
