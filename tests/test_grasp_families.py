@@ -1,7 +1,9 @@
 """Grasp families by shape and pose: parts lying on a surface (a tool's handle, a bottle on its
 side, a phone or a book lying flat), a cup under a shelf board, a carton by a wall, on every
 bundled robot; the grasp skill's candidates, the ``pick_up`` behaviour judged by the world
-(held, above where it was), and the reasons given where a hand cannot take an object.
+(held, above where it was), ``put_down`` to a free place on the same top (resting there, let
+go), and the reasons given, with the failure's kind ``no-grasp``, where a hand cannot take an
+object.
 
 The scenes are ``tests/scenes/garage.yaml`` (a workbench) and ``tests/scenes/office.yaml``
 (a desk with a hutch), laid out as the bundled living room is (the near edge 0.35-0.47 m in
@@ -16,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from taskmatrix.failures import FailureKind
 from taskmatrix.mdm import load_behaviour, single_program
 from taskmatrix.robot.model import load_robot
 from taskmatrix.runtime.api import World, run
@@ -215,10 +218,11 @@ def test_objects_lying_down_are_taken_or_the_limit_is_named(skills, scene, name,
             skills[robot].grasping.candidates(state, name)
     world, result, _ = _pick_up(robot, scene, name)
     assert not result.ok and world.state.holder(name) is None
-    reach = [m.reason for m in result.messages
+    reach = [m for m in result.messages
              if m.kind == "task-failed" and m.source.endswith("/reach")]
-    assert reach and reach[0].startswith(f"no reachable, collision-free grasp of {name}: ")
-    assert re.search(outcome, reach[0]), reach[0]
+    assert reach and reach[0].reason.startswith(f"no reachable, collision-free grasp of {name}: ")
+    assert re.search(outcome, reach[0].reason), reach[0].reason
+    assert reach[0].failure_kind is FailureKind.NO_GRASP, reach[0].failure_kind
 
 
 @pytest.mark.slow
@@ -259,3 +263,66 @@ def test_a_carton_by_a_wall_is_taken_from_its_open_sides(skills, robot):
     there = state.copy()
     there.q[:] = valid[0].q
     assert grasping.close(there, valid[0].side, "carton").grasped
+
+
+# -- put down elsewhere -----------------------------------------------------------------------
+
+
+PUT_DOWN = ROOT / "examples" / "programs" / "put_down.yaml"
+TAKE_OUT = Path(__file__).resolve().parent / "programs" / "take_out_and_put_down.yaml"
+"""put_down without pick_up's 15 cm lift straight up, for a mug under a board 6 cm over it
+(TALOS's and Romeo's lift finds no way up there: the board)."""
+SPOTS = {"garage": ("bench", "spot"), "office": ("desk", "spot")}
+"""Where each scene's things are put down: a free place on the same top (a task frame)."""
+ON_THE_TOP = 0.012
+"""Metres: an object whose bottom is this close to the top's height rests on it (as
+test_behaviours has it)."""
+AT_THE_SPOT = 0.022
+"""Metres: the object's frame this close to the spot, on x and y (``position``'s tolerance
+for a task frame, 2 cm, and its 2 mm)."""
+LEVEL = 0.02 + 0.05 + 0.05
+"""Radians: the object's vertical axis this close to where it pointed. ``position`` keeps the
+object's orientation, free to turn about the vertical, to within its angle tolerance: 0.02
+for the 3 cm it first lifts a resting object by, 0.05 for each move after (put_down's lift
+and carry); the world does not settle what is put down, so that is the tilt it may end
+with."""
+
+
+def _put_down_cases():
+    for (scene, name), outcomes in EXPECTED.items():
+        for robot in ROBOTS:
+            if outcomes[robot] == TAKEN:
+                yield pytest.param(scene, name, robot, PUT_DOWN, id=f"{name}-{robot}")
+    for robot in ("talos", "romeo", "g1"):  # TIAGo's hand does not fit under the board
+        yield pytest.param("office", "mug", robot, TAKE_OUT, id=f"mug-{robot}")
+    for robot in ("talos", "g1", "tiago"):  # Romeo's hand holds no 7 cm box
+        yield pytest.param("office", "carton", robot, PUT_DOWN, id=f"carton-{robot}")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scene, name, robot, program", list(_put_down_cases()))
+def test_what_is_taken_is_put_down_elsewhere(scene, name, robot, program):
+    """The bundled ``put_down`` behaviour (pick up, carry while looking at it, let go; for the
+    mug under the board, without the lift) takes each object a hand can take, and puts it
+    down at a free place on the same top: it ends there, resting on the top, as level as it
+    was to within what ``position`` allows, and no hand holds it."""
+    world = World.load(robot, str(SCENES / f"{scene}.yaml"))
+    table, frame = SPOTS[scene]
+    start = world.state.pose(name)
+    result = run(single_program(load_behaviour(program),
+                                {"object": name, "target": f"{table}.{frame}"}),
+                 world, max_time=200.0)
+    failures = [f"{m.source}: {m.reason}" for m in result.messages if m.kind == "task-failed"]
+    assert result.ok, (result.status, result.reason, failures)
+    state = world.state
+    assert state.holder(name) is None and not state.attachments
+    spot = (state.pose(table) @ state.scene.object(table).frame(frame)).translation
+    now = state.pose(name)
+    off = float(np.linalg.norm(now.translation[:2] - spot[:2]))
+    assert off <= AT_THE_SPOT, f"{name} is {off:.3f} m from the spot"
+    moved = float(np.linalg.norm(now.translation[:2] - start.translation[:2]))
+    assert moved > 0.2, f"{name} moved {moved:.3f} m"
+    bottom = float(state.scene.object(name).aabb(now)[0][2])
+    assert abs(bottom - float(spot[2])) < ON_THE_TOP, f"{name}'s bottom is at {bottom:.3f} m"
+    tilt = float(np.arccos(np.clip(now.rotation[:, 2] @ start.rotation[:, 2], -1.0, 1.0)))
+    assert tilt < LEVEL, f"{name} tilted {np.degrees(tilt):.1f} degrees"

@@ -31,6 +31,7 @@ fixtures:
       - {name: leg_back_right, box: [0.06, 0.06, 0.75], pose: {xyz: [0.31, -0.75, 0.375]}}
     frames:
       surface: {xyz: [0.0, 0.0, 0.80]}
+      spot: {xyz: [-0.20, -0.50, 0.80]}   # a free place on the top, to put a tool down
     mass: 40.0
     color: "#9c7a54"
 

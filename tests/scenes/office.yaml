@@ -25,6 +25,7 @@ fixtures:
       - {name: panel, box: [0.7, 0.03, 0.72], pose: {xyz: [0.0, 0.66, 0.36]}}
     frames:
       surface: {xyz: [0.0, 0.0, 0.75]}
+      spot: {xyz: [-0.25, -0.45, 0.75]}   # a free place on the top, to put a thing down
     mass: 30.0
     color: "#b08d62"
 
