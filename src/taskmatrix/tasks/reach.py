@@ -7,7 +7,7 @@ import numpy as np
 from taskmatrix.conditions.grasping import Grasping
 from taskmatrix.errors import GraspError, SceneError
 from taskmatrix.failures import FailureKind
-from taskmatrix.skills.grasp_types import GraspCandidate
+from taskmatrix.skills.grasp_types import GraspCandidate, NoGraspError, why_no_grasp
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
 from taskmatrix.tasks.approach import Approach, find_approach
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
@@ -35,6 +35,20 @@ NEARER_TRIES = 3
 NEARER_DISTANCES = (0.5, 0.8, 1.1)
 """Metres from a far object of the places to stand a reach walks to (from there it reaches
 standing, or with a step more)."""
+
+
+def shaped(ctx: TaskContext, state: WorldState, candidate: GraspCandidate) -> WorldState:
+    """``state`` with the candidate's hand's fingers as its configuration has them (a grasp
+    skill may shape a hand before it comes in: for a part lying on a surface); ``state``
+    itself when they are so already.
+    """
+    idx = ctx.body.group_indices(ctx.body.hands[candidate.side].fingers)
+    if candidate.q is None or np.allclose(state.q[idx], np.asarray(candidate.q)[idx],
+                                          atol=1e-9):
+        return state
+    out = state.copy()
+    out.q[idx] = np.asarray(candidate.q)[idx]
+    return out
 
 
 def beyond_grasp(failures: list[Fail]) -> FailureKind:
@@ -74,13 +88,16 @@ class Reach(TaskProgram):
     - every timed trajectory is checked for collision again, sample by sample
       (:func:`~taskmatrix.tasks.motion.timed_path`).
 
-    A failure names, candidate by candidate, why each was given up; its kind is that of the
-    first of those failures that got beyond the grasp skill (a path in collision, a goal out
-    of reach, a planner out of time), ``no-grasp`` when every way tried ended with no grasp
-    to go to (no candidate, a closing that would not hold, no straight approach); an object
-    that keeps moving away is ``lost-object``. Returns at once when
-    ``grasping(target)`` holds. Covers the MTM-1 reach cases A, B and D (a fixed, a varying
-    or a small object); not C (search and select) nor E (an indefinite location).
+    A failure names, candidate by candidate, why each was given up; when the grasp skill has
+    no valid candidate, what stood in the way of the poses it tried, by cause (no free
+    approach, naming what the hand or arm touches; out of reach; not held there). Its kind is
+    that of the first of those failures that got beyond the grasp skill (a path in collision,
+    a goal out of reach, a planner out of time), ``no-grasp`` when every way tried ended with
+    no grasp to go to (no candidate, no valid one, a shape no hand can take where it rests, a
+    closing that would not hold, no straight approach); an object that keeps moving away is
+    ``lost-object``. Returns at once when ``grasping(target)`` holds. Covers the MTM-1 reach
+    cases A, B and D (a fixed, a varying or a small object); not C (search and select) nor E
+    (an indefinite location).
     """
 
     task_name = "reach"
@@ -111,11 +128,13 @@ class Reach(TaskProgram):
 
     def resources(self, ctx: TaskContext) -> frozenset[str]:
         """The arm(s) and torso that may move (both arms' for ``auto``, until one is
-        chosen), the base with ``use_base``.
+        chosen) and their fingers (shaped for a grasp on the way in), the base with
+        ``use_base``.
         """
         out: set[str] = set()
         for side in self._sides(ctx):
             out |= ctx.body.resources_of(ctx.body.hands[side].arm_torso)
+            out |= ctx.body.resources_of(ctx.body.hands[side].fingers)
         if self.params["use_base"] and ctx.body.base:
             out.add("base")
         return frozenset(out)
@@ -192,13 +211,17 @@ class Reach(TaskProgram):
     def _try(self, ctx: TaskContext, target: str, use_base: bool) -> Fail | None:
         """Plan a reach of ``target`` standing where the robot is, or walking."""
         try:
-            candidates = ctx.skills.grasping.candidates(
+            tried = ctx.skills.grasping.candidates(
                 ctx.state, target, None if self.params["hand"] == "auto" else self.params["hand"],
-                use_base=use_base)
+                use_base=use_base, include_invalid=True)
+        except NoGraspError as exc:
+            return Fail(exc.failure_kind, f"no reachable, collision-free grasp of {target}: {exc}")
         except (GraspError, SceneError) as exc:
             return Fail(exc.failure_kind, f"no grasp of {target}: {exc}")
+        candidates = [c for c in tried if c.valid]
         if not candidates:
-            return Fail(FailureKind.NO_GRASP, f"no reachable, collision-free grasp of {target}")
+            return Fail(FailureKind.NO_GRASP, f"no reachable, collision-free grasp of {target}: "
+                        f"{why_no_grasp(tried)}")
         return self._plan_candidates(ctx, candidates, use_base)
 
     def _plan_candidates(self, ctx: TaskContext, candidates: list[GraspCandidate],
@@ -216,7 +239,8 @@ class Reach(TaskProgram):
                                     f"the fingers there would not hold {cand.object}: "
                                     f"{loose.reason}"))
                 continue
-            approach = find_approach(ctx, ctx.state, group, cand, use_base=use_base)
+            approach = find_approach(ctx, shaped(ctx, ctx.state, cand), group, cand,
+                                     use_base=use_base)
             if isinstance(approach, str):
                 reasons.append(Fail(FailureKind.NO_GRASP, f"candidate {n} ({cand.side} hand): "
                                     f"no straight approach: {approach}"))
@@ -244,7 +268,8 @@ class Reach(TaskProgram):
         not hold the object (None when it would): the reach goes only where ``grasp``
         will succeed.
         """
-        moving = list(ctx.body.group_indices(ctx.body.hands[cand.side].arm_torso))
+        hand = ctx.body.hands[cand.side]
+        moving = [*ctx.body.group_indices(hand.arm_torso), *ctx.body.group_indices(hand.fingers)]
         if use_base and ctx.body.base is not None:
             moving += list(ctx.body.group_indices(ctx.body.base))
         there = ctx.state.copy()
@@ -346,7 +371,20 @@ class Reach(TaskProgram):
             if isinstance(timed_plan, Fail):
                 return timed_plan
             to_pregrasp.append(timed_plan)
-        straight_in = timed_path(ctx, approach.group, approach.path, state=state,
+        # at the pre-grasp, the fingers shaped as the grasp skill's candidate has them
+        fingers = ctx.body.hands[side].fingers
+        f_idx = ctx.body.group_indices(fingers)
+        at_pregrasp = state.copy()
+        at_pregrasp.q[idx] = np.asarray(approach.q_pregrasp)[idx]
+        if not np.allclose(state.q[f_idx], np.asarray(approach.q_grasp)[f_idx], atol=1e-9):
+            shaping = timed_path(ctx, fingers, np.array([state.q[f_idx],
+                                                         np.asarray(approach.q_grasp)[f_idx]]),
+                                 state=at_pregrasp)
+            if isinstance(shaping, Fail):
+                return shaping
+            to_pregrasp.append(shaping)
+            at_pregrasp.q[f_idx] = np.asarray(approach.q_grasp)[f_idx]
+        straight_in = timed_path(ctx, approach.group, approach.path, state=at_pregrasp,
                                  ignore=[approach.object])
         if isinstance(straight_in, Fail):
             return straight_in

@@ -43,7 +43,29 @@ opposition; up to
 :attr:`~PinocchioGrasping.placements_per_family` of them, none next to another, are returned,
 and the held position farthest out along ``a`` (nearest the fingertips: the one that keeps the
 fingers highest over a table under a part taken from above) when it is not among them.
-The search runs once per hand and shape size, and is cached.
+The search runs once per hand and shape size, and is cached (shared by the grasp skills of
+one robot in a process).
+
+**A part resting on a surface** (:meth:`PinocchioGrasping.rest_placements`): a cylinder or
+capsule lying on its side (a tool's handle, a bottle lying down), a box lying on a face (a
+phone, a book), or either against a wall. Such a part is taken *toward* the surface, the
+surface beyond it: the search puts a slab (:data:`SUPPORT_SIZE`) tangent to the part's far
+side along the direction ``d`` the hand comes in along, and keeps the positions where the open
+hand (its safety envelope too) clears the slab and the part, where the part, moved out of the
+hand along ``d`` (the hand's way in), does not touch the open hand, and where the fingers,
+closed with the slab there, hold the part. ``d`` is the approach axis ``a`` (fingers first),
+or ``c`` palm first for a hand whose palm faces along it (its centre :data:`PALM_OFFSET` or
+more from that of the fingers' sweep along ``c``: Romeo's, G1's and TIAGo's hands, not TALOS's
+gripper). A cylinder lies along ``e`` (family ``across|rest<d>``); a box has the axis it rests
+on along ``d``, coming along ``a`` its thinner other axis across ``c``, palm first either
+other axis along ``a`` (``box:<axis along a>/<axis along c>|rest<d>``). The grid is
+:attr:`~PinocchioGrasping.placement_step` across ``d`` and half of it along ``d``, from where
+the slab just clears the open hand to where the fingers' sweep ends. A hand with no placement
+so is searched again shaped to each of :data:`PRESHAPES` of its closing (the fingers put
+there before it comes in: G1's open thumb stands out across its palm), and a placement
+records the fraction (``preshape``) and ``d`` (``approach``). Where no placement is found,
+:meth:`~PinocchioGrasping.rest_note` says why: too wide for the hand's opening (both widths),
+too thin to pinch (most closings met the surface before the part), or no position held it.
 
 **Grasp candidates in the world** (:meth:`PinocchioGrasping.candidates`). Each placement is put
 on the part in the world through the part's symmetries: for a sphere, hand orientations over
@@ -72,13 +94,34 @@ robustness - distance / 0.02 m + min(clearance, 0.05 m) / 0.05 m - 0.1 * |q - st
 placement's robustness and distance from the grasp frame's origin to the part, the robot's
 clearance to the scene's bodies near the object, and how far it moves.
 
+When none of those is valid, the parts that rest on something (within :data:`REST_GAP` of
+another body: the direction to it, snapped to a cylinder's cross-section or a box's axis) are
+tried by the families of a part resting on a surface: each placement turned about the part
+so that the hand comes toward the surface, both ways round (a cylinder's two ends), at the
+points along a long part as above, its fingers shaped as the placement says (the
+candidate's ``q`` has them so; the reach shapes the hand at the pre-grasp). The upright
+families' candidates, where there are any, are thus those they always were. An invalid
+candidate's reason starts with its cause (:data:`~taskmatrix.skills.grasp_types.NO_FREE_APPROACH`
+naming what the hand or the robot touches, :data:`~taskmatrix.skills.grasp_types.OUT_OF_REACH`,
+:data:`~taskmatrix.skills.grasp_types.NOT_HELD`); when no candidate is valid and a hand had no
+placement for a resting part, :class:`~taskmatrix.skills.grasp_types.NoGraspError` says why
+(the surface, the part, the hands and :meth:`~PinocchioGrasping.rest_note`), then what stood
+in the way of the poses tried.
+
 **Closing** (:meth:`PinocchioGrasping.close`). Every finger joint moves from its current value
 toward its closed value in steps of ``step`` (radians or metres), all of them in turn, each
 independently: a joint stops when any geometry it moves (its link and the links distal to it)
 would touch the object or another body of the scene near the hand (its last step is bisected
 to within ``step / 32``); the joints distal to it go on until they touch too or reach their
-closed values. A joint that touches at the start does not move (``blocked``). The links in
-contact at the end are those within :data:`CONTACT_TOLERANCE` of a body, palm links included.
+closed values. A joint that touches at the start does not move (``blocked``). When the
+closing so ended does not hold the object (below), it goes on: a joint that stopped at a
+contact its distal joints then took away (a fingertip that touched first and curled on, off
+the part) closes on, as an underactuated finger does, up to :data:`RESUMPTIONS` times, and
+the end of that is the closing's (a closing that held is left as it was). The upright
+families' search in the hand, and the world's check of their candidates, close without it,
+as they always did; the resting families' and :meth:`~PinocchioGrasping.close` with it. The
+links in contact at the end are those within :data:`CONTACT_TOLERANCE` of a body, palm links
+included.
 Hand geometry is taken as the convex hull of each collision mesh: fast, and a little
 conservative (a finger stops a fraction of a millimetre early at a concave spot).
 
@@ -104,10 +147,15 @@ import pinocchio as pin
 from taskmatrix.errors import GraspError
 from taskmatrix.robot.model import Hand, Robot
 from taskmatrix.skills.grasp_types import (
+    NO_FREE_APPROACH,
+    NOT_HELD,
+    OUT_OF_REACH,
     FingerClosure,
     FingerContact,
     GraspCandidate,
     HandPlacement,
+    NoGraspError,
+    why_no_grasp,
 )
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
 from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
@@ -115,7 +163,16 @@ from taskmatrix.skills.pinocchio.timing import ToppraTiming
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
 from taskmatrix.world.pose import FloatArray, Pose, rotation_about_z
 from taskmatrix.world.scene import SceneObject
-from taskmatrix.world.shapes import Box, Capsule, Cylinder, Part, Shape, Sphere, point_distance
+from taskmatrix.world.shapes import (
+    Box,
+    Capsule,
+    Cylinder,
+    Part,
+    Shape,
+    Sphere,
+    point_distance,
+    shape_type,
+)
 from taskmatrix.world.state import WorldState
 
 CONTACT_TOLERANCE = 1e-3
@@ -127,7 +184,13 @@ CLEARANCE_CAP = 0.1
 BISECTIONS = 5
 """Halvings of the step at which a finger joint touched: to within ``step / 32``."""
 
+RESUMPTIONS = 3
+"""Times at most that the joints whose contact the distal joints took away close on."""
+
 GRASPABLE_SHAPES = (Sphere, Cylinder, Capsule, Box)
+
+_SHARED: dict[int, tuple[Robot, dict[Any, Any], dict[Any, Any], dict[Any, Any]]] = {}
+"""Per robot (by identity, kept alive here): the placement searches' caches."""
 
 STANDING_RATIO = 2.0
 """A cylinder or capsule no longer than this many times its diameter (a cup, a can) may also
@@ -135,6 +198,22 @@ stand along the approach, taken from its end (family ``along``)."""
 
 SHIFT_STEP = 0.02
 """Metres between the offsets along ``e`` at which a short part is placed in the hand."""
+
+REST_GAP = 0.003
+"""Metres: a part this close to another body rests on it (or against it) there."""
+
+PALM_OFFSET = 0.01
+"""Metres: a palm whose centre lies this far or more from the fingers' (along the closing
+axis) faces that way: the hand may come palm first to take a part off a surface."""
+
+PRESHAPES = (0.0, 0.25)
+"""Fractions of the closing a hand is shaped to before it comes in to take a part off a
+surface, tried in turn for each family until one gives placements: a hand opened no wider
+than the part needs keeps its fingers clear of the surface (G1's thumb, open, stands out
+across its palm)."""
+
+SUPPORT_SIZE = (0.6, 0.6, 0.05)
+"""Metres: the slab that stands for the surface a part rests on in the placement search."""
 
 
 # -------------------------------------------------------------------------------------------
@@ -217,16 +296,23 @@ class _Body:
     radius: float  # metres: every point of it is this close to ``centre`` (or the segment)
     axis: FloatArray | None = None  # shape (3,): a cylinder's or capsule's axis, world
     half_length: float = 0.0  # metres: the segment ``centre +- half_length * axis``
+    box: tuple[FloatArray, FloatArray] | None = None  # a box's rotation (3, 3), half size (3,)
     fixed: bool = False  # a part of a fixed object (a fixed base's mount may rest on it)
     _centre: tuple[float, ...] = field(init=False, repr=False)
     _axis: tuple[float, ...] | None = field(init=False, repr=False)
+    _box: tuple[tuple[float, ...], ...] | None = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         self._centre = tuple(float(v) for v in self.centre)
         self._axis = None if self.axis is None else tuple(float(v) for v in self.axis)
+        self._box = None if self.box is None else (
+            *(tuple(float(v) for v in column) for column in np.asarray(self.box[0]).T),
+            tuple(float(v) for v in self.box[1]))
 
-    def gap(self, point: FloatArray, radius: float) -> float:
-        """A lower bound of the distance from a ball (``point``, ``radius``) to the body."""
+    def sphere_gap(self, point: FloatArray, radius: float) -> float:
+        """A lower bound of the distance from a ball to the body's bounding sphere (or
+        capsule, about a cylinder's axis).
+        """
         cx, cy, cz = self._centre
         dx, dy, dz = float(point[0]) - cx, float(point[1]) - cy, float(point[2]) - cz
         if self._axis is not None:
@@ -235,6 +321,21 @@ class _Body:
             dx, dy, dz = dx - along * ux, dy - along * uy, dz - along * uz
         return math.sqrt(dx * dx + dy * dy + dz * dz) - radius - self.radius
 
+    def gap(self, point: FloatArray, radius: float) -> float:
+        """A lower bound of the distance from a ball (``point``, ``radius``) to the body: to
+        a box itself, to the others' bounding sphere or capsule.
+        """
+        if self._box is None:
+            return self.sphere_gap(point, radius)
+        cx, cy, cz = self._centre
+        dx, dy, dz = float(point[0]) - cx, float(point[1]) - cy, float(point[2]) - cz
+        out = 0.0
+        for (ux, uy, uz), half in zip(self._box[:3], self._box[3], strict=True):
+            excess = abs(dx * ux + dy * uy + dz * uz) - half
+            if excess > 0.0:
+                out += excess * excess
+        return math.sqrt(out) - radius
+
 
 def _make_body(name: str, part: str, shape: Shape, geometry: Any, T_world_part: Pose) -> _Body:
     """A body for a part of ``shape`` placed at ``T_world_part``."""
@@ -242,7 +343,10 @@ def _make_body(name: str, part: str, shape: Shape, geometry: Any, T_world_part: 
     if isinstance(shape, Cylinder | Capsule):
         return _Body(name, part, geometry, _transform(T_world_part), centre, shape.radius,
                      np.array(T_world_part.rotation[:, 2]), shape.length / 2.0)
-    return _Body(name, part, geometry, _transform(T_world_part), centre, _shape_radius(shape))
+    box = ((np.array(T_world_part.rotation), np.array(shape.half_extents))
+           if isinstance(shape, Box) else None)
+    return _Body(name, part, geometry, _transform(T_world_part), centre, _shape_radius(shape),
+                 box=box)
 
 
 # -------------------------------------------------------------------------------------------
@@ -271,6 +375,9 @@ class _HandModel:
     reach: float  # metres: radius about the grasp frame that holds the hand at any closing
     T_grasp_geometry: dict[int, pin.SE3]  # finger and palm geometries of the open hand
     arm_length: float  # metres: from the arm's first joint to the grasp frame, stretched
+    moved_reach: list[float]  # per finger joint: metres from it that its geometries stay in
+    swept_points: FloatArray  # shape (M, 3): the fingers' geometry over the closing, grasp
+    palm_c: float  # metres: the mean of the palm's geometry along c, grasp frame
 
 
 class PinocchioGrasping:
@@ -313,9 +420,17 @@ class PinocchioGrasping:
         self._hands: dict[str, _HandModel] = {}
         self._query_geometry: dict[int, Any] = {}  # robot geometry index -> coal geometry
         self._query_radius: dict[int, float] = {}
-        self._placements: dict[tuple[Any, ...], list[HandPlacement]] = {}
+        # the placement searches' results, shared by the grasp skills of one robot in a
+        # process (they depend on the robot, the shape and the search's settings only)
+        shared = _SHARED.setdefault(id(robot), (robot, {}, {}, {}))
+        self._placements: dict[tuple[Any, ...], list[HandPlacement]] = shared[1]
         self._shape_geometries: dict[int, tuple[Shape, Any]] = {}
         self._checkers: list[tuple[Any, Any, Any]] = []  # (key, checker, scene kept alive)
+        self._frames: tuple[list[int], list[pin.SE3]] | None = None
+        self._rest_placements: dict[tuple[Any, ...], list[HandPlacement]] = shared[2]
+        self._rest_notes: dict[tuple[Any, ...], tuple[str, float, int]] = shared[3]
+        self._preshapes: dict[tuple[str, float], tuple[FloatArray, dict[int, pin.SE3],
+                                                       FloatArray]] = {}
 
     # ---------------------------------------------------------------------------------------
     # the hand, measured
@@ -384,9 +499,33 @@ class PinocchioGrasping:
             reach=float(np.max(np.linalg.norm(np.vstack([swept, open_all]), axis=1))),
             T_grasp_geometry=self._open_placements(hand, finger + palm, q_open),
             arm_length=self._arm_length(hand),
+            swept_points=swept,
+            palm_c=float((points_in_grasp(q_open, palm) @ axes[:, 1]).mean()) if palm else 0.0,
+            moved_reach=[self._moved_reach(j, m) for j, m in zip(joint_ids, moved, strict=True)],
         )
         self._hands[side] = model_hand
         return model_hand
+
+    def _moved_reach(self, joint: int, geometries: list[int]) -> float:
+        """Metres: a radius about joint ``joint``'s origin that holds the geometries it moves
+        at any value of the joints between (the lengths along the chain: revolute joints);
+        infinite when a prismatic joint is on the way.
+        """
+        model = self.model
+        objects = self.geometry_model.geometryObjects
+        out = 0.0
+        for i in geometries:
+            self._geometry(i)
+            j = int(objects[i].parentJoint)
+            length = float(np.linalg.norm(objects[i].placement.translation))
+            length += self._query_radius[i]
+            while j != joint:
+                if "Prismatic" in model.joints[j].shortname() or j == 0:
+                    return math.inf
+                length += float(np.linalg.norm(model.jointPlacements[j].translation))
+                j = int(model.parents[j])
+            out = max(out, length)
+        return out
 
     def _arm_length(self, hand: Hand) -> float:
         """Metres: the sum of the link lengths from the arm's first joint to the grasp frame."""
@@ -408,15 +547,18 @@ class PinocchioGrasping:
                 for i in indices}
 
     def _hand_blocked(self, hand: _HandModel, T_world_grasp: Pose, obstacles: list[_Body],
-                      target: list[_Body], label: str) -> str:
+                      target: list[_Body], label: str, preshape: float = 0.0) -> str:
         """Why the open hand alone at ``T_world_grasp`` cannot be there ('' if it can).
 
-        The hand must not touch an obstacle, and its palm must not penetrate the object.
+        The hand must not touch an obstacle, and its palm must not penetrate the object;
+        ``preshape``: the fraction of the closing its fingers are at (:data:`PRESHAPES`).
         """
         T = pin.SE3(np.asarray(T_world_grasp.rotation), np.asarray(T_world_grasp.translation))
         request = coal.CollisionRequest()
         palm = set(hand.palm_geometries)
-        for i, T_grasp_geometry in hand.T_grasp_geometry.items():
+        placements = (hand.T_grasp_geometry if not preshape
+                      else self._preshape(hand, preshape)[1])
+        for i, T_grasp_geometry in placements.items():
             M = T * T_grasp_geometry
             origin = np.asarray(M.translation)
             geometry = self._geometry(i)
@@ -429,9 +571,29 @@ class PinocchioGrasping:
                     tf = _transform(M)
                 if coal.collide(geometry, tf, body.geometry, body.transform, request,
                                 coal.CollisionResult()):
-                    return (f"the open hand at the {label} pose touches '{body.object}' "
-                            f"(link '{self.robot.geometry_links[i]}')")
+                    return (f"{NO_FREE_APPROACH}: the open hand at the {label} pose touches "
+                            f"'{body.object}' (link '{self.robot.geometry_links[i]}')")
         return ""
+
+    def _preshape(self, hand: _HandModel, fraction: float
+                  ) -> tuple[FloatArray, dict[int, pin.SE3], FloatArray]:
+        """The hand shaped to ``fraction`` of its closing: the finger values (k,), the
+        placements of its finger and palm geometries in the grasp frame, and the points of
+        those and of its envelopes (N, 3), grasp frame.
+        """
+        key = (hand.side, fraction)
+        if key not in self._preshapes:
+            fingers = hand.hand.fingers.q_indices
+            q = np.array(self.robot.q_rest)
+            q[fingers] = hand.hand.open + fraction * (hand.hand.closed - hand.hand.open)
+            indices = hand.finger_geometries + hand.palm_geometries
+            placements = self._open_placements(hand.hand, indices + hand.envelopes, q)
+            points = np.vstack([
+                _local_points(self._geometry(i)) @ np.asarray(M.rotation).T
+                + np.asarray(M.translation) for i, M in placements.items()])
+            self._preshapes[key] = (q[fingers].copy(), {i: placements[i] for i in indices},
+                                    points)
+        return self._preshapes[key]
 
     def _fingertips(self, joint_ids: list[int], moved: list[list[int]]) -> list[list[int]]:
         """The geometries of each finger's last segment (a finger joint with none below)."""
@@ -589,7 +751,7 @@ class PinocchioGrasping:
             if name == target:
                 continue
             for body in self._bodies(state, name):
-                if body.gap(centre, radius) <= 0.0:
+                if body.sphere_gap(centre, radius) <= 0.0:
                     out.append(body)
         return out
 
@@ -618,13 +780,22 @@ class PinocchioGrasping:
         return out
 
     def _touches(self, indices: Sequence[int], bodies: Sequence[_Body],
-                 request: coal.CollisionRequest) -> bool:
-        """Whether any of the geometries ``indices`` (placed by the last FK) touches a body."""
-        objects = self.geometry_model.geometryObjects
+                 request: coal.CollisionRequest,
+                 around: tuple[FloatArray, float] | None = None) -> bool:
+        """Whether any of the geometries ``indices`` (placed by the last FK) touches a body.
+
+        ``around``: a ball (centre, radius) that holds them all; the bodies it clears are
+        left out.
+        """
+        if around is not None:
+            bodies = [b for b in bodies if b.gap(around[0], around[1]) <= 0.0]
+            if not bodies:
+                return False
+        oMi = self.data.oMi
+        parents, placements = self._geometry_frames()
         for i in indices:
-            g = objects[i]
-            M = self.data.oMi[g.parentJoint] * g.placement
-            origin = np.asarray(M.translation)
+            M = oMi[parents[i]] * placements[i]
+            origin = M.translation
             geometry = self._geometry(i)
             radius = self._query_radius[i]
             tf = None
@@ -638,43 +809,92 @@ class PinocchioGrasping:
                     return True
         return False
 
+    def _moved_touches(self, hand: _HandModel, k: int, bodies: Sequence[_Body],
+                       request: coal.CollisionRequest) -> bool:
+        """Whether a geometry finger joint ``k`` moves touches a body (placed by the last
+        FK).
+        """
+        origin = self.data.oMi[hand.joint_ids[k]].translation
+        return self._touches(hand.moved[k], bodies, request, (origin, hand.moved_reach[k]))
+
+    def _geometry_frames(self) -> tuple[list[int], list[pin.SE3]]:
+        """Per robot geometry: its parent joint and its placement on it (read once)."""
+        if self._frames is None:
+            objects = self.geometry_model.geometryObjects
+            self._frames = ([int(g.parentJoint) for g in objects],
+                            [pin.SE3(g.placement) for g in objects])
+        return self._frames
+
     def _close_fingers(self, hand: _HandModel, q: FloatArray, bodies: Sequence[_Body],
                        step: float) -> tuple[FloatArray, list[str]]:
-        """The closing of the module's docstring, from ``q``.
+        """The closing of the module's docstring, from ``q`` (without resumption).
 
         Returns:
             The configuration where it ended, and why each finger joint stopped.
         """
-        model = self.model
         q = np.array(q, dtype=float)
         q_idx = hand.hand.fingers.q_indices
         closed = hand.hand.closed
         request = coal.CollisionRequest()
         stopped = [""] * len(q_idx)
-        pin.forwardKinematics(model, self.data, q)
+        pin.forwardKinematics(self.model, self.data, q)
         active = []
         for k in range(len(q_idx)):
             if q[q_idx[k]] == closed[k]:
                 stopped[k] = "limit"
-            elif self._touches(hand.moved[k], bodies, request):
+            elif self._moved_touches(hand, k, bodies, request):
                 stopped[k] = "blocked"
             else:
                 active.append(k)
+        self._run_joints(hand, q, active, stopped, bodies, step, request)
+        return q, stopped
+
+    def _close_on(self, hand: _HandModel, q: FloatArray, stopped: list[str],
+                  bodies: Sequence[_Body], step: float) -> tuple[FloatArray, list[str], bool]:
+        """The resumption of the module's docstring, from where a closing ended.
+
+        Returns:
+            The configuration and the stops after it, and whether any joint closed on.
+        """
+        q = np.array(q, dtype=float)
+        stopped = list(stopped)
+        request = coal.CollisionRequest()
+        moved = False
+        for _ in range(RESUMPTIONS):
+            active = self._loose_joints(hand, q, stopped, bodies, step, request)
+            if not active:
+                break
+            moved = True
+            for k in active:
+                stopped[k] = ""
+            self._run_joints(hand, q, active, stopped, bodies, step, request)
+        return q, stopped, moved
+
+    def _run_joints(self, hand: _HandModel, q: FloatArray, active: list[int],
+                    stopped: list[str], bodies: Sequence[_Body], step: float,
+                    request: coal.CollisionRequest) -> None:
+        """Step the ``active`` finger joints in turn until each touches or reaches its closed
+        value; ``q`` and ``stopped`` are updated in place.
+        """
+        model = self.model
+        q_idx = hand.hand.fingers.q_indices
+        closed = hand.hand.closed
+        active = list(active)
         while active:
             for k in list(active):
                 i = int(q_idx[k])
                 current = q[i]
                 target = float(closed[k])
-                nxt = current + float(np.clip(target - current, -step, step))
+                nxt = current + min(max(target - current, -step), step)
                 q[i] = nxt
                 pin.forwardKinematics(model, self.data, q)
-                if self._touches(hand.moved[k], bodies, request):
+                if self._moved_touches(hand, k, bodies, request):
                     free, hit = current, nxt
                     for _ in range(BISECTIONS):
                         middle = 0.5 * (free + hit)
                         q[i] = middle
                         pin.forwardKinematics(model, self.data, q)
-                        if self._touches(hand.moved[k], bodies, request):
+                        if self._moved_touches(hand, k, bodies, request):
                             hit = middle
                         else:
                             free = middle
@@ -684,7 +904,28 @@ class PinocchioGrasping:
                 elif nxt == target:
                     stopped[k] = "limit"
                     active.remove(k)
-        return q, stopped
+
+    def _loose_joints(self, hand: _HandModel, q: FloatArray, stopped: list[str],
+                      bodies: Sequence[_Body], step: float, request: coal.CollisionRequest
+                      ) -> list[int]:
+        """The finger joints stopped at a contact that one more bisection step no longer
+        makes: the geometries they move have come away from what they touched.
+        """
+        q_idx = hand.hand.fingers.q_indices
+        closed = hand.hand.closed
+        nudge = step / 2**BISECTIONS * 1.01
+        out = []
+        for k, why in enumerate(stopped):
+            if why != "contact":
+                continue
+            i = int(q_idx[k])
+            current = q[i]
+            q[i] = current + min(max(float(closed[k]) - current, -nudge), nudge)
+            pin.forwardKinematics(self.model, self.data, q)
+            if not self._moved_touches(hand, k, bodies, request):
+                out.append(k)
+            q[i] = current
+        return out
 
     def _contacts(self, hand: _HandModel, q: FloatArray, bodies: Sequence[_Body]
                   ) -> list[FingerContact]:
@@ -760,14 +1001,25 @@ class PinocchioGrasping:
 
     def _closure(self, hand: _HandModel, obj: SceneObject, T_world_object: Pose,
                  q_start: FloatArray, bodies: Sequence[_Body], step: float,
-                 part: Part | None = None) -> FingerClosure:
+                 part: Part | None = None, resume: bool = True) -> FingerClosure:
+        """The closing from ``q_start`` on the object among ``bodies``, judged; ``resume``:
+        a closing that does not hold goes on as the module's docstring says (the upright
+        families' search does without, as it always did).
+        """
         q, stopped = self._close_fingers(hand, q_start, bodies, step)
-        contacts = self._contacts(hand, q, bodies)
-        on_object = [c for c in contacts if c.body == obj.name]
-        if part is None:
-            part = self._held_part(obj, on_object)
-        opposition = self._opposition(on_object, part, T_world_object @ part.T_object_part)
-        links = {c.link for c in on_object}
+        given_part = part
+        for attempt in range(2):
+            contacts = self._contacts(hand, q, bodies)
+            on_object = [c for c in contacts if c.body == obj.name]
+            part = self._held_part(obj, on_object) if given_part is None else given_part
+            opposition = self._opposition(on_object, part, T_world_object @ part.T_object_part)
+            links = {c.link for c in on_object}
+            if (attempt or not resume
+                    or (len(links) >= 2 and opposition > self.opposition_angle)):
+                break
+            q, stopped, moved = self._close_on(hand, q, stopped, bodies, step)
+            if not moved:
+                break
         reason = ""
         if not on_object:
             reason = f"no link of hand '{hand.side}' touches '{obj.name}'"
@@ -872,7 +1124,7 @@ class PinocchioGrasping:
         the grid (see the module's docstring); an empty list when the part is too wide for
         the hand or no placement lets the closing hold it.
         """
-        key = (side, *_shape_key(shape))
+        key = (side, *_shape_key(shape), *self._settings())
         if key in self._placements:
             return self._placements[key]
         hand = self._hand_model(side)
@@ -888,6 +1140,11 @@ class PinocchioGrasping:
                                 -p.opposition))
         self._placements[key] = out
         return out
+
+    def _settings(self) -> tuple[float, ...]:
+        """The attributes the placement searches depend on (their caches' keys)."""
+        return (self.step, self.placement_step, self.opposition_angle,
+                self.placements_per_family)
 
     def _shifts(self, hand: _HandModel, shape: Shape, R_grasp_part: FloatArray
                 ) -> list[float]:
@@ -956,7 +1213,7 @@ class PinocchioGrasping:
                 grid[it, js] = None
                 continue
             grid[it, js] = self._closure(hand, obj, T_world_part, q_ref, [body], self.step,
-                                         part)
+                                         part, resume=False)
         ranked: list[tuple[tuple[float, int, int, float], tuple[int, int], HandPlacement]] = []
         for (it, js), closure in grid.items():
             if closure is None or not closure.grasped:
@@ -985,6 +1242,233 @@ class PinocchioGrasping:
             if all(cell != o for o, _ in chosen):
                 chosen.append((cell, placement))
         return [placement for _, placement in chosen]
+
+    # ---------------------------------------------------------------------------------------
+    # placements of a part resting on a surface
+    def rest_placements(self, side: str, shape: Shape, rest: FloatArray) -> list[HandPlacement]:
+        """Where a part of this shape, resting on a surface, sits in hand ``side`` to be
+        taken off it, best first (see the module's docstring: *resting on a surface*).
+
+        Args:
+            side: the hand.
+            shape: the part's shape (a cylinder, a capsule or a box; others have none).
+            rest: shape (3,), unit, the part's frame: the direction from the part to the
+                surface (for a cylinder or capsule, perpendicular to its axis; for a box,
+                along one of its axes).
+
+        Returns:
+            Up to :attr:`placements_per_family` placements per approach direction; empty
+            when none lets the closing hold the part with the surface there
+            (:meth:`rest_note` says why).
+        """
+        hand = self._hand_model(side)
+        out: list[HandPlacement] = []
+        for family, R, d, width in self._rest_families(hand, shape, rest):
+            key = (side, *_shape_key(shape), family, *self._settings())
+            if key not in self._rest_placements:
+                if width >= hand.opening:
+                    self._rest_placements[key] = []
+                    self._rest_notes[key] = ("wide", width, 0)
+                else:
+                    found: list[HandPlacement] = []
+                    tried = surface_first = 0
+                    for fraction in PRESHAPES:
+                        found, n, m = self._rest_search(hand, shape, family, R, d, fraction)
+                        tried, surface_first = tried + n, surface_first + m
+                        if found:
+                            break
+                    self._rest_placements[key] = found
+                    # the fingers met the surface first in most closings: too thin to pinch
+                    thin = tried > 0 and surface_first * 2 >= tried
+                    self._rest_notes[key] = ("thin" if thin else "none",
+                                             float(2.0 * self._extent(hand, shape, R) @ np.abs(
+                                                 hand.axes.T @ d)), tried)
+            out.extend(self._rest_placements[key])
+        h = self.placement_step
+        out.sort(key=lambda p: (-p.robustness, round(p.distance / h), -len(p.contacts),
+                                -p.opposition))
+        return out
+
+    def rest_note(self, side: str, shape: Shape, rest: FloatArray) -> str:
+        """Why :meth:`rest_placements` found nothing for these arguments ('' when it found
+        placements): too wide for the hand's opening (every approach direction), too thin to
+        pinch (the fingers, closing, touched the surface first at most positions of a
+        direction), or no position held it.
+        """
+        if self.rest_placements(side, shape, rest):
+            return ""
+        hand = self._hand_model(side)
+        notes = [self._rest_notes[(side, *_shape_key(shape), family, *self._settings())]
+                 for family, _, _, _ in self._rest_families(hand, shape, rest)]
+        if not notes:
+            return f"no family of hand '{side}' takes a {shape_type(shape)} off a surface"
+        if all(kind == "wide" for kind, _, _ in notes):
+            width = min(value for _, value, _ in notes)
+            return (f"too wide for the hand's opening: {width * 100:.1f} cm across as it "
+                    f"lies, the opening {hand.opening * 100:.1f} cm")
+        thin = [value for kind, value, _ in notes if kind == "thin"]
+        if thin:
+            return (f"too thin to pinch: {min(thin) * 100:.1f} cm thick, the fingers touch "
+                    f"the surface before they hold it")
+        tried = sum(count for kind, _, count in notes if kind == "none")
+        return (f"no position in the hand holds it with the surface there ({tried} "
+                f"closings tried)")
+
+    def _rest_approaches(self, hand: _HandModel) -> dict[str, FloatArray]:
+        """The directions (grasp frame) a hand may come in along to take a part off a
+        surface: its approach axis (fingers first, ``+a``), and palm first along the closing
+        axis (``+c`` or ``-c``) when its palm faces that way: when the palm's centre and the
+        centre of the fingers' sweep are :data:`PALM_OFFSET` or more apart along ``c`` (the
+        fingers curl toward the side the palm faces). A gripper whose fingers close from
+        both sides of its palm has no palm-first direction.
+        """
+        A = hand.axes
+        out = {"+a": A[:, 0]}
+        offset = float((hand.swept_points @ A[:, 1]).mean()) - hand.palm_c
+        if abs(offset) >= PALM_OFFSET:
+            out["+c" if offset > 0 else "-c"] = math.copysign(1.0, offset) * A[:, 1]
+        return out
+
+    def _rest_families(self, hand: _HandModel, shape: Shape, rest: FloatArray
+                       ) -> list[tuple[str, FloatArray, FloatArray, float]]:
+        """(family, R_grasp_part, approach d in the grasp frame, width across the closing)
+        for a part resting along ``rest`` (part frame), per direction of
+        :meth:`_rest_approaches`.
+        """
+        A = hand.axes
+        directions = self._rest_approaches(hand)
+        out = []
+        if isinstance(shape, Cylinder | Capsule):
+            # lying across the palm (part z along e), the surface beyond it along d
+            for name in directions:
+                out.append((f"across|rest{name}", A.copy(), directions[name],
+                            2.0 * shape.radius))
+            return out
+        if not isinstance(shape, Box):
+            return []
+        size = np.asarray(shape.size)
+        names = "xyz"
+        k = int(np.argmax(np.abs(np.asarray(rest, dtype=float))))  # the box axis on the surface
+        others = [i for i in range(3) if i != k]
+        for name in directions:
+            d = directions[name]
+            # the box axis k along d; of the two others, one across the fingers' way (c when
+            # the hand comes along a, a when it comes along c), the other along e: coming
+            # along a, the thinner across (the closing); coming palm first, either
+            across = A[:, 1] if name == "+a" else A[:, 0]
+            pairs = [sorted(others, key=lambda i: (size[i], i))]
+            if name != "+a":
+                pairs.append(pairs[0][::-1])
+            for side_on, end_on in pairs:
+                R = np.zeros((3, 3))
+                R[:, k], R[:, side_on], R[:, end_on] = d, across, A[:, 2]
+                if np.linalg.det(R) < 0:
+                    R[:, end_on] = -A[:, 2]
+                along_a, along_c = (k, side_on) if name == "+a" else (side_on, k)
+                out.append((f"box:{names[along_a]}/{names[along_c]}|rest{name}", R, d,
+                            float(size[side_on])))
+        return out
+
+    def _rest_search(self, hand: _HandModel, shape: Shape, family: str,
+                     R_grasp_part: FloatArray, d: FloatArray, preshape: float = 0.0
+                     ) -> tuple[list[HandPlacement], int, int]:
+        """The search for a part resting on a surface beyond it along ``d`` (grasp frame),
+        the hand shaped to ``preshape`` of its closing.
+
+        The part's positions are on a grid of :attr:`placement_step` across ``d`` and half
+        of it along ``d``, from where the surface (a slab tangent to the part's far side)
+        just clears the open hand to where the closing fingers no longer reach the part.
+        A position is skipped where the open hand touches the part or the surface, or where
+        the part, moved along ``d`` out of the hand (the hand's way in, seen from the
+        hand), touches the open hand; at the others the fingers are closed on the part with
+        the surface there.
+        """
+        h = self.placement_step
+        a, e = hand.axes[:, 0], hand.axes[:, 2]
+        along = 0 if abs(float(d @ a)) > 0.5 else 1  # the hand axis d is on (a or c)
+        sign = float(np.sign(d @ hand.axes[:, along]))
+        across = 1 - along
+        u_along, u_across = hand.axes[:, along], hand.axes[:, across]
+        half = self._extent(hand, shape, R_grasp_part)
+        half_d = float(half[along])
+        q_fingers, _, shaped_points = self._preshape(hand, preshape)
+        open_far = float(np.max(shaped_points @ d))
+        swept_far = max(open_far, float(np.max(hand.swept_points @ d)))
+        hd = h / 2.0
+        # positions of the part's centre along d (signed by d), then across it
+        lows = [hand.extent_a[0], hand.extent_c[0]]
+        highs = [hand.extent_a[1], hand.extent_c[1]]
+        ks = range(math.ceil((open_far - half_d) / hd - 1e-9),
+                   math.floor((swept_far + half_d) / hd + 1e-9) + 1)
+        js = range(math.ceil((lows[across] - half[across]) / h),
+                   math.floor((highs[across] + half[across]) / h) + 1)
+        q_ref = np.array(self.robot.q_rest)
+        q_ref[hand.hand.fingers.q_indices] = q_fingers
+        pin.forwardKinematics(self.model, self.data, q_ref)
+        T_world_grasp_se3 = pin.updateFramePlacement(self.model, self.data,
+                                                     hand.hand.grasp_frame_id)
+        T_world_grasp = Pose(np.array(T_world_grasp_se3.rotation),
+                             np.array(T_world_grasp_se3.translation))
+        part = Part(shape, Pose.identity(), "part0")
+        obj = SceneObject(name="__placement__", kind="object", parts=(part,),
+                          pose=Pose.identity(), graspable=True, graspable_parts=("part0",))
+        geometry = self._part_geometry(shape)
+        slab_shape = Box(np.array(SUPPORT_SIZE))
+        slab_geometry = self._part_geometry(slab_shape)
+        R_slab = np.column_stack([np.cross(d, e), e, d])  # its z along d
+        request = coal.CollisionRequest()
+        open_hand = hand.finger_geometries + hand.palm_geometries
+        grid: dict[tuple[int, int], FingerClosure | None] = {}
+        surface_first = tried = 0
+        for k, j in itertools.product(ks, js):
+            p = (k * hd * sign) * u_along + (j * h) * u_across + hand.centre_e * e
+            T_world_part = T_world_grasp @ Pose(R_grasp_part, p)
+            body = _make_body("__placement__", "part0", shape, geometry, T_world_part)
+            T_world_slab = T_world_grasp @ Pose(R_slab, p + (half_d + SUPPORT_SIZE[2] / 2) * d)
+            slab = _make_body("__surface__", "top", slab_shape, slab_geometry, T_world_slab)
+            pin.forwardKinematics(self.model, self.data, q_ref)
+            grid[k, j] = None
+            # a safety envelope round the fingers holds the part, but clears the surface
+            if (self._touches(open_hand, [body, slab], request)
+                    or self._touches(hand.envelopes, [slab], request)):
+                continue
+            # the way in: the part from beyond the open hand along d to here
+            way = max(0.0, open_far - (float(p @ d) - half_d))
+            steps = int(math.ceil(way / hd))
+            if any(self._touches(open_hand, [_make_body(
+                    "__placement__", "part0", shape, geometry,
+                    T_world_grasp @ Pose(R_grasp_part, p + (n * hd) * d))], request)
+                   for n in range(1, steps + 1)):
+                continue
+            held = self._closure(hand, obj, T_world_part, q_ref, [body, slab], self.step, part)
+            grid[k, j] = held
+            tried += 1
+            if not held.grasped and any(b == "__surface__" for _, b in held.contacts):
+                surface_first += 1
+        ranked: list[tuple[tuple[float, int, int, float], tuple[int, int], HandPlacement]] = []
+        for (k, j), closure in grid.items():
+            if closure is None or not closure.grasped:
+                continue
+            neighbours = [grid.get((k + dk, j + dj)) for dk in (-1, 0, 1) for dj in (-1, 0, 1)
+                          if (dk, dj) != (0, 0)]
+            robustness = sum(1 for n in neighbours if n is not None and n.grasped) / 8.0
+            p = (k * hd * sign) * u_along + (j * h) * u_across + hand.centre_e * e
+            distance = point_distance(shape, Pose(R_grasp_part, p), np.zeros(3))
+            links = closure.links_in_contact
+            rank = (robustness, -round(distance / h), len(links), closure.opposition)
+            ranked.append((rank, (k, j), HandPlacement(
+                side=hand.side, shape=type(shape).__name__.lower(),
+                T_grasp_part=Pose(R_grasp_part, p), family=family, robustness=robustness,
+                opposition=closure.opposition, contacts=links, distance=distance,
+                approach=np.array(d), preshape=preshape)))
+        ranked.sort(key=lambda r: r[0], reverse=True)
+        chosen: list[tuple[tuple[int, int], HandPlacement]] = []
+        for _, cell, placement in ranked:  # the best, then others not next to a chosen one
+            if all(max(abs(cell[0] - o[0]), abs(cell[1] - o[1])) > 1 for o, _ in chosen):
+                chosen.append((cell, placement))
+            if len(chosen) >= self.placements_per_family:
+                break
+        return [placement for _, placement in chosen], tried, surface_first
 
     # ---------------------------------------------------------------------------------------
     # candidates in the world
@@ -1020,6 +1504,8 @@ class PinocchioGrasping:
             SceneError: no such object, or it was removed.
             GraspError: the object is not graspable, is held already, or no graspable part
                 fits in any of the hands considered.
+            NoGraspError: no candidate is valid, and a hand has no placement for a part as
+                it rests on a surface (see the module's docstring).
             RobotDescriptionError: the robot has no hand ``side``.
         """
         obj = self._graspable(state, object_name)
@@ -1054,8 +1540,11 @@ class PinocchioGrasping:
             for part in parts:
                 found = self.placements(s, part.shape)
                 if not found:
-                    widths.append(f"part '{part.name}' in hand '{s}' (opening "
-                                  f"{hand_model.opening:.3f} m)")
+                    narrowest = min((w for _, _, w in self._families(hand_model, part.shape)),
+                                    default=math.inf)
+                    widths.append(f"part '{part.name}' ({narrowest * 100:.1f} cm across at its "
+                                  f"narrowest) in hand '{s}' (opening "
+                                  f"{hand_model.opening * 100:.1f} cm)")
                 for rank, placement in enumerate(found):
                     poses.extend(self._poses(state, obj, T_world_object, part, s, placement,
                                              q0, rank))
@@ -1073,31 +1562,34 @@ class PinocchioGrasping:
         reach = max(h.reach for h in self._hands.values()) + self.pregrasp_distance
         obstacles = self._obstacles(state, object_name, middle,
                                     reach + float(np.linalg.norm(highs - lows)) / 2.0)
-        valid: list[GraspCandidate] = []
-        invalid: list[GraspCandidate] = []
-        evaluated = 0
-        for pose in poses:
-            if evaluated >= self.max_evaluations or (valid and evaluated >= self.enough):
-                break
-            candidate = self._candidate(obj, pose)
-            hand_model = self._hands[candidate.side]
-            why = (self._hand_blocked(hand_model, candidate.T_world_grasp, obstacles, bodies,
-                                      "grasp")
-                   or self._hand_blocked(hand_model, candidate.T_world_pregrasp,
-                                         obstacles + bodies, [], "pre-grasp"))
-            if why:
-                if include_invalid:
-                    invalid.append(_replace(candidate, reason=why))
-                continue
-            evaluated += 1
-            checked = self._check(candidate, state, q0, checker, bodies, obstacles, use_base,
-                                  seed, include_invalid)
-            if checked.valid:
-                valid.append(checked)
-            elif include_invalid:
-                invalid.append(checked)
-            if len(valid) >= limit:
-                break
+        valid, invalid = self._evaluate(obj, poses, state, q0, checker, bodies, obstacles,
+                                        use_base, seed, limit, include_invalid)
+        if not valid:
+            # a part resting on a surface (lying on a table, against a wall): taken off it
+            rest_poses: list[_Pose] = []
+            notes: list[str] = []
+            for part in parts:
+                T_world_part = T_world_object @ part.T_object_part
+                for rest, support in self._rests(part, T_world_part, obstacles):
+                    why: dict[str, list[str]] = {}
+                    for s in sides:
+                        rest_poses += self._rest_poses(obj, T_world_object, part, s, rest, q0)
+                        note = self.rest_note(s, part.shape, rest)
+                        if note:
+                            why.setdefault(note, []).append(s)
+                    notes += [f"resting on '{support}', {_part_label(obj, part)} is, for hand"
+                              f"{'s' if len(hands) > 1 else ''} "
+                              f"{', '.join(repr(h) for h in hands)}, {note}"
+                              for note, hands in why.items()]
+            rest_poses.sort(key=lambda x: x.cost)
+            valid, more = self._evaluate(obj, rest_poses, state, q0, checker, bodies,
+                                         obstacles, use_base, seed, limit, True)
+            invalid += more
+            if not valid and notes:  # say what the surface does, then what else was tried
+                tried = "; of the poses tried: " + why_no_grasp(invalid) if invalid else ""
+                raise NoGraspError("; ".join(notes) + tried)
+            if not include_invalid:
+                invalid = []
         valid.sort(key=lambda c: -c.score)
         out = valid[:limit]
         if include_invalid:
@@ -1139,7 +1631,6 @@ class PinocchioGrasping:
         hand = self._hand_model(side)
         A_h = hand.axes
         R_P = np.asarray(placement.T_grasp_part.rotation)
-        p_P = np.asarray(placement.T_grasp_part.translation)
         T_world_part = T_world_object @ part.T_object_part
         R_part = np.asarray(T_world_part.rotation)
         centre = np.asarray(T_world_part.translation)
@@ -1168,20 +1659,140 @@ class PinocchioGrasping:
             x_w = np.broadcast_to(centre, (len(A_w), 3))
         else:
             return []
-        a_w = A_w[:, :, 0]
-        facing = a_w @ toward
+        return self._costed(hand, side, part.name, placement, rank, A_w @ A_h.T, x_w,
+                            A_w[:, :, 0], toward, shoulder, current)
+
+    def _costed(self, hand: _HandModel, side: str, part_name: str, placement: HandPlacement,
+                rank: int, R: FloatArray, x_w: FloatArray, approach: FloatArray,
+                toward: FloatArray, shoulder: FloatArray, current: FloatArray) -> list[_Pose]:
+        """The poses ``R`` (N, 3, 3), the part's centre at ``x_w`` (N, 3), the hand moving
+        along ``approach`` (N, 3), less those from behind or below, with their prior costs.
+        """
+        facing = approach @ toward
         # not from behind (but from above, whatever the shoulder's height), nor steeply from
         # below
-        keep = ((facing >= 0.0) | (a_w[:, 2] <= -0.7)) & (a_w[:, 2] <= 0.5)
-        A_w, x_w, a_w, facing = A_w[keep], x_w[keep], a_w[keep], facing[keep]
-        R = A_w @ A_h.T
-        p = x_w - R @ p_P
+        keep = ((facing >= 0.0) | (approach[:, 2] <= -0.7)) & (approach[:, 2] <= 0.5)
+        R, x_w, approach, facing = R[keep], x_w[keep], approach[keep], facing[keep]
+        p = x_w - R @ np.asarray(placement.T_grasp_part.translation)
         stretch = np.abs(np.linalg.norm(x_w - shoulder, axis=1) - 0.55 * hand.arm_length)
         turn = np.arccos(np.clip((np.einsum("ij,nij->n", current, R) - 1.0) / 2.0, -1.0, 1.0))
         cost = ((1.0 - facing) + stretch / hand.arm_length + 0.25 * turn / math.pi
                 + 0.5 * (1.0 - placement.robustness) + 0.25 * rank)
-        return [_Pose(float(cost[n]), side, part.name, placement, R[n], p[n], a_w[n])
+        return [_Pose(float(cost[n]), side, part_name, placement, R[n], p[n], approach[n])
                 for n in range(len(cost))]
+
+    def _rests(self, part: Part, T_world_part: Pose, obstacles: Sequence[_Body]
+               ) -> list[tuple[FloatArray, str]]:
+        """Where a part rests on (or against) other bodies: per surface, the direction from
+        the part to it (unit, the part's frame; for a cylinder or capsule perpendicular to
+        its axis, for a box along one of its axes) and the body's object.
+
+        A part rests on a body within :data:`REST_GAP` of it; a cylinder or capsule standing
+        on its end, or a sphere, rests on nothing here (the other families take it).
+        """
+        shape = part.shape
+        if not isinstance(shape, Cylinder | Capsule | Box):
+            return []
+        geometry = self._part_geometry(shape)
+        tf = _transform(T_world_part)
+        centre = np.asarray(T_world_part.translation)
+        R = np.asarray(T_world_part.rotation)
+        radius = _shape_radius(shape)
+        request = coal.DistanceRequest()
+        request.enable_signed_distance = True
+        out: list[tuple[FloatArray, str]] = []
+        for body in obstacles:
+            if body.gap(centre, radius) > REST_GAP:
+                continue
+            result = coal.DistanceResult()
+            if coal.distance(geometry, tf, body.geometry, body.transform, request,
+                             result) > REST_GAP:
+                continue
+            n = R.T @ np.asarray(result.normal, dtype=float)  # from the part to the body
+            if isinstance(shape, Box):
+                k = int(np.argmax(np.abs(n)))
+                n = np.eye(3)[k] * math.copysign(1.0, float(n[k]))
+            else:
+                n = np.array([n[0], n[1], 0.0])
+                if float(np.linalg.norm(n)) < 0.7:  # on its end
+                    continue
+                n /= np.linalg.norm(n)
+            if all(float(n @ m) < 0.999 for m, _ in out):
+                out.append((n, body.object))
+        return out
+
+    def _rest_poses(self, obj: SceneObject, T_world_object: Pose, part: Part, side: str,
+                    rest: FloatArray, q0: FloatArray) -> list[_Pose]:
+        """Candidate poses to take a part off the surface it rests on along ``rest`` (the
+        part's frame), from :meth:`rest_placements`: each placement turned about the part by
+        its symmetries so that the hand comes toward the surface (both ways round), and for
+        a cylinder or capsule at the points along it :meth:`_slides` gives.
+        """
+        hand = self._hand_model(side)
+        T_world_part = T_world_object @ part.T_object_part
+        R_part = np.asarray(T_world_part.rotation)
+        centre = np.asarray(T_world_part.translation)
+        shoulder = self._shoulder(side, q0)
+        current = self.kinematics.hand_pose(q0, side).rotation
+        toward = centre - shoulder
+        toward /= max(float(np.linalg.norm(toward)), 1e-9)
+        shape = part.shape
+        out: list[_Pose] = []
+        for rank, placement in enumerate(self.rest_placements(side, shape, rest)):
+            R_P = np.asarray(placement.T_grasp_part.rotation)
+            assert placement.approach is not None
+            u = R_P.T @ placement.approach  # the approach, in the part's frame
+            if isinstance(shape, Cylinder | Capsule):
+                turns = []
+                for flip in (np.eye(3), _FLIP):  # the hand either way round along the axis
+                    w = flip @ u
+                    turns.append(rotation_about_z(math.atan2(w[0] * rest[1] - w[1] * rest[0],
+                                                             float(w @ rest))) @ flip)
+                slides = np.array(self._slides(obj, part, T_world_part, hand, shoulder))
+            else:
+                turns = [S for S in _BOX_SYMMETRIES if float((S @ u) @ rest) > 0.999]
+                slides = np.zeros(1)
+            R = np.array([R_part @ S @ R_P.T for S in turns])
+            R = np.broadcast_to(R, (len(slides), len(turns), 3, 3)).reshape(-1, 3, 3)
+            x_w = np.repeat(centre + slides[:, None] * R_part[:, 2], len(turns), axis=0)
+            out += self._costed(hand, side, part.name, placement, rank, R, x_w,
+                                R @ placement.approach, toward, shoulder, current)
+        return out
+
+    def _evaluate(self, obj: SceneObject, poses: Sequence[_Pose], state: WorldState,
+                  q0: FloatArray, checker: Any, bodies: list[_Body], obstacles: list[_Body],
+                  use_base: bool, seed: int, limit: int, explain: bool
+                  ) -> tuple[list[GraspCandidate], list[GraspCandidate]]:
+        """The valid and (with ``explain``) the invalid candidates of ``poses``, cheapest
+        first, tried until the limits of :meth:`candidates`.
+        """
+        valid: list[GraspCandidate] = []
+        invalid: list[GraspCandidate] = []
+        evaluated = 0
+        for pose in poses:
+            if evaluated >= self.max_evaluations or (valid and evaluated >= self.enough):
+                break
+            candidate = self._candidate(obj, pose)
+            hand_model = self._hands[candidate.side]
+            preshape = candidate.placement.preshape
+            why = (self._hand_blocked(hand_model, candidate.T_world_grasp, obstacles, bodies,
+                                      "grasp", preshape)
+                   or self._hand_blocked(hand_model, candidate.T_world_pregrasp,
+                                         obstacles + bodies, [], "pre-grasp", preshape))
+            if why:
+                if explain:
+                    invalid.append(_replace(candidate, reason=why))
+                continue
+            evaluated += 1
+            checked = self._check(candidate, state, q0, checker, bodies, obstacles, use_base,
+                                  seed, explain)
+            if checked.valid:
+                valid.append(checked)
+            elif explain:
+                invalid.append(checked)
+            if len(valid) >= limit:
+                break
+        return valid, invalid
 
     def _candidate(self, obj: SceneObject, pose: _Pose) -> GraspCandidate:
         """The unchecked candidate of a pose."""
@@ -1232,29 +1843,37 @@ class PinocchioGrasping:
                                        use_torso=True, use_base=use_base, seed=seed,
                                        max_restarts=self.ik_restarts)
         if not result.ok:
-            return _replace(candidate, reason=f"inverse kinematics: {result.reason}")
+            return _replace(candidate, reason=f"{OUT_OF_REACH}: inverse kinematics: "
+                            f"{result.reason}")
         q = np.array(result.q)
+        if candidate.placement.preshape:  # the fingers shaped before the hand comes in
+            hand = self._hands[side]
+            q[hand.hand.fingers.q_indices] = self._preshape(hand, candidate.placement.preshape)[0]
         joint_distance = float(np.linalg.norm(q - q0))
         base = dict(q=q, reachable=True, joint_distance=joint_distance)
         hit = self._penetrating_link(q, bodies)
         if hit is not None:
-            return _replace(candidate, **base, reason=f"link '{hit}' penetrates "
-                            f"'{candidate.object}'")
+            return _replace(candidate, **base, reason=f"{NO_FREE_APPROACH}: link '{hit}' "
+                            f"would go through '{candidate.object}'")
         # the fast check is conservative: the exact one decides
         if checker.in_collision(q) and checker.exact_in_collision(q):
-            pairs = "the exact check"
+            what, pairs = "something", "the exact check"
             if explain:
-                pairs = ", ".join(f"{c.first} ~ {c.second}"
-                                  for c in checker.report(q).contacts[:3])
-            return _replace(candidate, **base, reason=f"in collision: {pairs}")
+                contacts = checker.report(q).contacts
+                pairs = ", ".join(f"{c.first} ~ {c.second}" for c in contacts[:3])
+                what = ", ".join(dict.fromkeys(
+                    "itself" if c.kind == "self" else f"'{c.second}'" for c in contacts))
+            return _replace(candidate, **base, reason=f"{NO_FREE_APPROACH}: the robot there "
+                            f"touches {what} ({pairs})")
         # the closing there, as the grasp will do it: the placement was found for the part
         # alone in the hand, and the inverse kinematics reaches the pose to within millimetres
+        # (an upright family's, found without the resumption, is judged without it too)
         closure = self._closure(self._hands[side], self._graspable(state, candidate.object),
                                 state.pose(candidate.object), q,
-                                [*bodies, *obstacles], self.step)
+                                [*bodies, *obstacles], self.step,
+                                resume=candidate.placement.approach is not None)
         if not closure.grasped:
-            return _replace(candidate, **base, reason=f"the fingers closed there would not "
-                            f"hold it: {closure.reason}")
+            return _replace(candidate, **base, reason=f"{NOT_HELD}: {closure.reason}")
         clearance = self._clearance(q, obstacles)
         score = (candidate.placement.robustness - candidate.placement.distance / 0.02
                  + min(clearance, 0.05) / 0.05 - 0.1 * joint_distance)
@@ -1319,6 +1938,11 @@ class PinocchioGrasping:
 
 # -------------------------------------------------------------------------------------------
 # small geometry
+
+
+def _part_label(obj: SceneObject, part: Part) -> str:
+    """How a failure names a part: the object's only part is the object."""
+    return f"'{obj.name}'" if len(obj.parts) == 1 else f"part '{part.name}' of '{obj.name}'"
 
 
 def no_fingers(robot: str, side: str) -> str:
