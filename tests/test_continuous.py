@@ -120,7 +120,10 @@ def test_unwrap_path_steps_the_short_way_and_leaves_other_entries_alone():
 # the pieces, on the small arm
 def test_the_arm_loads_with_one_angle_for_its_continuous_joint(arm):
     assert arm.continuous_joints == ("roll",)
-    assert arm.nq == arm.model.nv == 5
+    # the arm's own five joints, after the fixed base's mount (docs/porting.md)
+    from taskmatrix.robot.model import MOUNT_COORDINATES
+    assert tuple(arm.coordinate_names[:4]) == MOUNT_COORDINATES
+    assert arm.nq == arm.model.nv == 4 + 5
     i = arm.coordinate_names.index("roll")
     assert arm.continuous.tolist() == [n == "roll" for n in arm.coordinate_names]
     assert arm.lower[i] == -np.inf and arm.upper[i] == np.inf
@@ -139,12 +142,14 @@ def test_the_arm_loads_with_one_angle_for_its_continuous_joint(arm):
     for angle in (0.0, 3.0, 4.0, -10.0):
         q = arm.q_rest.copy()
         q[i] = angle
-        q2 = np.concatenate([q[:i], [math.cos(angle), math.sin(angle)], q[i + 1:]])
+        q2 = np.concatenate([q[4:i], [math.cos(angle), math.sin(angle)], q[i + 1:]])
         d1, d2 = arm.model.createData(), original.createData()
         pin.framesForwardKinematics(arm.model, d1, q)
         pin.framesForwardKinematics(original, d2, q2)
         f1, f2 = arm.model.getFrameId("tool"), original.getFrameId("tool")
-        assert np.allclose(d1.oMf[f1].homogeneous, d2.oMf[f2].homogeneous, atol=1e-12)
+        root = arm.model.getFrameId(original.frames[1].name)  # the URDF's root link
+        assert np.allclose((d1.oMf[root].inverse() * d1.oMf[f1]).homogeneous,
+                           d2.oMf[f2].homogeneous, atol=1e-12)
 
 
 def test_ik_turns_the_roll_past_pi_the_short_way(arm):

@@ -235,9 +235,30 @@ def _subsample(points: np.ndarray, at_most: int = 200) -> np.ndarray:
     return points[idx]
 
 
+def _driven_hands(record: Record) -> dict[str, str]:
+    """The hand each task instance drove, by instance name, where it says: its ``hand``
+    parameter, or the ``hand`` its ending message names (a reach that chose one).
+    """
+    out: dict[str, str] = {}
+    for task in record.tasks:
+        hand = (task.get("params") or {}).get("hand")
+        if hand in ("left", "right"):
+            out[str(task["name"])] = hand
+    for m in record.meta.get("messages", []):
+        hand = (m.get("data") or {}).get("hand") if isinstance(m.get("data"), dict) else None
+        if m.get("kind") in ("task-complete", "task-failed") and hand in ("left", "right"):
+            out[str(m["source"])] = hand
+    return out
+
+
 def _paths(record: Record, robot: Any) -> list[HandPath]:
+    """Where the hands (and a mobile base) went in each task instance: the hand the task
+    drove, where it says which; otherwise each hand that went far enough (a hand the torso
+    carried along is not the task's).
+    """
     out = []
     coordinates = list(record.meta["coordinates"])
+    driven = _driven_hands(record)
     for span in state_spans(record):
         if span.task == "machine":
             continue
@@ -246,8 +267,9 @@ def _paths(record: Record, robot: Any) -> list[HandPath]:
             continue
         tracks: list[tuple[str, np.ndarray]] = []
         for name in record.frame_names:
-            if name.startswith("hand."):
-                tracks.append((name.split(".", 1)[1], record.frame(name)[i0:i1 + 1, :3, 3]))
+            side = name.split(".", 1)[1] if name.startswith("hand.") else None
+            if side is not None and driven.get(span.name, side) == side:
+                tracks.append((side, record.frame(name)[i0:i1 + 1, :3, 3]))
         if "base_x" in coordinates and "base_y" in coordinates:
             xy = record.q[i0:i1 + 1][:, [coordinates.index("base_x"), coordinates.index("base_y")]]
             tracks.append(("base", np.column_stack([xy, np.full(len(xy), 0.01)])))
