@@ -222,16 +222,22 @@ def test_tiago_has_one_hand_so_the_other_hand_recovery_fails_for_want_of_it(tmp_
     closing = round((grasp["start"] + grasp["end"]) / 2, 2)
     out = taskmatrix("run", program, "--scene", str(disturbed_scene(tmp_path, closing)), *args)
     assert out.returncode == 1, out.stderr
-    assert out.stderr == ("taskmatrix run: pick_and_place/reach_other failed [bad-input]: "
-                          "tiago has no left hand\n")
     payload = json.loads(out.stdout)
     status = {t["name"]: (t["status"], t["reason"]) for t in payload["tasks"]}
     assert status["pick_and_place/grasp"][0] == "task-failed"
-    assert "ball moved" in status["pick_and_place/grasp"][1]
+    moved = status["pick_and_place/grasp"][1]
+    assert "ball moved" in moved
     assert status["pick_and_place/back_off"][0] == "task-complete"
-    assert payload["failed"] == {"state": "pick_and_place/reach_other", "kind": "bad-input",
-                                 "reason": "tiago has no left hand",
-                                 "causes": ["pick_and_place/reach_other: tiago has no left hand"]}
+    # the headline names the first failure (the grasp's), then the one that ended the run
+    headline = f"grasp: {moved}; then reach_other: tiago has no left hand"
+    assert len(headline) <= 200
+    assert out.stderr == f"taskmatrix run: pick_and_place failed [bad-input]: {headline}\n"
+    assert payload["failed"] == {"state": "pick_and_place/reach_other",
+                                 "first": "pick_and_place/grasp", "kind": "bad-input",
+                                 "reason": headline,
+                                 "causes": [f"pick_and_place/grasp: {moved}",
+                                            "pick_and_place/reach_other: tiago has no left "
+                                            "hand"]}
     assert payload["world"]["held"] == {}
 
 
@@ -270,11 +276,11 @@ def test_an_uncaught_failure_exits_1_naming_the_state_and_reason(tmp_path):
     out = taskmatrix("run", str(behaviour), "--robot", "talos", "--scene", "living_room",
                      "--json")
     assert out.returncode == 1
-    assert "drop/let_go failed [lost-object]: no hand holds ball" in out.stderr
+    assert out.stderr == "taskmatrix run: drop failed [lost-object]: let_go: no hand holds ball\n"
     payload = json.loads(out.stdout)
     assert payload["status"] == "failed"
-    assert payload["failed"] == {"state": "drop/let_go", "reason": "no hand holds ball",
-                                 "kind": "lost-object",
+    assert payload["failed"] == {"state": "drop/let_go", "first": "drop/let_go",
+                                 "reason": "let_go: no hand holds ball", "kind": "lost-object",
                                  "causes": ["drop/let_go: no hand holds ball"]}
     tasks = {t["name"]: (t["status"], t["kind"]) for t in payload["tasks"]}
     assert tasks == {"drop": ("task-failed", "lost-object"),

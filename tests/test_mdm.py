@@ -162,7 +162,7 @@ def test_an_uncaught_failure_force_quits_the_others_and_fails_with_the_cause(exe
                                  ("force-quit", "boom/b", 0.02),
                                  ("task-failed", "boom", 0.02)]
     failed = executor.heard[-1]
-    assert failed.reason == "state 'a' failed: it failed at step 2"
+    assert failed.reason == "a: it failed at step 2"
     assert failed.causes == ("boom/a: it failed at step 2",)
     assert failed.failure_kind is FailureKind.INTERNAL, "count's failure's kind, passed up"
     assert m.current["b"].status is TaskStatus.QUIT
@@ -248,14 +248,41 @@ def test_an_uncaught_failure_passes_up_with_the_whole_cause_chain(executor):
     run_ticks(executor, 2)
     failed = executor.heard[-1]
     assert (failed.kind, failed.source) == ("task-failed", "top")
-    assert failed.reason == "state 'mid' failed: state 'y' failed: it failed at step 1"
-    assert failed.causes == ("top/mid: state 'y' failed: it failed at step 1",
+    assert failed.reason == "mid/y: it failed at step 1", "the primitive's reason, named"
+    assert failed.causes == ("top/mid: y: it failed at step 1",
                              "top/mid/y: it failed at step 1")
     by_source = {h.source: h.failure_kind for h in executor.heard if h.kind == "task-failed"}
     assert by_source == {"top/mid/y": "collision", "top/mid": "collision", "top": "collision"}, \
         "the kind of the primitive's failure comes up through every machine"
     assert m.failure_kind is FailureKind.COLLISION
     assert executor.trace.timings["top"].kind is FailureKind.COLLISION
+
+
+def recovering() -> MachineBuilder:
+    """A first try that fails (caught), then a fallback that fails too (uncaught)."""
+    return (MachineBuilder("rec").state("first", "count", ticks=2, fail_at=1,
+                                        fail_kind="collision")
+            .state("fallback", "count", ticks=3, fail_at=2, fail_kind="bad-input")
+            .start("first").on("first", "task-failed", execute="fallback"))
+
+
+def test_a_failure_names_the_first_failure_that_made_it_fail_not_only_the_last(executor):
+    m = states_of(MachineBuilder("top").state("job", machine=recovering()).start("job"))
+    executor.start(m)
+    run_ticks(executor, 4)
+    failed = executor.heard[-1]
+    assert (failed.kind, failed.source) == ("task-failed", "top")
+    assert failed.reason == ("job/first: it failed at step 1; then job/fallback: it failed at "
+                             "step 2")
+    job = next(h for h in executor.heard if h.source == "top/job" and h.kind == "task-failed")
+    assert job.reason == "first: it failed at step 1; then fallback: it failed at step 2"
+    assert failed.causes == ("top/job/first: it failed at step 1",
+                             "top/job: first: it failed at step 1; then fallback: it failed "
+                             "at step 2",
+                             "top/job/fallback: it failed at step 2"), "each once"
+    assert failed.failure_kind is FailureKind.BAD_INPUT, "the kind of the one that ended it"
+    assert (m.first[0], m.last[0]) == ("top/job/first", "top/job/fallback")
+
 
 
 def test_a_machine_force_quit_from_outside_force_quits_its_states(executor):

@@ -8,15 +8,19 @@ time out or hang, none may raise) and some of its trials again on a local Ray cl
 started here, in other chunks: they must give the same outcomes, fingerprints included.
 The slow ones also assert that every infeasible trial they run fails cleanly (in the expected
 state, with the expected kind of failure, its reason naming what it must), on a sample of
-every kind of infeasible trial of every task on TALOS and G1. The success rates are what the
+every kind of infeasible trial of every task on TALOS and G1, and that every failure reason
+they meet is a headline: one line of at most 200 characters naming an object, a part of the
+robot or a limit. The success rates are what the
 benchmark measures (``taskmatrix bench trials``), not what these tests assert.
 """
 
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import os
+import re
 import secrets
 import shutil
 import signal
@@ -34,6 +38,7 @@ import yaml
 
 from conftest import HANG_S
 from taskmatrix.failures import FailureKind
+from taskmatrix.tasks.reasons import MAX_REASON
 from taskmatrix.trials import (
     EXPECTED_FAILURES,
     INFEASIBLE_KINDS,
@@ -434,6 +439,45 @@ MENDED = {
 """Feasible trials that failed at an earlier commit, and why (each mended since)."""
 
 
+LIMIT = re.compile(r"\d+(\.\d+)?\s*(m|cm|mm|s|rad|deg|°|%)\b|\blimits?\b")
+"""A limit named in a reason: a figure with its unit (the distance missing, the time
+budget), or the word itself (a joint limit)."""
+
+
+@functools.cache
+def body_names(robot: str) -> frozenset[str]:
+    """The names a reason may give of the robot's body: its frames (links, joints), its
+    collision geometries, its planning groups, its hands and chains' names."""
+    from taskmatrix.robot.model import load_robot
+
+    r = load_robot(robot)
+    names = {str(f.name) for f in r.model.frames}
+    names |= {str(g.name) for g in r.collision_model.geometryObjects}
+    names |= {str(g.name).rsplit("_", 1)[0] for g in r.collision_model.geometryObjects}
+    return frozenset(names | set(r.groups) | set(r.hands))
+
+
+def unnamed_cause(outcome) -> str | None:
+    """Why ``outcome``'s failure reasons break the headline contract (None when they keep
+    it): each is one line of at most 200 characters that names an object of the trial's
+    scene, a part of the robot's body (a link, a joint, a group, a hand) or a limit.
+    """
+    if outcome["status"] not in ("failed", "timeout"):
+        return None
+    trial = generate(TrialKey(outcome["robot"], outcome["task"], outcome["seed"],
+                              outcome["feasible"]))
+    objects = {x["name"] for x in trial.scene["fixtures"] + trial.scene["objects"]}
+    known = objects | body_names(outcome["robot"])
+    for reason in (outcome["reason"], outcome["failed_reason"]):
+        if len(reason) > MAX_REASON or "\n" in reason:
+            return f"{len(reason)} characters: {reason}"
+        words = set(re.findall(r"[\w.\-+]+", reason)) | set(re.findall(r"'([^']+)'", reason))
+        if not (words & known or LIMIT.search(reason) or re.search(r"\b(left|right) hand\b",
+                                                                     reason)):
+            return f"names no object, link or limit: {reason}"
+    return None
+
+
 @pytest.fixture(scope="module")
 def trial_outcomes():
     """The outcomes of the suite, the extra and the mended trials, by label, from one pool:
@@ -453,6 +497,7 @@ def test_every_trial_ends_and_no_infeasible_one_reports_success(suite_outcomes):
     assert len(suite_outcomes) == len(SUITE) + len(EXTRA)
     for label, o in suite_outcomes.items():
         assert o["status"] not in ("error", "crashed", "killed"), f"{label}: {o['verdict']}"
+        assert unnamed_cause(o) is None, f"{label}: {unnamed_cause(o)}"
         if not o["feasible"]:
             # (one past its wall budget is 'killed', refused above: no wall-clock bound here)
             assert o["status"] == "failed", f"{label} must end in task-failed: {o['verdict']}"
@@ -476,6 +521,7 @@ def test_infeasible_trials_fail_with_the_kind_of_failure_they_expect():
         failing, kinds, _ = EXPECTED_FAILURES[(o["task"], o["kind"])]
         assert o["passed"], f"{o['label']} ({o['kind']}): {o['verdict']}"
         assert o["failed_state"].endswith(failing) and o["failed_kind"] in kinds
+        assert unnamed_cause(o) is None, f"{o['label']}: {unnamed_cause(o)}"
     covered = {(o["robot"], o["task"], o["kind"]) for o in outcomes}
     assert covered == {(robot, task, kind) for robot in ("talos", "g1")
                        for task, kind in EXPECTED_FAILURES}
@@ -486,6 +532,7 @@ def test_trials_that_failed_for_a_mended_cause_pass(trial_outcomes):
     for key, cause in MENDED.items():
         o = trial_outcomes[f"{key.robot}/{key.task}/{key.seed}/feasible"]
         assert o["passed"], f"{o['label']} (once: {cause}): {o['verdict']}"
+        assert unnamed_cause(o) is None, f"{o['label']}: {unnamed_cause(o)}"
 
 
 def free_port() -> int:

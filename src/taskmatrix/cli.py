@@ -271,6 +271,30 @@ class Progress:
                           f"{message.source} {what}\n")
 
 
+def failure_summary(program: Any, result: Any) -> dict[str, Any]:
+    """``--json``'s ``failed``: where and why a run failed.
+
+    ``reason`` is the run's headline (the program's reason: at most 200 characters, naming
+    the first failure and, when another ended the run, that one); ``state`` the instance
+    whose failure ended the run (for a machine, the innermost of the uncaught chain),
+    ``first`` the one that failed first (at any depth, caught or not); ``kind`` the kind of
+    the failure that ended the run; ``causes`` the details, one line each, each once: the
+    program's (for a machine, the first failure and its details, then the chain down to the
+    state that ended it).
+    """
+    from taskmatrix.mdm import Machine
+
+    failures = [m for m in result.messages if m.kind == "task-failed"]
+    mine = [m for m in failures if m.source == program.name]
+    state = first = program.name
+    if isinstance(program, Machine) and program.last is not None:
+        state = program.last[0]
+        first = program.first[0] if program.first is not None else state
+    return {"state": state, "first": first, "reason": result.reason,
+            "kind": None if result.kind is None else str(result.kind),
+            "causes": list(mine[-1].causes) if mine else []}
+
+
 def run_behaviour(args: argparse.Namespace, path: Path) -> int:
     """Run a behaviour file (a machine, a sequence or one task) as ``taskmatrix run`` does."""
     from taskmatrix.mdm import load_behaviour, single_program
@@ -318,12 +342,7 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
         payload["placement"] = world.standing.to_dict()
     failed = None
     if not result.ok:
-        last = [m for m in result.messages if m.kind == "task-failed"]
-        chain = list(last[-1].causes) if last else []
-        where, _, why = (chain[-1].partition(": ") if chain
-                         else (program.name, "", result.reason))
-        failed = {"state": where, "reason": why or result.reason,
-                  "kind": None if result.kind is None else str(result.kind), "causes": chain}
+        failed = failure_summary(program, result)
         payload["failed"] = failed
     record_dir = args.record
     if getattr(args, "view", False) and not record_dir:
@@ -349,7 +368,7 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
     _emit(args, payload, text + f"\n{result.status} after {payload['simulated_s']} s "
                                 f"simulated ({payload['wall_s']} s wall)")
     if failed is not None:
-        sys.stderr.write(f"taskmatrix {args.command}: {failed['state']} failed "
+        sys.stderr.write(f"taskmatrix {args.command}: {program.name} failed "
                          f"[{failed['kind']}]: {failed['reason']}\n")
     if getattr(args, "view", False):
         view_after_run(record_dir, args)

@@ -22,10 +22,15 @@ tick in which it was sent, in the order sent. The rules, each with a tick-by-tic
    does nothing and sends nothing.
 5. **Uncaught failure.** A ``task-failed`` from a state that no transition catches
    force-quits every running state (each sends ``force-quit``) and fails the machine with
-   ``task-failed``: its reason names the state and the state's reason, its ``causes`` hold
-   the chain of failures below it, outermost first, and its kind is the state's failure's
-   kind (so the kind of the primitive's failure comes up through every level). A state that
-   cannot be built fails the machine with kind ``bad-input``.
+   ``task-failed``. Its reason is a headline (:mod:`taskmatrix.tasks.reasons`, at most 200
+   characters) that names the first failure in the machine, at any depth, caught or not,
+   and, when another ended the machine, that one too: ``reach: no path to a grasp of cup:
+   ...; then reach_other: tiago has no left hand`` (instances named under the machine, the
+   primitives' reasons; ``let_go: no hand holds ball`` when the first failure is the one
+   that ended it). Its ``causes`` hold the first failure and its details, then the chain of
+   failures below it, outermost first, each once. Its kind is the kind of the failure that
+   ended it (so the kind of the primitive's failure comes up through every level). A state
+   that cannot be built fails the machine with kind ``bad-input``.
 6. **Completion.** A state is *live* from when it is executed until the machine has heard
    its last message (``task-complete``, ``task-failed`` or ``force-quit``). The machine
    completes — ``task-complete``, in that very tick — as soon as, after handling a message,
@@ -47,8 +52,11 @@ from taskmatrix.mdm.spec import MachineSpec, bind
 from taskmatrix.tasks import PRIMITIVES
 from taskmatrix.tasks.base import RUNNING, Done, Fail, Outcome, TaskContext, TaskProgram
 from taskmatrix.tasks.messages import FORCE_QUIT, TASK_COMPLETE, TASK_FAILED, Message
+from taskmatrix.tasks.reasons import fit
 
 _ENDINGS = (TASK_COMPLETE, TASK_FAILED, FORCE_QUIT)
+Failure = tuple[str, str, tuple[str, ...]]
+"""A failure as a machine remembers it: the instance that failed, its reason, its causes."""
 
 
 class Machine(TaskProgram):
@@ -64,6 +72,10 @@ class Machine(TaskProgram):
         self.current: dict[str, TaskProgram] = {}  # state -> its latest instance
         self.runs: dict[str, int] = {}  # state -> how many instances were started
         self.ignored: list[tuple[float, str]] = []  # (time, state): executed while running
+        # the first failure in this machine, at any depth (caught or not), and the one that
+        # ended it: (instance, reason, causes) of the primitive (or the failure to start)
+        self.first: Failure | None = None
+        self.last: Failure | None = None
 
     def describe(self) -> dict[str, Any]:
         """Name, machine, parameters and status, JSON-friendly."""
@@ -100,12 +112,14 @@ class Machine(TaskProgram):
             return  # the machine ended: what its states say now changes nothing
         fired = [t for t in self.spec.transitions
                  if t.source == state and t.on == message.kind]
-        if message.kind == TASK_FAILED and not fired:
-            self.finish(ctx, Fail(message.failure_kind or FailureKind.INTERNAL,
-                                  f"state '{state}' failed: {message.reason}",
-                                  causes=(f"{message.source}: {message.reason}",)
-                                  + message.causes))
-            return
+        if message.kind == TASK_FAILED:
+            ended = self._origin(state, message)
+            if self.first is None:
+                self.first = ended[0]
+            if not fired:
+                self.last = ended[1]
+                self.finish(ctx, self._failure(message))
+                return
         for t in fired:
             for s in t.terminate:
                 task = self.current.get(s)
@@ -121,6 +135,40 @@ class Machine(TaskProgram):
                 ctx.send(Message(m, self.name, ctx.time, data={"state": state}))
         if self.running and not self.live:
             self.finish(ctx, Done({"states": dict(self.runs)}))
+
+    def _origin(self, state: str, message: Message) -> tuple[Failure, Failure]:
+        """The first failure below a state's ``task-failed`` and the one that ended it: the
+        message's own for a primitive, the state's for a machine.
+        """
+        own = (message.source, message.reason, message.causes)
+        task = self.current.get(state)
+        if isinstance(task, Machine) and task.name == message.source \
+                and task.first is not None and task.last is not None:
+            return task.first, task.last
+        return own, own
+
+    def _failure(self, message: Message) -> Fail:
+        """The machine's failure on ``message``, a ``task-failed`` no transition catches
+        (rule 5): the headline names the first failure in the machine (at any depth) and,
+        when another ended it, that one (``a/b: why; then c: why``, the states' names under
+        this machine's); the causes are the first failure's, then the chain of the one that
+        ended it, outermost first; the kind is that of the failure that ended it.
+        """
+        assert self.first is not None and self.last is not None
+        first, last = self.first, self.last
+        prefix = f"{self.name}/"
+
+        def said(failure: Failure) -> str:
+            source = failure[0].removeprefix(prefix)
+            return f"{source}: {failure[1]}" if failure[1] else source
+
+        headline = said(last) if first[0] == last[0] else fit(said(first), said(last))
+        causes: list[str] = []
+        if first[0] != last[0]:
+            causes += [f"{first[0]}: {first[1]}", *first[2]]
+        causes += [f"{message.source}: {message.reason}", *message.causes]
+        return Fail(message.failure_kind or FailureKind.INTERNAL, headline,
+                    causes=tuple(causes))
 
     # -- executing a state ----------------------------------------------------------------
     def _execute(self, ctx: TaskContext, state: str) -> Fail | None:

@@ -43,8 +43,9 @@ from taskmatrix.world.state import WorldState
 
 @dataclass
 class TaskTiming:
-    """When a task instance ran, in simulated seconds, and how it ended (``kind``: the kind
-    of its failure, None unless it failed).
+    """When a task instance ran, in simulated seconds, and how it ended (``reason``: the
+    headline of its failure; ``causes``: the details; ``kind``: the kind of its failure,
+    None unless it failed).
     """
 
     name: str
@@ -56,6 +57,7 @@ class TaskTiming:
     parent: str | None = None
     params: dict[str, Any] = field(default_factory=dict)
     kind: FailureKind | None = None
+    causes: tuple[str, ...] = ()
 
     @property
     def duration(self) -> float:
@@ -165,6 +167,7 @@ class Executor:
             timing.status = message.kind
             timing.reason = message.reason
             timing.kind = message.failure_kind
+            timing.causes = message.causes
         self._queue.append(message)
 
     def claim(self, task: TaskProgram, resources: frozenset[str]) -> str | None:

@@ -138,6 +138,7 @@ def task_entries(trace: Trace) -> list[dict[str, Any]]:
                     "end": None if t.end is None else round(t.end, 6),
                     "duration": round(t.duration, 6), "status": t.status,
                     "reason": t.reason, "kind": None if t.kind is None else str(t.kind),
+                    "causes": list(t.causes),
                     "params": _plain(t.params)})
     return out
 

@@ -37,6 +37,7 @@ from taskmatrix.errors import ProgramError
 from taskmatrix.failures import FailureKind
 from taskmatrix.skills.body import Body
 from taskmatrix.tasks.messages import FORCE_QUIT, TASK_COMPLETE, TASK_FAILED, Message
+from taskmatrix.tasks.reasons import MAX_REASON, clip, dedupe, one_line
 from taskmatrix.world.state import WorldState
 
 
@@ -61,8 +62,15 @@ class Done:
 class Fail:
     """A hook's answer: the task has failed: the kind of failure
     (:class:`~taskmatrix.failures.FailureKind`, required: derive it from the skill result
-    that caused it where there is one), why in words, and, for a machine, the failures below
-    it, outermost first.
+    that caused it where there is one), why as a headline, and the details.
+
+    ``reason`` is the headline (:mod:`taskmatrix.tasks.reasons`): one line, at most
+    :data:`~taskmatrix.tasks.reasons.MAX_REASON` characters, naming the decisive cause (the
+    object or link in collision, the condition or limit that failed, the distance missing).
+    ``causes`` are the details, one line each, each once: why each candidate was given up
+    (:func:`~taskmatrix.tasks.reasons.gather`), or, for a machine, the failures below it. A
+    longer reason is clipped here (:func:`~taskmatrix.tasks.reasons.clip`), the one place
+    the bound is kept; when there are no causes, the whole text becomes the cause.
     """
 
     kind: FailureKind
@@ -70,6 +78,12 @@ class Fail:
     causes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
+        headline = clip(self.reason)
+        causes = dedupe(self.causes)
+        if not causes and len(one_line(self.reason)) > MAX_REASON:
+            causes = (one_line(self.reason),)
+        object.__setattr__(self, "reason", headline)
+        object.__setattr__(self, "causes", causes)
         if not isinstance(self.kind, FailureKind):  # a string of the vocabulary, or an error
             try:
                 kind = FailureKind(self.kind)

@@ -303,10 +303,12 @@ class Position(TaskProgram):
                                                              checker)
             if whole_body:
                 return self._walk_and_place(ctx, group, whole_body, checker)
-            if not clear and not colliding:  # the kind of what walking found
+            if not clear and not colliding:  # the kind and the headline of what walking found
                 return Fail(elsewhere.kind, f"target {self.reached + 1} of "
                             f"{len(self.targets)} is out of the {self.side} hand's reach, "
-                            f"walking or not: {_reason(first)}; {elsewhere.reason}")
+                            f"walking or not: {elsewhere.reason}",
+                            causes=(f"standing: {_reason(first)}",
+                                    f"walking: {elsewhere.reason}"))
         if plan is None:
             if not colliding:
                 return Fail(_kind(first), f"target {self.reached + 1} of {len(self.targets)} "

@@ -20,6 +20,7 @@ from taskmatrix.tasks.motion import (
     timed_path,
     walk_to,
 )
+from taskmatrix.tasks.reasons import gather
 from taskmatrix.world.pose import Pose
 from taskmatrix.world.state import WorldState
 
@@ -42,10 +43,24 @@ def beyond_grasp(failures: list[Fail]) -> FailureKind:
     the grasp skill (its kind is not ``no-grasp``), in the order tried; ``no-grasp`` when
     none did.
     """
-    for failed in failures:
+    return failures[decisive(failures)].kind if failures else FailureKind.NO_GRASP
+
+
+def decisive(failures: list[Fail]) -> int:
+    """Which of several tries decides a reach's failure (its headline and its kind): the
+    first that got beyond the grasp skill (its kind is not ``no-grasp``), else the first.
+    """
+    for n, failed in enumerate(failures):
         if failed.kind is not FailureKind.NO_GRASP:
-            return failed.kind
-    return FailureKind.NO_GRASP
+            return n
+    return 0
+
+
+def gather_tries(summary: str, tried: list[tuple[str, Fail]]) -> Fail:
+    """The failure of a reach of several tries ``(label, failure)``: the decisive try's
+    reason under ``summary`` (:func:`decisive`), every try's details in the causes.
+    """
+    return gather(summary, tried, decisive([f for _, f in tried]))
 
 
 class Reach(TaskProgram):
@@ -74,7 +89,10 @@ class Reach(TaskProgram):
     - every timed trajectory is checked for collision again, sample by sample
       (:func:`~taskmatrix.tasks.motion.timed_path`).
 
-    A failure names, candidate by candidate, why each was given up; its kind is that of the
+    A failure's reason is a headline: the decisive try's reason (the first of the tries,
+    standing, walking, walking nearer, candidate by candidate, that got beyond the grasp
+    skill, else the first); its causes say, candidate by candidate, why each was given up,
+    each once (:func:`~taskmatrix.tasks.reasons.gather`). Its kind is that of the
     first of those failures that got beyond the grasp skill (a path in collision, a goal out
     of reach, a planner out of time), ``no-grasp`` when every way tried ended with no grasp
     to go to (no candidate, a closing that would not hold, no straight approach); an object
@@ -145,8 +163,8 @@ class Reach(TaskProgram):
         nearer = self._walk_nearer(ctx, target)
         if nearer is None:
             return None
-        return Fail(beyond_grasp([standing, walking, nearer]),
-                    f"{standing.reason}; walking: {walking.reason}; {nearer.reason}")
+        return gather_tries("", [("standing", standing), ("walking", walking),
+                                 ("walking nearer", nearer)])
 
     def _walk_nearer(self, ctx: TaskContext, target: str) -> Fail | None:
         """Walk to a place facing the object (the arms as they are), then reach standing
@@ -186,8 +204,8 @@ class Reach(TaskProgram):
                     self.prefix = []
                     last = failed
                 if tried >= NEARER_TRIES:
-                    return Fail(last.kind, f"walking nearer: {last.reason}")
-        return Fail(last.kind, f"walking nearer: {last.reason}")
+                    return last
+        return last
 
     def _try(self, ctx: TaskContext, target: str, use_base: bool) -> Fail | None:
         """Plan a reach of ``target`` standing where the robot is, or walking."""
@@ -206,20 +224,20 @@ class Reach(TaskProgram):
         """The first candidate, best first, with a clear straight approach and a
         collision-free path to its pre-grasp (after a walk, with ``use_base``).
         """
-        reasons: list[Fail] = []  # why each candidate was given up
+        reasons: list[tuple[str, Fail]] = []  # why each candidate was given up
         options: list[tuple[int, GraspCandidate, Approach]] = []
         for n, cand in enumerate(candidates, start=1):
             group = ctx.body.hands[cand.side].arm_torso
+            label = f"candidate {n} ({cand.side} hand)"
             loose = self._loose(ctx, cand, use_base)
             if loose is not None:
-                reasons.append(Fail(loose.kind, f"candidate {n} ({cand.side} hand): closing "
-                                    f"the fingers there would not hold {cand.object}: "
-                                    f"{loose.reason}"))
+                reasons.append((label, Fail(loose.kind, f"closing the fingers there would "
+                                            f"not hold {cand.object}: {loose.reason}")))
                 continue
             approach = find_approach(ctx, ctx.state, group, cand, use_base=use_base)
             if isinstance(approach, str):
-                reasons.append(Fail(FailureKind.NO_GRASP, f"candidate {n} ({cand.side} hand): "
-                                    f"no straight approach: {approach}"))
+                reasons.append((label, Fail(FailureKind.NO_GRASP,
+                                            f"no straight approach: {approach}")))
                 continue
             if use_base:
                 options.append((n, cand, approach))
@@ -227,16 +245,11 @@ class Reach(TaskProgram):
             failed = self._plan_arm(ctx, ctx.state, [], cand.side, approach)
             if failed is None:
                 return None
-            reasons.append(Fail(failed.kind, f"candidate {n} ({cand.side} hand): "
-                                f"{failed.reason}"))
-        if options:
-            failed = self._walk_then_plan(ctx, options, reasons)
-            if failed is None:
-                return None
-            reasons.append(failed)
-        return Fail(beyond_grasp(reasons),
-                    f"no collision-free path to a grasp of {self.params['target']}: "
-                    + "; ".join(r.reason for r in reasons))
+            reasons.append((label, failed))
+        if options and self._walk_then_plan(ctx, options, reasons) is None:
+            return None
+        return gather_tries(f"no collision-free path to a grasp of {self.params['target']}",
+                            reasons)
 
     @staticmethod
     def _loose(ctx: TaskContext, cand: GraspCandidate, use_base: bool) -> Fail | None:
@@ -257,10 +270,11 @@ class Reach(TaskProgram):
 
     def _walk_then_plan(self, ctx: TaskContext, options: list[tuple[int, GraspCandidate,
                                                                      Approach]],
-                        reasons: list[Fail]) -> Fail | None:
+                        reasons: list[tuple[str, Fail]]) -> Fail | None:
         """With ``use_base``: one walk, planned to all the approaches' base poses at once (a
         goal set: the planner connects to whichever it can), then the arm; the approaches
         that stand where the walk ends are tried first, the others each with its own walk.
+        Why each was given up is added to ``reasons``; a failure when none is left.
         """
         assert ctx.body.base is not None
         idx = ctx.body.group_indices(ctx.body.base)
@@ -294,21 +308,21 @@ class Reach(TaskProgram):
             np.allclose(bases[k], r, atol=1e-9) for r in known))
         for k in order:
             n, cand, approach = options[k]
+            label = f"candidate {n} ({cand.side} hand)"
             walked = walk_for(bases[k])
             if isinstance(walked, Fail):
                 raising = self._walk_reaching(ctx, approach)
-                if isinstance(raising, Fail):
-                    reasons.append(Fail(walked.kind, f"candidate {n} ({cand.side} hand): "
-                                        f"{walked.reason}; {raising.reason}"))
+                if isinstance(raising, Fail):  # the walk's reason heads, both are details
+                    reasons.append((label, Fail(walked.kind, walked.reason, causes=(
+                        f"{walked.reason}; {raising.reason}",))))
                     continue
                 walked = raising
             walk, after = walked
             failed = self._plan_arm(ctx, after, walk, cand.side, approach)
             if failed is None:
                 return None
-            reasons.append(Fail(failed.kind, f"candidate {n} ({cand.side} hand): "
-                                f"{failed.reason}"))
-        return Fail(beyond_grasp(reasons), "no candidate left")
+            reasons.append((label, failed))
+        return Fail(beyond_grasp([f for _, f in reasons]), "no candidate left")
 
     def _walk_reaching(self, ctx: TaskContext, approach: Approach
                        ) -> tuple[list[TimedTrajectory], WorldState] | Fail:

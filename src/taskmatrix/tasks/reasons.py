@@ -1,0 +1,120 @@
+"""A failure's reason is a headline; its details are its causes.
+
+The reason of a ``task-failed`` (a :class:`~taskmatrix.tasks.base.Fail`'s) is one line of at
+most :data:`MAX_REASON` characters that names the decisive cause: the object or link in
+collision, the condition or limit that failed, the distance that was missing. What else was
+tried and why each was given up goes into the failure's ``causes``: one line per candidate
+(per thing tried), each said once.
+
+- :func:`clip` is the one place the bound is enforced (``Fail`` calls it): a reason too
+  long is cut at a clause boundary and ends with ``…``; the first collision pair it named
+  (``wrist ~ block``) is kept, and the whole text goes into the causes.
+- :func:`gather` makes one failure of several tries: the headline is the decisive try's
+  reason under a summary, the causes the tries' details, labelled, deduplicated.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from taskmatrix.tasks.base import Fail
+
+MAX_REASON = 200
+"""Characters a failure's reason may have at most (its headline: one line)."""
+ELLIPSIS = " …"
+_PAIR = re.compile(r"[\w.\-]+ ~ [\w.\-]+")
+
+
+def one_line(text: str) -> str:
+    """``text`` on one line: every run of white space (newlines too) one space."""
+    return " ".join(text.split())
+
+
+def clip(text: str, limit: int = MAX_REASON) -> str:
+    """``text`` on one line and at most ``limit`` characters.
+
+    A text too long is cut at the last clause boundary that fits (:func:`_cut`) and ends
+    with ``…``; the first
+    collision pair it names (``a ~ b``), when cut off, is added back in brackets: the headline
+    still names what collided. The names that come first (the object, the state) stay.
+    """
+    text = one_line(text)
+    if len(text) <= limit:
+        return text
+    pair = _PAIR.search(text)
+    keep = f" ({pair.group(0)})" if pair and len(pair.group(0)) < limit // 2 else ""
+    head = _cut(text, limit - len(ELLIPSIS) - len(keep))
+    if not keep or pair and pair.group(0) in head:
+        head, keep = _cut(text, limit - len(ELLIPSIS)), ""
+    return (head + ELLIPSIS + keep)[:limit]
+
+
+def _cut(text: str, room: int) -> str:
+    """The longest start of ``text`` of at most ``room`` characters that ends at a clause
+    boundary: a ``;`` in its second half, else the last ``:`` or ``,`` past its first
+    quarter, else the last space.
+    """
+    room = max(room, 1)
+    at = text.rfind("; ", 0, room + 1)
+    if at < room // 2:
+        at = max(text.rfind(": ", 0, room + 1), text.rfind(", ", 0, room + 1))
+    if at < room // 4:
+        at = text.rfind(" ", 0, room + 1)
+    if at < room // 4:
+        return text[:room].rstrip()
+    return text[:at].rstrip(" ;:,")
+
+
+def fit(first: str, then: str, limit: int = MAX_REASON) -> str:
+    """``first; then then`` within ``limit`` characters: ``first`` is shortened before
+    ``then`` (each keeps at least its leading part), for a machine's headline that names the
+    first failure and the one that ended it.
+    """
+    first, then = one_line(first), one_line(then)
+    joint = "; then "
+    whole = f"{first}{joint}{then}"
+    if len(whole) <= limit:
+        return whole
+    room_then = max(limit // 3, limit - len(joint) - len(first))
+    then = clip(then, room_then)
+    return f"{clip(first, limit - len(joint) - len(then))}{joint}{then}"
+
+
+def dedupe(causes: Sequence[str]) -> tuple[str, ...]:
+    """``causes`` on one line each, each said once, in the order first said."""
+    return tuple(dict.fromkeys(one_line(c) for c in causes if c.strip()))
+
+
+def labelled(tried: Sequence[tuple[str, Fail]]) -> tuple[str, ...]:
+    """The details of the tries ``(label, failure)``, one line per thing tried: a try's
+    causes each under its label (a try made of tries keeps one line per candidate), else its
+    reason. Tries that failed for the same detail share one line, their labels joined
+    (``candidate 1 (right hand), candidate 2 (right hand): ...``).
+    """
+    by_detail: dict[str, list[str]] = {}
+    for label, failed in tried:
+        for detail in (failed.causes or (failed.reason,)):
+            labels = by_detail.setdefault(one_line(detail), [])
+            if label not in labels:
+                labels.append(label)
+    return tuple(f"{', '.join(labels)}: {detail}" if any(labels) else detail
+                 for detail, labels in by_detail.items())
+
+
+def gather(summary: str, tried: Sequence[tuple[str, Fail]], decisive: int = 0) -> Fail:
+    """One failure of several tries ``(label, failure)``: of the kind of the decisive try
+    (``tried[decisive]``), its reason that try's reason under ``summary`` (``summary:
+    reason``; the reason alone when ``summary`` is empty), its causes the tries' details
+    (:func:`labelled`).
+    """
+    from taskmatrix.tasks.base import Fail
+
+    if not tried:
+        raise ValueError("gather needs at least one try")
+    chosen = tried[decisive][1]
+    headline = f"{summary}: {chosen.reason}" if summary and chosen.reason else (
+        summary or chosen.reason)
+    return Fail(chosen.kind, headline, causes=labelled(tried))
