@@ -9,9 +9,9 @@ from __future__ import annotations
 import pytest
 
 from taskmatrix.failures import FailureKind
-from taskmatrix.tasks.base import Fail
+from taskmatrix.tasks.base import Fail, gather
 from taskmatrix.tasks.reach import gather_tries
-from taskmatrix.tasks.reasons import MAX_REASON, clip, fit, gather, labelled
+from taskmatrix.tasks.reasons import MAX_REASON, clip, fit, labelled
 
 PAIRS = ", ".join(f"gripper_right_fingertip_{n}_link ~ case" for n in range(1, 9))
 PLANNER = f"every goal of 'right_arm_torso' is in collision (12 tried): {PAIRS}"

@@ -27,7 +27,7 @@ Tasks see only the skill interfaces, the world state and the robot-independent
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, ClassVar, Protocol
@@ -37,7 +37,7 @@ from taskmatrix.errors import ProgramError
 from taskmatrix.failures import FailureKind
 from taskmatrix.skills.body import Body
 from taskmatrix.tasks.messages import FORCE_QUIT, TASK_COMPLETE, TASK_FAILED, Message
-from taskmatrix.tasks.reasons import MAX_REASON, clip, dedupe, one_line
+from taskmatrix.tasks.reasons import MAX_REASON, clip, dedupe, labelled, one_line
 from taskmatrix.world.state import WorldState
 
 
@@ -68,7 +68,7 @@ class Fail:
     :data:`~taskmatrix.tasks.reasons.MAX_REASON` characters, naming the decisive cause (the
     object or link in collision, the condition or limit that failed, the distance missing).
     ``causes`` are the details, one line each, each once: why each candidate was given up
-    (:func:`~taskmatrix.tasks.reasons.gather`), or, for a machine, the failures below it. A
+    (:func:`gather`), or, for a machine, the failures below it. A
     longer reason is clipped here (:func:`~taskmatrix.tasks.reasons.clip`), the one place
     the bound is kept; when there are no causes, the whole text becomes the cause.
     """
@@ -91,6 +91,20 @@ class Fail:
                 raise ValueError(f"a failure's kind is one of {', '.join(FailureKind)}; got "
                                  f"{self.kind!r}") from None
             object.__setattr__(self, "kind", kind)
+
+
+def gather(summary: str, tried: Sequence[tuple[str, Fail]], decisive: int = 0) -> Fail:
+    """One failure of several tries ``(label, failure)``: of the kind of the decisive try
+    (``tried[decisive]``), its reason that try's reason under ``summary`` (``summary:
+    reason``; the reason alone when ``summary`` is empty), its causes the tries' details,
+    one line per thing tried, each once (:func:`~taskmatrix.tasks.reasons.labelled`).
+    """
+    if not tried:
+        raise ValueError("gather needs at least one try")
+    chosen = tried[decisive][1]
+    headline = f"{summary}: {chosen.reason}" if summary and chosen.reason else (
+        summary or chosen.reason)
+    return Fail(chosen.kind, headline, causes=labelled(tried))
 
 
 RUNNING = None

@@ -10,7 +10,15 @@ from taskmatrix.failures import FailureKind
 from taskmatrix.skills.grasp_types import GraspCandidate
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
 from taskmatrix.tasks.approach import Approach, find_approach
-from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
+from taskmatrix.tasks.base import (
+    Done,
+    Fail,
+    Outcome,
+    Parameter,
+    TaskContext,
+    TaskProgram,
+    gather,
+)
 from taskmatrix.tasks.motion import (
     AtState,
     Follower,
@@ -20,7 +28,6 @@ from taskmatrix.tasks.motion import (
     timed_path,
     walk_to,
 )
-from taskmatrix.tasks.reasons import gather
 from taskmatrix.world.pose import Pose
 from taskmatrix.world.state import WorldState
 
@@ -92,7 +99,7 @@ class Reach(TaskProgram):
     A failure's reason is a headline: the decisive try's reason (the first of the tries,
     standing, walking, walking nearer, candidate by candidate, that got beyond the grasp
     skill, else the first); its causes say, candidate by candidate, why each was given up,
-    each once (:func:`~taskmatrix.tasks.reasons.gather`). Its kind is that of the
+    each once (:func:`~taskmatrix.tasks.base.gather`). Its kind is that of the
     first of those failures that got beyond the grasp skill (a path in collision, a goal out
     of reach, a planner out of time), ``no-grasp`` when every way tried ended with no grasp
     to go to (no candidate, a closing that would not hold, no straight approach); an object

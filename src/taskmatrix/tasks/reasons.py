@@ -9,18 +9,32 @@ tried and why each was given up goes into the failure's ``causes``: one line per
 - :func:`clip` is the one place the bound is enforced (``Fail`` calls it): a reason too
   long is cut at a clause boundary and ends with ``…``; the first collision pair it named
   (``wrist ~ block``) is kept, and the whole text goes into the causes.
-- :func:`gather` makes one failure of several tries: the headline is the decisive try's
-  reason under a summary, the causes the tries' details, labelled, deduplicated.
+- :func:`labelled` gives the details of several tries, labelled, each once; with it,
+  :func:`~taskmatrix.tasks.base.gather` makes one failure of several tries: the headline is
+  the decisive try's reason under a summary, the causes the tries' details.
 """
 
 from __future__ import annotations
 
 import re
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import Protocol
 
-if TYPE_CHECKING:
-    from taskmatrix.tasks.base import Fail
+
+class Said(Protocol):
+    """What a failure says: its headline and its details (a
+    :class:`~taskmatrix.tasks.base.Fail`).
+    """
+
+    @property
+    def reason(self) -> str:
+        """The headline."""
+        ...
+
+    @property
+    def causes(self) -> tuple[str, ...]:
+        """The details."""
+        ...
 
 MAX_REASON = 200
 """Characters a failure's reason may have at most (its headline: one line)."""
@@ -88,7 +102,7 @@ def dedupe(causes: Sequence[str]) -> tuple[str, ...]:
     return tuple(dict.fromkeys(one_line(c) for c in causes if c.strip()))
 
 
-def labelled(tried: Sequence[tuple[str, Fail]]) -> tuple[str, ...]:
+def labelled(tried: Sequence[tuple[str, Said]]) -> tuple[str, ...]:
     """The details of the tries ``(label, failure)``, one line per thing tried: a try's
     causes each under its label (a try made of tries keeps one line per candidate), else its
     reason. Tries that failed for the same detail share one line, their labels joined
@@ -102,19 +116,3 @@ def labelled(tried: Sequence[tuple[str, Fail]]) -> tuple[str, ...]:
                 labels.append(label)
     return tuple(f"{', '.join(labels)}: {detail}" if any(labels) else detail
                  for detail, labels in by_detail.items())
-
-
-def gather(summary: str, tried: Sequence[tuple[str, Fail]], decisive: int = 0) -> Fail:
-    """One failure of several tries ``(label, failure)``: of the kind of the decisive try
-    (``tried[decisive]``), its reason that try's reason under ``summary`` (``summary:
-    reason``; the reason alone when ``summary`` is empty), its causes the tries' details
-    (:func:`labelled`).
-    """
-    from taskmatrix.tasks.base import Fail
-
-    if not tried:
-        raise ValueError("gather needs at least one try")
-    chosen = tried[decisive][1]
-    headline = f"{summary}: {chosen.reason}" if summary and chosen.reason else (
-        summary or chosen.reason)
-    return Fail(chosen.kind, headline, causes=labelled(tried))
