@@ -282,6 +282,9 @@ def test_an_uncaught_failure_exits_1_naming_the_state_and_reason(tmp_path):
     assert payload["failed"] == {"state": "drop/let_go", "first": "drop/let_go",
                                  "reason": "let_go: no hand holds ball", "kind": "lost-object",
                                  "causes": ["drop/let_go: no hand holds ball"]}
+    causes = {t["name"]: t["causes"] for t in payload["tasks"]}
+    assert causes == {"drop": ["drop/let_go: no hand holds ball"], "drop/let_go": [],
+                      "drop/look": []}
     tasks = {t["name"]: (t["status"], t["kind"]) for t in payload["tasks"]}
     assert tasks == {"drop": ("task-failed", "lost-object"),
                      "drop/let_go": ("task-failed", "lost-object"),
