@@ -67,19 +67,21 @@ def clip(text: str, limit: int = MAX_REASON) -> str:
 
 
 def _cut(text: str, room: int) -> str:
-    """The longest start of ``text`` of at most ``room`` characters that ends at a clause
-    boundary: a ``;`` in its second half, else the last ``:`` or ``,`` past its first
-    quarter, else the last space.
+    """The longest start of ``text`` of at most ``room`` characters that ends at a boundary:
+    a ``;`` in its second half, else a ``:`` or ``,`` in its last third, else a space in its
+    second half, else a ``:`` or ``,`` past its first quarter (a cut loses little).
     """
     room = max(room, 1)
-    at = text.rfind("; ", 0, room + 1)
-    if at < room // 2:
-        at = max(text.rfind(": ", 0, room + 1), text.rfind(", ", 0, room + 1))
-    if at < room // 4:
-        at = text.rfind(" ", 0, room + 1)
-    if at < room // 4:
-        return text[:room].rstrip()
-    return text[:at].rstrip(" ;:,")
+
+    def last(*marks: str) -> int:
+        return max(text.rfind(m, 0, room + 1) for m in marks)
+
+    for marks, least in ((("; ",), room // 2), ((": ", ", "), 2 * room // 3),
+                         ((" ",), room // 2), ((": ", ", "), room // 4)):
+        at = last(*marks)
+        if at >= least:
+            return text[:at].rstrip(" ;:,")
+    return text[:room].rstrip()
 
 
 def fit(first: str, then: str, limit: int = MAX_REASON) -> str:
