@@ -11,7 +11,7 @@ import pytest
 from taskmatrix.failures import FailureKind
 from taskmatrix.tasks.base import Fail, gather
 from taskmatrix.tasks.reach import gather_tries
-from taskmatrix.tasks.reasons import MAX_REASON, clip, fit, labelled
+from taskmatrix.tasks.reasons import MAX_REASON, clip, fit, joined, labelled
 
 PAIRS = ", ".join(f"gripper_right_fingertip_{n}_link ~ case" for n in range(1, 9))
 PLANNER = f"every goal of 'right_arm_torso' is in collision (12 tried): {PAIRS}"
@@ -74,7 +74,7 @@ def test_gathered_tries_say_each_detail_once_with_their_labels():
                              "the start configuration of 'base' is in collision: "
                              "hand_safety_box ~ cup_1")
     assert failed.causes == ("candidate 1 (right hand): no straight approach",
-                             f"candidate 2 (right hand), candidate 3 (right hand): {start.reason}")
+                             f"candidates 2, 3 (right hand): {start.reason}")
     nested = gather_tries("", [("standing", failed), ("walking", failed)])
     assert nested.reason == failed.reason
     assert nested.causes == tuple(f"standing, walking: {c}" for c in failed.causes)
@@ -91,3 +91,10 @@ def test_gather_needs_a_try_and_labelled_keeps_unlabelled_details():
     with pytest.raises(ValueError):
         gather("x", [])
     assert labelled([("", Fail(FailureKind.INTERNAL, "why"))]) == ("why",)
+
+
+def test_numbered_labels_of_a_kind_are_said_once():
+    assert joined(["candidate 1 (right hand)", "candidate 2 (left hand)",
+                   "candidate 3 (right hand)", "standing"]) == (
+        "candidates 1, 3 (right hand), candidate 2 (left hand), standing")
+    assert joined(["walking", "walking nearer"]) == "walking, walking nearer"

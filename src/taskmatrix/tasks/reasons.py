@@ -108,7 +108,7 @@ def labelled(tried: Sequence[tuple[str, Said]]) -> tuple[str, ...]:
     """The details of the tries ``(label, failure)``, one line per thing tried: a try's
     causes each under its label (a try made of tries keeps one line per candidate), else its
     reason. Tries that failed for the same detail share one line, their labels joined
-    (``candidate 1 (right hand), candidate 2 (right hand): ...``).
+    (:func:`joined`: ``candidates 1, 2 (right hand): ...``).
     """
     by_detail: dict[str, list[str]] = {}
     for label, failed in tried:
@@ -116,5 +116,32 @@ def labelled(tried: Sequence[tuple[str, Said]]) -> tuple[str, ...]:
             labels = by_detail.setdefault(one_line(detail), [])
             if label not in labels:
                 labels.append(label)
-    return tuple(f"{', '.join(labels)}: {detail}" if any(labels) else detail
+    return tuple(f"{joined(labels)}: {detail}" if any(labels) else detail
                  for detail, labels in by_detail.items())
+
+
+_NUMBERED = re.compile(r"(\w+) (\d+) \((.+)\)")
+
+
+def joined(labels: Sequence[str]) -> str:
+    """Labels joined with commas; numbered ones of the same kind said once
+    (``candidate 1 (right hand)``, ``candidate 2 (right hand)``: ``candidates 1, 2 (right
+    hand)``).
+    """
+    out: list[str] = []
+    groups: dict[tuple[str, str], list[str]] = {}
+    for label in labels:
+        numbered = _NUMBERED.fullmatch(label)
+        if numbered is None:
+            out.append(label)
+            continue
+        word, n, what = numbered.groups()
+        if (word, what) not in groups:
+            groups[(word, what)] = []
+            out.append(f"\0{word}\0{what}")  # where the group goes, filled in below
+        groups[(word, what)].append(n)
+    for (word, what), numbers in groups.items():
+        said = (f"{word} {numbers[0]} ({what})" if len(numbers) == 1
+                else f"{word}s {', '.join(numbers)} ({what})")
+        out[out.index(f"\0{word}\0{what}")] = said
+    return ", ".join(out)
