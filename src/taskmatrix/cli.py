@@ -122,6 +122,12 @@ def _check_one(path: Path) -> tuple[str, str]:
         return "behaviour", (f"{spec.name}: {len(spec.states)} states, "
                              f"{len(spec.transitions)} transitions"
                              + (f", {len(warnings)} warnings" if warnings else ""))
+    from taskmatrix.world.moveit import is_planning_scene, load_planning_scene
+
+    if is_planning_scene(path):
+        moveit = load_planning_scene(path)
+        return "MoveIt planning scene", (f"{moveit.name}: {len(moveit.objects)} collision "
+                                         "objects (frames resolved when a robot loads it)")
     if keys & {"fixtures", "objects", "agents", "placements"}:
         from taskmatrix.skills.pinocchio.scene_check import load_checked_scene
 
@@ -403,6 +409,50 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return run_behaviour(args, path)
 
 
+def cmd_plan(args: argparse.Namespace) -> int:
+    """Plan a MoveIt ``MotionPlanRequest`` for a robot in a scene (ours or a MoveIt
+    ``PlanningScene``): the status, processor time, path length and the path. Exit 0 when
+    a path is found, 1 when the request fails (its status and reason on stderr), 2 on bad
+    input.
+    """
+    from taskmatrix.runtime.api import World, plan_request
+    from taskmatrix.world.moveit import load_motion_request
+
+    request = load_motion_request(args.request)  # bad input before anything loads
+    scene_file = resolve_scene_path(args.scene)
+    world = World.load(args.robot, str(scene_file), seed=args.seed)
+    result = plan_request(world, request, seed=args.seed)
+    waypoints = [[round(float(v), 6) for v in row] for row in result.path]
+    payload: dict[str, Any] = {
+        "status": str(result.status),
+        "time": round(float(result.processor_time), 4),
+        "path_length": round(result.length(), 6),
+        "joints": list(result.joints),
+        "waypoints": waypoints,
+        "group": result.group,
+        "planner": result.planner,
+        "wall_s": round(float(result.planning_time), 4),
+        "robot": world.skills.body.name,
+        "scene": str(scene_file),
+        "request": str(args.request),
+        "seed": args.seed,
+    }
+    if not result.ok:
+        payload["reason"] = result.reason
+        payload["kind"] = str(result.status.kind)
+    lines = [f"{result.status}: group {result.group}, {result.planner}, "
+             f"{payload['time']} s processor time, path length {payload['path_length']}"]
+    if waypoints:
+        lines.append("joints: " + " ".join(result.joints))
+        lines += [" ".join(f"{v:.4f}" for v in row) for row in waypoints]
+    _emit(args, payload, "\n".join(lines))
+    if not result.ok:
+        sys.stderr.write(f"taskmatrix plan: {result.status} [{result.status.kind}]: "
+                         f"{result.reason}\n")
+        return EXIT_FAILED
+    return EXIT_OK
+
+
 # -------------------------------------------------------------------------------------------
 def add_run_options(p: argparse.ArgumentParser) -> None:
     """``--view`` (and its options), from the viewer's package."""
@@ -469,6 +519,16 @@ def build_parser() -> argparse.ArgumentParser:
     _run_options(p)
     add_run_options(p)
     p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("plan", help="plan a MoveIt MotionPlanRequest for a robot in a scene")
+    p.add_argument("--robot", required=True, help="bundled robot name or profile path")
+    p.add_argument("--scene", required=True, help="scene file (ours, or a MoveIt "
+                   "PlanningScene in YAML or JSON) or example name")
+    p.add_argument("--request", required=True, metavar="FILE",
+                   help="a MoveIt MotionPlanRequest (YAML or JSON)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (planning, IK)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_plan)
 
     add_mtm_parser(sub)
     add_viz_parsers(sub)

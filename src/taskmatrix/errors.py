@@ -88,6 +88,13 @@ class SceneLayoutError(SceneError):
         return "\n".join(str(problem) for problem in self.problems)
 
 
+class MoveItError(SceneError):
+    """A MoveIt ``PlanningScene`` or ``MotionPlanRequest`` file (YAML or JSON, as
+    ``moveit_msgs`` writes it) that cannot be used: an unknown primitive type, a quaternion
+    of zero length, a group or a joint the robot lacks (``taskmatrix.world.moveit``).
+    """
+
+
 class ProgramError(InputError):
     """A task program or behaviour file, or a task parameter, that cannot be used."""
 

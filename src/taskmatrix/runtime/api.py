@@ -1,15 +1,20 @@
-"""The Python API: put a robot in a scene, run a task program on it."""
+"""The Python API: put a robot in a scene, run a task program on it, plan a motion."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from taskmatrix.bundled import example_names, file_or_example
 from taskmatrix.errors import SceneError
 from taskmatrix.runtime.executor import Executor, RunResult
+from taskmatrix.skills.types import Plan
 from taskmatrix.tasks.base import TaskProgram
+from taskmatrix.world.moveit import GoalSet, JointGoal, MotionRequest, PoseGoal, RobotStateSpec
 from taskmatrix.world.state import WorldState
 
 
@@ -35,22 +40,36 @@ class World:
     state: WorldState
     skills: Any  # a SkillSet
     standing: Any = None
+    robot: Any = None  # the Robot, when loaded by World.load
+    allowed: tuple[str, ...] = ()
+    """Objects a MoveIt scene's allowed collision matrix lets touch the whole robot: the
+    planner leaves them out."""
 
     @staticmethod
     def load(robot: str, scene: str, *, seed: int = 0) -> World:
         """Load a bundled robot (or a profile path) into a scene file (or example name).
 
         The scene is checked as ``taskmatrix check`` checks it: a field that is wrong, or
-        things that overlap, float or stand outside its bounds, are a ``SceneError``.
+        things that overlap, float or stand outside its bounds, are a ``SceneError``. A
+        MoveIt ``PlanningScene`` (YAML or JSON, see ``docs/planning.md``) is read too: the
+        robot then stands where its ``robot_state`` says, not moved to a free spot.
         """
         from taskmatrix.robot.model import load_robot
         from taskmatrix.skills.pinocchio import make_skills
         from taskmatrix.skills.pinocchio.scene_check import load_checked_scene
         from taskmatrix.skills.pinocchio.world import place
+        from taskmatrix.world.moveit import is_planning_scene, load_planning_scene
 
         r = load_robot(robot)
-        state, standing = place(r, load_checked_scene(scene_path(scene)))
-        return World(state, make_skills(r, seed=seed), standing)
+        path = scene_path(scene)
+        if is_planning_scene(path):
+            from taskmatrix.skills.pinocchio.moveit import allowed_objects, moveit_state
+
+            moveit = load_planning_scene(path)
+            return World(moveit_state(r, moveit), make_skills(r, seed=seed), None, r,
+                         allowed_objects(r, moveit))
+        state, standing = place(r, load_checked_scene(path))
+        return World(state, make_skills(r, seed=seed), standing, r)
 
 
 def run(program: TaskProgram, world: World, *, dt: float = 0.01, max_time: float = 120.0,
@@ -62,3 +81,124 @@ def run(program: TaskProgram, world: World, *, dt: float = 0.01, max_time: float
     """
     executor = Executor(world.state, world.skills.body, world.skills, dt=dt, record=record)
     return executor.run(program, max_time=max_time)
+
+
+Goal = Mapping[str, float] | Sequence[float] | np.ndarray | JointGoal | PoseGoal
+"""A goal of :func:`plan`: joint values by name, the group's joint values in order (or a
+full configuration), :class:`~taskmatrix.world.moveit.JointGoal` s, or a
+:class:`~taskmatrix.world.moveit.PoseGoal` on a link."""
+
+
+def _goal_set(world: World, group: str, goal: Any) -> GoalSet:
+    if isinstance(goal, PoseGoal):
+        return GoalSet((), goal, None)
+    if isinstance(goal, JointGoal):
+        return GoalSet((goal,), None, None)
+    if isinstance(goal, Mapping):
+        return GoalSet(tuple(JointGoal(str(k), float(v)) for k, v in goal.items()), None, None)
+    items = list(goal)
+    if items and all(isinstance(x, JointGoal) for x in items):
+        return GoalSet(tuple(items), None, None)
+    values = np.asarray(items, dtype=float)
+    g = world.robot.group(group)
+    if values.shape == (world.robot.nq,):
+        values = values[g.q_indices]
+    if values.shape != (g.size,):
+        from taskmatrix.errors import PlanningError
+
+        raise PlanningError(f"a joint goal of group '{group}' has {g.size} values (or "
+                            f"{world.robot.nq}, a full configuration); got {values.shape}")
+    return GoalSet(tuple(JointGoal(n, float(v)) for n, v in zip(g.joints, values, strict=True)),
+                   None, None)
+
+
+def plan(world: World, group: str, start: Mapping[str, float] | np.ndarray | None = None,
+         goal: Goal | Sequence[Goal] = (), *, time_budget: float = 5.0,
+         planner: str = "RRTConnect", seed: int = 0) -> Plan:
+    """A collision-free path of ``group`` from ``start`` to ``goal`` in ``world``.
+
+    Args:
+        world: a world from :meth:`World.load` (a taskmatrix scene or a MoveIt one).
+        group: the group to move (``arm_torso``, ``r_arm``, ...).
+        start: joint values by name, or a full configuration (nq,); None: the world's.
+        goal: a joint goal (a mapping, the group's values, ``JointGoal`` s) or a
+            ``PoseGoal`` on a link; a list of goals ``[goal, goal]`` is any of them.
+        time_budget: processor seconds for the planner.
+        planner: an OMPL planner (``RRTConnect``, ``RRTstar``, ...).
+        seed: seeds the inverse kinematics' random starts of a pose goal.
+
+    Returns:
+        A :class:`~taskmatrix.skills.types.Plan`: ``solved`` with the path, or why not as
+        its status (``start-out-of-limits``, ``goal-out-of-limits``, ``no-ik-solution``,
+        ``start-in-collision``, ``goal-in-collision``, ``time-budget-exhausted``) and reason.
+        The world's state is not changed.
+
+    Raises:
+        MoveItError: a group, joint or link the robot lacks (bad input, not a failure).
+    """
+    from dataclasses import replace as replace_state
+
+    from taskmatrix.skills.pinocchio.moveit import apply_state, plan_goals
+
+    if world.robot is None:
+        from taskmatrix.errors import PlanningError
+
+        raise PlanningError("plan needs a world from World.load (it knows its robot)")
+    state = world.state
+    if start is not None:
+        if isinstance(start, Mapping):
+            from taskmatrix.world.moveit import JointValue
+
+            spec = RobotStateSpec(tuple(JointValue(str(k), float(v)) for k, v in start.items()))
+            q = apply_state(world.robot, state.q, spec)
+        else:
+            q = np.asarray(start, dtype=float).reshape(world.robot.nq)
+        state = replace_state(state, q=q)
+    goals: list[Any]
+    if isinstance(goal, PoseGoal | JointGoal | Mapping | np.ndarray):
+        goals = [goal]
+    else:
+        items = list(goal)
+        one = not items or all(isinstance(x, int | float | JointGoal) for x in items)
+        goals = [items] if one else items
+    sets = [_goal_set(world, group, g) for g in goals]
+    if not sets:
+        from taskmatrix.errors import PlanningError
+
+        raise PlanningError("plan needs a goal")
+    return plan_goals(world.robot, world.skills, state, group, sets, planner=planner,
+                      time_budget=time_budget, ignore=world.allowed, seed=seed)
+
+
+def plan_request(world: World, request: MotionRequest, *, seed: int = 0) -> Plan:
+    """Plan a MoveIt ``MotionPlanRequest`` (:func:`~taskmatrix.world.moveit.load_motion_request`)
+    in ``world``: its start state over the world's, any of its goal sets, its planner and
+    ``allowed_planning_time`` (processor seconds; MoveIt's 5 s when 0).
+
+    Raises:
+        MoveItError: a group, joint, link, frame or planner the robot or taskmatrix lacks,
+            naming the request's file, line and field.
+    """
+    from dataclasses import replace as replace_state
+
+    from taskmatrix.skills.pinocchio.moveit import (
+        DEFAULT_PLANNING_TIME,
+        apply_state,
+        plan_goals,
+        resolve_planner,
+    )
+
+    robot = world.robot
+    if request.group not in robot.groups:
+        from taskmatrix.skills.pinocchio.moveit import _close
+
+        raise request.group_where.fail(
+            f"robot '{robot.name}' has no group '{request.group}'"
+            f"{_close(request.group, list(robot.groups))}; known: "
+            f"{', '.join(sorted(robot.groups))}")
+    planner = resolve_planner(request.planner_id, request.planner_where)
+    q = apply_state(robot, world.state.q, request.start_state)
+    state = replace_state(world.state, q=q)
+    budget = request.allowed_planning_time or DEFAULT_PLANNING_TIME
+    return plan_goals(robot, world.skills, state, request.group, request.goals,
+                      planner=planner, time_budget=budget, ignore=world.allowed, seed=seed)

@@ -117,6 +117,8 @@ class PlanStatus(StrEnum):
     GOAL_IN_COLLISION = "goal-in-collision"
     NO_IK_SOLUTION = "no-ik-solution"
     TIMEOUT = "time-budget-exhausted"
+    START_OUT_OF_LIMITS = "start-out-of-limits"  # the start is outside the joint limits
+    GOAL_OUT_OF_LIMITS = "goal-out-of-limits"  # every goal is outside the joint limits
 
     @property
     def kind(self) -> FailureKind:
@@ -130,7 +132,9 @@ _IK_KINDS = {IKStatus.NOT_CONVERGED: FailureKind.UNREACHABLE,
 _PLAN_KINDS = {PlanStatus.START_IN_COLLISION: FailureKind.COLLISION,
                PlanStatus.GOAL_IN_COLLISION: FailureKind.COLLISION,
                PlanStatus.NO_IK_SOLUTION: FailureKind.UNREACHABLE,
-               PlanStatus.TIMEOUT: FailureKind.TIMEOUT}
+               PlanStatus.TIMEOUT: FailureKind.TIMEOUT,
+               PlanStatus.START_OUT_OF_LIMITS: FailureKind.PRECONDITION,
+               PlanStatus.GOAL_OUT_OF_LIMITS: FailureKind.UNREACHABLE}
 
 
 def _failure_kind(status: StrEnum, kinds: dict) -> FailureKind:

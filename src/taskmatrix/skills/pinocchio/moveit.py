@@ -1,0 +1,379 @@
+"""MoveIt in, on the robot: a planning scene's world state, and goals planned to.
+
+:mod:`taskmatrix.world.moveit` reads the files; this places them on a
+:class:`~taskmatrix.robot.model.Robot`: the start state's joints (a name the robot lacks is a
+:class:`~taskmatrix.errors.MoveItError`), the base from the multi-DOF joint, the frames the
+objects are given in, and the goals: a joint goal becomes the group's configuration, a pose
+goal on a link the inverse kinematics of the hand that link moves with (the kinematics
+skill's ``solve``), and the planner (``OmplPlanner.plan``) plans to whichever goal it can.
+A goal outside the joint limits, unreachable or in collision is a :class:`Plan` with its
+status, never an exception. ``docs/planning.md`` has the conventions.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from taskmatrix.errors import MoveItError
+from taskmatrix.robot.model import Robot
+from taskmatrix.skills.interfaces import SkillSet
+from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
+from taskmatrix.skills.pinocchio.planning import PLANNERS
+from taskmatrix.skills.pinocchio.scene_check import check_layout
+from taskmatrix.skills.types import Plan, PlanStatus, PoseTarget
+from taskmatrix.world.moveit import (
+    WORLD_FRAMES,
+    GoalSet,
+    JointGoal,
+    MoveItScene,
+    PoseGoal,
+    RobotStateSpec,
+    to_scene,
+)
+from taskmatrix.world.pose import FloatArray, Pose
+from taskmatrix.world.state import WorldState
+
+DEFAULT_PLANNING_TIME = 5.0
+"""Seconds (processor time) when a request gives no ``allowed_planning_time`` (MoveIt's
+default)."""
+IK_STARTS = 6
+"""Inverse-kinematics solutions sought for a pose goal (the first from the start, the
+others from random configurations of the chain): the planner connects to any free one."""
+LIMIT_SLACK = 1e-9
+
+
+def root_link(robot: Robot) -> str:
+    """The robot's root link: the child of the virtual joint in MoveIt's terms."""
+    model = robot.model
+    for frame in model.frames:
+        if frame.parentJoint == robot.root_joint and str(frame.type).endswith("BODY"):
+            return str(frame.name)
+    return str(model.frames[1].name)  # pragma: no cover - every robot has a root body
+
+
+def _index(robot: Robot) -> dict[str, int]:
+    return {name: i for i, name in enumerate(robot.coordinate_names)}
+
+
+def apply_state(robot: Robot, q: FloatArray, spec: RobotStateSpec) -> FloatArray:
+    """``q`` with the joints and the root that ``spec`` gives; the rest as in ``q``.
+
+    A multi-DOF joint (MoveIt's virtual joint, of any name) places the root link at its
+    transform's x, y and yaw; its roll and pitch must be 0 and its z is the robot's own
+    (the base stands on the floor, a fixed base at its mounting height).
+
+    Raises:
+        MoveItError: a joint the robot lacks, or a multi-DOF joint it cannot take.
+    """
+    out = np.array(q, dtype=float)
+    index = _index(robot)
+    for joint in spec.joints:
+        if joint.name not in index or index[joint.name] in robot.root_indices:
+            hint = _close(joint.name, [n for n in index if not n.startswith(("base_",
+                                                                               "mount_"))])
+            raise joint.fail(f"robot '{robot.name}' has no joint '{joint.name}'{hint}")
+        out[index[joint.name]] = joint.position
+    if len(spec.multi_dof) > 1:
+        raise spec.multi_dof[1].where.fail(f"robot '{robot.name}' has one multi-DOF joint, "
+                                           "its root; this is a second")
+    for virtual in spec.multi_dof:
+        T = virtual.transform
+        roll, pitch, yaw = T.rpy()
+        if abs(roll) > 1e-6 or abs(pitch) > 1e-6:
+            raise virtual.where.fail(f"the root of '{robot.name}' stays level: roll {roll:.4f} "
+                                   f"and pitch {pitch:.4f} rad must be 0")
+        out = place_root(robot, out, float(T.translation[0]), float(T.translation[1]), yaw)
+    return out
+
+
+def place_root(robot: Robot, q: FloatArray, x: float, y: float, yaw: float) -> FloatArray:
+    """``q`` with the root link at ``x``, ``y`` (metres) and heading ``yaw`` (radians)."""
+    kinematics = PinocchioKinematics(robot)
+    link = root_link(robot)
+    at_zero = robot.with_base(q, Pose.identity())
+    T0 = kinematics.frame_pose(at_zero, link)  # the root link when the base is at 0
+    x0, y0 = float(T0.translation[0]), float(T0.translation[1])
+    yaw0 = float(np.arctan2(T0.rotation[1, 0], T0.rotation[0, 0]))
+    # T_world_root = Planar(b) @ T0: solve for the base's planar pose b
+    b_yaw = yaw - yaw0
+    c, s = math.cos(b_yaw), math.sin(b_yaw)
+    bx, by = x - (c * x0 - s * y0), y - (s * x0 + c * y0)
+    return robot.with_base(q, Pose.planar(bx, by, b_yaw))
+
+
+def _close(name: str, known: Sequence[str]) -> str:
+    import difflib
+
+    hint = difflib.get_close_matches(name, list(known), n=1)
+    return f" (did you mean '{hint[0]}'?)" if hint else ""
+
+
+def frame_resolver(robot: Robot, q: FloatArray):  # type: ignore[no-untyped-def]
+    """``frame_id -> T_world_frame``: the world's names, the robot's links at ``q``."""
+    kinematics = PinocchioKinematics(robot)
+
+    def frame_pose(frame: str) -> Pose | None:
+        if frame in WORLD_FRAMES:
+            return Pose.identity()
+        if robot.model.existFrame(frame):
+            return kinematics.frame_pose(q, frame)
+        return None
+
+    return frame_pose
+
+
+def moveit_state(robot: Robot, moveit: MoveItScene) -> WorldState:
+    """The world at time 0 of a planning scene: the robot where its ``robot_state`` puts
+    it (the rest configuration, the root at the world's origin, for what it leaves out),
+    the collision objects as fixtures, checked as a scene is (``check_layout``).
+    """
+    q = apply_state(robot, robot.with_base(robot.q_rest, Pose.identity()), moveit.robot_state)
+    scene = to_scene(moveit, frame_resolver(robot, q))
+    check_layout(scene)
+    state = WorldState(scene=scene, q=q, coordinate_names=tuple(robot.coordinate_names),
+                       object_poses={name: obj.pose for name, obj in scene.objects.items()})
+    PinocchioKinematics(robot).update(state)
+    return state
+
+
+def allowed_objects(robot: Robot, moveit: MoveItScene) -> tuple[str, ...]:
+    """The objects the ``allowed_collision_matrix`` lets touch every link of the robot
+    that has geometry: the planner leaves them out. An allowance for some links only is
+    not applied (the object is checked against all: conservative).
+    """
+    links = sorted(set(robot.geometry_links))
+    acm = moveit.collision_matrix
+    return tuple(name for name in moveit.objects
+                 if links and all(acm.allows(name, link) for link in links))
+
+
+# -- goals -----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Refused:
+    """A goal set that gives no configuration, and why."""
+
+    status: PlanStatus
+    reason: str
+
+
+def _group_joints(robot: Robot, group: str) -> tuple[str, ...]:
+    return tuple(robot.group(group).joints)
+
+
+def joint_goal(robot: Robot, group: str, q_start: FloatArray, goals: Sequence[JointGoal]
+               ) -> FloatArray | _Refused:
+    """The full configuration of a joint goal: the group's joints it names, the others at
+    the start. A position outside the limits but within its tolerances is clamped in.
+
+    Raises:
+        MoveItError: a joint the robot lacks, or one outside the group.
+    """
+    index = _index(robot)
+    joints = _group_joints(robot, group)
+    q = np.array(q_start, dtype=float)
+    outside = []
+    for goal in goals:
+        if goal.name not in index:
+            raise _where_fail(goal, f"robot '{robot.name}' has no joint '{goal.name}'"
+                                    f"{_close(goal.name, list(index))}")
+        if goal.name not in joints:
+            raise _where_fail(goal, f"joint '{goal.name}' is not in group '{group}' "
+                                    f"({', '.join(joints)})")
+        i = index[goal.name]
+        lower, upper = robot.lower[i], robot.upper[i]
+        value = goal.position
+        if value < lower - LIMIT_SLACK and value + goal.tolerance_above >= lower:
+            value = float(lower)
+        if value > upper + LIMIT_SLACK and value - goal.tolerance_below <= upper:
+            value = float(upper)
+        if not lower - LIMIT_SLACK <= value <= upper + LIMIT_SLACK:
+            outside.append(f"{goal.name} {goal.position:.4f} outside "
+                           f"[{lower:.4f}, {upper:.4f}]")
+        q[i] = value
+    if outside:
+        return _Refused(PlanStatus.GOAL_OUT_OF_LIMITS,
+                        f"the joint goal is outside the joint limits: {'; '.join(outside)}")
+    return q
+
+
+def _where_fail(goal: JointGoal | PoseGoal, message: str) -> MoveItError:
+    where = goal.where if isinstance(goal, JointGoal) else goal.link_where
+    return where.fail(message) if where is not None else MoveItError(message)
+
+
+def _hand_for(robot: Robot, group: str, link: str) -> tuple[str, bool, bool]:
+    """The hand whose grasp frame ``link`` moves rigidly with while ``group`` moves, and
+    the inverse-kinematics chain (torso, base) inside the group: ``(side, torso, base)``.
+    """
+    model = robot.model
+    group_joints = set(_group_joints(robot, group))
+    link_joint = model.frames[robot.frame_id(link)].parentJoint
+    kinematics = PinocchioKinematics(robot)
+    for side, hand in robot.hands.items():
+        between = (set(model.supports[link_joint]) ^ set(model.supports[hand.parent_joint]))
+        if any(model.names[j] in group_joints for j in between):
+            continue  # the group moves the link relative to the hand's grasp frame
+        for torso, base in ((True, True), (True, False), (False, True), (False, False)):
+            chain = kinematics.chain(side, use_torso=torso, use_base=base)
+            if set(chain.joints) <= group_joints:
+                return side, torso, base
+    hands = ", ".join(f"{s} ({h.arm.name})" for s, h in robot.hands.items())
+    raise MoveItError(f"no hand of '{robot.name}' moves with link '{link}' while group "
+                      f"'{group}' moves, its arm inside the group; hands: {hands}")
+
+
+def pose_goal(robot: Robot, skills: SkillSet, group: str, q_start: FloatArray,
+              goal: PoseGoal, frame_pose: Pose, *, seed: int = 0
+              ) -> list[FloatArray] | _Refused:
+    """Full configurations that put ``goal.link`` at its target (``frame_pose`` is
+    ``T_world_frame`` of the goal's frame): inverse kinematics of the hand the link moves
+    with, from the start and from :data:`IK_STARTS` - 1 random starts of the chain.
+
+    Raises:
+        MoveItError: a link the robot lacks, or that no hand of the group moves with.
+    """
+    if not robot.model.existFrame(goal.link):
+        raise _where_fail(goal, f"robot '{robot.name}' has no link '{goal.link}'")
+    try:
+        side, torso, base = _hand_for(robot, group, goal.link)
+    except MoveItError as exc:
+        raise _where_fail(goal, exc.message) from None
+    kinematics = skills.kinematics
+    grasp = f"hand.{side}"
+    T_link_grasp = kinematics.frame_pose(q_start, goal.link).inverse() \
+        @ kinematics.frame_pose(q_start, grasp)
+    T_world_target = frame_pose @ goal.T_frame_target
+    R = T_world_target.rotation
+    T_world_link = Pose(R, T_world_target.translation - R @ goal.offset)
+    T_world_grasp = T_world_link @ T_link_grasp
+    tolerances = np.asarray(goal.angle_tolerances, dtype=float)
+    free = tolerances >= math.pi - 1e-6
+    position_only = not goal.orientation or bool(free.all())
+    if position_only and np.linalg.norm(T_link_grasp.translation - goal.offset) > 1e-6:
+        raise _where_fail(goal, f"a goal with a free orientation on '{goal.link}' is read "
+                          f"for the point of hand '{side}''s grasp frame only (give "
+                          f"target_point_offset {np.round(T_link_grasp.translation, 4).tolist()}"
+                          " or an orientation)")
+    position_tolerance: float | FloatArray = goal.position_tolerance
+    if not isinstance(position_tolerance, float) and not np.allclose(
+            T_link_grasp.rotation, np.eye(3), atol=1e-9):
+        position_tolerance = float(np.min(position_tolerance))  # the ball inside the box
+    free_axis = None
+    if not position_only and free.sum() == 1:
+        free_axis = T_link_grasp.rotation.T @ np.eye(3)[int(np.flatnonzero(free)[0])]
+        angle = float(np.min(tolerances[~free]))
+    else:
+        angle = float(np.min(tolerances))
+    target = PoseTarget(T_world_grasp, position_only=position_only,
+                        position_tolerance=position_tolerance,
+                        angle_tolerance=max(angle, 1e-4), free_axis=free_axis)
+    chain = kinematics.chain(side, use_torso=torso, use_base=base)  # type: ignore[attr-defined]
+    indices = [_index(robot)[j] for j in chain.joints]
+    rng = np.random.default_rng(seed)
+    solutions: list[FloatArray] = []
+    last_reason = ""
+    for attempt in range(IK_STARTS):
+        q0 = np.array(q_start, dtype=float)
+        if attempt:
+            moving = [i for i in indices if i not in robot.root_indices]
+            q0[moving] = rng.uniform(robot.sample_lower[moving], robot.sample_upper[moving])
+        result = kinematics.solve(side, target, q0, use_torso=torso, use_base=base,
+                                  seed=seed + attempt, max_restarts=4)
+        if result.ok:
+            if not any(np.allclose(result.q, s, atol=1e-3) for s in solutions):
+                solutions.append(result.q)
+        else:
+            last_reason = result.reason
+            if attempt == 0 and result.status.value == "out-of-reach":
+                break
+    if not solutions:
+        return _Refused(PlanStatus.NO_IK_SOLUTION, f"no inverse-kinematics solution puts "
+                        f"'{goal.link}' at its goal: {last_reason}")
+    return solutions
+
+
+def resolve_planner(name: str, where: object = None) -> str:
+    """Our planner for a MoveIt ``planner_id`` (``RRTConnect``, ``RRTConnectkConfigDefault``,
+    ``geometric::RRTConnect``); empty: ``RRTConnect``.
+    """
+    if not name:
+        return "RRTConnect"
+    plain = name.split("::")[-1].removesuffix("kConfigDefault")
+    if plain not in PLANNERS:
+        message = f"unknown planner '{name}'; known: {', '.join(PLANNERS)}"
+        fail = getattr(where, "fail", None)
+        raise fail(message) if fail is not None else MoveItError(message)
+    return plain
+
+
+def plan_goals(robot: Robot, skills: SkillSet, state: WorldState, group: str,
+               goal_sets: Sequence[GoalSet], *, planner: str = "RRTConnect",
+               time_budget: float = DEFAULT_PLANNING_TIME, ignore: Sequence[str] = (),
+               frame_pose=None, seed: int = 0) -> Plan:  # type: ignore[no-untyped-def]
+    """A path of ``group`` from ``state.q`` to any of the goal sets.
+
+    A start outside the joint limits, goals outside them, unreachable or in collision come
+    back as a :class:`Plan` with that status; the goals that can be reached go to the
+    planner together (a goal set: it connects to any).
+
+    Raises:
+        MoveItError: a goal that names a joint or link the robot (or the group) lacks.
+    """
+    t0, b0 = time.perf_counter(), time.process_time()
+    if group not in robot.groups:
+        raise MoveItError(f"robot '{robot.name}' has no group '{group}'; known: "
+                          f"{', '.join(sorted(robot.groups))}{_close(group, list(robot.groups))}")
+    g = robot.group(group)
+    resolve = frame_pose or frame_resolver(robot, state.q)
+
+    def refused(status: PlanStatus, reason: str) -> Plan:
+        return Plan(status, g.name, g.joints, np.zeros((0, g.size)), time.perf_counter() - t0,
+                    planner, reason, processor_time=time.process_time() - b0)
+
+    q = state.q
+    bad = [f"{g.joints[j]} {q[i]:.4f} outside [{robot.lower[i]:.4f}, {robot.upper[i]:.4f}]"
+           for j, i in enumerate(g.q_indices)
+           if not robot.lower[i] - LIMIT_SLACK <= q[i] <= robot.upper[i] + LIMIT_SLACK]
+    if bad:
+        return refused(PlanStatus.START_OUT_OF_LIMITS,
+                       f"the start is outside the joint limits: {'; '.join(bad)}")
+    goals: list[FloatArray] = []
+    refusals: list[_Refused] = []
+    for i, goal_set in enumerate(goal_sets):
+        found: FloatArray | list[FloatArray] | _Refused
+        if goal_set.pose is not None:
+            frame = resolve(goal_set.pose.frame_id)
+            if frame is None:
+                where = goal_set.pose.frame_where
+                message = (f"unknown frame '{goal_set.pose.frame_id}': the world is "
+                           f"{', '.join(repr(f) for f in WORLD_FRAMES if f)} (or empty), or "
+                           f"a link of '{robot.name}'")
+                raise where.fail(message) if where is not None else MoveItError(message)
+            found = pose_goal(robot, skills, group, q, goal_set.pose, frame, seed=seed + i)
+        else:
+            found = joint_goal(robot, group, q, goal_set.joints)
+        if isinstance(found, _Refused):
+            refusals.append(found)
+        elif isinstance(found, list):
+            goals.extend(found)
+        else:
+            goals.append(found)
+    if not goals:
+        return refused(refusals[0].status, "; ".join(r.reason for r in refusals))
+    plan = skills.planner.plan(state, group, goals, planner=planner, time_budget=time_budget,
+                               ignore=ignore)
+    # the times of the whole request: the inverse kinematics of pose goals too
+    return replace(plan, planning_time=time.perf_counter() - t0,
+                   processor_time=time.process_time() - b0)
+
+
+__all__ = ["DEFAULT_PLANNING_TIME", "IK_STARTS", "allowed_objects", "apply_state",
+           "frame_resolver", "joint_goal", "moveit_state", "place_root", "plan_goals",
+           "pose_goal", "resolve_planner", "root_link"]
