@@ -396,3 +396,31 @@ def test_taskmatrix_plan_plans_both_requests_end_to_end():
 
     out = taskmatrix("check", str(SCENE), str(SCENE_ROS2))
     assert out.returncode == 0 and out.stdout.count("MoveIt planning scene") == 2
+
+
+# -- docs/planning.md -------------------------------------------------------------------------
+
+ROOT = Path(__file__).parent.parent
+DOC = ROOT / "docs" / "planning.md"
+
+
+def test_the_planning_guide_names_every_field_the_readers_read():
+    from taskmatrix.world import moveit
+
+    doc = DOC.read_text()
+    fields = {*moveit.SCENE_KEYS, *moveit._OBJECT, *moveit._REQUEST, *moveit._CONSTRAINTS,
+              "pose", "primitive_poses", "mesh_poses", "subframe_names", "operation"}
+    missing = sorted(f for f in fields if f"`{f}`" not in doc)
+    assert not missing, f"docs/planning.md does not name: {missing}"
+    for status in PlanStatus:
+        assert f"`{status}`" in doc, f"docs/planning.md says when {status} comes back"
+
+
+def test_the_python_example_of_the_planning_guide_runs(monkeypatch):
+    import re
+
+    (code,) = re.findall(r"```python\n(.*?)```", DOC.read_text(), re.DOTALL)
+    monkeypatch.chdir(ROOT)
+    namespace: dict = {}
+    exec(compile(code, "docs/planning.md", "exec"), namespace)  # noqa: S102
+    assert namespace["result"].status is PlanStatus.SOLVED, namespace["result"].reason
