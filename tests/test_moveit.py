@@ -300,6 +300,53 @@ def test_a_pose_goal_puts_the_link_at_its_target(world):
     assert distance <= 1e-3 and angle <= 1e-2
 
 
+def test_goals_may_be_given_in_a_fixed_frame_or_on_an_object_s_subframe(world, tmp_path):
+    from taskmatrix.runtime.api import plan_request
+
+    # table_frame is at x 0.85 (fixed_frame_transforms); table/top 0.72 above it
+    for frame, xyz in (("table_frame", (-0.25, -0.1, 0.95)), ("table/top", (-0.25, -0.1, 0.23))):
+        path = tmp_path / "request.yaml"
+        path.write_text(f"""\
+group_name: arm_torso
+goal_constraints:
+  - position_constraints:
+      - header: {{frame_id: {frame}}}
+        link_name: arm_tool_link
+        constraint_region:
+          primitives: [{{type: 2, dimensions: [0.002]}}]
+          primitive_poses: [{{position: {{x: {xyz[0]}, y: {xyz[1]}, z: {xyz[2]}}}}}]
+    orientation_constraints:
+      - header: {{frame_id: {frame}}}
+        link_name: arm_tool_link
+        orientation: {{x: 0, y: 0, z: 0, w: 1}}
+        absolute_x_axis_tolerance: 0.02
+        absolute_y_axis_tolerance: 0.02
+        absolute_z_axis_tolerance: 0.02
+""")
+        result = plan_request(world, load_motion_request(path))
+        assert result.status is PlanStatus.SOLVED, (frame, result.reason)
+        reached = world.skills.kinematics.frame_pose(result.q_goal, "arm_tool_link")
+        assert np.allclose(reached.translation, [0.6, -0.1, 0.95], atol=2e-3), frame
+    path.write_text("group_name: arm_torso\ngoal_constraints: [{position_constraints: [{\n"
+                    "  header: {frame_id: shelf}, link_name: arm_tool_link, constraint_region:"
+                    " {primitives: [{type: 2, dimensions: [0.01]}], primitive_poses: [{}]}}]}]\n")
+    with pytest.raises(MoveItError, match=r"request.yaml:3: goal_constraints\[0\]."
+                       r"position_constraints\[0\].header.frame_id: unknown frame 'shelf'"):
+        plan_request(world, load_motion_request(path))
+
+
+def test_a_joint_goal_within_its_tolerance_of_a_limit_is_put_on_it(world):
+    from taskmatrix.runtime.api import plan
+    from taskmatrix.world.moveit import JointGoal
+
+    goal = [JointGoal("arm_1_joint", -5e-5, tolerance_above=1e-4, tolerance_below=1e-4)]
+    result = plan(world, "arm", goal=goal)
+    assert result.status is PlanStatus.SOLVED, result.reason
+    assert result.path[-1][0] == 0.0  # arm_1_joint's lower limit
+    beyond = plan(world, "arm", goal=[JointGoal("arm_1_joint", -2e-4, 1e-4, 1e-4)])
+    assert beyond.status is PlanStatus.GOAL_OUT_OF_LIMITS
+
+
 @pytest.mark.parametrize(("goal", "status", "reason"), [
     ({"arm_1_joint": 3.5}, PlanStatus.GOAL_OUT_OF_LIMITS,
      r"arm_1_joint 3.5000 outside \[0.0000, 2.7489\]"),

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +44,8 @@ class World:
     allowed: tuple[str, ...] = ()
     """Objects a MoveIt scene's allowed collision matrix lets touch the whole robot: the
     planner leaves them out."""
+    frames: dict[str, Any] = field(default_factory=dict)
+    """A MoveIt scene's ``fixed_frame_transforms``: ``T_world_frame`` by name, for goals."""
 
     @staticmethod
     def load(robot: str, scene: str, *, seed: int = 0) -> World:
@@ -66,8 +68,9 @@ class World:
             from taskmatrix.skills.pinocchio.moveit import allowed_objects, moveit_state
 
             moveit = load_planning_scene(path)
-            return World(moveit_state(r, moveit), make_skills(r, seed=seed), None, r,
-                         allowed_objects(r, moveit))
+            state, frames = moveit_state(r, moveit)
+            return World(state, make_skills(r, seed=seed), None, r,
+                         allowed_objects(r, moveit), frames)
         state, standing = place(r, load_checked_scene(path))
         return World(state, make_skills(r, seed=seed), standing, r)
 
@@ -167,7 +170,8 @@ def plan(world: World, group: str, start: Mapping[str, float] | np.ndarray | Non
 
         raise PlanningError("plan needs a goal")
     return plan_goals(world.robot, world.skills, state, group, sets, planner=planner,
-                      time_budget=time_budget, ignore=world.allowed, seed=seed)
+                      time_budget=time_budget, ignore=world.allowed, frames=world.frames,
+                      seed=seed)
 
 
 def plan_request(world: World, request: MotionRequest, *, seed: int = 0) -> Plan:
@@ -201,4 +205,5 @@ def plan_request(world: World, request: MotionRequest, *, seed: int = 0) -> Plan
     state = replace_state(world.state, q=q)
     budget = request.allowed_planning_time or DEFAULT_PLANNING_TIME
     return plan_goals(robot, world.skills, state, request.group, request.goals,
-                      planner=planner, time_budget=budget, ignore=world.allowed, seed=seed)
+                      planner=planner, time_budget=budget, ignore=world.allowed,
+                      frames=world.frames, seed=seed)

@@ -40,7 +40,7 @@ import math
 import os
 import re
 import struct
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -621,6 +621,38 @@ def _check_octomap(node: Node | None) -> None:
                                          "collision objects")
 
 
+def _resolve(frames: dict[str, Pose], frame_pose: Callable[[str], Pose | None], frame: str,
+             where: Where | None, source: Path) -> Pose:
+    if frame in frames:
+        return frames[frame]
+    found = frame_pose(frame)
+    if found is None:
+        raise unknown_frame(frame, where, list(frames), source)
+    return found
+
+
+def unknown_frame(frame: str, where: Where | None, others: Sequence[str] = (),
+                  source: Path | None = None) -> MoveItError:
+    """The error of a ``frame_id`` that names nothing, listing what a frame may be."""
+    known = ", ".join(f"'{f}'" for f in WORLD_FRAMES if f)
+    extra = f", or {', '.join(others)}" if others else ""
+    message = (f"unknown frame '{frame}': a frame is the world ({known} or empty), a link "
+               f"of the robot, or a frame of fixed_frame_transforms{extra}")
+    return where.fail(message) if where is not None else MoveItError(message, file=source)
+
+
+def fixed_frames(moveit: MoveItScene, frame_pose: Callable[[str], Pose | None]
+                 ) -> dict[str, Pose]:
+    """``T_world_child`` of each ``fixed_frame_transforms`` child, in order (a parent may be
+    an earlier child, or what ``frame_pose`` knows).
+    """
+    frames: dict[str, Pose] = {}
+    for fixed in moveit.fixed_frames:
+        frames[fixed.child] = _resolve(frames, frame_pose, fixed.parent, fixed.where,
+                                       moveit.source) @ fixed.T_parent_child
+    return frames
+
+
 def to_scene(moveit: MoveItScene, frame_pose: Callable[[str], Pose | None]) -> Scene:
     """The taskmatrix scene of a planning scene: every collision object a fixture.
 
@@ -634,26 +666,12 @@ def to_scene(moveit: MoveItScene, frame_pose: Callable[[str], Pose | None]) -> S
     Raises:
         MoveItError: a ``frame_id`` that is none of these, naming where it is written.
     """
-    frames: dict[str, Pose] = {}
-
-    def resolve(frame: str, where: Where | None) -> Pose:
-        if frame in frames:
-            return frames[frame]
-        found = frame_pose(frame)
-        if found is None:
-            known = ", ".join(f"'{f}'" for f in WORLD_FRAMES if f)
-            extra = f", or one of fixed_frame_transforms ({', '.join(frames)})" if frames else ""
-            message = (f"unknown frame '{frame}': the world is {known} (or empty), a robot "
-                       f"link is placed at the start state{extra}")
-            raise where.fail(message) if where else MoveItError(message, file=moveit.source)
-        return found
-
-    for fixed in moveit.fixed_frames:
-        frames[fixed.child] = resolve(fixed.parent, fixed.where) @ fixed.T_parent_child
+    frames = fixed_frames(moveit, frame_pose)
     names = list(moveit.objects)
     objects: dict[str, SceneObject] = {}
     for obj in moveit.objects.values():
-        T_world_object = resolve(obj.frame_id, obj.frame_where) @ obj.pose
+        T_world_object = _resolve(frames, frame_pose, obj.frame_id, obj.frame_where,
+                                  moveit.source) @ obj.pose
         objects[obj.id] = SceneObject(
             name=obj.id, kind="fixture", parts=obj.parts, pose=T_world_object,
             color=moveit.colors.get(obj.id, DEFAULT_COLOR), fixed=True,

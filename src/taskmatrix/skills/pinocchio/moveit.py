@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -33,7 +33,9 @@ from taskmatrix.world.moveit import (
     MoveItScene,
     PoseGoal,
     RobotStateSpec,
+    fixed_frames,
     to_scene,
+    unknown_frame,
 )
 from taskmatrix.world.pose import FloatArray, Pose
 from taskmatrix.world.state import WorldState
@@ -44,7 +46,9 @@ default)."""
 IK_STARTS = 6
 """Inverse-kinematics solutions sought for a pose goal (the first from the start, the
 others from random configurations of the chain): the planner connects to any free one."""
-LIMIT_SLACK = 1e-9
+LIMIT_SLACK = 1e-6
+"""Radians or metres: a start or a joint goal this far outside a limit counts as on it
+(rounding in a file); a goal is then put on the limit."""
 
 
 def root_link(robot: Robot) -> str:
@@ -113,7 +117,7 @@ def _close(name: str, known: Sequence[str]) -> str:
     return f" (did you mean '{hint[0]}'?)" if hint else ""
 
 
-def frame_resolver(robot: Robot, q: FloatArray):  # type: ignore[no-untyped-def]
+def frame_resolver(robot: Robot, q: FloatArray) -> Callable[[str], Pose | None]:
     """``frame_id -> T_world_frame``: the world's names, the robot's links at ``q``."""
     kinematics = PinocchioKinematics(robot)
 
@@ -127,18 +131,43 @@ def frame_resolver(robot: Robot, q: FloatArray):  # type: ignore[no-untyped-def]
     return frame_pose
 
 
-def moveit_state(robot: Robot, moveit: MoveItScene) -> WorldState:
-    """The world at time 0 of a planning scene: the robot where its ``robot_state`` puts
-    it (the rest configuration, the root at the world's origin, for what it leaves out),
-    the collision objects as fixtures, checked as a scene is (``check_layout``).
+def moveit_state(robot: Robot, moveit: MoveItScene) -> tuple[WorldState, dict[str, Pose]]:
+    """The world at time 0 of a planning scene, and its ``fixed_frame_transforms`` frames
+    (``T_world_frame`` by name).
+
+    The robot is where its ``robot_state`` puts it (the rest configuration, the root at the
+    world's origin, for what it leaves out); the collision objects are fixtures, checked as
+    a scene is (``check_layout``).
     """
     q = apply_state(robot, robot.with_base(robot.q_rest, Pose.identity()), moveit.robot_state)
-    scene = to_scene(moveit, frame_resolver(robot, q))
+    resolver = frame_resolver(robot, q)
+    scene = to_scene(moveit, resolver)
     check_layout(scene)
     state = WorldState(scene=scene, q=q, coordinate_names=tuple(robot.coordinate_names),
                        object_poses={name: obj.pose for name, obj in scene.objects.items()})
     PinocchioKinematics(robot).update(state)
-    return state
+    return state, fixed_frames(moveit, resolver)
+
+
+def goal_frames(robot: Robot, state: WorldState, fixed: dict[str, Pose] | None = None
+                ) -> Callable[[str], Pose | None]:
+    """``frame_id -> T_world_frame`` for a request's goals: a frame of the scene's
+    ``fixed_frame_transforms``, an object (``id``) or its subframe (``id/name``), the world,
+    or a link of the robot at ``state.q`` (the request's start).
+    """
+    links = frame_resolver(robot, state.q)
+    frames = dict(fixed or {})
+
+    def frame_pose(frame: str) -> Pose | None:
+        if frame in frames:
+            return frames[frame]
+        name, _, sub = frame.partition("/")
+        if name in state.object_poses and (not sub or sub in state.scene.object(name).frames):
+            T = state.object_poses[name]
+            return T @ state.scene.object(name).frames[sub] if sub else T
+        return links(frame)
+
+    return frame_pose
 
 
 def allowed_objects(robot: Robot, moveit: MoveItScene) -> tuple[str, ...]:
@@ -189,11 +218,11 @@ def joint_goal(robot: Robot, group: str, q_start: FloatArray, goals: Sequence[Jo
         i = index[goal.name]
         lower, upper = robot.lower[i], robot.upper[i]
         value = goal.position
-        if value < lower - LIMIT_SLACK and value + goal.tolerance_above >= lower:
+        if value < lower and value + max(goal.tolerance_above, LIMIT_SLACK) >= lower:
             value = float(lower)
-        if value > upper + LIMIT_SLACK and value - goal.tolerance_below <= upper:
+        if value > upper and value - max(goal.tolerance_below, LIMIT_SLACK) <= upper:
             value = float(upper)
-        if not lower - LIMIT_SLACK <= value <= upper + LIMIT_SLACK:
+        if not lower <= value <= upper:
             outside.append(f"{goal.name} {goal.position:.4f} outside "
                            f"[{lower:.4f}, {upper:.4f}]")
         q[i] = value
@@ -316,7 +345,7 @@ def resolve_planner(name: str, where: object = None) -> str:
 def plan_goals(robot: Robot, skills: SkillSet, state: WorldState, group: str,
                goal_sets: Sequence[GoalSet], *, planner: str = "RRTConnect",
                time_budget: float = DEFAULT_PLANNING_TIME, ignore: Sequence[str] = (),
-               frame_pose=None, seed: int = 0) -> Plan:  # type: ignore[no-untyped-def]
+               frames: dict[str, Pose] | None = None, seed: int = 0) -> Plan:
     """A path of ``group`` from ``state.q`` to any of the goal sets.
 
     A start outside the joint limits, goals outside them, unreachable or in collision come
@@ -331,7 +360,7 @@ def plan_goals(robot: Robot, skills: SkillSet, state: WorldState, group: str,
         raise MoveItError(f"robot '{robot.name}' has no group '{group}'; known: "
                           f"{', '.join(sorted(robot.groups))}{_close(group, list(robot.groups))}")
     g = robot.group(group)
-    resolve = frame_pose or frame_resolver(robot, state.q)
+    resolve = goal_frames(robot, state, frames)
 
     def refused(status: PlanStatus, reason: str) -> Plan:
         return Plan(status, g.name, g.joints, np.zeros((0, g.size)), time.perf_counter() - t0,
@@ -351,11 +380,8 @@ def plan_goals(robot: Robot, skills: SkillSet, state: WorldState, group: str,
         if goal_set.pose is not None:
             frame = resolve(goal_set.pose.frame_id)
             if frame is None:
-                where = goal_set.pose.frame_where
-                message = (f"unknown frame '{goal_set.pose.frame_id}': the world is "
-                           f"{', '.join(repr(f) for f in WORLD_FRAMES if f)} (or empty), or "
-                           f"a link of '{robot.name}'")
-                raise where.fail(message) if where is not None else MoveItError(message)
+                raise unknown_frame(goal_set.pose.frame_id, goal_set.pose.frame_where,
+                                    ["an object of the scene ('id' or 'id/subframe')"])
             found = pose_goal(robot, skills, group, q, goal_set.pose, frame, seed=seed + i)
         else:
             found = joint_goal(robot, group, q, goal_set.joints)
@@ -375,5 +401,5 @@ def plan_goals(robot: Robot, skills: SkillSet, state: WorldState, group: str,
 
 
 __all__ = ["DEFAULT_PLANNING_TIME", "IK_STARTS", "allowed_objects", "apply_state",
-           "frame_resolver", "joint_goal", "moveit_state", "place_root", "plan_goals",
-           "pose_goal", "resolve_planner", "root_link"]
+           "frame_resolver", "goal_frames", "joint_goal", "moveit_state", "place_root",
+           "plan_goals", "pose_goal", "resolve_planner", "root_link"]
