@@ -398,6 +398,47 @@ def test_requests_naming_what_the_robot_lacks_are_bad_input(world, tmp_path):
         plan(world, "arm_torso", goal=PoseGoal("head_2_link", Pose.identity()))
 
 
+TALOS_SCENE = """\
+name: talos_table
+robot_state:
+  multi_dof_joint_state:
+    joint_names: [world_joint]
+    transforms: [{translation: {x: 0.1, y: 0.0, z: 1.02}, rotation: {x: 0, y: 0, z: 0, w: 1}}]
+world:
+  collision_objects:
+    - header: {frame_id: odom}
+      id: table
+      primitives: [{type: 1, dimensions: [0.6, 1.2, 0.05]}]
+      primitive_poses: [{position: {x: 0.75, y: 0.0, z: 0.8}}]
+    - header: {frame_id: base_link}
+      id: can
+      primitives: [{type: 3, dimensions: [0.12, 0.035]}]
+      primitive_poses: [{position: {x: 0.55, y: 0.1, z: -0.12}}]
+"""
+
+
+def test_talos_s_left_arm_reaches_over_a_table_given_in_its_root_frame(tmp_path):
+    from taskmatrix.runtime.api import World, plan
+
+    path = tmp_path / "talos_table.yaml"
+    path.write_text(TALOS_SCENE)
+    w = World.load("talos", str(path))
+    root = w.skills.kinematics.frame_pose(w.state.q, "base_link")
+    assert np.allclose(root.translation[:2], [0.1, 0.0])  # the virtual joint's x and y
+    can = w.state.scene.object("can")
+    assert np.allclose(can.pose.translation, root.translation)  # given in base_link
+    target = Pose.from_xyz_rpy((0.5, 0.3, 1.1), (0.0, -math.pi / 2, 0.0))
+    result = plan(w, "l_arm_torso",
+                  goal=PoseGoal("gripper_left_base_link", target,
+                                angle_tolerances=np.full(3, 0.05)))
+    assert result.status is PlanStatus.SOLVED, result.reason
+    reached = w.skills.kinematics.frame_pose(result.q_goal, "gripper_left_base_link")
+    distance, angle = reached.distance_to(target)
+    assert distance <= 1e-3 and angle <= 0.05
+    assert plan(w, "l_arm", goal={"arm_left_4_joint": -1.0}).status \
+        is PlanStatus.GOAL_IN_COLLISION  # the fingers in the table top
+
+
 # -- the command line -------------------------------------------------------------------------
 
 

@@ -290,19 +290,31 @@ def pose_goal(robot: Robot, skills: SkillSet, group: str, q_start: FloatArray,
                           f"for the point of hand '{side}''s grasp frame only (give "
                           f"target_point_offset {np.round(T_link_grasp.translation, 4).tolist()}"
                           " or an orientation)")
+    # the grasp frame's tolerances, so that the link's point meets the goal's: an angle
+    # error a moves that point by up to a * lever from where the grasp frame puts it
+    lever_vector = T_link_grasp.translation - goal.offset  # link frame
+    lever = float(np.linalg.norm(lever_vector))
     position_tolerance: float | FloatArray = goal.position_tolerance
     if not isinstance(position_tolerance, float) and not np.allclose(
             T_link_grasp.rotation, np.eye(3), atol=1e-9):
         position_tolerance = float(np.min(position_tolerance))  # the ball inside the box
+    radius = float(np.min(position_tolerance))
     free_axis = None
     if not position_only and free.sum() == 1:
-        free_axis = T_link_grasp.rotation.T @ np.eye(3)[int(np.flatnonzero(free)[0])]
+        axis = np.eye(3)[int(np.flatnonzero(free)[0])]
+        off_axis = lever_vector - float(lever_vector @ axis) * axis
+        if np.linalg.norm(off_axis) <= 1e-6:  # turning about it leaves the point where it is
+            free_axis = T_link_grasp.rotation.T @ axis
         angle = float(np.min(tolerances[~free]))
     else:
         angle = float(np.min(tolerances))
+    if lever > 1e-9 and not position_only:
+        position_tolerance = (position_tolerance / 2.0 if isinstance(position_tolerance, float)
+                              else np.asarray(position_tolerance) / 2.0)
+        angle = min(angle, radius / (2.0 * lever))
     target = PoseTarget(T_world_grasp, position_only=position_only,
                         position_tolerance=position_tolerance,
-                        angle_tolerance=max(angle, 1e-4), free_axis=free_axis)
+                        angle_tolerance=max(angle, 1e-5), free_axis=free_axis)
     chain = kinematics.chain(side, use_torso=torso, use_base=base)  # type: ignore[attr-defined]
     indices = [_index(robot)[j] for j in chain.joints]
     rng = np.random.default_rng(seed)
@@ -315,9 +327,12 @@ def pose_goal(robot: Robot, skills: SkillSet, group: str, q_start: FloatArray,
             q0[moving] = rng.uniform(robot.sample_lower[moving], robot.sample_upper[moving])
         result = kinematics.solve(side, target, q0, use_torso=torso, use_base=base,
                                   seed=seed + attempt, max_restarts=4)
-        if result.ok:
+        if result.ok and _meets(kinematics, result.q, goal, T_world_target, free_axis):
             if not any(np.allclose(result.q, s, atol=1e-3) for s in solutions):
                 solutions.append(result.q)
+        elif result.ok:
+            last_reason = (f"a solution for hand '{side}' left '{goal.link}' outside the "
+                           "goal's tolerances")
         else:
             last_reason = result.reason
             if attempt == 0 and result.status.value == "out-of-reach":
@@ -326,6 +341,29 @@ def pose_goal(robot: Robot, skills: SkillSet, group: str, q_start: FloatArray,
         return _Refused(PlanStatus.NO_IK_SOLUTION, f"no inverse-kinematics solution puts "
                         f"'{goal.link}' at its goal: {last_reason}")
     return solutions
+
+
+def _meets(kinematics: object, q: FloatArray, goal: PoseGoal, T_world_target: Pose,
+           free_axis: FloatArray | None) -> bool:
+    """Whether ``goal.link``'s point is in the goal's region at ``q``, and, unless the
+    rotation is partly free, its orientation within each axis's tolerance (as a rotation
+    vector in the target's axes, MoveIt's ``ROTATION_VECTOR``).
+    """
+    T = kinematics.frame_pose(q, goal.link)  # type: ignore[attr-defined]
+    error = T_world_target.rotation.T @ (T.apply(goal.offset) - T_world_target.translation)
+    tolerance = goal.position_tolerance
+    if isinstance(tolerance, float):
+        if float(np.linalg.norm(error)) > tolerance + 1e-9:
+            return False
+    elif np.any(np.abs(error) > np.asarray(tolerance) + 1e-9):
+        return False
+    if not goal.orientation or free_axis is not None:
+        return True
+    from scipy.spatial.transform import Rotation
+
+    rotvec = Rotation.from_matrix(T_world_target.rotation.T @ T.rotation).as_rotvec()
+    tolerances = np.asarray(goal.angle_tolerances, dtype=float)
+    return bool(np.all(np.abs(rotvec) <= tolerances + 1e-9))
 
 
 def resolve_planner(name: str, where: object = None) -> str:
