@@ -243,6 +243,44 @@ def test_bad_requests_name_the_file_line_and_field(tmp_path, text, message):
         load_motion_request(path)
 
 
+# -- any file is a message or its error ---------------------------------------------------------
+
+MOVEIT_WORDS = ["world", "collision_objects", "id", "header", "frame_id", "pose", "position",
+                "orientation", "x", "y", "z", "w", "primitives", "primitive_poses", "type",
+                "dimensions", "meshes", "mesh_poses", "vertices", "triangles",
+                "vertex_indices", "operation", "robot_state", "joint_state", "name",
+                "goal_constraints", "joint_constraints", "joint_name", "position_constraints",
+                "orientation_constraints", "constraint_region", "link_name", "group_name",
+                "b'\\x03'", "odom", "base_footprint"]
+
+
+@pytest.mark.parametrize(("source", "reader"), [
+    (SCENE, load_planning_scene), (JOINT_REQUEST, load_motion_request),
+    (POSE_REQUEST, load_motion_request)])
+def test_a_mutated_message_is_read_or_refused_with_a_moveit_error(tmp_path, monkeypatch,
+                                                                 source, reader):
+    import yaml
+    from hypothesis import given
+    from hypothesis import strategies as st
+
+    from test_properties import FEWER, dump, mutate
+
+    monkeypatch.setenv("TASKMATRIX_CACHE", str(tmp_path))
+    original = yaml.safe_load(source.read_text())
+    path = tmp_path / "message.yaml"
+
+    @FEWER
+    @given(data=st.data(), n=st.integers(1, 4))
+    def check(data, n):
+        path.write_text(dump(mutate(original, data, MOVEIT_WORDS, n)))
+        try:
+            reader(path)
+        except MoveItError as exc:
+            assert str(exc).startswith(str(path)) and "\n" not in str(exc)
+
+    check()
+
+
 # -- on TIAGo ---------------------------------------------------------------------------------
 
 
