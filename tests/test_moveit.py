@@ -301,6 +301,7 @@ def test_the_robot_stands_where_the_state_says_and_frames_follow_the_base():
     # the table is given in base_footprint, which the virtual joint put at (0.5, -0.25)
     assert np.allclose(w.state.scene.object("table").pose.translation, [1.35, -0.25, 0.35])
     assert w.allowed == ("box",)  # its default entry allows every link
+    assert np.allclose(w.standing.spot.translation[:2], [0.5, -0.25]) and not w.standing.moved
 
 
 def test_a_joint_the_robot_lacks_names_the_field(tmp_path):

@@ -54,7 +54,8 @@ class World:
         The scene is checked as ``taskmatrix check`` checks it: a field that is wrong, or
         things that overlap, float or stand outside its bounds, are a ``SceneError``. A
         MoveIt ``PlanningScene`` (YAML or JSON, see ``docs/planning.md``) is read too: the
-        robot then stands where its ``robot_state`` says, not moved to a free spot.
+        robot then stands where its ``robot_state`` says (``standing``), never moved to a
+        free spot.
         """
         from taskmatrix.robot.model import load_robot
         from taskmatrix.skills.pinocchio import make_skills
@@ -65,12 +66,16 @@ class World:
         r = load_robot(robot)
         path = scene_path(scene)
         if is_planning_scene(path):
-            from taskmatrix.skills.pinocchio.moveit import allowed_objects, moveit_state
+            from taskmatrix.skills.pinocchio.moveit import (
+                allowed_objects,
+                moveit_standing,
+                moveit_state,
+            )
 
             moveit = load_planning_scene(path)
             state, frames = moveit_state(r, moveit)
-            return World(state, make_skills(r, seed=seed), None, r,
-                         allowed_objects(r, moveit), frames)
+            return World(state, make_skills(r, seed=seed), moveit_standing(r, moveit, state),
+                         r, allowed_objects(r, moveit), frames)
         state, standing = place(r, load_checked_scene(path))
         return World(state, make_skills(r, seed=seed), standing, r)
 

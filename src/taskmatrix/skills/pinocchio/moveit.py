@@ -23,6 +23,7 @@ from taskmatrix.errors import MoveItError
 from taskmatrix.robot.model import Robot
 from taskmatrix.skills.interfaces import SkillSet
 from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
+from taskmatrix.skills.pinocchio.placement import Standing
 from taskmatrix.skills.pinocchio.planning import PLANNERS
 from taskmatrix.skills.pinocchio.scene_check import check_layout
 from taskmatrix.skills.types import Plan, PlanStatus, PoseTarget
@@ -147,6 +148,17 @@ def moveit_state(robot: Robot, moveit: MoveItScene) -> tuple[WorldState, dict[st
                        object_poses={name: obj.pose for name, obj in scene.objects.items()})
     PinocchioKinematics(robot).update(state)
     return state, fixed_frames(moveit, resolver)
+
+
+def moveit_standing(robot: Robot, moveit: MoveItScene, state: WorldState) -> Standing:
+    """Where the robot of a planning scene stands: where its state put the root, never
+    moved (a start in collision is the planner's to report).
+    """
+    x, y, yaw = (float(state.q[i]) for i in robot.root_indices)
+    spot = Pose.planar(x, y, yaw, state.scene.floor_height)
+    floor = state.scene.floor_height
+    height = None if robot.profile.base.type == "planar" else float(state.q[2]) - floor
+    return Standing(robot.name, spot, bool(moveit.robot_state.multi_dof), spot, height)
 
 
 def goal_frames(robot: Robot, state: WorldState, fixed: dict[str, Pose] | None = None
@@ -439,5 +451,5 @@ def plan_goals(robot: Robot, skills: SkillSet, state: WorldState, group: str,
 
 
 __all__ = ["DEFAULT_PLANNING_TIME", "IK_STARTS", "allowed_objects", "apply_state",
-           "frame_resolver", "goal_frames", "joint_goal", "moveit_state", "place_root",
-           "plan_goals", "pose_goal", "resolve_planner", "root_link"]
+           "frame_resolver", "goal_frames", "joint_goal", "moveit_standing", "moveit_state",
+           "place_root", "plan_goals", "pose_goal", "resolve_planner", "root_link"]
