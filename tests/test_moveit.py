@@ -205,6 +205,20 @@ def test_a_joint_goal_request_reads_its_constraints():
     assert goal.joints[0].tolerance_above == 1e-4 and goal.pose is None
 
 
+def test_a_request_inside_a_move_group_goal_is_read_where_it_is(tmp_path):
+    import yaml
+
+    request = yaml.safe_load(JOINT_REQUEST.read_text())
+    wrapped = {"header": {"seq": 1, "stamp": {"secs": 0, "nsecs": 0}, "frame_id": ""},
+               "goal_id": {"stamp": {"secs": 0, "nsecs": 0}, "id": "g"},
+               "goal": {"request": request, "planning_options": {"plan_only": True}}}
+    path = tmp_path / "move_group_goal.yaml"
+    path.write_text(yaml.safe_dump(wrapped))
+    read = load_motion_request(path)
+    assert read.group == "arm_torso" and len(read.goals[0].joints) == 8
+    assert read.group_where.field == "goal.request.group_name"
+
+
 def test_a_pose_goal_request_reads_its_region_and_orientation():
     request = load_motion_request(POSE_REQUEST)
     (goal,) = request.goals

@@ -860,8 +860,24 @@ def _pose_goal(position: Node, orientation: Node | None) -> PoseGoal:
                     link_where=_where(link_node), frame_where=frame_where)
 
 
+def _unwrap_request(root: Node) -> Node:
+    """The ``MotionPlanRequest`` inside a ``MoveGroup`` action goal (``goal.request``, as
+    ``rostopic echo /move_group/goal`` writes it), a ``MoveGroupGoal`` or a
+    ``GetMotionPlan`` request (``request`` beside ``planning_options``, or alone).
+    """
+    node = root
+    if node.is_mapping() and "goal" in node.mapping() and set(node.mapping()) <= {
+            "header", "goal_id", "goal"}:
+        node = node.child("goal")
+    if node.is_mapping() and "request" in node.mapping() and set(node.mapping()) <= {
+            "request", "planning_options"}:
+        node = node.child("request")
+    return node
+
+
 def load_motion_request(path: str | Path) -> MotionRequest:
-    """Read and check a ``moveit_msgs/MotionPlanRequest`` file (YAML or JSON).
+    """Read and check a ``moveit_msgs/MotionPlanRequest`` file (YAML or JSON); also the
+    request inside a ``MoveGroup`` action goal or a ``GetMotionPlan`` request.
 
     Raises:
         MoveItError: a field is unknown, missing or wrong (no ``group_name``, no goal),
@@ -869,7 +885,7 @@ def load_motion_request(path: str | Path) -> MotionRequest:
             constraints.
     """
     source = Path(path)
-    root = load_yaml(source, error=MoveItError)
+    root = _unwrap_request(load_yaml(source, error=MoveItError))
     top = root.mapping(allowed=_REQUEST)
     group_node = top.get("group_name")
     if group_node is None or not _text(group_node):
