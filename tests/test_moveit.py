@@ -454,6 +454,7 @@ def test_requests_naming_what_the_robot_lacks_are_bad_input(world, tmp_path):
 TALOS_SCENE = """\
 name: talos_table
 robot_state:
+  joint_state: {name: [leg_left_4_joint, arm_left_1_joint], position: [0.3, 0.2]}
   multi_dof_joint_state:
     joint_names: [world_joint]
     transforms: [{translation: {x: 0.1, y: 0.0, z: 1.02}, rotation: {x: 0, y: 0, z: 0, w: 1}}]
@@ -476,6 +477,9 @@ def test_talos_s_left_arm_reaches_over_a_table_given_in_its_root_frame(tmp_path)
     path = tmp_path / "talos_table.yaml"
     path.write_text(TALOS_SCENE)
     w = World.load("talos", str(path))
+    index = {n: i for i, n in enumerate(w.robot.coordinate_names)}
+    assert w.state.q[index["arm_left_1_joint"]] == 0.2
+    assert "leg_left_4_joint" in w.robot.locked_values  # held standing: it keeps its value
     root = w.skills.kinematics.frame_pose(w.state.q, "base_link")
     assert np.allclose(root.translation[:2], [0.1, 0.0])  # the virtual joint's x and y
     can = w.state.scene.object("can")
@@ -490,6 +494,8 @@ def test_talos_s_left_arm_reaches_over_a_table_given_in_its_root_frame(tmp_path)
     assert distance <= 1e-3 and angle <= 0.05
     assert plan(w, "l_arm", goal={"arm_left_4_joint": -1.0}).status \
         is PlanStatus.GOAL_IN_COLLISION  # the fingers in the table top
+    with pytest.raises(MoveItError, match="joint 'leg_left_4_joint' is held at"):
+        plan(w, "l_arm", goal={"leg_left_4_joint": 0.3})
 
 
 # -- the command line -------------------------------------------------------------------------

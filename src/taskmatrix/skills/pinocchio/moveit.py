@@ -68,6 +68,9 @@ def _index(robot: Robot) -> dict[str, int]:
 def apply_state(robot: Robot, q: FloatArray, spec: RobotStateSpec) -> FloatArray:
     """``q`` with the joints and the root that ``spec`` gives; the rest as in ``q``.
 
+    A joint the robot's model holds fixed (``Robot.locked_values``: a humanoid's legs at the
+    standing posture) keeps the value it is held at, whatever ``spec`` says.
+
     A multi-DOF joint (MoveIt's virtual joint, of any name) places the root link at its
     transform's x, y and yaw; its roll and pitch must be 0 and its z is the robot's own
     (the base stands on the floor, a fixed base at its mounting height).
@@ -78,6 +81,8 @@ def apply_state(robot: Robot, q: FloatArray, spec: RobotStateSpec) -> FloatArray
     out = np.array(q, dtype=float)
     index = _index(robot)
     for joint in spec.joints:
+        if joint.name in robot.locked_values:
+            continue  # a joint the model holds (a humanoid's legs): it keeps its value
         if joint.name not in index or index[joint.name] in robot.root_indices:
             hint = _close(joint.name, [n for n in index if not n.startswith(("base_",
                                                                                "mount_"))])
@@ -140,7 +145,7 @@ def moveit_state(robot: Robot, moveit: MoveItScene) -> tuple[WorldState, dict[st
     world's origin, for what it leaves out); the collision objects are fixtures, checked as
     a scene is (``check_layout``).
     """
-    q = apply_state(robot, robot.with_base(robot.q_rest, Pose.identity()), moveit.robot_state)
+    q = apply_state(robot, place_root(robot, robot.q_rest, 0.0, 0.0, 0.0), moveit.robot_state)
     resolver = frame_resolver(robot, q)
     scene = to_scene(moveit, resolver)
     check_layout(scene)
@@ -221,6 +226,10 @@ def joint_goal(robot: Robot, group: str, q_start: FloatArray, goals: Sequence[Jo
     q = np.array(q_start, dtype=float)
     outside = []
     for goal in goals:
+        if goal.name in robot.locked_values:
+            raise _where_fail(goal, f"joint '{goal.name}' is held at "
+                                    f"{robot.locked_values[goal.name]:.4f} by the model of "
+                                    f"'{robot.name}': no group moves it")
         if goal.name not in index:
             raise _where_fail(goal, f"robot '{robot.name}' has no joint '{goal.name}'"
                                     f"{_close(goal.name, list(index))}")
