@@ -234,7 +234,7 @@ def test_a_pose_goal_request_reads_its_region_and_orientation():
 
 BAD_REQUESTS = [
     ("goal_constraints: [{joint_constraints: [{joint_name: a, position: 0}]}]",
-     r"bad_request.yaml:1: missing 'group_name'"),
+     r"bad_request.yaml:1: group_name: missing: the group to plan for"),
     ("group_name: arm\ngoal_constraints: []", r"goal_constraints: no goal"),
     ("group_name: arm\ngoal_constraints: [{position_constraints: [{link_name: l,\n"
      "  constraint_region: {primitives: [{type: 2, dimensions: [0.01]}],\n"

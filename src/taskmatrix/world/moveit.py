@@ -860,6 +860,10 @@ def _pose_goal(position: Node, orientation: Node | None) -> PoseGoal:
                     link_where=_where(link_node), frame_where=frame_where)
 
 
+def _sub(node: Node, key: str) -> str:
+    return f"{node.field}.{key}" if node.field else key
+
+
 def _unwrap_request(root: Node) -> Node:
     """The ``MotionPlanRequest`` inside a ``MoveGroup`` action goal (``goal.request``, as
     ``rostopic echo /move_group/goal`` writes it), a ``MoveGroupGoal`` or a
@@ -889,7 +893,9 @@ def load_motion_request(path: str | Path) -> MotionRequest:
     top = root.mapping(allowed=_REQUEST)
     group_node = top.get("group_name")
     if group_node is None or not _text(group_node):
-        raise _fail(group_node or root, "missing 'group_name': the group to plan for")
+        raise MoveItError("missing: the group to plan for (a group of the robot: "
+                          "taskmatrix robots --json lists them)", file=root.file,
+                          line=(group_node or root).line, field=_sub(root, "group_name"))
     path_constraints = top.get("path_constraints")
     if path_constraints is not None and path_constraints.value is not None:
         pc = path_constraints.mapping(allowed=_CONSTRAINTS)
