@@ -342,7 +342,7 @@ def test_an_element_that_fails_fails_the_foreach_and_the_rest_do_not_run(executo
                                  ("task-failed", "stop/each", 0.01),
                                  ("task-failed", "stop", 0.01)]
     failed = executor.heard[-1]
-    assert failed.reason == ("state 'each' failed: element 0 (1) failed: it failed at step 1")
+    assert failed.reason == "each: element 0 (1) failed: it failed at step 1"
     assert failed.causes == ("stop/each: element 0 (1) failed: it failed at step 1",
                              "stop/each[0]: it failed at step 1")
     assert failed.failure_kind is FailureKind.COLLISION
