@@ -207,6 +207,14 @@ class Position(TaskProgram):
         """Lift the held object straight up off what it rests on (MTM-1: disengage)."""
         T_hand = ctx.state.frames[f"hand.{self.side}"]
         up = Pose(T_hand.rotation, T_hand.translation + np.array([0.0, 0.0, LIFT]))
+        # straight up, the hand on a line, when the arm can follow it: a lift is a short move,
+        # not a motion to wherever an inverse kinematics solution from a random start is
+        straight = self._straight(ctx, self.group, PoseTarget(up, angle_tolerance=0.02), up,
+                                  ignore=supports)
+        if straight is not None:
+            self.preliminary = True
+            self.follower = Follower(ctx, [straight])
+            return None
         checker = ctx.skills.collision.checker(ctx.state, ignore=supports)
         # the nearest solution first; others (an elbow clear of the clutter) when it collides
         clear, colliding, first = self._solutions(
@@ -325,11 +333,12 @@ class Position(TaskProgram):
         return None
 
     def _straight(self, ctx: TaskContext, group: str, goal: PoseTarget,
-                  T_world_goal: Pose) -> TimedTrajectory | None:
+                  T_world_goal: Pose, ignore: list[str] | None = None
+                  ) -> TimedTrajectory | None:
         """A short move (a lift) as a straight line of the hand, when it is clear: the hand
         pose interpolated in steps of :data:`STRAIGHT_STEP`, each solved from the one
-        before, the whole checked; None when the move is longer than :data:`STRAIGHT_UP_TO`
-        or the line cannot be followed.
+        before, the whole checked (less ``ignore``: what a lift takes the object off); None
+        when the move is longer than :data:`STRAIGHT_UP_TO` or the line cannot be followed.
         """
         T_hand = ctx.state.frames[f"hand.{self.side}"]
         T_goal = goal.T_world_target
@@ -353,7 +362,7 @@ class Position(TaskProgram):
                 return None  # lost the line (a jump of the arm is not a straight move)
             q = np.asarray(res.q, dtype=float)
             path.append(q[idx].copy())
-        move = timed_path(ctx, group, np.asarray(path), state=ctx.state)
+        move = timed_path(ctx, group, np.asarray(path), state=ctx.state, ignore=ignore or [])
         return None if isinstance(move, Fail) else move
 
     def _standing_solutions(self, ctx: TaskContext, goals: list[PoseTarget], group: str,
