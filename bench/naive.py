@@ -60,6 +60,7 @@ class IndependentCheck:
         self.gm = gm
         self.gd = pin.GeometryData(gm)
         self.data = model.createData()
+        self._split: dict = {}  # per group: path_hits's pairs that can change, and the rest
 
     def hit(self, q) -> bool:
         return bool(pin.computeCollisions(self.robot.model, self.data, self.gm, self.gd,
@@ -92,7 +93,7 @@ class IndependentCheck:
         """The pairs ``group``'s joints can move relative to each other, and the others,
         each as (geometry model, geometry data, model data); made once per group."""
         key = tuple(int(i) for i in group.q_indices)
-        cache = self.__dict__.setdefault("_split", {})
+        cache = self._split
         if key not in cache:
             model = self.robot.model
             moving = set(key)

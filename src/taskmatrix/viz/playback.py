@@ -245,7 +245,8 @@ def _driven_hands(record: Record) -> dict[str, str]:
         if hand in ("left", "right"):
             out[str(task["name"])] = hand
     for m in record.meta.get("messages", []):
-        hand = (m.get("data") or {}).get("hand") if isinstance(m.get("data"), dict) else None
+        data = m.get("data")
+        hand = data.get("hand") if isinstance(data, dict) else None
         if m.get("kind") in ("task-complete", "task-failed") and hand in ("left", "right"):
             out[str(m["source"])] = hand
     return out

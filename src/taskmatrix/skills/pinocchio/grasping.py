@@ -999,6 +999,22 @@ class PinocchioGrasping:
                 return best
         return graspable[0]
 
+    def _placement_setup(self, hand: _HandModel, q_fingers: FloatArray, shape: Shape
+                         ) -> tuple[FloatArray, Pose, SceneObject, Any]:
+        """What a search for placements of ``shape`` in ``hand`` starts from: the rest
+        configuration with the fingers at ``q_fingers``, the grasp frame's pose there, the
+        one-part stand-in object, and its collision geometry.
+        """
+        q_ref = np.array(self.robot.q_rest)
+        q_ref[hand.hand.fingers.q_indices] = q_fingers
+        pin.forwardKinematics(self.model, self.data, q_ref)
+        T = pin.updateFramePlacement(self.model, self.data, hand.hand.grasp_frame_id)
+        T_world_grasp = Pose(np.array(T.rotation), np.array(T.translation))
+        part = Part(shape, Pose.identity(), "part0")
+        obj = SceneObject(name="__placement__", kind="object", parts=(part,),
+                          pose=Pose.identity(), graspable=True, graspable_parts=("part0",))
+        return q_ref, T_world_grasp, obj, self._part_geometry(shape)
+
     def _closure(self, hand: _HandModel, obj: SceneObject, T_world_object: Pose,
                  q_start: FloatArray, bodies: Sequence[_Body], step: float,
                  part: Part | None = None, resume: bool = True) -> FingerClosure:
@@ -1184,17 +1200,8 @@ class PinocchioGrasping:
         ss = h * np.arange(math.ceil(hand.extent_c[0] / h), math.floor(hand.extent_c[1] / h) + 1)
         # how far (grasp frame) the part's centre may be outside the finger sweep
         slack = half_a * np.abs(a) + abs(shift) * np.abs(e)
-        q_ref = np.array(self.robot.q_rest)
-        q_ref[hand.hand.fingers.q_indices] = hand.hand.open
-        pin.forwardKinematics(self.model, self.data, q_ref)
-        T_world_grasp_se3 = pin.updateFramePlacement(self.model, self.data,
-                                                     hand.hand.grasp_frame_id)
-        T_world_grasp = Pose(np.array(T_world_grasp_se3.rotation),
-                             np.array(T_world_grasp_se3.translation))
-        part = Part(shape, Pose.identity(), "part0")
-        obj = SceneObject(name="__placement__", kind="object", parts=(part,),
-                          pose=Pose.identity(), graspable=True, graspable_parts=("part0",))
-        geometry = self._part_geometry(shape)
+        q_ref, T_world_grasp, obj, geometry = self._placement_setup(hand, hand.hand.open,
+                                                                    shape)
         request = coal.CollisionRequest()
         margin = 0.5 * h
         grid: dict[tuple[int, int], FingerClosure | None] = {}
@@ -1213,7 +1220,7 @@ class PinocchioGrasping:
                 grid[it, js] = None
                 continue
             grid[it, js] = self._closure(hand, obj, T_world_part, q_ref, [body], self.step,
-                                         part, resume=False)
+                                         obj.parts[0], resume=False)
         ranked: list[tuple[tuple[float, int, int, float], tuple[int, int], HandPlacement]] = []
         for (it, js), closure in grid.items():
             if closure is None or not closure.grasped:
@@ -1402,17 +1409,7 @@ class PinocchioGrasping:
                    math.floor((swept_far + half_d) / hd + 1e-9) + 1)
         js = range(math.ceil((lows[across] - half[across]) / h),
                    math.floor((highs[across] + half[across]) / h) + 1)
-        q_ref = np.array(self.robot.q_rest)
-        q_ref[hand.hand.fingers.q_indices] = q_fingers
-        pin.forwardKinematics(self.model, self.data, q_ref)
-        T_world_grasp_se3 = pin.updateFramePlacement(self.model, self.data,
-                                                     hand.hand.grasp_frame_id)
-        T_world_grasp = Pose(np.array(T_world_grasp_se3.rotation),
-                             np.array(T_world_grasp_se3.translation))
-        part = Part(shape, Pose.identity(), "part0")
-        obj = SceneObject(name="__placement__", kind="object", parts=(part,),
-                          pose=Pose.identity(), graspable=True, graspable_parts=("part0",))
-        geometry = self._part_geometry(shape)
+        q_ref, T_world_grasp, obj, geometry = self._placement_setup(hand, q_fingers, shape)
         slab_shape = Box(np.array(SUPPORT_SIZE))
         slab_geometry = self._part_geometry(slab_shape)
         R_slab = np.column_stack([np.cross(d, e), e, d])  # its z along d
@@ -1440,7 +1437,8 @@ class PinocchioGrasping:
                     T_world_grasp @ Pose(R_grasp_part, p + (n * hd) * d))], request)
                    for n in range(1, steps + 1)):
                 continue
-            held = self._closure(hand, obj, T_world_part, q_ref, [body, slab], self.step, part)
+            held = self._closure(hand, obj, T_world_part, q_ref, [body, slab], self.step,
+                                 obj.parts[0])
             grid[k, j] = held
             tried += 1
             if not held.grasped and any(b == "__surface__" for _, b in held.contacts):
