@@ -6,7 +6,7 @@ of drawn sizes, 4-14 cm in from the edge), clutter on the table and the floor, t
 its spot give or take, its arms perturbed from rest. Infeasible trials put the object (or its
 place) on a cabinet 2.3-2.4 m high, in a closed glass case, or inside a solid block; they
 must end in ``task-failed``, in the expected state, with the expected kind of failure (its
-reason naming the case, the block or the target where it must), within their wall budget.
+reason naming the case, the block or the target where it must), within their processor budget.
 
 Figures per robot and task (``trials``): ``feasible_success_rate`` (target >= 98 %, over the
 trials whose set-up succeeded), ``plan_p50_ms``/``plan_p95_ms`` (wall time in the

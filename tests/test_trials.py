@@ -360,9 +360,10 @@ def test_chunks_share_out_the_keys_by_robot():
 
 
 def test_a_hanging_trial_is_killed_within_its_budget(monkeypatch):
-    """The budget is wall-clock seconds (the product's watchdog); the test holds no bound
-    that a busy machine could break: the trial is killed, not waited for (it would sleep
-    ``HANG_S``, far past its budget), and not before its budget.
+    """A trial that hangs without spending processor time (it would sleep ``HANG_S``) is
+    killed by the wall-clock backstop, :data:`WALL_FACTOR` times its processor budget; the
+    test holds no bound that a busy machine could break: the trial is killed, not waited
+    for, and not before the backstop.
     """
     import taskmatrix.trials.isolation as isolation
 
@@ -372,11 +373,32 @@ def test_a_hanging_trial_is_killed_within_its_budget(monkeypatch):
     monkeypatch.setattr(isolation, "run_trial", hang)
     trial = generate(TrialKey("g1", "reach", 0, False))
     t0 = time.monotonic()
+    out = isolation.run_forked(trial, None, None, budget=0.5)
+    waited = time.monotonic() - t0
+    assert out.status == "killed" and not out.passed, out.verdict
+    assert f"{isolation.WALL_FACTOR * 0.5:g} s by the wall clock" in out.verdict
+    assert isolation.WALL_FACTOR * 0.5 <= waited < HANG_S, f"waited {waited:.1f} s"
+
+
+def test_a_trial_that_spends_its_processor_budget_is_killed(monkeypatch):
+    """The budget is processor seconds, the child's own (``RLIMIT_CPU``): a trial that
+    computes past it is ended by the kernel, whatever the machine's load, and the verdict
+    says which budget it spent."""
+    import taskmatrix.trials.isolation as isolation
+
+    def spin(trial, robot, skills):
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < HANG_S:
+            pass
+
+    monkeypatch.setattr(isolation, "run_trial", spin)
+    trial = generate(TrialKey("g1", "reach", 0, False))
+    t0 = time.monotonic()
     out = isolation.run_forked(trial, None, None, budget=1.0)
     waited = time.monotonic() - t0
     assert out.status == "killed" and not out.passed, out.verdict
-    assert "wall budget of 1 s" in out.verdict
-    assert 1.0 <= waited < HANG_S, f"waited {waited:.1f} s for a 1 s budget"
+    assert out.verdict == "spent its processor budget of 1 s: killed"
+    assert waited < HANG_S, f"waited {waited:.1f} s for a 1 s budget"
 
 
 def test_a_crashing_trial_is_reported(monkeypatch):
@@ -499,7 +521,7 @@ def test_every_trial_ends_and_no_infeasible_one_reports_success(suite_outcomes):
         assert o["status"] not in ("error", "crashed", "killed"), f"{label}: {o['verdict']}"
         assert unnamed_cause(o) is None, f"{label}: {unnamed_cause(o)}"
         if not o["feasible"]:
-            # (one past its wall budget is 'killed', refused above: no wall-clock bound here)
+            # (one past its processor budget is 'killed', refused above)
             assert o["status"] == "failed", f"{label} must end in task-failed: {o['verdict']}"
             assert o["passed"], f"{label} ({o['kind']}) must fail cleanly: {o['verdict']}"
         else:

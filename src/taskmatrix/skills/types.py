@@ -159,7 +159,8 @@ class Plan:
         q_goal: the full goal configuration, shape (nq,), when solved.
         processor_time: processor seconds this process spent on the request, on the clock
             its time budget runs on (not slowed by other processes' turns); NaN when the
-            planner did not measure it.
+            planner did not measure it. It counts a world's checker set up for the request
+            (the first one in that world), which the budget does not.
     """
 
     status: PlanStatus

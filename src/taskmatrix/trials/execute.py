@@ -50,7 +50,7 @@ class Outcome:
         label: the trial's key, ``robot/task/seed/feasible``.
         robot, task, seed, feasible, kind: the key and how it is (in)feasible.
         status: ``complete``, ``failed`` or ``timeout`` (the run's), ``setup-failed``,
-            ``error`` (an exception), ``killed`` (over its wall budget) or ``crashed``
+            ``error`` (an exception), ``killed`` (over its processor budget) or ``crashed``
             (its process died).
         passed: a feasible trial succeeded (checked); an infeasible one failed cleanly.
         verdict: why it passed or not, one line.

@@ -83,10 +83,11 @@ POSTURE_SPREAD = 0.12
 MAX_TIME = {"reach": 60.0, "grasp": 30.0, "position": 60.0, "pick_up": 120.0,
             "put_down": 180.0}
 """Simulated seconds the program under test may run."""
-WALL_BUDGET = {"reach": 120.0, "grasp": 120.0, "position": 180.0, "pick_up": 180.0,
-               "put_down": 300.0}
-"""Wall-clock seconds a whole trial (set-up included) may take before it is killed: several
-times what it takes on a loaded machine."""
+PROCESSOR_BUDGET = {"reach": 120.0, "grasp": 120.0, "position": 180.0, "pick_up": 180.0,
+                    "put_down": 300.0}
+"""Processor seconds a whole trial (set-up included) may spend before it is killed: several
+times what it takes. Processor time, not the wall clock: other processes' turns on a busy
+machine do not count, so whether a trial is killed depends on the trial, not on the load."""
 
 _NO_GRASP = ((FailureKind.NO_GRASP,), ("target",))
 _NOT_AT_IT = ((FailureKind.PRECONDITION,), ("graspable", "target"))
@@ -365,7 +366,7 @@ def generate(key: TrialKey) -> Trial:
         key=key, kind=kind, scene=lay.scene(key), setup=setup, program=program, expect=expect,
         tags=tags,
         posture_seed=int(rng.integers(0, 2**31 - 1)), posture_spread=POSTURE_SPREAD,
-        max_time=MAX_TIME[key.task], wall_budget=WALL_BUDGET[key.task],
+        max_time=MAX_TIME[key.task], processor_budget=PROCESSOR_BUDGET[key.task],
         description=f"{key.task} on {key.robot}: {what}; {clutter} clutter object(s) on the "
                     f"table, {crates} crate(s) on the floor",
     )

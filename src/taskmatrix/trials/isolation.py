@@ -8,15 +8,20 @@ after loading, sends its :class:`~taskmatrix.trials.execute.Outcome` back throug
 and exits. Every trial of a robot thus starts from the same process state, whichever worker
 (local or on a Ray node) and whatever ran before.
 
-The worker waits for the child no longer than the trial's wall budget: a child still running
-then is killed (outcome ``killed``), one that dies without an answer is ``crashed``. A trial
-can therefore never hang the suite.
+The child runs under a processor-time limit, the trial's budget (``RLIMIT_CPU``: the kernel
+ends it when its processor seconds run out), so whether a trial is killed depends on the
+trial and not on what else the machine runs. The worker also waits no longer than
+:data:`WALL_FACTOR` times the budget by the wall clock, for a child that hangs without
+spending processor time. A child ended either way is ``killed``; one that dies without an
+answer is ``crashed``. A trial can therefore never hang the suite.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
+import resource
 import select
 import signal
 import time
@@ -24,6 +29,10 @@ from typing import Any
 
 from taskmatrix.trials.execute import Outcome, run_trial
 from taskmatrix.trials.spec import Trial
+
+WALL_FACTOR = 4.0
+"""The wall-clock backstop, in multiples of a trial's processor budget: a trial that spends
+little processor time (one blocked, or waiting) is killed after this long."""
 
 
 def can_fork() -> bool:
@@ -33,10 +42,10 @@ def can_fork() -> bool:
 
 def run_forked(trial: Trial, robot: Any, skills: Any, *, budget: float | None = None
                ) -> Outcome:
-    """Run ``trial`` in a forked child within ``budget`` wall seconds (the trial's own when
-    None); see the module's docstring.
+    """Run ``trial`` in a forked child within ``budget`` processor seconds (the trial's own
+    when None); see the module's docstring.
     """
-    budget = trial.wall_budget if budget is None else budget
+    budget = trial.processor_budget if budget is None else budget
     if not can_fork():  # pragma: no cover - POSIX only
         return run_trial(trial, robot, skills)
     t0 = time.perf_counter()
@@ -46,6 +55,8 @@ def run_forked(trial: Trial, robot: Any, skills: Any, *, budget: float | None = 
         code = 0
         try:
             os.close(read_end)
+            seconds = max(1, math.ceil(budget))  # a fresh child has spent none yet
+            resource.setrlimit(resource.RLIMIT_CPU, (seconds, seconds + 1))
             data = json.dumps(run_trial(trial, robot, skills).to_dict()).encode()
             view = memoryview(data)
             while view:
@@ -57,7 +68,7 @@ def run_forked(trial: Trial, robot: Any, skills: Any, *, budget: float | None = 
     os.close(write_end)
     chunks: list[bytes] = []
     killed = False
-    deadline = time.monotonic() + budget
+    deadline = time.monotonic() + WALL_FACTOR * budget
     try:
         while True:
             remaining = deadline - time.monotonic()
@@ -78,7 +89,12 @@ def run_forked(trial: Trial, robot: Any, skills: Any, *, budget: float | None = 
     outcome = Outcome.blank(trial)
     if killed:
         outcome.status = "killed"
-        outcome.verdict = f"still running after its wall budget of {budget:g} s: killed"
+        outcome.verdict = (f"still running after {WALL_FACTOR * budget:g} s by the wall clock "
+                           f"({WALL_FACTOR:g} times its processor budget of {budget:g} s): "
+                           "killed")
+    elif os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGXCPU and not chunks:
+        outcome.status = "killed"
+        outcome.verdict = f"spent its processor budget of {budget:g} s: killed"
     elif chunks:
         try:
             return Outcome(**json.loads(b"".join(chunks)))

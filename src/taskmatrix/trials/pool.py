@@ -25,6 +25,7 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 from taskmatrix.errors import TaskMatrixError
+from taskmatrix.trials import isolation
 from taskmatrix.trials.generator import generate
 from taskmatrix.trials.spec import TrialKey
 
@@ -62,8 +63,9 @@ def run_chunk(robot: str, keys: Sequence[TrialKey], progress: Progress | None = 
     request = json.dumps({"robot": robot, "keys": [
         [k.robot, k.task, k.seed, k.feasible] for k in keys]})
     # the worker kills a trial past its budget; this kills a worker stuck outside trials
-    # (loading its robot, say) once every trial could have used its whole budget
-    deadline = LOAD_BUDGET + sum(generate(k).wall_budget for k in keys)
+    # (loading its robot, say) once every trial could have waited out its whole backstop
+    deadline = LOAD_BUDGET + sum(isolation.WALL_FACTOR * generate(k).processor_budget
+                                 for k in keys)
     results: list[dict[str, Any]] = []
     with tempfile.TemporaryFile("w+") as errors:
         proc = subprocess.Popen([sys.executable, "-m", "taskmatrix.trials.worker"],

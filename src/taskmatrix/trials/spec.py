@@ -111,7 +111,7 @@ class Trial:
         posture_spread: standard deviation of that perturbation, radians (0: the rest
             posture).
         max_time: simulated seconds the program under test may run.
-        wall_budget: wall-clock seconds the whole trial may take before it is killed.
+        processor_budget: processor seconds the whole trial may spend before it is killed.
         description: one line saying what the trial is.
     """
 
@@ -125,7 +125,7 @@ class Trial:
     posture_seed: int
     posture_spread: float
     max_time: float
-    wall_budget: float
+    processor_budget: float
     description: str
 
     def to_dict(self) -> dict[str, Any]:

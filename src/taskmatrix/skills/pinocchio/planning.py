@@ -36,8 +36,11 @@ A query, step by step:
 So every edge of a returned path has been checked whole at the resolution, by the samples a
 check at the same resolution takes (a detour's edges in the direction the search made them).
 
-Time: the budget covers the whole query. The search (a detour's too) and shortcutting stop
-at :data:`FINISH_SHARE` of it (a shortcut's check gives up there, and the path is kept as it
+Time: the budget covers the whole query once the world's checker is ready (it is set up once
+a world and a group: building it and measuring its checks' costs, which a plan's
+``processor_time`` counts but its budget does not, as MoveIt's planning time leaves out the
+planning scene's update). The search (a detour's too) and shortcutting stop at
+:data:`FINISH_SHARE` of it (a shortcut's check gives up there, and the path is kept as it
 is); the checks of step 3 are never skipped.
 
 Determinism: OMPL takes one random seed per process, before it draws its first number (the
@@ -148,6 +151,9 @@ EXACT_PROBES = 4
 is the cheaper one for the rest: they refute most edges that run into an obstacle."""
 COST_EDGES, COST_SAMPLES = 4, 32  # edges, and samples an edge, the costs are measured on
 COST_SPREAD = 0.5  # radians (or metres) from the start to the ends of those edges
+COST_CLEAR = 2.0
+"""A second round of measurement is taken only when a first round's figures are within this
+factor of a choice's threshold: a clear choice is not measured twice."""
 
 
 def measure_costs(checker: object, q_base: FloatArray, q_indices: Sequence[int] | np.ndarray,
@@ -157,8 +163,10 @@ def measure_costs(checker: object, q_base: FloatArray, q_indices: Sequence[int] 
     Free samples are what a search's edges cost most on (an edge into an obstacle is refuted
     in a few checks). The edges end at random group values within :data:`COST_SPREAD` of
     ``q_base``; the configurations come from their own random generator, so measuring
-    never changes what the planner draws. Each figure is processor time, the better of two
-    rounds.
+    never changes what the planner draws. Each figure is processor time: the first round
+    (which also finds the free samples) and, when it leaves a choice unclear
+    (:data:`COST_CLEAR`), the better of it and a second. The whole-robot exact check of a
+    base-and-arm motion costs milliseconds: measuring is a checker's setup, once a group.
     """
     rng = np.random.default_rng(0)
     idx = np.asarray(q_indices)
@@ -171,29 +179,41 @@ def measure_costs(checker: object, q_base: FloatArray, q_indices: Sequence[int] 
     exact = checker.exact_in_collision  # type: ignore[attr-defined]
     fast = checker.in_collision_batch  # type: ignore[attr-defined]
     single = checker.in_collision  # type: ignore[attr-defined]
-    free = np.array([not exact(q) for q in qs])  # also warms the checks up
-    single(q_base)
-    if free.sum() >= COST_SAMPLES // 2:
-        qs = qs[free]
     clock = time.process_time  # not the wall clock: other processes' turns do not count
-    best = [np.inf, np.inf, np.inf]
-    for _ in range(2):  # the checks interleaved, edge by edge: a busy machine slows both
+    exact(q_base), single(q_base), fast(qs[:COST_SAMPLES])  # warm-up
+    # first round: the exact check of every sample (it finds the free ones), timed one by one
+    free, spent_exact = np.zeros(len(qs), dtype=bool), np.zeros(len(qs))
+    for i, q in enumerate(qs):
+        t = clock()
+        free[i] = not exact(q)
+        spent_exact[i] = clock() - t
+    use = free if free.sum() >= COST_SAMPLES // 2 else np.ones(len(qs), dtype=bool)
+    edges = [qs[k:k + COST_SAMPLES][use[k:k + COST_SAMPLES]]
+             for k in range(0, len(qs), COST_SAMPLES)]
+    edges = [e for e in edges if len(e)]
+    best = [float(spent_exact[use].mean()), np.inf, np.inf]
+    for round_ in range(2):  # the checks interleaved, edge by edge: a busy machine slows all
         spent = [0.0, 0.0, 0.0]
-        for k in range(0, len(qs), COST_SAMPLES):
-            edge = qs[k:k + COST_SAMPLES]
-            t = clock()
-            for q in edge:
-                exact(q)
-            spent[0] += clock() - t
+        for edge in edges:
+            if round_:
+                t = clock()
+                for q in edge:
+                    exact(q)
+                spent[0] += clock() - t
             t = clock()
             single(edge[0])
             spent[1] += clock() - t
             t = clock()
             fast(edge)
             spent[2] += clock() - t
-        n_edges = -(-len(qs) // COST_SAMPLES)
-        for i, per in enumerate((len(qs), n_edges, len(qs))):
-            best[i] = min(best[i], spent[i] / per)
+        n = sum(len(e) for e in edges)
+        for i, per in enumerate((n, len(edges), n)):
+            if round_ or i:
+                best[i] = min(best[i], spent[i] / per)
+        edge_ratio = best[2] / (FAST_EDGE_SHARE * best[0])
+        state_ratio = best[0] / best[1]
+        if all(r > COST_CLEAR or r < 1.0 / COST_CLEAR for r in (edge_ratio, state_ratio)):
+            break
     return CheckCosts(best[0], best[1], best[2])
 
 
@@ -589,7 +609,9 @@ class OmplPlanner:
         checker, costs = self._checker(state, g, isinstance(group, str), ignore)
         query = _Query(self.robot, g, state.q, checker, costs, resolution)
         start = np.clip(state.q[g.q_indices], lower, upper)
-        until = b0 + FINISH_SHARE * time_budget  # the rest is for the final check
+        # the budget runs from here: a world's checker is set up once, at a cost that
+        # depends on what this process has cached, not on the query (processor_time has it)
+        until = budget_clock() + FINISH_SHARE * time_budget  # the rest: the final check
 
         def failed(status: PlanStatus, reason: str) -> Plan:
             return Plan(status, g.name, g.joints, np.zeros((0, g.size)),
