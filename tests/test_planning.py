@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from bench.naive import IndependentCheck
 
-from conftest import loadable_robots
+from planning_acceptance import random_queries, reach_group
 from taskmatrix.errors import PlanningError
 from taskmatrix.robot.model import load_robot
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
@@ -22,104 +22,9 @@ from taskmatrix.skills.types import PlanStatus
 from taskmatrix.world.scene import load_scene
 
 
-def reach_group(robot) -> str:
-    """The group a reach plans: the right (or only) arm with the torso."""
-    side = "right" if "right" in robot.hands else next(iter(robot.hands))
-    arm = robot.hands[side].arm.name
-    for name in (f"{arm}_torso", "arm_torso"):
-        if name in robot.groups:
-            return name
-    return arm
-
-
-def random_queries(robot, state, group, check, n, rng, spread=1.2):
-    """Feasible queries: collision-free goals near the rest posture, starts chained."""
-    g = robot.group(group)
-    lo, hi = robot.lower[g.q_indices], robot.upper[g.q_indices]
-    rest = state.q[g.q_indices]
-    goals = []
-    while len(goals) < n:
-        x = np.clip(rest + rng.uniform(-spread, spread, g.size), lo, hi)
-        q = state.q.copy()
-        q[g.q_indices] = x
-        if not check.hit(q):
-            goals.append(x)
-    return goals
-
-
 @pytest.fixture(scope="module")
 def living_room(living_room_path):
     return load_scene(living_room_path)
-
-
-PROOF_BUDGET = 15.0
-"""Seconds a long search (RRTConnect, then BKPIECE1, each with this budget and another seed)
-may take to show that a goal the timed query did not reach is reachable at all."""
-UNPROVEN_AT_MOST = 2
-"""Goals no long search reached, left out as not shown feasible, at most (1 %): more would
-say the generator, not the goals, is wrong."""
-
-
-def proven_reachable(robot, state, group, goal, check) -> bool:
-    """Whether a long search finds a path to ``goal`` that the independent check passes."""
-    g = robot.group(group)
-    prover = OmplPlanner(robot, PinocchioCollision(robot), seed=7)
-    for algorithm in ("RRTConnect", "BKPIECE1"):
-        plan = prover.plan(state, group, goal, planner=algorithm, time_budget=PROOF_BUDGET)
-        if plan.ok and check.path_hits(state.q, g, plan.path, step=0.01) == 0:
-            return True
-    return False
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("name", loadable_robots())
-def test_200_feasible_queries_are_solved_and_collision_free(name, living_room):
-    """200 feasible queries: goals drawn collision-free near the rest posture and shown
-    reachable, by the path the planner returns within 1 s or, for a goal it does not reach
-    in time, by a long search of :data:`PROOF_BUDGET` (a query that search solves counts as
-    one the planner failed). A goal no search reaches is not shown feasible: it is left out
-    and another drawn, at most :data:`UNPROVEN_AT_MOST` times.
-
-    "Within 1 s" is the planner's processor time, the clock its budget runs on: the verdict
-    does not depend on what else the machine runs (the wall-clock times are printed).
-    """
-    robot = load_robot(name)
-    state = initial_state(robot, living_room)
-    group = reach_group(robot)
-    g = robot.group(group)
-    check = IndependentCheck(robot, state)
-    assert not check.hit(state.q), "the robot must stand collision-free"
-    planner = OmplPlanner(robot, PinocchioCollision(robot), seed=1)
-    rng = np.random.default_rng(2)
-    drawn = random_queries(robot, state, group, check, 200 + UNPROVEN_AT_MOST + 1, rng)
-    solved, times, walls, collisions, queries = 0, [], [], 0, 0
-    unproven: list[int] = []
-    for k, goal in enumerate(drawn):
-        if queries == 200:
-            break
-        plan = planner.plan(state, group, goal, time_budget=1.0)
-        assert plan.processor_time >= 0.0, "the planner measures its processor time"
-        if plan.ok and plan.processor_time <= 1.0:
-            solved += 1
-            np.testing.assert_allclose(plan.path[0], state.q[g.q_indices], atol=1e-9)
-            np.testing.assert_allclose(plan.path[-1], goal, atol=1e-9)
-            collisions += check.path_hits(state.q, g, plan.path, step=0.01)
-        elif not proven_reachable(robot, state, group, goal, check):
-            unproven.append(k)
-            continue
-        queries += 1
-        times.append(plan.processor_time)
-        walls.append(plan.planning_time)
-    rate = solved / max(queries, 1)
-    print(f"{name} {group}: solved {solved}/{queries} ({rate:.3f}), median "
-          f"{1000 * np.median(times):.1f} ms, p95 {1000 * np.percentile(times, 95):.1f} ms "
-          f"of processor time (wall: median {1000 * np.median(walls):.1f} ms, p95 "
-          f"{1000 * np.percentile(walls, 95):.1f} ms), "
-          f"collisions on re-check {collisions}, goals not shown reachable {unproven}")
-    assert queries == 200
-    assert len(unproven) <= UNPROVEN_AT_MOST, f"goals no long search reached: {unproven}"
-    assert collisions == 0
-    assert rate >= 0.99
 
 
 def test_failures_name_their_reason(living_room):
@@ -244,7 +149,7 @@ import sys, numpy as np
 sys.path.insert(0, {tests!r})
 sys.path.insert(0, {root!r})
 from bench.naive import IndependentCheck
-from test_planning import random_queries
+from planning_acceptance import random_queries
 from taskmatrix.robot.model import load_robot
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
 from taskmatrix.skills.pinocchio.planning import OmplPlanner

@@ -103,6 +103,13 @@ the path's edges and shortcuts between them. On ``bench planning``'s 40 blocked 
 paths come out as short as our 30 random shortcuts make them (median ratio 1.00) in about
 half the processor time; at OMPL's default step, 1, about 6 % longer in a third of it."""
 
+SHORTCUT_EFFORT = 20.0
+"""The shortcuts' edge checks take at most this many times as many samples as the path they
+shorten has at the query's resolution. A bound in work, not time: where it stops does not
+depend on the machine, so neither does the path (a deadline that cut the shortcuts short
+would make it depend on the processor's speed), and the shortcuts' cost grows with the path,
+not with how many of them the obstacles refuse."""
+
 ou.setLogLevel(ou.LOG_WARN)
 _SEEDED: list[int] = []
 
@@ -248,21 +255,29 @@ def _edge_key(a: FloatArray, b: FloatArray) -> EdgeKey:
 
 class _EdgeValidator(ob.MotionValidator):
     """Checks a whole edge at ``resolution`` (see :meth:`_Query.edge_free`); past
-    ``deadline`` (a ``budget_clock()`` value) it answers False. The edges it passes are added
-    to ``passed`` when one is given.
+    ``deadline`` (a ``budget_clock()`` value) it answers False, and so it does for an edge
+    whose samples would take the samples it has checked past ``allowance``. The edges it
+    passes are added to ``passed`` when one is given.
     """
 
     def __init__(self, si: ob.SpaceInformation, query: _Query, resolution: float,
-                 deadline: float = float("inf"), passed: set[EdgeKey] | None = None) -> None:
+                 deadline: float = float("inf"), passed: set[EdgeKey] | None = None,
+                 allowance: float = float("inf")) -> None:
         super().__init__(si)
         self.query = query
         self.resolution = resolution
         self.deadline = deadline
         self.passed = passed
+        self.allowance = allowance
+        self.spent = 0
 
     def checkMotion(self, s1: ob.State, s2: ob.State, *args: object) -> bool:  # noqa: N802
         a = self.query.to_array(s1)
         b = self.query.to_array(s2)
+        n = self.query.edge_size(a, b, self.resolution)
+        if self.spent + n > self.allowance:
+            return False
+        self.spent += n
         free = self.query.edge_free(a, b, self.resolution, self.deadline)
         if free and self.passed is not None:
             self.passed.add(_edge_key(a, b))
@@ -270,16 +285,18 @@ class _EdgeValidator(ob.MotionValidator):
 
 
 def _space_information(query: _Query, resolution: float, deadline: float = float("inf"),
-                       passed: set[EdgeKey] | None = None) -> ob.SpaceInformation:
+                       passed: set[EdgeKey] | None = None,
+                       allowance: float = float("inf")) -> ob.SpaceInformation:
     """OMPL's space of the query's group within its joint limits, states checked by
-    :meth:`_Query.state_free` and edges by :meth:`_Query.edge_free` at ``resolution``.
+    :meth:`_Query.state_free` and edges by :meth:`_Query.edge_free` at ``resolution`` (see
+    :class:`_EdgeValidator` for ``deadline``, ``passed`` and ``allowance``).
     """
     g = query.group
     lower, upper = query.robot.lower[g.q_indices], query.robot.upper[g.q_indices]
     space = query.make_space(lower, upper)
     si = ob.SpaceInformation(space)
     si.setStateValidityChecker(lambda s: query.state_free(query.to_array(s)))
-    si.setMotionValidator(_EdgeValidator(si, query, resolution, deadline, passed))
+    si.setMotionValidator(_EdgeValidator(si, query, resolution, deadline, passed, allowance))
     si.setup()
     return si
 
@@ -392,14 +409,21 @@ class _Query:
             return True
         return not self._exact(q)
 
+    def _steps(self, d: FloatArray, resolution: float | None) -> int:
+        step = self.resolution if resolution is None else resolution
+        return max(1, int(np.ceil(np.max(np.abs(d)) / step)))
+
+    def edge_size(self, a: FloatArray, b: FloatArray, resolution: float | None = None) -> int:
+        """How many samples :meth:`edge_samples` takes of the edge from ``a`` to ``b``."""
+        return self._steps(joint_difference(a, b, self.continuous), resolution)
+
     def edge_samples(self, a: FloatArray, b: FloatArray, resolution: float | None = None
                      ) -> FloatArray:
         """The samples (n, k) of the edge from ``a`` to ``b``, ``a`` excluded, ``b`` included:
         n equal steps of at most ``resolution`` (the query's by default), max-norm.
         """
-        step = self.resolution if resolution is None else resolution
         d = joint_difference(a, b, self.continuous)  # continuous joints: the shortest way
-        n = max(1, int(np.ceil(np.max(np.abs(d)) / step)))
+        n = self._steps(d, resolution)
         s = np.linspace(0.0, 1.0, n + 1)[1:, None]
         return a[None, :] + s * d[None, :]
 
@@ -514,7 +538,7 @@ def ompl_shortcuts(query: _Query, waypoints: FloatArray,
     never move. OMPL's random numbers (``reduceVertices`` draws the vertices it tries to
     join) come from its process-wide seed, as the search's do.
     """
-    shortened, free = ompl_simplified(query, waypoints, _rope, deadline)
+    shortened, free = ompl_simplified(query, waypoints, _rope, deadline, SHORTCUT_EFFORT)
     return shortened if free else np.asarray(waypoints, dtype=float)
 
 
@@ -525,18 +549,22 @@ def _rope(simplifier: og.PathSimplifier, path: og.PathGeometric) -> None:
 
 def ompl_simplified(query: _Query, waypoints: FloatArray,
                     simplify: Callable[[og.PathSimplifier, og.PathGeometric], object],
-                    deadline: float = float("inf")) -> tuple[FloatArray, bool]:
+                    deadline: float = float("inf"), effort: float = float("inf")
+                    ) -> tuple[FloatArray, bool]:
     """The path (M, k) ``simplify(simplifier, path)`` makes of ``waypoints`` (N, k), a path
     whose every edge is free at the query's resolution, with OMPL's ``PathSimplifier`` over
     the query's checks; and whether every edge of it is free at the resolution: each edge
     OMPL's motion check did not pass (the pieces of the edges it cut) is checked here, until
-    one is not free or ``deadline`` passes (then False).
+    one is not free or ``deadline`` passes (then False). The simplifier's edge checks take at
+    most ``effort`` times as many samples as ``waypoints`` has at the resolution (an edge
+    past that is refused unchecked, whatever the clock says: see :data:`SHORTCUT_EFFORT`).
     """
     path_in = np.asarray(waypoints, dtype=float)
     if len(path_in) < 3:
         return path_in, True
     passed = {_edge_key(a, b) for a, b in zip(path_in[:-1], path_in[1:], strict=True)}
-    si = _space_information(query, query.resolution, deadline, passed)
+    length = sum(query.edge_size(a, b) for a, b in zip(path_in[:-1], path_in[1:], strict=True))
+    si = _space_information(query, query.resolution, deadline, passed, effort * length)
     path = og.PathGeometric(si)
     for x in path_in:
         path.append(_state(query, si, x))
