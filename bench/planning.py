@@ -45,6 +45,7 @@ from bench.naive import IndependentCheck
 from taskmatrix.robot.model import Robot, load_robot
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
 from taskmatrix.skills.pinocchio.planning import (
+    SHORTCUT_EFFORT,
     OmplPlanner,
     _Query,
     _rope,
@@ -61,14 +62,15 @@ RESOLUTION = 0.01
 """The planner's default edge resolution (radians, max-norm), the simplifiers' check's too."""
 BUDGET = 1.0
 """Seconds of processor time a query may take (and OMPL's ``simplify``)."""
-SIMPLIFIERS = ("ours", "ompl", "ompl_simplify", "ompl_rope_1")
+SIMPLIFIERS = ("ours", "ompl", "ompl_unbounded", "ompl_simplify", "ompl_rope_1")
 """``ours``: :func:`shortcut_path`; ``ompl``: what the planner does,
 :func:`~taskmatrix.skills.pinocchio.planning.ompl_shortcuts` (``reduceVertices``, then
-``ropeShortcutPath`` at ``ROPE_STEP``, 0.5 rad); ``ompl_simplify``: ``PathSimplifier.simplify``
-within :data:`BUDGET`; ``ompl_rope_1``: ``reduceVertices`` then ``ropeShortcutPath`` at its
-default step, 1 rad, as the baseline does. For each OMPL one, the edges OMPL's motion check
-did not pass (the pieces of the edges it cut) are checked at the resolution as part of it,
-and a result with one not free is not kept (``not_kept``)."""
+``ropeShortcutPath`` at ``ROPE_STEP``, 0.5 rad, its checks at most ``SHORTCUT_EFFORT`` times
+the path's samples); ``ompl_unbounded``: the same without that bound; ``ompl_simplify``:
+``PathSimplifier.simplify`` within :data:`BUDGET`; ``ompl_rope_1``: ``reduceVertices`` then
+``ropeShortcutPath`` at its default step, 1 rad, as the baseline does. For each OMPL one, the
+edges OMPL's motion check did not pass (the pieces of the edges it cut) are checked at the
+resolution as part of it, and a result with one not free is not kept (``not_kept``)."""
 
 
 def queries(robot: Robot, state: WorldState, exact: Any, n: int, seed: int) -> list[np.ndarray]:
@@ -158,7 +160,8 @@ def _rope_default(simplifier: Any, path: Any) -> None:
     simplifier.ropeShortcutPath(path)
 
 
-OMPL_VARIANTS = {"ompl": _rope, "ompl_simplify": _simplify, "ompl_rope_1": _rope_default}
+OMPL_VARIANTS = {"ompl": _rope, "ompl_unbounded": _rope, "ompl_simplify": _simplify,
+                 "ompl_rope_1": _rope_default}
 
 
 def simplify(name: str, query: _Query, raw: np.ndarray, seed: int) -> tuple[np.ndarray, bool]:
@@ -166,7 +169,8 @@ def simplify(name: str, query: _Query, raw: np.ndarray, seed: int) -> tuple[np.n
     whether it kept it (False: an edge of OMPL's result failed the check, ``raw`` is kept)."""
     if name == "ours":
         return shortcut_path(raw, query.edge_free, np.random.default_rng(seed)), True
-    path, free = ompl_simplified(query, raw, OMPL_VARIANTS[name])
+    effort = SHORTCUT_EFFORT if name == "ompl" else float("inf")
+    path, free = ompl_simplified(query, raw, OMPL_VARIANTS[name], effort=effort)
     return (path, True) if free else (raw, False)
 
 

@@ -636,14 +636,14 @@ def make_plots(results: dict[str, dict[str, Any]], plots_dir: Path, *, relative_
             ax.boxplot([v for _, v in cells], showfliers=True)
             ax.set_xticks(range(1, len(cells) + 1), [f"{t}\n{r}" for (r, t), _ in cells],
                           fontsize=7)
-            ax.set_ylabel("planning ms (wall)")
+            ax.set_ylabel("planning ms (processor)")
             ax.set_yscale("log")
             save(fig, "trials_planning")
         kinds: dict[str, list[float]] = {}
         for o in outcomes:
             if not o["feasible"]:
                 kinds.setdefault(f"{o['task']}\n{o['kind']}", []).append(
-                    (o["wall_ms"] or o["total_ms"]) / 1000)
+                    (o.get("cpu_ms") or o["wall_ms"] or o["total_ms"]) / 1000)
         if kinds:
             fig, ax = plt.subplots(figsize=(11, 3.6))
             names = sorted(kinds, key=lambda s: (_task_order(s.split("\n")[0]), s))

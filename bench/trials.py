@@ -9,7 +9,7 @@ must end in ``task-failed``, in the expected state, with the expected kind of fa
 reason naming the case, the block or the target where it must), within their processor budget.
 
 Figures per robot and task (``trials``): ``feasible_success_rate`` (target >= 98 %, over the
-trials whose set-up succeeded), ``plan_p50_ms``/``plan_p95_ms`` (wall time in the
+trials whose set-up succeeded), ``plan_p50_ms``/``plan_p95_ms`` (processor time in the
 deliberating skills), ``exec_p50_s``/``exec_p95_s`` (the robot's time), and
 ``infeasible_clean_failure_rate`` (target 100 %) with the time to fail
 (``fail_p50_ms``/``fail_p95_ms``/``fail_max_ms``). ``outcomes`` holds every trial.

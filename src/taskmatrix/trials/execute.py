@@ -58,8 +58,10 @@ class Outcome:
         failed_state: the instance that failed first, ``failed_reason`` its reason and
             ``failed_kind`` the kind of its failure (a
             :class:`~taskmatrix.failures.FailureKind` value).
-        plan_ms: wall milliseconds of deliberation of the program under test.
+        plan_ms: processor milliseconds of deliberation of the program under test (the
+            trial's process's: other processes' turns on a busy machine do not count).
         wall_ms: wall milliseconds of the program under test.
+        cpu_ms: processor milliseconds of the program under test.
         exec_s: simulated seconds the program under test ran (the robot's time).
         setup_s: simulated seconds of the set-up programs.
         total_ms: wall milliseconds of the whole trial (loading its scene and set-up
@@ -83,6 +85,7 @@ class Outcome:
     failed_kind: str = ""
     plan_ms: float = 0.0
     wall_ms: float = 0.0
+    cpu_ms: float = 0.0
     exec_s: float = 0.0
     setup_s: float = 0.0
     total_ms: float = 0.0
@@ -103,7 +106,7 @@ class Outcome:
 
 
 class _Timed:
-    """A skill whose method calls add their wall time to a shared counter."""
+    """A skill whose method calls add their processor time to a shared counter."""
 
     def __init__(self, skill: Any, clock: dict[str, float], skip: set[str]) -> None:
         self._skill, self._clock, self._skip = skill, clock, skip
@@ -114,11 +117,11 @@ class _Timed:
             return value
 
         def timed(*args: Any, **kwargs: Any) -> Any:
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             try:
                 return value(*args, **kwargs)
             finally:
-                self._clock["planning"] += time.perf_counter() - t0
+                self._clock["planning"] += time.process_time() - t0
 
         return timed
 
@@ -271,7 +274,9 @@ def _run(trial: Trial, robot: Any, skills: Any, outcome: Outcome) -> None:
     start = {n: p.translation.copy() for n, p in world.state.object_poses.items()}
     clock["planning"] = 0.0
     program = program_of(trial.program)
+    cpu0 = time.process_time()
     result = run(program, world, max_time=trial.max_time, record=False)
+    outcome.cpu_ms = 1000 * (time.process_time() - cpu0)
     outcome.status = result.status
     outcome.reason = result.reason
     outcome.plan_ms = 1000 * clock["planning"]

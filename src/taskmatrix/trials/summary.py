@@ -12,6 +12,13 @@ def _percentile(values: list[float], q: float) -> float | None:
     return float(np.percentile(values, q)) if values else None
 
 
+def _fail_ms(o: dict[str, Any]) -> float:
+    """Milliseconds an infeasible trial took to fail: processor time where it was measured
+    (outcomes of earlier runs have only the wall time).
+    """
+    return float(o.get("cpu_ms") or o["wall_ms"] or o["total_ms"])
+
+
 def _cell(outcomes: list[dict[str, Any]]) -> dict[str, Any]:
     feasible = [o for o in outcomes if o["feasible"]]
     tested = [o for o in feasible if o["status"] != "setup-failed"]
@@ -19,7 +26,7 @@ def _cell(outcomes: list[dict[str, Any]]) -> dict[str, Any]:
     ok = [o for o in tested if o["passed"]]
     plan = [o["plan_ms"] for o in ok]
     execution = [o["exec_s"] for o in ok]
-    fail_ms = [o["wall_ms"] or o["total_ms"] for o in infeasible]
+    fail_ms = [_fail_ms(o) for o in infeasible]
     by_kind: dict[str, dict[str, int]] = {}
     for o in infeasible:
         k = by_kind.setdefault(o["kind"], {"trials": 0, "clean": 0})
@@ -60,11 +67,11 @@ def summarize(outcomes: Iterable[dict[str, Any]]) -> dict[str, Any]:
     Figures: ``feasible_success_rate`` over the feasible trials whose set-up (the reach
     before a ``grasp``, the reach and grasp before a ``position``) succeeded — those that
     tested the task; ``feasible_setup_failed`` counts the others (a failure of the task the
-    set-up ran, counted in that task's own trials too); planning time
+    set-up ran, counted in that task's own trials too); planning time (processor)
     ``plan_p50_ms``/``plan_p95_ms`` and execution (robot) time ``exec_p50_s``/``exec_p95_s``
     over the feasible trials that succeeded; ``feasible_by_shape`` the successes by the
     object's shape; ``infeasible_clean_failure_rate`` and the time to fail
-    (``fail_p50_ms``/``fail_p95_ms``/``fail_max_ms``, wall) over the infeasible ones.
+    (``fail_p50_ms``/``fail_p95_ms``/``fail_max_ms``, processor) over the infeasible ones.
     ``failures`` lists every trial that did not pass, with its verdict and the kind of its
     first failure (``failed_kind``, empty when nothing failed).
     """

@@ -27,9 +27,10 @@ A query, step by step:
    path that is still the search's is checked at the resolution, and one that fails is
    replaced by a detour searched at the resolution.
 4. OMPL's ``PathSimplifier`` (:func:`ompl_shortcuts`: vertex reduction, then rope
-   shortcuts), each shortcut checked at the resolution, and then the pieces of the edges it
-   cut (if one is not free, the path of step 3 is kept); the waypoints are checked once more
-   by the exact check, the final word. (``bench planning`` compares it with
+   shortcuts), each shortcut checked at the resolution, at most :data:`SHORTCUT_EFFORT`
+   times the path's samples in all, and then the pieces of the edges it cut (if one is not
+   free, the path of step 3 is kept); the waypoints are checked once more by the exact check,
+   the final word. (``bench planning`` compares it with
    :func:`shortcut_path`, our own random shortcuts, which this step used to be: its paths
    are as short, in about half the processor time.)
 
@@ -46,8 +47,9 @@ is); the checks of step 3 are never skipped.
 Determinism: OMPL takes one random seed per process, before it draws its first number (the
 planner's ``seed``, set when the first planner is made); the search and the simplifier draw
 from it, and a process that makes the same queries in the same order with the same seed
-plans the same paths. A query that runs into its time budget is the exception: what it
-finds depends on the machine's speed.
+plans the same paths. The shortcuts are bounded by work (:data:`SHORTCUT_EFFORT`), not by the
+clock, so where they stop does not depend on the machine. A query that runs into its time
+budget is the exception: what it finds depends on the machine's speed.
 """
 
 from __future__ import annotations
