@@ -401,6 +401,27 @@ def test_a_trial_that_spends_its_processor_budget_is_killed(monkeypatch):
     assert waited < HANG_S, f"waited {waited:.1f} s for a 1 s budget"
 
 
+def test_a_trial_reads_its_processor_clock_finely(monkeypatch):
+    """The planner's budget and its check-cost measurements run on the processor clock: in
+    the trial's child it ticks finely. (Under ``RLIMIT_CPU``, the kernel's processor-time
+    limit, a process reads it in scheduler ticks: 2-4 ms here, where a collision check takes
+    0.1 ms, and a cost measured as 0 divided by zero.)"""
+    import taskmatrix.trials.isolation as isolation
+
+    def tick(trial, robot, skills):
+        a = time.process_time()
+        while (b := time.process_time()) == a:
+            pass
+        out = Outcome.blank(trial)
+        out.status, out.passed, out.verdict = "complete", True, repr(b - a)
+        return out
+
+    monkeypatch.setattr(isolation, "run_trial", tick)
+    out = isolation.run_forked(generate(TrialKey("g1", "reach", 0, True)), None, None)
+    assert out.status == "complete", out.verdict
+    assert float(out.verdict) < 1e-4, f"the child's processor clock ticks by {out.verdict} s"
+
+
 def test_a_crashing_trial_is_reported(monkeypatch):
     import taskmatrix.trials.isolation as isolation
 

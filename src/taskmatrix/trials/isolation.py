@@ -8,20 +8,21 @@ after loading, sends its :class:`~taskmatrix.trials.execute.Outcome` back throug
 and exits. Every trial of a robot thus starts from the same process state, whichever worker
 (local or on a Ray node) and whatever ran before.
 
-The child runs under a processor-time limit, the trial's budget (``RLIMIT_CPU``: the kernel
-ends it when its processor seconds run out), so whether a trial is killed depends on the
-trial and not on what else the machine runs. The worker also waits no longer than
-:data:`WALL_FACTOR` times the budget by the wall clock, for a child that hangs without
-spending processor time. A child ended either way is ``killed``; one that dies without an
-answer is ``crashed``. A trial can therefore never hang the suite.
+The worker watches the child's processor time (``/proc/PID/stat``, every
+:data:`POLL_S`) and kills it once it has spent the trial's budget, so whether a trial is
+killed depends on the trial and not on what else the machine runs. (Not ``RLIMIT_CPU``: a
+process under a processor-time limit reads its own processor clock in scheduler ticks,
+milliseconds, and the planner's budget and its check-cost measurements run on that clock.)
+The worker also waits no longer than :data:`WALL_FACTOR` times the budget by the wall clock,
+for a child that hangs without spending processor time (and where there is no ``/proc``). A
+child ended either way is ``killed``; one that dies without an answer is ``crashed``. A
+trial can therefore never hang the suite.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import os
-import resource
 import select
 import signal
 import time
@@ -33,6 +34,21 @@ from taskmatrix.trials.spec import Trial
 WALL_FACTOR = 4.0
 """The wall-clock backstop, in multiples of a trial's processor budget: a trial that spends
 little processor time (one blocked, or waiting) is killed after this long."""
+POLL_S = 0.25
+"""Wall seconds between two looks at a running child's processor time."""
+
+
+def processor_seconds(pid: int) -> float | None:
+    """The processor time (user and system) process ``pid`` has spent, from
+    ``/proc/PID/stat``; None where it cannot be read.
+    """
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            fields = f.read().rsplit(b")", 1)[1].split()
+    except OSError:
+        return None
+    # after the command's closing parenthesis: state is field 3, utime 14 and stime 15
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def can_fork() -> bool:
@@ -55,8 +71,6 @@ def run_forked(trial: Trial, robot: Any, skills: Any, *, budget: float | None = 
         code = 0
         try:
             os.close(read_end)
-            seconds = max(1, math.ceil(budget))  # a fresh child has spent none yet
-            resource.setrlimit(resource.RLIMIT_CPU, (seconds, seconds + 1))
             data = json.dumps(run_trial(trial, robot, skills).to_dict()).encode()
             view = memoryview(data)
             while view:
@@ -67,16 +81,18 @@ def run_forked(trial: Trial, robot: Any, skills: Any, *, budget: float | None = 
             os._exit(code)
     os.close(write_end)
     chunks: list[bytes] = []
-    killed = False
+    killed = spent = False
     deadline = time.monotonic() + WALL_FACTOR * budget
     try:
         while True:
             remaining = deadline - time.monotonic()
-            if remaining <= 0:
+            cpu = processor_seconds(pid)
+            spent = cpu is not None and cpu >= budget
+            if remaining <= 0 or spent:
                 os.kill(pid, signal.SIGKILL)
                 killed = True
                 break
-            ready, _, _ = select.select([read_end], [], [], remaining)
+            ready, _, _ = select.select([read_end], [], [], min(remaining, POLL_S))
             if ready:
                 chunk = os.read(read_end, 1 << 16)
                 if not chunk:
@@ -87,14 +103,14 @@ def run_forked(trial: Trial, robot: Any, skills: Any, *, budget: float | None = 
         _, status = os.waitpid(pid, 0)
     elapsed = 1000 * (time.perf_counter() - t0)
     outcome = Outcome.blank(trial)
-    if killed:
+    if killed and spent:
+        outcome.status = "killed"
+        outcome.verdict = f"spent its processor budget of {budget:g} s: killed"
+    elif killed:
         outcome.status = "killed"
         outcome.verdict = (f"still running after {WALL_FACTOR * budget:g} s by the wall clock "
                            f"({WALL_FACTOR:g} times its processor budget of {budget:g} s): "
                            "killed")
-    elif os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGXCPU and not chunks:
-        outcome.status = "killed"
-        outcome.verdict = f"spent its processor budget of {budget:g} s: killed"
     elif chunks:
         try:
             return Outcome(**json.loads(b"".join(chunks)))

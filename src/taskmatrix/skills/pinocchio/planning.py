@@ -219,11 +219,17 @@ def measure_costs(checker: object, q_base: FloatArray, q_indices: Sequence[int] 
         for i, per in enumerate((n, len(edges), n)):
             if round_ or i:
                 best[i] = min(best[i], spent[i] / per)
-        edge_ratio = best[2] / (FAST_EDGE_SHARE * best[0])
-        state_ratio = best[0] / best[1]
-        if all(r > COST_CLEAR or r < 1.0 / COST_CLEAR for r in (edge_ratio, state_ratio)):
+        if (_clear(best[2], FAST_EDGE_SHARE * best[0])  # the edges' choice
+                and _clear(best[0], best[1])):  # the single states'
             break
     return CheckCosts(best[0], best[1], best[2])
+
+
+def _clear(x: float, y: float) -> bool:
+    """Whether one of two costs is more than :data:`COST_CLEAR` times the other (never when
+    both measured nothing: a clock too coarse for a check takes the second round).
+    """
+    return x > COST_CLEAR * y or y > COST_CLEAR * x
 
 
 @lru_cache(maxsize=512)
