@@ -1,8 +1,9 @@
 """The planner's acceptance, 200 feasible queries on one robot, and the helpers the planning
-tests share. ``python tests/planning_acceptance.py ROBOT`` runs the acceptance and prints its
-figures as one JSON line: it runs in a process of its own, so that OMPL's one seed a process
-starts it from the same random state, whatever ran before it (a test in a worker that ran
-other planning tests first would draw other paths).
+tests share. ``python tests/planning_acceptance.py ROBOT [SEED]`` runs the acceptance (its
+goals drawn with ``SEED``, 2 by default: the test's) and prints its figures as one JSON
+line. It runs in a process of its own, so that OMPL's one seed a process starts it from the
+same random state, whatever ran before it (a test in a worker that ran other planning tests
+first would draw other paths).
 """
 
 import json
@@ -72,7 +73,7 @@ def proven_reachable(robot, state, group, goal, check) -> bool:
     return False
 
 
-def acceptance(name: str) -> dict:
+def acceptance(name: str, seed: int = 2) -> dict:
     """200 feasible queries on robot ``name`` in the living room: goals drawn collision-free
     near the rest posture and shown reachable, by the path the planner returns within
     :data:`BUDGET` or, for a goal it does not reach in time, by a long search of
@@ -86,7 +87,7 @@ def acceptance(name: str) -> dict:
     g = robot.group(group)
     check = IndependentCheck(robot, state)
     planner = OmplPlanner(robot, PinocchioCollision(robot), seed=1)
-    rng = np.random.default_rng(2)
+    rng = np.random.default_rng(seed)
     drawn = random_queries(robot, state, group, check, QUERIES + UNPROVEN_AT_MOST + 1, rng)
     solved, times, walls, collisions, queries = 0, [], [], 0, 0
     unproven: list[int] = []
@@ -106,7 +107,7 @@ def acceptance(name: str) -> dict:
         queries += 1
         times.append(plan.processor_time)
         walls.append(plan.planning_time)
-    return {"robot": name, "group": group, "queries": queries, "solved": solved,
+    return {"robot": name, "group": group, "seed": seed, "queries": queries, "solved": solved,
             "ends_ok": ends_ok, "collisions": collisions, "unproven": unproven,
             "measured": bool(np.all(np.asarray(times) >= 0.0)),
             "median_ms": 1000 * float(np.median(times)),
@@ -119,4 +120,4 @@ if __name__ == "__main__":
     import warnings
 
     warnings.simplefilter("ignore", UserWarning)
-    print(json.dumps(acceptance(sys.argv[1])))
+    print(json.dumps(acceptance(sys.argv[1], *(int(a) for a in sys.argv[2:3]))))
