@@ -282,10 +282,11 @@ class _EdgeValidator(ob.MotionValidator):
     def checkMotion(self, s1: ob.State, s2: ob.State, *args: object) -> bool:  # noqa: N802
         a = self.query.to_array(s1)
         b = self.query.to_array(s2)
-        n = self.query.edge_size(a, b, self.resolution)
-        if self.spent + n > self.allowance:
-            return False
-        self.spent += n
+        if self.allowance < float("inf"):  # the search's validator counts nothing
+            n = self.query.edge_size(a, b, self.resolution)
+            if self.spent + n > self.allowance:
+                return False
+            self.spent += n
         free = self.query.edge_free(a, b, self.resolution, self.deadline)
         if free and self.passed is not None:
             self.passed.add(_edge_key(a, b))
