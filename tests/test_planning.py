@@ -149,10 +149,11 @@ import sys, numpy as np
 sys.path.insert(0, {tests!r})
 sys.path.insert(0, {root!r})
 from bench.naive import IndependentCheck
+from bench.planning import blocked_pairs
 from planning_acceptance import random_queries
 from taskmatrix.robot.model import load_robot
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
-from taskmatrix.skills.pinocchio.planning import OmplPlanner
+from taskmatrix.skills.pinocchio.planning import OmplPlanner, _Query
 from taskmatrix.skills.pinocchio.world import initial_state
 from taskmatrix.world.scene import load_scene
 robot = load_robot("talos")
@@ -161,12 +162,23 @@ check = IndependentCheck(robot, state)
 planner = OmplPlanner(robot, PinocchioCollision(robot), seed=4, checks={checks!r})
 for goal in random_queries(robot, state, "r_arm_torso", check, 5, np.random.default_rng(9), 2.0):
     plan = planner.plan(state, "r_arm_torso", goal, time_budget=5.0)
-    print(plan.status.value, np.round(plan.path, 9).tobytes().hex()[:4000])
+    print(plan.status.value, len(plan.path), np.round(plan.path, 9).tobytes().hex()[:4000])
+# then queries whose straight edge is blocked: the search and the simplifier both run
+g = robot.group("r_arm_torso")
+query = _Query(robot, g, state.q, *planner._checker(state, g, True, ()), 0.01)
+collision = PinocchioCollision(robot)
+for start, goal in blocked_pairs(robot, query, state, collision.checker(state), 3, seed=8):
+    st = state.copy()
+    st.q[g.q_indices] = start
+    plan = planner.plan(st, "r_arm_torso", goal, time_budget=5.0)
+    print(plan.status.value, len(plan.path), np.round(plan.path, 9).tobytes().hex()[:4000])
 """
 
 
 def test_same_seed_same_paths_in_a_fresh_process(living_room_path):
-    """OMPL takes one seed per process: a run with the same seed plans the same paths.
+    """OMPL takes one seed per process: a run with the same seed plans the same paths,
+    those of free queries and of queries whose straight edge is blocked (there the
+    simplifier draws from OMPL's seeded generator too).
 
     Whichever check is asked first (measured, exact or fast), the answers are the exact
     check's: the paths are the same too.
@@ -184,7 +196,9 @@ def test_same_seed_same_paths_in_a_fresh_process(living_room_path):
 
     runs = [run("measured"), run("measured"), run("exact"), run("fast")]
     assert runs[0] == runs[1] == runs[2] == runs[3]
-    assert runs[0].count("solved") == 5
+    lines = runs[0].splitlines()
+    assert len(lines) == 8 and all(line.startswith("solved") for line in lines)
+    assert all(int(line.split()[1]) > 2 for line in lines[5:])  # searched: not the direct edge
 
 
 def test_bisection_order_visits_every_sample_once_the_end_first():
@@ -348,45 +362,3 @@ def test_ompl_shortcuts_keep_the_ends_and_every_edge_free():
     assert shortened >= 3  # it did shorten paths, not only hand them back
 
 
-SIMPLIFIER_SEED_SCRIPT = """
-import sys, numpy as np
-sys.path.insert(0, {tests!r})
-sys.path.insert(0, {root!r})
-from bench.planning import blocked_pairs
-from taskmatrix.robot.model import load_robot
-from taskmatrix.skills.pinocchio.collision import PinocchioCollision
-from taskmatrix.skills.pinocchio.planning import OmplPlanner, _Query
-from taskmatrix.skills.pinocchio.world import initial_state
-from taskmatrix.world.scene import load_scene
-robot = load_robot("talos")
-state = initial_state(robot, load_scene({scene!r}))
-collision = PinocchioCollision(robot)
-planner = OmplPlanner(robot, collision, seed=6)
-g = robot.group("r_arm_torso")
-checker, costs = planner._checker(state, g, True, ())
-query = _Query(robot, g, state.q, checker, costs, 0.01)
-for start, goal in blocked_pairs(robot, query, state, collision.checker(state), 3, seed=8):
-    st = state.copy()
-    st.q[g.q_indices] = start
-    plan = planner.plan(st, "r_arm_torso", goal, time_budget=5.0)
-    print(plan.status.value, len(plan.path), np.round(plan.path, 9).tobytes().hex()[:4000])
-"""
-
-
-def test_same_seed_same_simplified_paths_in_a_fresh_process(living_room_path):
-    """Queries whose straight edge is blocked (the search and the simplifier both run):
-    the simplifier draws from OMPL's seeded generator, so a run with the same seed plans the
-    same paths."""
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    script = SIMPLIFIER_SEED_SCRIPT.format(tests=str(Path(__file__).parent),
-                                           root=str(Path(__file__).parents[1]),
-                                           scene=str(living_room_path))
-    runs = [subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                           check=True).stdout for _ in range(2)]
-    assert runs[0] == runs[1]
-    lines = runs[0].splitlines()
-    assert len(lines) == 3 and all(line.startswith("solved") for line in lines)
-    assert all(int(line.split()[1]) > 2 for line in lines)  # searched: not the direct edge
