@@ -45,8 +45,9 @@ def arm_torso(robot: Robot) -> str:
 
 
 def driven(robot: Robot) -> np.ndarray:
-    """Configuration entries of every driven joint except the planar base."""
-    start = 3 if robot.profile.base.type == "planar" else 0
+    """Configuration entries of every driven joint: neither the planar base nor a fixed
+    base's mount (where the scene put it; no checker moves it, and its limits are 1 km)."""
+    start = 3 if robot.profile.base.type == "planar" else robot.nq - robot.dof
     return np.arange(start, robot.nq)
 
 
@@ -454,14 +455,29 @@ def test_pair_tables_only_certify_free_configurations(talos_skill: PinocchioColl
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_group_exact_check_skips_only_static_pairs(name: str, living_room: Scene) -> None:
-    """A group's exact check leaves out the pairs it cannot move, and answers as all pairs."""
+    """A group's exact check leaves out the pairs it cannot move, and answers as all pairs.
+
+    The pairs it cannot move are found here by their geometries' relative pose, unchanged
+    over the sampled configurations: TALOS's arm leaves its legs' pairs alone, while the
+    Panda's arm moves every link but the root, whose pairs with the arm all move: it has
+    none.
+    """
     robot = load_robot(name)
     skill = PinocchioCollision(robot)
     state = state_for(robot, living_room)
     group = skill.checker(state, arm_torso(robot))
-    assert group.n_moving_exact_pairs < len(group.exact_model.collisionPairs)
     qs = np.vstack([near_rest(robot, group.q0, group.q_indices, 150, 30, sigma=0.4),
                     uniform(robot, group.q0, group.q_indices, 150, 31)])
+    gm, data = group.exact_model, robot.model.createData()
+    gdata = pin.GeometryData(gm)
+    relative = []
+    for q in np.vstack([group.q0[None], qs[::15]]):
+        pin.updateGeometryPlacements(robot.model, data, gm, gdata, q)
+        relative.append([(gdata.oMg[int(p.first)].inverse()
+                          * gdata.oMg[int(p.second)]).homogeneous for p in gm.collisionPairs])
+    rel = np.array(relative)
+    unmoved = int(np.sum(np.all(np.abs(rel - rel[0]) < 1e-9, axis=(0, 2, 3))))
+    assert group.n_moving_exact_pairs == len(gm.collisionPairs) - unmoved
     exact = group.exact_in_collision_batch(qs)
     assert 0.05 < exact.mean() < 0.95
     reference = np.array([group.exact_in_collision_all_pairs(q, True) for q in qs])
