@@ -255,12 +255,19 @@ def test_free_axis_is_not_ignored(talos: Robot) -> None:
 
 
 def test_use_base_reaches_a_target_1_5_m_away(robot: Robot, kin: PinocchioKinematics) -> None:
-    assert "base" in robot.groups, f"{robot.name} has no planar base: every bundled robot walks"
+    """A planar base walks the hand there; a fixed one (the Panda's) cannot, and says so."""
+    assert ("base" in robot.groups) == (robot.profile.base.type == "planar")
     for side in robot.hands:
         rest = kin.hand_pose(robot.q_rest, side)
         target = Pose(rest.rotation, rest.translation + [1.5, 0.0, 0.0])
         standing = kin.solve(side, PoseTarget(target), robot.q_rest)
         assert not standing.ok
+        assert "base is fixed" not in standing.reason  # it was not asked to walk
+        if "base" not in robot.groups:
+            fixed = kin.solve(side, PoseTarget(target), robot.q_rest, use_base=True)
+            assert fixed.status is IKStatus.OUT_OF_REACH
+            assert fixed.reason.endswith(f"{robot.name}'s base is fixed: it cannot move closer")
+            continue
         result = kin.solve(side, PoseTarget(target), robot.q_rest, use_base=True)
         assert result.ok, result.reason
         distance, angle = kin.hand_pose(result.q, side).distance_to(target)

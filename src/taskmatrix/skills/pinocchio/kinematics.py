@@ -42,7 +42,8 @@ Inverse kinematics moves one hand's grasp frame to a :class:`PoseTarget`:
   maximal length (the sum of the link lengths from the root joint to the grasp frame, read
   once from the kinematic tree, plus prismatic travel and the position tolerance) is
   reported as ``OUT_OF_REACH`` at once. With the base, the root may be anywhere over the
-  base's x, y limits, at its fixed height.
+  base's x, y limits, at its fixed height. Asked to use the base on a robot whose base is
+  fixed, the reason says that the base cannot move closer.
 """
 
 from __future__ import annotations
@@ -608,11 +609,14 @@ class PinocchioKinematics:
         gap = self._reach_gap(chain, goal, q)
         if gap > 0.0:
             e_p, angle = self._errors(q, frame_id, goal)
+            # asked to walk, a robot with a fixed base (an arm on a table) cannot: say so
+            fixed = (f", and {self.robot.name}'s base is fixed: it cannot move closer"
+                     if use_base and BASE_JOINT not in self.robot.groups else "")
             return IKResult(
                 IKStatus.OUT_OF_REACH, q, float(np.linalg.norm(e_p)), angle,
                 reason=f"the target is {gap:.3f} m beyond the reach of chain "
                        f"'{chain.group.name}' ({chain.length:.3f} m from joint "
-                       f"'{self.model.names[chain.root_joint]}')")
+                       f"'{self.model.names[chain.root_joint]}'){fixed}")
         rng = np.random.default_rng(0 if seed is None else seed)
         moving = chain.q_indices[~chain.base_mask]  # restarts leave the base where it starts
         # restarts draw within the limits, a continuous joint's angle in [-pi, pi)
