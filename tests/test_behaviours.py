@@ -1,7 +1,10 @@
 """The demos as behaviour files, on every bundled robot, judged by the world they leave.
 
 Each demo runs unchanged on each robot, TIAGo included (its one arm rules out only the
-second-hand recovery: a test asserts that it fails, and why); the test checks the outcome
+second-hand recovery: a test asserts that it fails, and why). The Panda, an arm on a fixed
+base with no camera, has the parts for ``pick_up`` only: the other demos look (it has
+nothing to look with) or walk (it cannot), and the test asserts that each fails saying
+that (:data:`LACKS`). For the demos a robot has the parts for, the test checks the outcome
 in the final world state — the ball lifted and held, put back on the table, no debris left,
 the person fixated while the arm waved, the ball and cups on the shelf — not only the
 status. Then the command line: exit codes, the JSON summary, a recovery from a scripted
@@ -24,8 +27,22 @@ from conftest import EXAMPLES, HANG_S
 from taskmatrix.mdm import PROGRAMS_DIR, Machine, load_behaviour, single_program
 from taskmatrix.runtime.api import World, run
 
-ROBOTS = ["talos", "romeo", "g1", "tiago"]
+ROBOTS = ["talos", "romeo", "g1", "tiago", "panda"]
 DEMOS = ["pick_up", "put_down", "vacuum", "greet", "tidy_up"]
+NOTHING_TO_LOOK_WITH = ("panda has nothing to look with: its profile names no head (a view "
+                        "frame and the joints that aim it)")
+LACKS = {
+    # (demo, robot): the start of the headline of the failure, for want of a part
+    ("put_down", "panda"): f"look: {NOTHING_TO_LOOK_WITH}",
+    ("greet", "panda"): f"face: {NOTHING_TO_LOOK_WITH}",
+    # the vacuum stands 1.1 m from the Panda's base, the shelf 2.4 m: beyond the arm
+    ("vacuum", "panda"): "reach: panda cannot walk (a fixed base); standing: no reachable, "
+                         "collision-free grasp of vacuum: out of reach",
+    ("tidy_up", "panda"): "move: element 0 (object=ball, place=shelf.slot_1) failed: carry: "
+                          "panda cannot walk (a fixed base); standing: target 1 of 1 is out "
+                          "of the right hand's reach",
+}
+"""The demos a robot lacks the parts for, and how each fails (the README's demo table)."""
 FIXATED = np.radians(5.0)
 """Radians: the view axis this close to the person's head counts as fixating them."""
 
@@ -137,13 +154,19 @@ def loaded():
 def test_every_demo_on_every_robot(loaded, demo, robot):
     """Every demo on every robot, TIAGo included (its Hey5 hand takes the cups off the
     table, from above or standing out over a cup's rim). Only ``tidy_up``'s recovery, which
-    reaches with the other hand, is beyond TIAGo: see the one-hand test below."""
+    reaches with the other hand, is beyond TIAGo: see the one-hand test below. A demo a
+    robot lacks the parts for (:data:`LACKS`) fails, saying which part."""
     world = loaded(robot)
     start = {n: p.translation.copy() for n, p in world.state.object_poses.items()}
     program = single_program(load_behaviour(PROGRAMS_DIR / f"{demo}.yaml"))
     result = run(program, world, max_time=300.0)
     failures = [f"{m.source} at {m.time:.2f} s: {m.reason}" for m in result.messages
                 if m.kind == "task-failed"]  # the first, caught ones too
+    if (demo, robot) in LACKS:
+        assert not result.ok, f"{demo} on {robot} ran, yet {robot} lacks a part for it"
+        assert result.reason.startswith(LACKS[demo, robot]), (
+            f"{demo} on {robot}: {result.reason}; {failures}")
+        return
     assert result.ok, f"{demo} on {robot}: {result.status}: {result.reason}; {failures}"
     CHECKS[demo](world, result, start)
 

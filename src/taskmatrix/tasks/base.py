@@ -107,6 +107,15 @@ def gather(summary: str, tried: Sequence[tuple[str, Fail]], decisive: int = 0) -
     return Fail(chosen.kind, headline, causes=labelled(tried))
 
 
+def cannot_walk(robot: str, standing: Fail) -> Fail:
+    """``standing``, the failure of a try from where the robot stands, when the task was
+    asked to walk (``use_base``) and the robot's base is fixed (an arm on a table): its
+    headline starts with what the robot lacks, then says what standing found.
+    """
+    return Fail(standing.kind, f"{robot} cannot walk (a fixed base); standing: "
+                f"{standing.reason}", causes=standing.causes)
+
+
 RUNNING = None
 Outcome = Done | Fail | None
 

@@ -101,9 +101,13 @@ class Fixate(TaskProgram):
     }
 
     def check_world(self, ctx: TaskContext) -> str | None:
-        """The robot needs a head, the target must exist."""
+        """The robot needs a head (whatever its profile names to aim the view: a neck, G1's
+        waist), the target must exist. A robot whose profile names none (the Panda: no
+        camera in its URDF) has nothing to look with, and the task fails saying so.
+        """
         if ctx.body.head is None or ctx.body.view_axis is None:
-            return f"{ctx.body.name} has no head to fixate with"
+            return (f"{ctx.body.name} has nothing to look with: its profile names no head "
+                    "(a view frame and the joints that aim it)")
         target = self.params["target"]
         if isinstance(target, str):
             name, _, frame = target.partition(".")

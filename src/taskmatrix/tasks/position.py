@@ -10,7 +10,15 @@ import numpy as np
 from taskmatrix.conditions.geometry import box_gap, object_box
 from taskmatrix.failures import FailureKind
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
-from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
+from taskmatrix.tasks.base import (
+    Done,
+    Fail,
+    Outcome,
+    Parameter,
+    TaskContext,
+    TaskProgram,
+    cannot_walk,
+)
 from taskmatrix.tasks.motion import (
     STAND_BEARINGS,
     AtState,
@@ -70,7 +78,8 @@ class Position(TaskProgram):
     object that rests on something (a ball on the table) is first lifted straight up by
     3 cm, what it rests on left out of the collision check for that lift only. With
     ``use_base``, a target the arm cannot reach from where the robot stands is reached by
-    walking first (whole-body inverse kinematics picks where to stand).
+    walking first (whole-body inverse kinematics picks where to stand); on a robot whose
+    base is fixed (an arm on a table) the failure says first that it cannot walk.
 
     A target is reached when the frame ends within its tolerance (plus 2 mm). One that ends
     farther (another task moved the body meanwhile) is moved to again, at most
@@ -317,15 +326,19 @@ class Position(TaskProgram):
                             f"walking or not: {elsewhere.reason}",
                             causes=(f"standing: {_reason(first)}",
                                     f"walking: {elsewhere.reason}"))
+        # asked to walk, a robot whose base is fixed says so first
+        fixed = self.params["use_base"] and ctx.body.base is None
         if plan is None:
             if not colliding:
-                return Fail(_kind(first), f"target {self.reached + 1} of {len(self.targets)} "
-                            f"is out of the {self.side} hand's reach: {_reason(first)}")
+                out = Fail(_kind(first), f"target {self.reached + 1} of {len(self.targets)} "
+                           f"is out of the {self.side} hand's reach: {_reason(first)}")
+                return cannot_walk(ctx.body.name, out) if fixed else out
             plan = ctx.skills.planner.plan(ctx.state, group, colliding,  # names the pair
                                            time_budget=self.params["time_budget"])
         if not plan.ok:
-            return Fail(plan.status.kind, f"no collision-free path to target "
-                        f"{self.reached + 1}: {plan.reason}")
+            out = Fail(plan.status.kind, f"no collision-free path to target "
+                       f"{self.reached + 1}: {plan.reason}")
+            return cannot_walk(ctx.body.name, out) if fixed else out
         trajectory = timed(ctx, plan)
         if isinstance(trajectory, Fail):
             return trajectory

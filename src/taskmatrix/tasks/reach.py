@@ -17,6 +17,7 @@ from taskmatrix.tasks.base import (
     Parameter,
     TaskContext,
     TaskProgram,
+    cannot_walk,
     gather,
 )
 from taskmatrix.tasks.motion import (
@@ -102,7 +103,8 @@ class Reach(TaskProgram):
       close to a table), the base and the reaching arm move at once, straight to the
       pre-grasp, as a person raises the arm while stepping in; when the grasp skill finds
       no candidate that far, the robot walks to a place facing the object and reaches
-      from there;
+      from there; a robot whose base is fixed (an arm on a table) reaches from where it
+      stands, and its failure says first that it cannot walk;
     - the planner finds a collision-free path of the arm and torso to the pre-grasp, the
       object in the check;
     - an object that moves while the hand reaches for it (knocked, rolling) is reached for
@@ -181,6 +183,8 @@ class Reach(TaskProgram):
         use_base = bool(self.params["use_base"]) and ctx.body.base is not None
         self.prefix: list[TimedTrajectory] = []
         standing = self._try(ctx, target, False)
+        if standing is not None and self.params["use_base"] and ctx.body.base is None:
+            return cannot_walk(ctx.body.name, standing)  # a fixed base: say what it lacks
         if standing is None or not use_base:
             return standing
         walking = self._try(ctx, target, True)
