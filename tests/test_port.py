@@ -16,10 +16,12 @@ from pathlib import Path
 import pytest
 import yaml
 
+from conftest import EXAMPLES
 from taskmatrix.cli import main
 from taskmatrix.errors import RobotDescriptionError
 from taskmatrix.robot.model import BUNDLED_DIR, Robot, load_robot
 from taskmatrix.robot.profile import example_robot_data_share, load_profile
+from taskmatrix.world.scene import load_scene
 
 ROBOTS = example_robot_data_share() / "example-robot-data" / "robots"
 PANDA_URDF = ROBOTS / "panda_description/urdf/panda.urdf"
@@ -187,6 +189,50 @@ def test_port_of_panda_without_srdf_writes_one_with_disabled_pairs(capsys, tmp_p
     again.mkdir()
     assert port(capsys, PANDA_URDF, again / "panda.yaml", "--samples", "2000")[0] == 0
     assert (again / "panda.srdf").read_text() == text
+
+
+PANDA_READY = {"panda_joint2": -0.785, "panda_joint4": -2.356, "panda_joint6": 1.571,
+               "panda_joint7": 0.785}
+"""Franka's ready posture: what docs/porting.md has a user write as the rest posture when
+porting from the URDF alone (the arm at zero is in self-collision)."""
+
+
+@pytest.mark.parametrize("with_srdf", [True, False], ids=["with-srdf", "urdf-alone"])
+def test_a_ported_panda_passes_check_and_picks_the_ball_up(capsys, tmp_path: Path,
+                                                           with_srdf: bool):
+    """The Panda as a newcomer ports it (docs/porting.md): ``port`` in a fresh directory,
+    the edits the guide says (none with its MoveIt SRDF; from the URDF alone, a rest
+    posture), ``check``, then ``taskmatrix demo pick_up`` on the draft, judged as
+    tests/test_behaviours.py judges it: the ball held and lifted."""
+    out = tmp_path / "panda.yaml"
+    args = ("--srdf", str(PANDA_SRDF)) if with_srdf else ("--samples", "2000")
+    code, result, _ = port(capsys, PANDA_URDF, out, *args)
+    assert code == 0 and result["check"]["ok"], result["check"]["error"]
+    collisions = result["check"]["rest_collisions"]
+    if with_srdf:
+        assert collisions == []
+    else:  # the guide's table: the arm at zero hits itself; write a rest posture
+        assert ["panda_link5", "panda_link7"] in collisions, collisions
+        draft = read(out)
+        draft["postures"] = {"ready": PANDA_READY}
+        draft["rest"] = ["ready", "hands_open"]
+        out.write_text(yaml.safe_dump(draft, sort_keys=False))
+    code, err = check(capsys, out)
+    assert code == 0, err
+    code = main(["demo", "pick_up", "--robot", str(out), "--json"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    payload = json.loads(captured.out)
+    assert payload["status"] == "complete" and payload["world"]["held"] == {"right": "ball"}
+    assert payload["placement"]["spot"] == [0.0, 0.0, 0.0], "the default spot, not moved"
+    ball = load_scene(EXAMPLES / "scenes" / "living_room.yaml").objects["ball"]
+    rise = payload["world"]["objects"]["ball"][2] - float(ball.pose.translation[2])
+    assert rise > 0.12, f"the ball was lifted ({rise:.3f} m)"
+    bundled = read(BUNDLED_DIR / "panda" / "profile.yaml")
+    if with_srdf:  # the bundled profile is the draft, as drafted
+        draft = read(out)
+        assert {k: v for k, v in draft.items() if k not in ("name", "description")} == {
+            k: v for k, v in bundled.items() if k not in ("name", "description")}
 
 
 def test_port_of_baxter_warns_once_about_the_prefixed_srdf(capsys, tmp_path: Path):
