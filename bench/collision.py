@@ -77,10 +77,13 @@ def world_state(robot: Robot) -> WorldState:
 
 def near_rest(robot: Robot, state: WorldState, q_indices: np.ndarray, count: int,
               seed: int = 7) -> np.ndarray:
-    """``count`` configurations (count, nq): rest with the given entries perturbed."""
+    """``count`` configurations (count, nq): rest with the given entries perturbed, but for
+    the planar base and a fixed base's mount (no checker moves the mount: the scene put it).
+    """
     rng = np.random.default_rng(seed)
     qs = np.repeat(state.q[None], count, axis=0)
-    idx = q_indices[q_indices >= (3 if robot.profile.base.type == "planar" else 0)]
+    first = 3 if robot.profile.base.type == "planar" else robot.nq - robot.dof
+    idx = q_indices[q_indices >= first]
     qs[:, idx] += rng.normal(0.0, SIGMA, size=(count, len(idx)))
     return np.clip(qs, robot.lower, robot.upper)
 
