@@ -29,7 +29,6 @@ from taskmatrix.runtime.api import World, run
 from taskmatrix.runtime.executor import Executor, RunResult
 from taskmatrix.tasks import Fixate, Grasp, Position, Reach, Release, TaskProgram, Walk
 from taskmatrix.tasks.base import Done
-from taskmatrix.tasks.grasp import REACH_TOLERANCE
 from taskmatrix.world.pose import Pose
 from taskmatrix.world.scene import Motion
 from taskmatrix.world.shapes import Box, Capsule, Cylinder, Sphere
@@ -136,7 +135,9 @@ def test_reach_to_the_broom_is_collision_free(robot):
     hand = w.state.frames[f"hand.{side}"]
     assert np.linalg.norm(hand.translation[:2] - w.state.object_poses["broom"].translation[:2]) \
         < 0.3, "the hand is at the broom's handle"
-    assert Graspable("broom", side, REACH_TOLERANCE)(w.state, w.skills.body)
+    touch = w.skills.grasping.finger_reach(side)
+    assert Graspable("broom", side, touch)(w.state, w.skills.body)
+    assert w.skills.grasping.close(w.state, side, "broom").grasped, "closed there, it holds"
     assert_collision_free(robot, w, result, "broom")
 
 

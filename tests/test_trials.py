@@ -521,12 +521,17 @@ def unnamed_cause(outcome) -> str | None:
     return None
 
 
+INFEASIBLE_SAMPLE = [TrialKey(robot, task, seed, False) for robot in ("talos", "g1")
+                     for task in TASKS for seed in range(len(INFEASIBLE_KINDS[task]))]
+"""Every kind of infeasible trial of every task, once, on TALOS and on G1."""
+
+
 @pytest.fixture(scope="module")
 def trial_outcomes():
-    """The outcomes of the suite, the extra and the mended trials, by label, from one pool:
-    each robot is loaded once (a key in two lists runs once: a trial is a function of its
-    key)."""
-    ran = list(dict.fromkeys([*SUITE, *EXTRA, *MENDED]))
+    """The outcomes of the suite, the extra, the mended and the infeasible sample's trials,
+    by label, from one pool: each robot is loaded once (a key in two lists runs once: a
+    trial is a function of its key)."""
+    ran = list(dict.fromkeys([*SUITE, *EXTRA, *MENDED, *INFEASIBLE_SAMPLE]))
     return {o["label"]: o for o in run_trials(ran, workers=2)}
 
 
@@ -551,15 +556,9 @@ def test_every_trial_ends_and_no_infeasible_one_reports_success(suite_outcomes):
     assert set(figures) == set(ROBOTS) and all(set(v) == set(TASKS) for v in figures.values())
 
 
-INFEASIBLE_SAMPLE = [TrialKey(robot, task, seed, False) for robot in ("talos", "g1")
-                     for task in TASKS for seed in range(len(INFEASIBLE_KINDS[task]))]
-"""Every kind of infeasible trial of every task, once, on TALOS and on G1."""
-
-
 @pytest.mark.slow
-def test_infeasible_trials_fail_with_the_kind_of_failure_they_expect():
-    outcomes = run_trials(INFEASIBLE_SAMPLE, workers=2)
-    assert len(outcomes) == len(INFEASIBLE_SAMPLE)
+def test_infeasible_trials_fail_with_the_kind_of_failure_they_expect(trial_outcomes):
+    outcomes = [trial_outcomes[k.label] for k in INFEASIBLE_SAMPLE]
     for o in outcomes:
         failing, kinds, _ = EXPECTED_FAILURES[(o["task"], o["kind"])]
         assert o["passed"], f"{o['label']} ({o['kind']}): {o['verdict']}"

@@ -158,6 +158,13 @@ class Grasping(Protocol):
         """A joint-space trajectory of the fingers of ``side`` back to the open posture."""
         ...
 
+    def finger_reach(self, side: str) -> float:
+        """Metres: the farthest any point of the fingers of ``side`` comes from its grasp
+        frame as they close; a part farther than this from the grasp frame is out of the
+        fingers' touch.
+        """
+        ...
+
 
 @dataclass(frozen=True)
 class SkillSet:

@@ -12,13 +12,19 @@ from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, T
 from taskmatrix.tasks.motion import Follower
 from taskmatrix.world.state import Attachment
 
-REACH_TOLERANCE = 0.05
-"""Metres: how far a hand's grasp frame may be from the object's graspable part for the
-grasp to start. Looser than :class:`~taskmatrix.conditions.graspable.Graspable`'s default
-(2 cm): the grasp skill may place a part off the grasp frame (on G1 a tennis ball's surface
-sits 2.3 cm from it). Whether the fingers hold the object is decided by the closing itself,
-which fails the task when they do not.
-"""
+
+def reach_tolerance(ctx: TaskContext, side: str) -> float:
+    """Metres: how far hand ``side``'s grasp frame may be from the object's graspable part
+    for the grasp to start: as far as its fingers reach from the grasp frame as they close
+    (the grasp skill's :meth:`~taskmatrix.skills.interfaces.Grasping.finger_reach`).
+
+    A part farther than that cannot be touched by the closing; nearer, whether the fingers
+    hold it is decided by the closing itself, which fails the task when they do not. The
+    grasp skill places a part where its closing holds it, which may be well off the grasp
+    frame: on G1 a tennis ball's surface sits 2.3 cm from it, and TIAGo takes a cup by its
+    rim from above with the grasp frame 5 cm over it, between its long fingers.
+    """
+    return ctx.skills.grasping.finger_reach(side)
 
 
 MOVED = 0.005
@@ -31,8 +37,8 @@ class Grasp(TaskProgram):
     move there and the object is held: it moves with the hand from then on.
 
     Returns at once when ``grasping(object)`` holds. Precondition: ``graspable(object,
-    hand)`` within :data:`REACH_TOLERANCE` (the hand is where it can grasp: else a failure of
-    kind ``precondition``); a closing that does not hold the object from opposing sides
+    hand)`` within :func:`reach_tolerance` (the part within the fingers' touch: else a
+    failure of kind ``precondition``); a closing that does not hold the object from opposing sides
     fails (``no-grasp``), naming the links that touched; an object that moves away while the
     fingers close, with ``lost-object``.
     """
@@ -65,8 +71,8 @@ class Grasp(TaskProgram):
         if self.params["hand"] != "auto":
             return str(self.params["hand"])
         for side in sorted(s for s, h in ctx.body.hands.items() if h.has_fingers):
-            if Graspable(self.params["object"], side, REACH_TOLERANCE).evaluate(ctx.state,
-                                                                              ctx.body):
+            if Graspable(self.params["object"], side,
+                         reach_tolerance(ctx, side)).evaluate(ctx.state, ctx.body):
                 return side
         return None
 
@@ -74,7 +80,12 @@ class Grasp(TaskProgram):
         """The hand is where it can grasp (unless the object is held already)."""
         if Grasping(self.params["object"]).evaluate(ctx.state, ctx.body):
             return []
-        return [Graspable(self.params["object"], self._side(ctx), REACH_TOLERANCE)]
+        side = self._side(ctx)
+        if side is None:  # no hand is placed: the nearest one says how far it is
+            return [Graspable(self.params["object"], None,
+                              min(reach_tolerance(ctx, s) for s, h in ctx.body.hands.items()
+                                  if h.has_fingers))]
+        return [Graspable(self.params["object"], side, reach_tolerance(ctx, side))]
 
     def resources(self, ctx: TaskContext) -> frozenset[str]:
         """The fingers."""

@@ -1,8 +1,10 @@
 """What a feasible trial must leave behind, judged on the final world state.
 
 A program that says ``task-complete`` has not necessarily done its job; each check looks at
-the world itself: the hand at the object, the object held, lifted, at its target, resting on
-its support. A check returns an empty string when the world is as it must be, else why not.
+the world itself: the hand where its closing holds the object, the object held, lifted, at its
+target, resting on its support. A check returns an empty string when the world is as it must
+be, else why not. Checks receive the trial's skill set (its ``body``; the reach's check also
+simulates a closing with its grasp skill, which changes nothing in the world).
 """
 
 from __future__ import annotations
@@ -13,7 +15,6 @@ from typing import Any
 import numpy as np
 
 from taskmatrix.conditions.graspable import Graspable
-from taskmatrix.tasks.grasp import REACH_TOLERANCE
 from taskmatrix.world.shapes import aabb
 from taskmatrix.world.state import WorldState
 
@@ -48,20 +49,36 @@ def _bottom_over(state: WorldState, name: str, support: str, within: float) -> s
     return ""
 
 
-def check_reach(state: WorldState, body: Any, args: dict[str, Any], start: dict[str, Any]
+def check_reach(state: WorldState, skills: Any, args: dict[str, Any], start: dict[str, Any]
                 ) -> str:
-    """A free hand is where it can grasp the object."""
-    result = Graspable(args["object"], None, REACH_TOLERANCE).evaluate(state, body)
-    return "" if result.value else f"no hand can grasp {args['object']}: {result.reason}"
+    """A free hand is where its fingers, closed, hold the object: within the fingers' touch
+    of it, and the grasp skill's closing from there holds it (a simulated closing: the
+    world is left as it is). The grasp task's own test, and its closing, after the reach.
+    """
+    name = args["object"]
+    body, grasping = skills.body, skills.grasping
+    why = []
+    for side in sorted(s for s, h in body.hands.items() if h.has_fingers):
+        if side in state.attachments:
+            continue
+        near = Graspable(name, side, grasping.finger_reach(side)).evaluate(state, body)
+        if not near.value:
+            why.append(near.reason)
+            continue
+        closure = grasping.close(state, side, name)
+        if closure.grasped:
+            return ""
+        why.append(f"the {side} hand, closed there, does not hold {name}: {closure.reason}")
+    return f"no hand can grasp {name}: {'; '.join(why) or 'no free hand with fingers'}"
 
 
-def check_grasp(state: WorldState, body: Any, args: dict[str, Any], start: dict[str, Any]
+def check_grasp(state: WorldState, skills: Any, args: dict[str, Any], start: dict[str, Any]
                 ) -> str:
     """A hand holds the object."""
     return "" if state.holder(args["object"]) else f"no hand holds {args['object']}"
 
 
-def check_position(state: WorldState, body: Any, args: dict[str, Any], start: dict[str, Any]
+def check_position(state: WorldState, skills: Any, args: dict[str, Any], start: dict[str, Any]
                    ) -> str:
     """The object is still held, at its point target (or over the support it was put on)."""
     name, target = args["object"], args["target"]
@@ -75,7 +92,7 @@ def check_position(state: WorldState, body: Any, args: dict[str, Any], start: di
     return "" if d <= limit else f"{name} is {100 * d:.1f} cm from its target"
 
 
-def check_pick_up(state: WorldState, body: Any, args: dict[str, Any], start: dict[str, Any]
+def check_pick_up(state: WorldState, skills: Any, args: dict[str, Any], start: dict[str, Any]
                   ) -> str:
     """The object is held and lifted by at least two thirds of the lift."""
     name = args["object"]
@@ -85,7 +102,7 @@ def check_pick_up(state: WorldState, body: Any, args: dict[str, Any], start: dic
     return "" if rise >= 2 * args["lift"] / 3 else f"{name} was lifted by {100 * rise:.1f} cm"
 
 
-def check_put_down(state: WorldState, body: Any, args: dict[str, Any], start: dict[str, Any]
+def check_put_down(state: WorldState, skills: Any, args: dict[str, Any], start: dict[str, Any]
                    ) -> str:
     """The object is let go of and rests on its target."""
     name = args["object"]
@@ -98,4 +115,5 @@ CHECKS: dict[str, Callable[[WorldState, Any, dict[str, Any], dict[str, Any]], st
     "reach": check_reach, "grasp": check_grasp, "position": check_position,
     "pick_up": check_pick_up, "put_down": check_put_down,
 }
-"""The check of each feasible trial's task: ``(state, body, args, start positions) -> why not``."""
+"""The check of each feasible trial's task: ``(state, skills, args, start positions) -> why
+not``."""

@@ -188,15 +188,17 @@ def fingerprint(result: Any) -> str:
     return h.hexdigest()[:16]
 
 
-def judge(trial: Trial, outcome: Outcome, result: Any, state: Any, body: Any,
+def judge(trial: Trial, outcome: Outcome, result: Any, state: Any, skills: Any,
           start: dict[str, Any]) -> None:
-    """Fill in ``passed`` and ``verdict`` from the run's result."""
+    """Fill in ``passed`` and ``verdict`` from the run's result (``skills``: the trial's
+    skill set, for the checks).
+    """
     expect = trial.expect
     if trial.key.feasible:
         if result.status != "complete":
             outcome.verdict = f"did not complete: {result.status}: {result.reason}"
             return
-        problem = CHECKS[expect.check](state, body, expect.check_args, start)
+        problem = CHECKS[expect.check](state, skills, expect.check_args, start)
         outcome.passed = not problem
         outcome.verdict = problem or "completed; the world is as it must be"
         return
@@ -288,4 +290,4 @@ def _run(trial: Trial, robot: Any, skills: Any, outcome: Outcome) -> None:
         outcome.failed_state, outcome.failed_reason = first.source, first.reason
         outcome.failed_kind = "" if first.failure_kind is None else str(first.failure_kind)
     outcome.fingerprint = fingerprint(result)
-    judge(trial, outcome, result, world.state, skills.body, start)
+    judge(trial, outcome, result, world.state, skills, start)

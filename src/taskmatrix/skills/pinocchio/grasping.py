@@ -1088,6 +1088,16 @@ class PinocchioGrasping:
         bodies += self._obstacles(state, object_name, centre, hand.reach + CONTACT_TOLERANCE)
         return self._closure(hand, obj, state.pose(object_name), q0, bodies, step)
 
+    def finger_reach(self, side: str) -> float:
+        """Metres: the farthest a point of hand ``side``'s fingers comes from its grasp frame
+        over the closing (from open to closed); a part farther from the grasp frame than
+        this cannot be touched by the closing.
+
+        Raises:
+            GraspError: the hand has no fingers.
+        """
+        return float(np.max(np.linalg.norm(self._hand_model(side).swept_points, axis=1)))
+
     # ---------------------------------------------------------------------------------------
     # opening
     def open_trajectory(self, state: WorldState, side: str) -> TimedTrajectory:
