@@ -117,6 +117,7 @@ class PlanStatus(StrEnum):
     GOAL_IN_COLLISION = "goal-in-collision"
     NO_IK_SOLUTION = "no-ik-solution"
     TIMEOUT = "time-budget-exhausted"
+    NOT_CERTIFIED = "path-not-certified"  # no path found whose every edge is proved free
     START_OUT_OF_LIMITS = "start-out-of-limits"  # the start is outside the joint limits
     GOAL_OUT_OF_LIMITS = "goal-out-of-limits"  # every goal is outside the joint limits
 
@@ -133,6 +134,7 @@ _PLAN_KINDS = {PlanStatus.START_IN_COLLISION: FailureKind.COLLISION,
                PlanStatus.GOAL_IN_COLLISION: FailureKind.COLLISION,
                PlanStatus.NO_IK_SOLUTION: FailureKind.UNREACHABLE,
                PlanStatus.TIMEOUT: FailureKind.TIMEOUT,
+               PlanStatus.NOT_CERTIFIED: FailureKind.COLLISION,
                PlanStatus.START_OUT_OF_LIMITS: FailureKind.PRECONDITION,
                PlanStatus.GOAL_OUT_OF_LIMITS: FailureKind.UNREACHABLE}
 
@@ -183,6 +185,43 @@ class Plan:
         if len(self.path) < 2:
             return 0.0
         return float(np.sum(np.linalg.norm(np.diff(self.path, axis=0), axis=1)))
+
+
+@dataclass(frozen=True)
+class PathValidation:
+    """Whether a path is proved collision-free, edge by edge (``validate_path``).
+
+    Each edge is the straight line in joint space between two waypoints as they are given
+    (a continuous joint turns by the difference of its two values). An edge is *certified*
+    when distance bounds prove that no configuration along it is in collision, not only its
+    samples (see ``taskmatrix.skills.pinocchio.certify``).
+
+    Attributes:
+        certified: every edge is proved collision-free.
+        edge: the first edge (0: from waypoint 0 to 1) not proved, None when certified.
+        configuration: the full configuration (nq,) on that edge where the proof stopped:
+            one in collision, or the middle of the shortest interval it could not prove.
+        in_collision: the exact check finds ``configuration`` in collision (not merely too
+            close to prove free).
+        min_clearance: metres; when certified, a lower bound of the distance between the
+            robot and everything it is checked against (itself, held objects, the scene)
+            along the whole path; else the distance of ``pair`` at ``configuration`` (0 or
+            less in collision).
+        pair: the two bodies (link, object names) not proved apart, None when certified.
+        reason: a sentence saying which edge failed and why; empty when certified.
+        intervals: intervals of the edges the proof examined (its work).
+        distances: exact distances it computed.
+    """
+
+    certified: bool
+    edge: int | None
+    configuration: FloatArray | None
+    in_collision: bool
+    min_clearance: float
+    pair: tuple[str, str] | None = None
+    reason: str = ""
+    intervals: int = 0
+    distances: int = 0
 
 
 @dataclass(frozen=True)

@@ -1546,6 +1546,20 @@ class PinocchioChecker:
         return bool(pin.computeCollisions(self.model, self._bp_model_data, self._broadphase,
                                           qf, True))
 
+    def moving_pairs(self) -> pin.GeometryModel:
+        """The exact check's geometry model of the pairs the group's motion changes (every
+        geometry, the scene's and the held objects' too, and only those pairs): what the
+        exact check examines per configuration, and what a proof of an edge must cover
+        (:mod:`~taskmatrix.skills.pinocchio.certify`). The other pairs are static: checked
+        once (:attr:`static_contacts`). Shared: do not change it.
+        """
+        return self._bp_geometry
+
+    @property
+    def static_collision(self) -> bool:
+        """Whether a static pair is in contact (then every configuration is in collision)."""
+        return self._static_collision
+
     def exact_in_collision_batch(self, qs: FloatArray) -> BoolArray:
         """The exact mesh check of configurations (B, nq) or (B, k): (B,) bool."""
         q = self.full(np.atleast_2d(np.asarray(qs, dtype=float)))

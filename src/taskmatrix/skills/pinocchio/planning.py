@@ -68,6 +68,7 @@ from ompl import util as ou
 
 from taskmatrix.errors import PlanningError
 from taskmatrix.robot.model import Group, Robot
+from taskmatrix.skills.pinocchio.certify import certifier
 from taskmatrix.skills.types import Plan, PlanStatus
 from taskmatrix.world.angles import joint_difference, unwrap_path, wrap_angle
 from taskmatrix.world.pose import FloatArray
@@ -111,6 +112,10 @@ shorten has at the query's resolution. A bound in work, not time: where it stops
 depend on the machine, so neither does the path (a deadline that cut the shortcuts short
 would make it depend on the processor's speed), and the shortcuts' cost grows with the path,
 not with how many of them the obstacles refuse."""
+
+REPAIR_DEPTH = 2
+"""Detours within detours the planner searches, at most, for an edge of its path that the
+certifier does not prove free (:meth:`OmplPlanner._certified`)."""
 
 ou.setLogLevel(ou.LOG_WARN)
 _SEEDED: list[int] = []
@@ -668,7 +673,7 @@ class OmplPlanner:
         for x in free_goals:
             if query.edge_free(start, x):
                 return self._finish(g, np.array([start, x]), (t0, b0), planner, checker,
-                                    query)
+                                    query, until)
 
         # the search checks its edges coarsely; the path it finds is checked at the resolution
         found = self._search(query, start, free_goals, planner, until,
@@ -695,7 +700,7 @@ class OmplPlanner:
                           f"{resolution:g} and could not be repaired in time)")
         if shortcut:
             waypoints = ompl_shortcuts(query, waypoints, deadline=until)
-        return self._finish(g, waypoints, (t0, b0), planner, checker, query)
+        return self._finish(g, waypoints, (t0, b0), planner, checker, query, until)
 
     def _search(self, query: _Query, start: FloatArray, goals: Sequence[FloatArray],
                 planner: str, until: float, resolution: float) -> FloatArray | None:
@@ -739,9 +744,11 @@ class OmplPlanner:
         return query.unwrapped(np.array(out))
 
     def _finish(self, g: Group, waypoints: FloatArray, started: tuple[float, float],
-                planner: str, checker: object, query: _Query) -> Plan:
-        """The plan of ``waypoints``, each checked exactly; ``started``: the query's start
-        on the wall clock and on :data:`budget_clock`.
+                planner: str, checker: object, query: _Query, until: float) -> Plan:
+        """The plan of ``waypoints``, each checked exactly and every edge proved free
+        (:meth:`_certified`: an edge not proved is replaced by a detour, searched before
+        ``until``, whose edges are proved in turn); ``started``: the query's start on the
+        wall clock and on :data:`budget_clock`.
         """
         t0, b0 = started
         waypoints = query.unwrapped(waypoints)  # a continuous joint: each edge the short way
@@ -751,8 +758,48 @@ class OmplPlanner:
                             time.perf_counter() - t0, planner,
                             "the exact check rejected a waypoint the fast check accepted",
                             processor_time=budget_clock() - b0)
+        certified, refused = self._certified(query, waypoints, planner, until, REPAIR_DEPTH)
+        if certified is None:
+            assert refused is not None
+            return Plan(PlanStatus.NOT_CERTIFIED, g.name, g.joints, np.zeros((0, g.size)),
+                        time.perf_counter() - t0, planner,
+                        f"the path found for '{g.name}' could not be proved collision-free "
+                        f"and no detour that could was found in time: {refused}",
+                        processor_time=budget_clock() - b0)
+        waypoints = query.unwrapped(certified)
         return Plan(PlanStatus.SOLVED, g.name, g.joints, waypoints, time.perf_counter() - t0,
                     planner, "", query.full(waypoints[-1]), processor_time=budget_clock() - b0)
+
+    def _certified(self, query: _Query, waypoints: FloatArray, planner: str, until: float,
+                   depth: int) -> tuple[FloatArray | None, str | None]:
+        """``waypoints`` (N, k) with every edge proved collision-free
+        (:class:`~taskmatrix.skills.pinocchio.certify.EdgeCertifier`), and None; or None and
+        why not. An edge not proved (too close to prove, or through an obstacle between the
+        samples the check at the resolution took) is replaced by a path between its ends
+        searched at the resolution before ``until``, itself certified the same way, at most
+        ``depth`` detours deep.
+        """
+        cert = certifier(query.checker)  # type: ignore[arg-type]
+        out = [waypoints[0]]
+        for k, (a, b) in enumerate(zip(waypoints[:-1], waypoints[1:], strict=True)):
+            proof = cert.prove(query.full(a), query.full(b))
+            if proof.proved:
+                out.append(b)
+                continue
+            pair = proof.pair or ("", "")
+            why = (f"edge {k} {'collides' if proof.in_collision else 'is not provable'} "
+                   f"at {proof.s:.4f} of its length ({pair[0]} ~ {pair[1]}, "
+                   f"{1000 * proof.clearance:.3f} mm)")
+            if depth <= 0:
+                return None, why
+            detour = self._search(query, a, [b], planner, until, query.resolution)
+            if detour is None:
+                return None, why
+            fixed, refused = self._certified(query, detour, planner, until, depth - 1)
+            if fixed is None:
+                return None, refused
+            out.extend(fixed[1:])
+        return np.array(out), None
 
     def _checker(self, state: WorldState, g: Group, named: bool, ignore: Sequence[str]
                  ) -> tuple[object, CheckCosts]:
