@@ -26,6 +26,12 @@ check; the figures are path length (radians, joint space), processor time of the
 simplification and of that check, by subset (``straight``: the raw path is the direct edge;
 ``searched``: it is not).
 
+Every path either planner returns is re-checked apart from how it was planned
+(:func:`recheck`): by :func:`~taskmatrix.runtime.api.validate_path`'s proof that no
+configuration along an edge collides, and by the independent exact check
+(:class:`bench.naive.IndependentCheck`) every 0.001 rad; the colliding paths are counted per
+planner (ours proves its paths before it returns them; the baseline samples at 0.01 rad).
+
 Run: ``taskmatrix bench planning [--quick] [--json]`` (writes bench/results/planning.json).
 """
 
@@ -43,6 +49,7 @@ from bench.common import format_table as common_table
 from bench.common import write_result
 from bench.naive import IndependentCheck
 from taskmatrix.robot.model import Robot, load_robot
+from taskmatrix.runtime.api import validate_path
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
 from taskmatrix.skills.pinocchio.planning import (
     SHORTCUT_EFFORT,
@@ -90,8 +97,9 @@ def queries(robot: Robot, state: WorldState, exact: Any, n: int, seed: int) -> l
 
 
 def baseline_plan(robot: Robot, state: WorldState, geom: Any, goal: np.ndarray,
-                  budget: float) -> tuple[bool, float, float]:
-    """The naive baseline: full computeCollisions as validity checker."""
+                  budget: float) -> tuple[bool, float, float, np.ndarray]:
+    """The naive baseline: full computeCollisions as validity checker. Whether it found a
+    path, the seconds, the path's length and the path (M, k) (empty when none)."""
     g = robot.group(GROUP)
     model, data = robot.model, robot.model.createData()
     gm, gd = geom
@@ -124,7 +132,7 @@ def baseline_plan(robot: Robot, state: WorldState, geom: Any, goal: np.ndarray,
     planner.setup()
     planner.solve(budget)
     if not pdef.hasExactSolution():
-        return False, time.perf_counter() - t0, 0.0
+        return False, time.perf_counter() - t0, 0.0, np.zeros((0, g.size))
     path = pdef.getSolutionPath()
     simplifier = og.PathSimplifier(si)
     simplifier.reduceVertices(path)
@@ -132,7 +140,40 @@ def baseline_plan(robot: Robot, state: WorldState, geom: Any, goal: np.ndarray,
     elapsed = time.perf_counter() - t0
     pts = np.array([[path.getState(k)[i] for i in range(g.size)]
                     for k in range(path.getStateCount())])
-    return True, elapsed, float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+    return True, elapsed, float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1))), pts
+
+
+FINE_STEP = 0.001
+"""Radians (max-norm): the independent sampled re-check of every returned path, ten times
+finer than the planner's resolution."""
+
+
+def recheck(robot: Robot, state: WorldState, paths: list[np.ndarray],
+            independent: IndependentCheck, checker: Any) -> dict[str, Any]:
+    """Every path (M, k) of :data:`GROUP` re-checked two ways, apart from how it was
+    planned: :func:`~taskmatrix.runtime.api.validate_path`'s proof (on the collision skill's
+    checker of the world) and the independent exact check (:class:`IndependentCheck`, built
+    apart from the collision skill) at every :data:`FINE_STEP` along each edge. Counts of
+    paths: ``certified``, ``not_certified`` (of them ``proof_collides``: a configuration in
+    collision found), ``sampled_colliding`` (a sample in collision), and ``colliding``
+    (either found one); the processor milliseconds of the proof (median, max)."""
+    g = robot.group(GROUP)
+    certified = proof_collides = sampled = colliding = 0
+    ms = []
+    for path in paths:
+        t0 = time.process_time()
+        proof = validate_path(checker, GROUP, path)
+        ms.append(1000 * (time.process_time() - t0))
+        hits = independent.path_hits(state.q, g, path, step=FINE_STEP)
+        certified += proof.certified
+        proof_collides += proof.in_collision
+        sampled += hits > 0
+        colliding += proof.in_collision or hits > 0
+    return {"paths": len(paths), "certified": certified,
+            "not_certified": len(paths) - certified, "proof_collides": proof_collides,
+            "sampled_colliding": sampled, "colliding": colliding, "fine_step_rad": FINE_STEP,
+            "proof_ms_median": float(np.median(ms)) if ms else 0.0,
+            "proof_ms_max": float(np.max(ms)) if ms else 0.0}
 
 
 def blocked_pairs(robot: Robot, query: _Query, state: WorldState, exact: Any, n: int,
@@ -252,22 +293,28 @@ def run(quick: bool = False) -> dict[str, Any]:
     goals = queries(robot, state, exact, n, seed=2)
     planner = OmplPlanner(robot, collision, seed=1)
     planner.plan(state, GROUP, goals[0])  # builds the group's checker once, as a task would
-    ours_t, ours_ok, ours_len = [], 0, []
+    ours_t, ours_ok, ours_len, ours_paths = [], 0, [], []
     for goal in goals:
         plan = planner.plan(state, GROUP, goal, time_budget=budget)
         ours_t.append(plan.planning_time)
         if plan.ok:
             ours_ok += 1
             ours_len.append(plan.length())
+            ours_paths.append(plan.path)
     naive = IndependentCheck(robot, state)
     geom = (naive.gm, naive.gd)
-    base_t, base_ok, base_len = [], 0, []
+    base_t, base_ok, base_len, base_paths = [], 0, [], []
     for goal in goals:
-        ok, elapsed, length = baseline_plan(robot, state, geom, goal, budget)
+        ok, elapsed, length, path = baseline_plan(robot, state, geom, goal, budget)
         base_t.append(elapsed)
         if ok:
             base_ok += 1
             base_len.append(length)
+            base_paths.append(path)
+    # every returned path re-checked apart from its planner: the proof, and 0.001 rad samples
+    proof_checker = collision.checker(state, group=GROUP)
+    rechecked = {"ours": recheck(robot, state, ours_paths, naive, proof_checker),
+                 "baseline": recheck(robot, state, base_paths, naive, proof_checker)}
     median, base_median = float(np.median(ours_t)), float(np.median(base_t))
     # the simplifiers on the same raw paths: the queries above, and blocked ones
     g = robot.group(GROUP)
@@ -282,7 +329,7 @@ def run(quick: bool = False) -> dict[str, Any]:
                                                      10 if quick else 40, seed=3),
                                        budget, seed=200),
     }
-    return {"simplifiers": simplifiers, "robots": {"talos": {
+    return {"simplifiers": simplifiers, "recheck": rechecked, "robots": {"talos": {
         "group": GROUP,
         "queries": n,
         "solved_rate": ours_ok / n,
@@ -298,8 +345,17 @@ def run(quick: bool = False) -> dict[str, Any]:
 
 
 def format_table(result: dict[str, Any]) -> str:
-    """The planners' table, then the simplifiers' by query set and subset."""
-    lines = [common_table(result), "", "simplifiers on the same raw paths (length: rad; ms: "
+    """The planners' table, the re-check of their paths, then the simplifiers' by query set
+    and subset."""
+    lines = [common_table(result), "", "returned paths re-checked (validate_path's proof; "
+             f"the independent exact check every {FINE_STEP} rad):"]
+    for name, f in result.get("recheck", {}).items():
+        lines.append(f"  {name}: {f['paths']} paths, {f['certified']} certified, "
+                     f"{f['not_certified']} not ({f['proof_collides']} found colliding), "
+                     f"{f['sampled_colliding']} colliding at {f['fine_step_rad']} rad, "
+                     f"{f['colliding']} colliding in all; proof {f['proof_ms_median']:.1f} ms "
+                     f"median, {f['proof_ms_max']:.1f} max")
+    lines += ["", "simplifiers on the same raw paths (length: rad; ms: "
              "processor, OMPL's with the check of the pieces it leaves unchecked; not kept: "
              "results with a piece not free; check ms, failed check: every edge of the "
              "result checked again at the resolution; medians, ratios per query):"]

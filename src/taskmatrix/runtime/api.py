@@ -12,7 +12,7 @@ import numpy as np
 from taskmatrix.bundled import example_names, file_or_example
 from taskmatrix.errors import SceneError
 from taskmatrix.runtime.executor import Executor, RunResult
-from taskmatrix.skills.types import Plan
+from taskmatrix.skills.types import PathValidation, Plan
 from taskmatrix.tasks.base import TaskProgram
 from taskmatrix.world.moveit import GoalSet, JointGoal, MotionRequest, PoseGoal, RobotStateSpec
 from taskmatrix.world.state import WorldState
@@ -212,3 +212,66 @@ def plan_request(world: World, request: MotionRequest, *, seed: int = 0) -> Plan
     return plan_goals(robot, world.skills, state, request.group, request.goals,
                       planner=planner, time_budget=budget, ignore=world.allowed,
                       frames=world.frames, seed=seed)
+
+
+def validate_path(world_or_checker: Any, group: str, path: Any) -> PathValidation:
+    """Whether every edge of ``path`` is proved collision-free, not only sampled.
+
+    Each edge, the straight line in joint space between two waypoints as given, is proved
+    free by distance bounds (:mod:`taskmatrix.skills.pinocchio.certify`): the clearance of
+    every pair the collision check examines (the group's links against the scene, held
+    objects and the rest of the body, less the SRDF's disabled pairs) against how far any
+    point of the pair can move along the edge, the edge bisected where that is not enough.
+    No resolution of sampling can find a collision on a certified path.
+
+    Args:
+        world_or_checker: a :class:`World` (its state, what the hands hold, less the
+            objects a MoveIt scene allows to touch the robot), or a checker of the collision
+            skill (``world.skills.collision.checker(state, group=...)``), whose world it is.
+        group: the group the path moves (its joints are the path's columns).
+        path: waypoints (N, k) of the group's joints in order, or full configurations
+            (N, nq); the other joints stay at the world's state.
+
+    Returns:
+        A :class:`~taskmatrix.skills.types.PathValidation`: ``certified``, else the first
+        edge not proved, the configuration there, whether it is in collision, the pair.
+
+    Raises:
+        PlanningError: the group is unknown, or the path's shape fits neither the group nor
+            the robot.
+    """
+    from taskmatrix.errors import PlanningError
+    from taskmatrix.skills.pinocchio.certify import validate_checked
+    from taskmatrix.skills.pinocchio.collision import PinocchioChecker
+
+    if isinstance(world_or_checker, PinocchioChecker):
+        checker = world_or_checker
+        robot = checker.robot
+    elif isinstance(world_or_checker, World) and world_or_checker.robot is not None:
+        robot = world_or_checker.robot
+        if group not in robot.groups:
+            raise PlanningError(f"robot '{robot.name}' has no group '{group}'; known: "
+                                f"{', '.join(sorted(robot.groups))}")
+        checker = world_or_checker.skills.collision.checker(
+            world_or_checker.state, group=group, ignore=list(world_or_checker.allowed))
+    else:
+        raise PlanningError("validate_path takes a World from World.load or a collision "
+                            f"checker, not {type(world_or_checker).__name__}")
+    if group not in robot.groups:
+        raise PlanningError(f"robot '{robot.name}' has no group '{group}'; known: "
+                            f"{', '.join(sorted(robot.groups))}")
+    g = robot.group(group)
+    waypoints = np.asarray(path, dtype=float)
+    if waypoints.ndim != 2 or waypoints.shape[1] not in (g.size, robot.nq) or not len(
+            waypoints):
+        raise PlanningError(f"a path of group '{group}' has shape (N, {g.size}) or (N, "
+                            f"{robot.nq}), N >= 1; got {waypoints.shape}")
+    if waypoints.shape[1] == robot.nq:
+        waypoints = waypoints[:, g.q_indices]
+    held = sorted(set(np.asarray(g.q_indices).tolist()) - set(checker.q_indices.tolist()))
+    if held:
+        names = [robot.coordinate_names[i] for i in held]
+        raise PlanningError(f"the checker holds {', '.join(names)} of group '{group}' fixed "
+                            f"(it was made for group '{checker.group}'): make it for "
+                            f"'{group}', or pass the world")
+    return validate_checked(checker, waypoints, np.asarray(g.q_indices))
