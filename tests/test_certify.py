@@ -206,3 +206,18 @@ def test_validate_path_refuses_what_it_cannot_read():
                       np.zeros((2, 8)))
     with pytest.raises(PlanningError, match="not str"):
         validate_path("tiago", "arm", np.zeros((2, 7)))
+
+
+def test_the_example_of_the_skills_guide_runs(monkeypatch):
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "docs" / "skills.md").read_text()
+    section = text[text.index("## Certified paths"):]
+    (code,) = re.findall(r"```python\n(.*?)```", section, re.DOTALL)
+    monkeypatch.chdir(root)
+    namespace: dict = {}
+    exec(compile(code, "docs/skills.md", "exec"), namespace)  # noqa: S102
+    assert namespace["result"].ok, namespace["result"].reason
+    assert namespace["check"].certified, namespace["check"].reason

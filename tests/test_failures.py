@@ -32,6 +32,7 @@ from taskmatrix.skills.types import IKStatus, PlanStatus
     (PlanStatus.GOAL_IN_COLLISION, "collision"),
     (PlanStatus.NO_IK_SOLUTION, "unreachable"),
     (PlanStatus.TIMEOUT, "timeout"),
+    (PlanStatus.NOT_CERTIFIED, "collision"),
 ])
 def test_every_failed_status_of_a_skill_has_its_kind(status, kind):
     assert status.kind is FailureKind(kind)

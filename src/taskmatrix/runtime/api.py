@@ -138,7 +138,9 @@ def plan(world: World, group: str, start: Mapping[str, float] | np.ndarray | Non
     Returns:
         A :class:`~taskmatrix.skills.types.Plan`: ``solved`` with the path, or why not as
         its status (``start-out-of-limits``, ``goal-out-of-limits``, ``no-ik-solution``,
-        ``start-in-collision``, ``goal-in-collision``, ``time-budget-exhausted``) and reason.
+        ``start-in-collision``, ``goal-in-collision``, ``time-budget-exhausted``,
+        ``path-not-certified``) and reason. Every edge of a solved path is proved
+        collision-free (:func:`validate_path` passes it).
         The world's state is not changed.
 
     Raises:

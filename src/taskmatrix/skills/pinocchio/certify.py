@@ -309,15 +309,16 @@ class EdgeCertifier:
             length = s1 - s0
             need = lam[open_] * length
             n0, n1 = node(s0), node(s1)
-            b0, b1 = n0.balls()[open_], n1.balls()[open_]
+            b0, b1 = n0.balls(open_), n1.balls(open_)
             gap = b0 + b1 - need
             proved = gap > 0
             if proved.any():
                 clearance = min(clearance, float(np.min(gap[proved])) / 2)
-            open_, need, gap = open_[~proved], need[~proved], gap[~proved]
+            open_, need = open_[~proved], need[~proved]
+            b0, b1 = b0[~proved], b1[~proved]
             # the pairs whose hulls could prove the interval (their distance is at most the
             # balls' plus the two radii, at each end); the others are split on the balls
-            hopeful = gap + 2 * self._reach_ab[open_] > 0
+            hopeful = need < np.maximum(b0 + b1, 0.0) + HOPE * self._reach_ab[open_]
             later = open_[~hopeful].tolist()
             pairs, need = open_[hopeful], need[hopeful]
             e0, e1 = n0.hulls(pairs), n1.hulls(pairs)
@@ -358,6 +359,11 @@ class EdgeCertifier:
                                  node.transform(b), coal.CollisionRequest(), result))
 
 
+HOPE = 2.0
+"""An interval's hulls are measured for a pair only when its motion over the interval is
+below the balls' distances (both ends, 0 where they overlap) plus this many times the two
+balls' radii (2: the most hulls about the balls' centres can add); farther, the interval is
+split on the balls alone. A choice of cost only: the proof is the same."""
 MESH_BELOW = 1e-3
 """Metres: where the convex hulls of a pair are closer than this (or overlap) and that does
 not prove an interval, the meshes' own distance is computed (a hundred times the cost: a
@@ -374,20 +380,23 @@ class _Node:
         self.cert = cert
         self.q = q
         self.R, self.t = cert._place(q)
-        self._balls: FloatArray | None = None
+        self._balls: FloatArray | None = None  # the geometries' ball centres, once
         self._hull: dict[int, float] = {}
         self._mesh: dict[int, float] = {}
         self._tf: dict[int, Any] = {}
         self.computed = 0
 
-    def balls(self) -> FloatArray:
-        """Per pair, the distance of the geometries' bounding balls (a lower bound)."""
+    def balls(self, pairs: np.ndarray) -> FloatArray:
+        """Per pair of ``pairs``: the distance of the geometries' bounding balls (a lower
+        bound of theirs).
+        """
+        c = self.cert
         if self._balls is None:
-            c = self.cert
-            centres = np.einsum("gij,gj->gi", self.R, c._local_centre) + self.t
-            self._balls = (np.linalg.norm(centres[c._first] - centres[c._second], axis=1)
-                           - c._radius[c._first] - c._radius[c._second])
-        return self._balls
+            self._balls = np.einsum("gij,gj->gi", self.R, c._local_centre) + self.t
+        centres = self._balls
+        a, b = c._first[pairs], c._second[pairs]
+        d = centres[a] - centres[b]
+        return np.sqrt(np.einsum("pi,pi->p", d, d)) - c._reach_ab[pairs]
 
     def transform(self, g: int) -> Any:
         """Geometry ``g``'s placement, as coal takes it."""

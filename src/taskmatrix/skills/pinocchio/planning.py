@@ -34,8 +34,17 @@ A query, step by step:
    :func:`shortcut_path`, our own random shortcuts, which this step used to be: its paths
    are as short, in about half the processor time.)
 
+5. Every edge of the path is *proved* collision-free, not sampled
+   (:mod:`~taskmatrix.skills.pinocchio.certify`: distance bounds against how far any point
+   can move along the edge, the edge bisected where they do not suffice). An edge the proof
+   refuses (it clips an obstacle between the samples, or passes closer than the proof
+   resolves) is replaced by a detour searched at the resolution and proved in turn, at most
+   :data:`REPAIR_DEPTH` deep; failing that the query fails as ``path-not-certified``.
+
 So every edge of a returned path has been checked whole at the resolution, by the samples a
-check at the same resolution takes (a detour's edges in the direction the search made them).
+check at the same resolution takes (a detour's edges in the direction the search made them),
+and proved free between its samples too. The proof draws no random number: a query whose
+path it proves plans the same path as without it; only a detour draws from OMPL's seed.
 
 Time: the budget covers the whole query once the world's checker is ready (it is set up once
 a world and a group: building it and measuring its checks' costs, which a plan's
