@@ -816,10 +816,11 @@ class OmplPlanner:
         while the world is the same.
 
         A checker precomputes everything the group's motion cannot change, which costs far
-        more than a plan; it is kept for the same scene (the same ``Scene``: its objects'
-        shapes, not only their names), the same joints outside the group, the same object
-        poses, attachments and ignored objects. The costs are measured on a group's first
-        checker and kept for the group: they are the robot's more than the world's.
+        more than a plan (its certifier is made with it); it is kept for the same scene (the
+        same ``Scene``: its objects' shapes, not only their names), the same joints outside
+        the group, the same object poses, attachments and ignored objects. The costs are
+        measured on a group's first checker and kept for the group: they are the robot's
+        more than the world's.
         """
         outside = np.delete(state.q, g.q_indices)
         key = (
@@ -835,6 +836,7 @@ class OmplPlanner:
         if cached is None:
             checker = self.collision.checker(  # type: ignore[attr-defined]
                 state, group=g.name if named else None, ignore=list(ignore))
+            certifier(checker)  # its proofs' set-up too (pairs' motion weights, hulls)
             costs = self._group_costs.get((g.name, named))
             if costs is None:
                 costs = self._group_costs[(g.name, named)] = self._costs(checker, state.q, g)
