@@ -125,7 +125,7 @@ def test_the_planner_goes_round_what_it_cannot_prove(thin_plate, monkeypatch):
     g = robot.group(GROUP)
     state = blocked.copy()
     state.q[g.q_indices] = a
-    planner = OmplPlanner(robot, PinocchioCollision(robot), seed=4)
+    planner = OmplPlanner(robot, PinocchioCollision(robot), seed=4, certify=True)
     plan = planner.plan(state, GROUP, b, time_budget=5.0)
     assert plan.ok, plan.reason
     assert len(plan.path) > 2, "not the direct edge"
@@ -136,7 +136,8 @@ def test_the_planner_goes_round_what_it_cannot_prove(thin_plate, monkeypatch):
         samples = u + np.linspace(0.0, 1.0, n + 1)[:, None] * (v - u)
         assert not checker.exact_in_collision_batch(samples).any()
     monkeypatch.setattr(planning, "REPAIR_DEPTH", 0)
-    refused = OmplPlanner(robot, PinocchioCollision(robot), seed=4).plan(state, GROUP, b)
+    refused = OmplPlanner(robot, PinocchioCollision(robot), seed=4, certify=True).plan(
+        state, GROUP, b)
     assert refused.status is PlanStatus.NOT_CERTIFIED
     assert refused.status.kind.value == "collision"
     assert "stick ~ plate" in refused.reason and len(refused.path) == 0
@@ -180,7 +181,7 @@ def test_the_planners_paths_on_a_bundled_scene_all_certify():
     goals = random_queries(world.robot, world.state, group,
                            IndependentCheck(world.robot, world.state), 6,
                            np.random.default_rng(8))
-    planner = world.skills.planner
+    planner = OmplPlanner(world.robot, world.skills.collision, seed=8, certify=True)
     solved = 0
     for goal in goals:
         plan = planner.plan(world.state, group, goal, time_budget=2.0)

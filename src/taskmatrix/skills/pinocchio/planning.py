@@ -34,7 +34,8 @@ A query, step by step:
    :func:`shortcut_path`, our own random shortcuts, which this step used to be: its paths
    are as short, in about half the processor time.)
 
-5. Every edge of the path is *proved* collision-free, not sampled
+5. With ``certify`` (off by default: see :class:`OmplPlanner`), every edge of the path is
+   *proved* collision-free, not sampled
    (:mod:`~taskmatrix.skills.pinocchio.certify`: distance bounds against how far any point
    can move along the edge, the edge bisected where they do not suffice). An edge the proof
    refuses (it clips an obstacle between the samples, or passes closer than the proof
@@ -43,8 +44,9 @@ A query, step by step:
 
 So every edge of a returned path has been checked whole at the resolution, by the samples a
 check at the same resolution takes (a detour's edges in the direction the search made them),
-and proved free between its samples too. The proof draws no random number: a query whose
-path it proves plans the same path as without it; only a detour draws from OMPL's seed.
+and, with ``certify``, proved free between its samples too. The proof draws no random
+number: a query whose path it proves plans the same path as without it; only a detour draws
+from OMPL's seed.
 
 Time: the budget covers the whole query once the world's checker is ready (it is set up once
 a world and a group: building it and measuring its checks' costs, which a plan's
@@ -609,15 +611,23 @@ class OmplPlanner:
         checks: which check is asked first: ``"measured"`` (the cheaper one, measured on a
             group's first checker), ``"exact"`` or ``"fast"``. The answers, and so the
             paths, are the same; only the time differs.
+        certify: prove every edge of a returned path collision-free (step 5 of the
+            module's docstring). Off by default, for now: it costs about four times the
+            median query (TALOS 5 to 24 ms, TIAGo 15 to 67-91 ms of processor time), and on
+            G1's hardest reach goals (the waist-corner pocket) it leaves 196 of 200 solved
+            within the budget where 199 were. Without it, an edge is checked at the
+            resolution, not proved between its samples; :func:`taskmatrix.runtime.api.validate_path`
+            proves a path after the fact.
     """
 
     def __init__(self, robot: Robot, collision: object, *, seed: int = 0,
-                 checks: str = "measured") -> None:
+                 checks: str = "measured", certify: bool = False) -> None:
         if checks not in ("measured", "exact", "fast"):
             raise PlanningError(f"checks is 'measured', 'exact' or 'fast', not '{checks}'")
         self.robot = robot
         self.collision = collision
         self.checks = checks
+        self.certify = bool(certify)
         self._checkers: dict[tuple[object, ...], tuple[object, CheckCosts, object]] = {}
         self._group_costs: dict[tuple[str, bool], CheckCosts] = {}
         _seed_ompl(seed)
@@ -767,6 +777,10 @@ class OmplPlanner:
                             time.perf_counter() - t0, planner,
                             "the exact check rejected a waypoint the fast check accepted",
                             processor_time=budget_clock() - b0)
+        if not self.certify:
+            return Plan(PlanStatus.SOLVED, g.name, g.joints, waypoints,
+                        time.perf_counter() - t0, planner, "", query.full(waypoints[-1]),
+                        processor_time=budget_clock() - b0)
         certified, refused = self._certified(query, waypoints, planner, until, REPAIR_DEPTH)
         if certified is None:
             assert refused is not None
@@ -836,7 +850,8 @@ class OmplPlanner:
         if cached is None:
             checker = self.collision.checker(  # type: ignore[attr-defined]
                 state, group=g.name if named else None, ignore=list(ignore))
-            certifier(checker)  # its proofs' set-up too (pairs' motion weights, hulls)
+            if self.certify:
+                certifier(checker)  # its proofs' set-up too (pairs' motion weights, hulls)
             costs = self._group_costs.get((g.name, named))
             if costs is None:
                 costs = self._group_costs[(g.name, named)] = self._costs(checker, state.q, g)
