@@ -42,23 +42,29 @@ locked_joints:
   r_gripper_l_parallel_root_joint: 0.0
   r_gripper_r_parallel_root_joint: 0.0
 # The SRDF's tuck_right_arm and tuck_left_arm (the draft's rest) fold the arms across the
-# body with the forearms touching. The rest is instead the PR2's "untucked" posture of
-# pr2_tuck_arms_action: shoulders panned 0.4 rad out, elbows bent 2.25 rad, the forearms
-# raised beside the head (7.7 cm from it at the nearest, fingers open) and clear of each other.
+# body with the forearms touching. The PR2's "untucked" posture (pr2_tuck_arms_action:
+# shoulder pans +-0.4, elbows -2.25, the rest at 0) holds the upper arms level, the elbows
+# 0.41 m ahead at shoulder height: with the torso down (0.79 m) they are in the living
+# room's table and the kitchen's worktop at their default spots, 0.40 m ahead. So the rest
+# lowers the upper arms (shoulder lift 1.3 of 1.40), the forearms raised forward and the
+# grippers bent up (their tool frames 0.32 m ahead of the base), and raises the torso (0.3 m of
+# its 0.31, within its soft limit 0.305), as the PR2 works: the grippers at 1.1 m, above a
+# table or worktop; the pairs of links the SRDF checks are 12 cm apart at the nearest.
 postures:
-  untucked:
-    l_shoulder_pan_joint: 0.4
-    l_shoulder_lift_joint: 0.0
+  arms_down:
+    torso_lift_joint: 0.3
+    l_shoulder_pan_joint: 0.5
+    l_shoulder_lift_joint: 1.3
     l_upper_arm_roll_joint: 0.0
-    l_elbow_flex_joint: -2.25
+    l_elbow_flex_joint: -2.1
     l_forearm_roll_joint: 0.0
-    l_wrist_flex_joint: 0.0
+    l_wrist_flex_joint: -0.8
     l_wrist_roll_joint: 0.0
-    r_shoulder_pan_joint: -0.4
-    r_shoulder_lift_joint: 0.0
+    r_shoulder_pan_joint: -0.5
+    r_shoulder_lift_joint: 1.3
     r_upper_arm_roll_joint: 0.0
-    r_elbow_flex_joint: -2.25
+    r_elbow_flex_joint: -2.1
     r_forearm_roll_joint: 0.0
-    r_wrist_flex_joint: 0.0
+    r_wrist_flex_joint: -0.8
     r_wrist_roll_joint: 0.0
-rest: [untucked, hands_open]
+rest: [arms_down, hands_open]
