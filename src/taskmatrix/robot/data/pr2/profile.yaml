@@ -46,22 +46,24 @@ locked_joints:
 # shoulder pans +-0.4, elbows -2.25, the rest at 0) holds the upper arms level, the elbows
 # 0.41 m ahead at shoulder height: with the torso down (0.79 m) they are in the living
 # room's table and the kitchen's worktop at their default spots, 0.40 m ahead. So the rest
-# lowers the upper arms (shoulder lift 1.3 of 1.40), the forearms raised forward and the
-# grippers bent up (their tool frames 0.32 m ahead of the base), and raises the torso (0.3 m of
-# its 0.31, within its soft limit 0.305), as the PR2 works: the grippers at 1.1 m, above a
-# table or worktop; the pairs of links the SRDF checks are 12 cm apart at the nearest.
+# lowers the upper arms (shoulder lift 1.1 of 1.40; the elbows 0.20 m ahead), the forearms
+# raised forward and the grippers bent up (their tool frames 0.31 m ahead of the base), and
+# raises the torso (0.3 m of its 0.31, within its soft limit 0.305), as the PR2 works: the
+# elbows at 0.73 m, the grippers at 1.18 m; the pairs of links the SRDF checks are 12 cm
+# apart at the nearest. (The arms lower still, lift 1.3, bring the elbows near the base,
+# where the fast collision check's false positives near rest exceed test_collision's 10 %.)
 postures:
   arms_down:
     torso_lift_joint: 0.3
     l_shoulder_pan_joint: 0.5
-    l_shoulder_lift_joint: 1.3
+    l_shoulder_lift_joint: 1.1
     l_upper_arm_roll_joint: 0.0
     l_elbow_flex_joint: -2.1
     l_forearm_roll_joint: 0.0
     l_wrist_flex_joint: -0.8
     l_wrist_roll_joint: 0.0
     r_shoulder_pan_joint: -0.5
-    r_shoulder_lift_joint: 1.3
+    r_shoulder_lift_joint: 1.1
     r_upper_arm_roll_joint: 0.0
     r_elbow_flex_joint: -2.1
     r_forearm_roll_joint: 0.0
