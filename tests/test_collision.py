@@ -54,7 +54,7 @@ def driven(robot: Robot) -> np.ndarray:
 def uniform(robot: Robot, q0: np.ndarray, idx: np.ndarray, n: int, seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
     qs = np.repeat(q0[None], n, axis=0)
-    lo, hi = robot.lower[idx], robot.upper[idx]
+    lo, hi = robot.sample_lower[idx], robot.sample_upper[idx]  # a continuous joint: [-pi, pi)
     qs[:, idx] = rng.uniform(lo, hi, size=(n, len(idx)))
     return qs
 

@@ -45,8 +45,9 @@ def talos() -> Robot:
 
 
 def random_configuration(robot: Robot, rng: np.random.Generator) -> np.ndarray:
-    """Uniform within the limits; the base within 2 m of the origin."""
-    lower, upper = robot.lower.copy(), robot.upper.copy()
+    """Uniform within the limits (a continuous joint's angle in [-pi, pi)); the base within
+    2 m of the origin."""
+    lower, upper = robot.sample_lower.copy(), robot.sample_upper.copy()
     if "base" in robot.groups:
         base = robot.groups["base"].q_indices
         lower[base], upper[base] = np.maximum(lower[base], -2.0), np.minimum(upper[base], 2.0)
@@ -59,7 +60,8 @@ def reachable(robot: Robot, kin: PinocchioKinematics, side: str, seed: int
     chain = kin.chain(side)
     rng = np.random.default_rng(seed)
     q = np.array(robot.q_rest)
-    q[chain.q_indices] = rng.uniform(robot.lower[chain.q_indices], robot.upper[chain.q_indices])
+    q[chain.q_indices] = rng.uniform(robot.sample_lower[chain.q_indices],
+                                     robot.sample_upper[chain.q_indices])
     return kin.hand_pose(q, side), q
 
 
