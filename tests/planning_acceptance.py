@@ -22,6 +22,7 @@ from taskmatrix.robot.model import load_robot
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
 from taskmatrix.skills.pinocchio.planning import OmplPlanner
 from taskmatrix.skills.pinocchio.world import initial_state
+from taskmatrix.world.angles import joint_difference
 from taskmatrix.world.scene import load_scene
 
 QUERIES = 200
@@ -85,6 +86,7 @@ def acceptance(name: str, seed: int = 2) -> dict:
     state = initial_state(robot, load_scene(examples_dir("scenes") / "living_room.yaml"))
     group = reach_group(robot)
     g = robot.group(group)
+    continuous = robot.continuous[g.q_indices]
     check = IndependentCheck(robot, state)
     planner = OmplPlanner(robot, PinocchioCollision(robot), seed=1)
     rng = np.random.default_rng(seed)
@@ -98,8 +100,11 @@ def acceptance(name: str, seed: int = 2) -> dict:
         plan = planner.plan(state, group, goal, time_budget=BUDGET)
         if plan.ok and plan.processor_time <= BUDGET:
             solved += 1
+            # a continuous joint's path ends at the goal's angle modulo 2 pi (its angles
+            # step the short way from the start's)
             ends_ok &= bool(np.allclose(plan.path[0], state.q[g.q_indices], atol=1e-9)
-                            and np.allclose(plan.path[-1], goal, atol=1e-9))
+                            and np.allclose(joint_difference(plan.path[-1], goal, continuous),
+                                            0.0, atol=1e-9))
             collisions += check.path_hits(state.q, g, plan.path, step=0.01)
         elif not proven_reachable(robot, state, group, goal, check):
             unproven.append(k)
