@@ -27,7 +27,7 @@ from conftest import EXAMPLES, HANG_S
 from taskmatrix.mdm import PROGRAMS_DIR, Machine, load_behaviour, single_program
 from taskmatrix.runtime.api import World, run
 
-ROBOTS = ["talos", "romeo", "g1", "tiago", "panda"]
+ROBOTS = ["talos", "romeo", "g1", "tiago", "panda", "pr2"]
 DEMOS = ["pick_up", "put_down", "vacuum", "greet", "tidy_up"]
 NOTHING_TO_LOOK_WITH = ("panda has nothing to look with: its profile names no head (a view "
                         "frame and the joints that aim it)")

@@ -10,10 +10,10 @@ from conftest import loadable_robots
 from taskmatrix.errors import RobotDescriptionError
 from taskmatrix.robot.model import BUNDLED_DIR, bundled_robots, load_robot
 
-EXPECTED = {"talos", "romeo", "tiago", "g1", "panda"}
+EXPECTED = {"talos", "romeo", "tiago", "g1", "panda", "pr2"}
 
 
-def test_the_five_robots_are_bundled():
+def test_the_six_robots_are_bundled():
     assert EXPECTED <= set(bundled_robots())
 
 
