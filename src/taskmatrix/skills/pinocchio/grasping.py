@@ -373,6 +373,7 @@ class _HandModel:
     sweep_high: FloatArray
     half_width_e: float  # metres: half the fingers' extent along e
     reach: float  # metres: radius about the grasp frame that holds the hand at any closing
+    finger_reach: float  # metres: the farthest a finger point comes from the grasp frame
     T_grasp_geometry: dict[int, pin.SE3]  # finger and palm geometries of the open hand
     arm_length: float  # metres: from the arm's first joint to the grasp frame, stretched
     moved_reach: list[float]  # per finger joint: metres from it that its geometries stay in
@@ -497,6 +498,7 @@ class PinocchioGrasping:
             sweep_low=swept.min(axis=0), sweep_high=swept.max(axis=0),
             half_width_e=float((along_e.max() - along_e.min()) / 2.0),
             reach=float(np.max(np.linalg.norm(np.vstack([swept, open_all]), axis=1))),
+            finger_reach=float(np.max(np.linalg.norm(swept, axis=1))),
             T_grasp_geometry=self._open_placements(hand, finger + palm, q_open),
             arm_length=self._arm_length(hand),
             swept_points=swept,
@@ -1096,7 +1098,7 @@ class PinocchioGrasping:
         Raises:
             GraspError: the hand has no fingers.
         """
-        return float(np.max(np.linalg.norm(self._hand_model(side).swept_points, axis=1)))
+        return self._hand_model(side).finger_reach  # measured once, with the hand
 
     # ---------------------------------------------------------------------------------------
     # opening
