@@ -66,7 +66,7 @@ def reachability(robot_name: str, scene_name: str) -> tuple[dict[str, Any], str]
         "ok": not report.in_collision,
         "robot": skills.body.name,
         "scene": state.scene.name,
-        "dof": skills.kinematics.robot.dof,
+        "dof": world.robot.dof if world.robot is not None else len(skills.body.coordinates),
         "stands_at": stands_at,
         "placement": world.standing.to_dict(),
         "rest_collision_free": not report.in_collision,

@@ -12,6 +12,7 @@ import numpy as np
 from taskmatrix.bundled import example_names, file_or_example
 from taskmatrix.errors import SceneError
 from taskmatrix.runtime.executor import Executor, RunResult
+from taskmatrix.skills.interfaces import SkillSet
 from taskmatrix.skills.types import PathValidation, Plan
 from taskmatrix.tasks.base import TaskProgram
 from taskmatrix.world.moveit import GoalSet, JointGoal, MotionRequest, PoseGoal, RobotStateSpec
@@ -38,7 +39,7 @@ class World:
     """
 
     state: WorldState
-    skills: Any  # a SkillSet
+    skills: SkillSet
     standing: Any = None
     robot: Any = None  # the Robot, when loaded by World.load
     allowed: tuple[str, ...] = ()
@@ -254,8 +255,12 @@ def validate_path(world_or_checker: Any, group: str, path: Any) -> PathValidatio
         if group not in robot.groups:
             raise PlanningError(f"robot '{robot.name}' has no group '{group}'; known: "
                                 f"{', '.join(sorted(robot.groups))}")
-        checker = world_or_checker.skills.collision.checker(
+        made = world_or_checker.skills.collision.checker(
             world_or_checker.state, group=group, ignore=list(world_or_checker.allowed))
+        if not isinstance(made, PinocchioChecker):
+            raise PlanningError("validate_path certifies with the Pinocchio collision skill's "
+                                f"checker, not {type(made).__name__}")
+        checker = made
     else:
         raise PlanningError("validate_path takes a World from World.load or a collision "
                             f"checker, not {type(world_or_checker).__name__}")

@@ -5,17 +5,20 @@ Each tick, in this order:
 1. the clock advances by ``dt``;
 2. scripted objects (those with a ``motion`` in the scene, unless a hand holds them) move to
    their pose at the new time;
-3. every running program is stepped, in the order they started: its inconditions are
+3. the backend moves the robot for ``dt`` under the commands the programs sent
+   (:meth:`~taskmatrix.skills.interfaces.Backend.advance`): the world state is then what it
+   measures;
+4. every running program is stepped, in the order they started: its inconditions are
    checked first (a false one fails it within this tick), then its ``on_step``;
-4. the kinematics skill recomputes the robot's frames and moves held objects; a held tool
+5. the kinematics skill recomputes the robot's frames and moves held objects; a held tool
    with suction takes in what it passes over (:meth:`WorldState.take_in`), each taking
    said by a ``taken-in`` message from the object (``data: {"by": tool}``);
-5. messages sent during the tick are delivered, in the order they were sent: a message from
+6. messages sent during the tick are delivered, in the order they were sent: a message from
    a program that a machine started goes to that machine (:meth:`receive`), and every
    message goes first to the observers in :attr:`Executor.listeners`; what a machine starts while
    it handles a message is started at once (so a start failure is said in this tick) and is
    stepped from the next tick on; messages sent while delivering join the end of the queue;
-6. the tick is recorded: time, configuration, object poses, the semantic frames (hands,
+7. the tick is recorded: time, configuration, object poses, the semantic frames (hands,
    head) and what each hand holds.
 
 Resources are claimed when a program starts: a program that asks for a body part another
@@ -33,9 +36,11 @@ from typing import Any
 
 import numpy as np
 
+from taskmatrix.backends.kinematic import KinematicBackend
 from taskmatrix.errors import ProgramError
 from taskmatrix.failures import FailureKind
 from taskmatrix.skills.body import Body
+from taskmatrix.skills.interfaces import Backend, SkillSet
 from taskmatrix.tasks.base import TaskProgram, TaskStatus
 from taskmatrix.tasks.messages import PLANNING_STARTED, TAKEN_IN, TASK_FAILED, Message
 from taskmatrix.world.state import WorldState
@@ -126,13 +131,15 @@ class RunResult:
 class Executor:
     """Runs task programs on a world state with a skill set; is their :class:`TaskContext`."""
 
-    def __init__(self, state: WorldState, body: Body, skills: Any, *, dt: float = 0.01,
-                 record: bool = True) -> None:
+    def __init__(self, state: WorldState, body: Body, skills: SkillSet, *, dt: float = 0.01,
+                 record: bool = True, backend: Backend | None = None) -> None:
         if dt <= 0:
             raise ValueError(f"the time step must be positive, got {dt}")
         self.state = state
         self.body = body
         self.skills = skills
+        self.backend: Backend = backend if backend is not None else KinematicBackend(
+            state, body, skills.kinematics)
         self.dt = dt
         self.running: list[TaskProgram] = []
         self.claims: dict[str, TaskProgram] = {}
@@ -186,7 +193,10 @@ class Executor:
         return task.name if task is not None else None
 
     def release(self, task: TaskProgram) -> None:
-        """Release every resource ``task`` holds; it stops being stepped."""
+        """Release every resource ``task`` holds; it stops being stepped, and what it
+        commanded the backend stops.
+        """
+        self.backend.stop(task.name)
         for r in [r for r, t in self.claims.items() if t is task]:
             del self.claims[r]
         if task in self.running:
@@ -228,6 +238,7 @@ class Executor:
             if obj.motion is not None and state.holder(name) is None \
                     and name not in state.removed:
                 state.object_poses[name] = obj.motion.pose_at(state.time)
+        self.backend.advance(self.dt)
         for task in list(self.running):
             task.step(self)
         self.skills.kinematics.update(state)

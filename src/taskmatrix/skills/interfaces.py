@@ -20,6 +20,7 @@ from taskmatrix.skills.grasp_types import FingerClosure, GraspCandidate
 from taskmatrix.skills.types import (
     ClearanceReport,
     CollisionReport,
+    CommandStatus,
     IKResult,
     Plan,
     PoseTarget,
@@ -79,6 +80,12 @@ class ConfigurationChecker(Protocol):
 
     def in_collision_batch(self, qs: FloatArray) -> NDArray[np.bool_]:
         """Per configuration of ``qs`` (shape (B, nq)), whether it is in collision: (B,) bool."""
+        ...
+
+    def exact_in_collision(self, q: FloatArray) -> bool:
+        """The exact check of ``q``: whether any pair is in collision (the fast check's
+        "maybe" settled). Exact: neither a wrong yes nor a wrong no.
+        """
         ...
 
     def report(self, q: FloatArray) -> CollisionReport:
@@ -163,6 +170,64 @@ class Grasping(Protocol):
         frame as they close; a part farther than this from the grasp frame is out of the
         fingers' touch.
         """
+        ...
+
+
+class Backend(Protocol):
+    """What moves the robot, in one world: commands in, measured state out.
+
+    Tasks never write the configuration or what a hand holds: they send commands here and
+    read the world state, which is what the backend measures. Each tick the executor calls
+    :meth:`advance` first (the robot moves for ``dt`` and the state is measured), then steps
+    the tasks, which read the state and the status of their commands and send new ones; a
+    command sent in a tick is carried out from the next tick on. When a task ends, the
+    executor calls :meth:`stop` with its name: what it commanded stops where it is.
+
+    ``owner`` is the name of the task instance that sends a command. A command on joints
+    that another command (of any owner) is moving takes over from it: that one is
+    ``stopped``, as a trajectory controller drops its goal for a newer one. See
+    ``docs/backends.md``.
+    """
+
+    def follow(self, owner: str, trajectories: Sequence[TimedTrajectory]) -> int:
+        """Play ``trajectories`` one after the other, each on its group's joints; the
+        command's id (for :meth:`status`).
+        """
+        ...
+
+    def stream(self, owner: str, group: str, values: FloatArray) -> None:
+        """A joint target for ``group`` (its k values), for a task that tracks something
+        tick by tick (``fixate``): the newest target counts. A kinematic backend is there
+        at once; a physical one tracks it.
+        """
+        ...
+
+    def close(self, owner: str, side: str, object_name: str, trajectory: TimedTrajectory,
+              contacts: Sequence[str]) -> int:
+        """Close the fingers of ``side`` along ``trajectory`` (found by the grasping skill,
+        to ``contacts``, the links that touch) on ``object_name``; the command is ``done``
+        when the hand holds the object, ``failed`` (why) when it does not.
+        """
+        ...
+
+    def let_go(self, owner: str, side: str) -> str | None:
+        """The hand of ``side`` lets go of what it holds (the fingers are then opened by a
+        :meth:`follow`); the name of what it held, or None.
+        """
+        ...
+
+    def status(self, command: int) -> CommandStatus:
+        """Where command ``command`` stands."""
+        ...
+
+    def advance(self, dt: float) -> None:
+        """The executor's: the robot moves for ``dt`` seconds under the commands, and the
+        world state is measured.
+        """
+        ...
+
+    def stop(self, owner: str) -> None:
+        """The executor's: every running command of ``owner`` stops where it is."""
         ...
 
 

@@ -294,3 +294,28 @@ class TrackingResult:
     max_joint_error: float
     final_joint_error: float
     final_frame_error: float = 0.0
+
+
+class CommandState(StrEnum):
+    """Where a command to the robot's backend stands (:class:`CommandStatus`)."""
+
+    RUNNING = "running"
+    DONE = "done"  # played to its end (a grasp: the object is held)
+    FAILED = "failed"  # the backend could not carry it out: the status says why
+    STOPPED = "stopped"  # stopped before its end: its owner ended, or a newer command took over
+
+
+@dataclass(frozen=True)
+class CommandStatus:
+    """What the backend says of one command: running, done, failed (with the kind of the
+    failure and the reason) or stopped. A task learns from it when its motion is over.
+    """
+
+    state: CommandState
+    kind: FailureKind | None = None
+    reason: str = ""
+
+    @property
+    def running(self) -> bool:
+        """Still being carried out."""
+        return self.state is CommandState.RUNNING

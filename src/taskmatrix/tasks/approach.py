@@ -27,11 +27,11 @@ pose, but the arm may not be).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from taskmatrix.skills.grasp_types import GraspCandidate
+from taskmatrix.skills.interfaces import ConfigurationChecker
 from taskmatrix.skills.types import PoseTarget
 from taskmatrix.tasks.base import TaskContext
 from taskmatrix.world.pose import FloatArray, Pose
@@ -98,8 +98,8 @@ class _Checks:
     def __init__(self, ctx: TaskContext, state: WorldState, group: str, obj: str) -> None:
         self.obj = obj
         collision = ctx.skills.collision
-        self.full: Any = collision.checker(state)
-        self.without: Any = collision.checker(state, group=group, ignore=[obj])
+        self.full: ConfigurationChecker = collision.checker(state)
+        self.without: ConfigurationChecker = collision.checker(state, group=group, ignore=[obj])
         self.indices = ctx.body.group_indices(group)
 
     def touching(self, q: FloatArray) -> set[tuple[str, str]]:

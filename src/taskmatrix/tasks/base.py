@@ -36,6 +36,7 @@ from taskmatrix.conditions.base import Condition
 from taskmatrix.errors import ProgramError
 from taskmatrix.failures import FailureKind
 from taskmatrix.skills.body import Body
+from taskmatrix.skills.interfaces import Backend, SkillSet
 from taskmatrix.tasks.messages import FORCE_QUIT, TASK_COMPLETE, TASK_FAILED, Message
 from taskmatrix.tasks.reasons import MAX_REASON, clip, dedupe, labelled, one_line
 from taskmatrix.world.state import WorldState
@@ -121,11 +122,16 @@ Outcome = Done | Fail | None
 
 
 class TaskContext(Protocol):
-    """What a task program may use: the world, the body, the skills, the clock."""
+    """What a task program may use: the world, the body, the skills, the backend, the clock.
+
+    ``state`` is the world as the backend measures it: a task reads it and never writes the
+    configuration or what a hand holds; it moves the robot by commands to ``backend``.
+    """
 
     state: WorldState
     body: Body
-    skills: Any  # a SkillSet: kinematics, collision, planner, timing, tracking, grasping
+    skills: SkillSet
+    backend: Backend
     dt: float
 
     @property

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
+from taskmatrix.skills.interfaces import ConfigurationChecker
 from taskmatrix.tasks.base import Done, Outcome, Parameter, TaskContext, TaskProgram
 from taskmatrix.world.pose import FloatArray
 
@@ -167,7 +166,7 @@ class Fixate(TaskProgram):
         self.at_limit = False  # the head at a joint limit after the last look
         self.error = 0.0  # radians, the view error after the last look
         self.blocked = False  # a step was not taken: it would have collided
-        self._checkers: dict[bool, tuple[tuple, Any]] = {}
+        self._checkers: dict[bool, tuple[tuple, ConfigurationChecker]] = {}
         self._moved_frames(ctx)  # found when the resources were claimed
         return self._look(ctx)
 
@@ -214,7 +213,13 @@ class Fixate(TaskProgram):
                 q, limit, taken = q_k, limit_k, k
                 break
         self.blocked = self.blocked or taken != 0
-        ctx.state.q[:] = q
+        assert ctx.body.head is not None  # checked by check_world
+        if taken >= 0:
+            ctx.backend.stream(self.name, ctx.body.head, q[self.head])
+        if taken >= 0 and tries[taken][0]:
+            assert ctx.body.base is not None
+            base = ctx.body.group_indices(ctx.body.base)
+            ctx.backend.stream(self.name, ctx.body.base, q[base])
         ctx.skills.kinematics.update(ctx.state)
         self.at_limit = limit
         self.error = view_error(ctx, point)
@@ -257,6 +262,7 @@ class Fixate(TaskProgram):
         lower = body.lower[head] if body.lower is not None else None
         upper = body.upper[head] if body.upper is not None else None
         at_limit = False
+        assert body.view_axis is not None  # a head (checked by check_world)
         for _ in range(3):  # a few iterations within the tick, for a tight lock
             T = kin.frame_pose(q, "head.view")
             axis = T.rotation @ body.view_axis
@@ -279,7 +285,7 @@ class Fixate(TaskProgram):
         return q[head], at_limit
 
     # -- collision ----------------------------------------------------------------------------
-    def _checker(self, ctx: TaskContext, turning: bool) -> Any:
+    def _checker(self, ctx: TaskContext, turning: bool) -> ConfigurationChecker:
         """The collision skill's checker of the world as it is now, less the objects farther
         than :data:`NEAR` from what moves (every joint moves in it, so the robot's
         configuration does not matter); made again when what it holds changes. What moves:

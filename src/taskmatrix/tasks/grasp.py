@@ -8,9 +8,8 @@ from taskmatrix.conditions.graspable import Graspable
 from taskmatrix.conditions.grasping import Grasping
 from taskmatrix.errors import GraspError
 from taskmatrix.failures import FailureKind
+from taskmatrix.skills.types import CommandState
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
-from taskmatrix.tasks.motion import Follower
-from taskmatrix.world.state import Attachment
 
 
 def reach_tolerance(ctx: TaskContext, side: str) -> float:
@@ -25,10 +24,6 @@ def reach_tolerance(ctx: TaskContext, side: str) -> float:
     rim from above with the grasp frame 5 cm over it, between its long fingers.
     """
     return ctx.skills.grasping.finger_reach(side)
-
-
-MOVED = 0.005
-"""Metres: an object that moves farther than this while the hand closes is not held."""
 
 
 class Grasp(TaskProgram):
@@ -108,28 +103,22 @@ class Grasp(TaskProgram):
             return Fail(closure.kind, f"the {self.side} hand does not hold {obj} ({links} "
                         f"touching): {closure.reason}")
         self.closure = closure
-        self.where = np.asarray(ctx.state.object_poses[obj].translation).copy()
         hand = ctx.body.hands[self.side]
         idx = ctx.body.group_indices(hand.fingers)
         path = np.array([ctx.state.q[idx], closure.q_fingers])
         traj = ctx.skills.timing.rescale(hand.fingers, path)
-        self.follower = Follower(ctx, [traj])
+        self.command = ctx.backend.close(self.name, self.side, obj, traj,
+                                         closure.links_in_contact)
         return None
 
     def on_step(self, ctx: TaskContext) -> Outcome:
-        """Close; then hold. An object that moves away while the fingers close (knocked,
-        or moved by its script) is not held: the grasp fails.
+        """Close; then hold. Whether the hand holds the object is the backend's to say: an
+        object that moves away while the fingers close (knocked, or moved by its script) is
+        not held, and the grasp fails with the backend's reason.
         """
-        obj = self.params["object"]
-        moved = float(np.linalg.norm(ctx.state.object_poses[obj].translation - self.where))
-        if obj in ctx.state.removed or moved > MOVED:
-            return Fail(FailureKind.LOST_OBJECT, f"{obj} moved {moved * 100:.1f} cm while the "
-                        f"{self.side} hand closed on it")
-        if not self.follower.step(ctx):
+        status = ctx.backend.status(self.command)
+        if status.running:
             return None
-        ctx.skills.kinematics.update(ctx.state)
-        T_world_hand = ctx.state.frames[f"hand.{self.side}"]
-        ctx.state.attachments[self.side] = Attachment(
-            obj, self.side, T_world_hand.inverse() @ ctx.state.object_poses[obj],
-            tuple(self.closure.links_in_contact))
+        if status.state is not CommandState.DONE:
+            return Fail(status.kind or FailureKind.INTERNAL, status.reason)
         return Done({"hand": self.side, "contacts": list(self.closure.links_in_contact)})

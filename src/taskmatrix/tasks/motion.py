@@ -8,43 +8,44 @@ from typing import Any
 import numpy as np
 
 from taskmatrix.failures import FailureKind
-from taskmatrix.skills.types import Plan, TimedTrajectory
-from taskmatrix.tasks.base import Fail, TaskContext
+from taskmatrix.skills.types import CommandState, Plan, TimedTrajectory
+from taskmatrix.tasks.base import Fail, TaskContext, TaskProgram
 from taskmatrix.world.pose import FloatArray
 from taskmatrix.world.state import WorldState
 
 
 class Follower:
-    """Moves a group of the configuration along timed trajectories, one tick at a time.
+    """Timed trajectories of a group of the robot, played one after the other by the backend.
 
-    Several trajectories play one after the other. Tracking is kinematic (the configuration
-    follows exactly), as in the paper's kinematic simulation; the tracking skill's dynamic
-    controllers are for checking that the same motions can be tracked on the dynamics.
+    Made, it sends them (:meth:`~taskmatrix.skills.interfaces.Backend.follow`) for
+    ``owner``, the task that moves; the backend moves the robot from the next tick on, and
+    :meth:`progress` says how far it is. The kinematic backend follows them exactly, as the
+    paper's kinematic simulation does.
     """
 
-    def __init__(self, ctx: TaskContext, trajectories: Sequence[TimedTrajectory]) -> None:
-        self.parts = [(np.asarray(ctx.body.group_indices(t.group)), t) for t in trajectories]
-        self.index = 0
-        self.local = 0.0
+    def __init__(self, ctx: TaskContext, owner: TaskProgram,
+                 trajectories: Sequence[TimedTrajectory]) -> None:
+        self.trajectories = list(trajectories)
+        self.owner = owner.name
+        self.command = ctx.backend.follow(self.owner, self.trajectories)
 
     @property
     def duration(self) -> float:
         """Seconds of motion in all."""
-        return float(sum(t.duration for _, t in self.parts))
+        return float(sum(t.duration for t in self.trajectories))
 
-    def step(self, ctx: TaskContext) -> bool:
-        """Advance one tick; True once every trajectory has been played to its end."""
-        while self.index < len(self.parts):
-            idx, traj = self.parts[self.index]
-            self.local += ctx.dt
-            q, _, _ = traj.sample(self.local)
-            ctx.state.q[idx] = q
-            if self.local >= traj.duration - 1e-9:
-                self.index += 1
-                self.local = 0.0
-                ctx.state.q[idx] = traj.positions[-1]
-            return self.index >= len(self.parts)
-        return True
+    def progress(self, ctx: TaskContext) -> bool | Fail:
+        """True once every trajectory has been played to its end, False while they play; a
+        failure (its kind and the backend's reason) when the backend could not play them.
+        """
+        status = ctx.backend.status(self.command)
+        if status.running:
+            return False
+        if status.state is CommandState.DONE:
+            return True
+        groups = ", ".join(dict.fromkeys(t.group for t in self.trajectories))
+        return Fail(status.kind or FailureKind.INTERNAL,
+                    f"the motion of '{groups}' did not end: {status.reason}")
 
 
 DENSE_STEP = 0.02
@@ -133,9 +134,10 @@ def plan_timed(ctx: TaskContext, state: WorldState, group: str | Sequence[str], 
     return plan, trajectory
 
 
-def plan_motion(ctx: TaskContext, group: str, goal: FloatArray, budget: float,
-                what: str) -> Follower | Fail:
-    """Plan ``group`` from where it is to ``goal``, time it, and return its follower.
+def plan_motion(ctx: TaskContext, owner: TaskProgram, group: str, goal: FloatArray,
+                budget: float, what: str) -> Follower | Fail:
+    """Plan ``group`` from where it is to ``goal``, time it, and send it for ``owner``: its
+    follower.
 
     ``what`` names the goal in the failure (``"the base"``, ``"'arms_rest'"``).
     """
@@ -144,7 +146,7 @@ def plan_motion(ctx: TaskContext, group: str, goal: FloatArray, budget: float,
         return Fail(plan.status.kind, f"no path for {what}: {plan.reason}")
     if isinstance(trajectory, Fail):
         return trajectory
-    return Follower(ctx, [trajectory])
+    return Follower(ctx, owner, [trajectory])
 
 
 def walk_to(ctx: TaskContext, bases: list[FloatArray], budget: float

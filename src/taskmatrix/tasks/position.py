@@ -9,7 +9,8 @@ import numpy as np
 
 from taskmatrix.conditions.geometry import box_gap, object_box
 from taskmatrix.failures import FailureKind
-from taskmatrix.skills.types import PoseTarget, TimedTrajectory
+from taskmatrix.skills.interfaces import ConfigurationChecker
+from taskmatrix.skills.types import Contact, PoseTarget, TimedTrajectory
 from taskmatrix.tasks.base import (
     Done,
     Fail,
@@ -222,7 +223,7 @@ class Position(TaskProgram):
                                   ignore=supports)
         if straight is not None:
             self.preliminary = True
-            self.follower = Follower(ctx, [straight])
+            self.follower = Follower(ctx, self, [straight])
             return None
         checker = ctx.skills.collision.checker(ctx.state, ignore=supports)
         # the nearest solution first; others (an elbow clear of the clutter) when it collides
@@ -241,7 +242,7 @@ class Position(TaskProgram):
         if isinstance(trajectory, Fail):
             return trajectory
         self.preliminary = True
-        self.follower = Follower(ctx, [trajectory])
+        self.follower = Follower(ctx, self, [trajectory])
         return None
 
     def _frame_pose(self, ctx: TaskContext) -> tuple[Pose, Pose]:
@@ -308,7 +309,7 @@ class Position(TaskProgram):
         walking = self.params["use_base"] and ctx.body.base is not None
         straight = self._straight(ctx, group, goals[0], T_world_goal)
         if straight is not None:
-            self.follower = Follower(ctx, [straight])
+            self.follower = Follower(ctx, self, [straight])
             return None
         plan = None
         if clear:
@@ -342,7 +343,7 @@ class Position(TaskProgram):
         trajectory = timed(ctx, plan)
         if isinstance(trajectory, Fail):
             return trajectory
-        self.follower = Follower(ctx, [trajectory])
+        self.follower = Follower(ctx, self, [trajectory])
         return None
 
     def _straight(self, ctx: TaskContext, group: str, goal: PoseTarget,
@@ -379,7 +380,8 @@ class Position(TaskProgram):
         return None if isinstance(move, Fail) else move
 
     def _standing_solutions(self, ctx: TaskContext, goals: list[PoseTarget], group: str,
-                            T_world_goal: Pose, checker: Any) -> tuple[list[np.ndarray], Fail]:
+                            T_world_goal: Pose, checker: ConfigurationChecker
+                            ) -> tuple[list[np.ndarray], Fail]:
         """Collision-free configurations, standing somewhere else, that reach the goal.
 
         Places to stand are tried around the goal, facing it
@@ -399,13 +401,13 @@ class Position(TaskProgram):
         held = self._names()[0]
         hits: dict[tuple[str, str], int] = {}  # pairs in collision, how often
 
-        def contacts(q: np.ndarray) -> list[Any] | None:
+        def contacts(q: np.ndarray) -> list[Contact] | None:
             """The contacts at ``q`` when it is in collision, None when it is free."""
             if checker.in_collision(q) and checker.exact_in_collision(q):
                 return list(checker.report(q).contacts)
             return None
 
-        def keep(q: np.ndarray, touching: list[Any] | None) -> bool:
+        def keep(q: np.ndarray, touching: list[Contact] | None) -> bool:
             if touching is not None:
                 for c in touching:
                     hits[c.first, c.second] = hits.get((c.first, c.second), 0) + 1
@@ -459,7 +461,7 @@ class Position(TaskProgram):
         return found, why()
 
     def _walk_and_place(self, ctx: TaskContext, group: str, whole_body: list[np.ndarray],
-                        checker: Any) -> Outcome:
+                        checker: ConfigurationChecker) -> Outcome:
         """Walk to where the robot can place the object, then place it.
 
         The base walks alone, the arm as it is, to :data:`BACK_OFF` short of where the first
@@ -481,7 +483,7 @@ class Position(TaskProgram):
                     continue
                 self.walks += 1
                 self.preliminary = True
-                self.follower = Follower(ctx, found[1])
+                self.follower = Follower(ctx, self, found[1])
                 return None
             assert unwalked is not None  # whole_body is not empty
             return Fail(unwalked.kind, f"cannot walk to reach target {self.reached + 1}: "
@@ -510,7 +512,7 @@ class Position(TaskProgram):
         if plan.ok:
             if isinstance(trajectory, Fail):
                 return trajectory
-            self.follower = Follower(ctx, [*walk, trajectory])
+            self.follower = Follower(ctx, self, [*walk, trajectory])
             return None
         # else the base all the way, the arm as it is (then drawn in, when it would hit
         # something there), then the arm alone
@@ -538,7 +540,8 @@ class Position(TaskProgram):
                 arm_move = timed(ctx, arm_plan, state=there)
                 if isinstance(arm_move, Fail):
                     continue
-                self.follower = Follower(ctx, [*walk, *(t for t, _ in before), *steps, arm_move])
+                self.follower = Follower(ctx, self, [*walk, *(t for t, _ in before), *steps,
+                                                     arm_move])
                 return None
         return Fail(plan.status.kind, f"cannot walk to reach target {self.reached + 1}: "
                     f"{plan.reason}" + (f"; walking first: {reason}" if reason else ""))
@@ -592,8 +595,8 @@ class Position(TaskProgram):
                                     angle_tolerance=0.05))
         return goals
 
-    def _solutions(self, ctx: TaskContext, goal: PoseTarget, group: str, checker: Any,
-                   wanted: int = IK_STARTS
+    def _solutions(self, ctx: TaskContext, goal: PoseTarget, group: str,
+                   checker: ConfigurationChecker, wanted: int = IK_STARTS
                    ) -> tuple[list[np.ndarray], list[np.ndarray], Fail | None]:
         """Inverse kinematics from here, then from random configurations of the arm, until
         ``wanted`` collision-free solutions or :data:`IK_TRIES` attempts (the solver
@@ -643,7 +646,10 @@ class Position(TaskProgram):
                 return None
             action, self.pending = self.pending, None
             return action()
-        if not self.follower.step(ctx):
+        done = self.follower.progress(ctx)
+        if isinstance(done, Fail):
+            return done
+        if not done:
             return None
         ctx.skills.kinematics.update(ctx.state)
         if self.preliminary:

@@ -59,7 +59,7 @@ class Posture(TaskProgram):
         if np.max(np.abs(ctx.body.difference(ctx.state.q[idx], goal, idx))) < 1e-6:
             return Done()
         ctx.planning_started(self)
-        follower = plan_motion(ctx, chain, goal, self.params["time_budget"],
+        follower = plan_motion(ctx, self, chain, goal, self.params["time_budget"],
                                f"'{self.params['posture']}'")
         if isinstance(follower, Fail):
             return follower
@@ -68,4 +68,7 @@ class Posture(TaskProgram):
 
     def on_step(self, ctx: TaskContext) -> Outcome:
         """Follow the path."""
-        return Done() if self.follower.step(ctx) else None
+        done = self.follower.progress(ctx)
+        if isinstance(done, Fail):
+            return done
+        return Done() if done else None

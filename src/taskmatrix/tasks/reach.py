@@ -415,7 +415,7 @@ class Reach(TaskProgram):
             return straight_in
         trajectories = [*self.prefix, *walk, *to_pregrasp, straight_in]
         self.side = side
-        self.follower = Follower(ctx, trajectories)
+        self.follower = Follower(ctx, self, trajectories)
         return None
 
     def _reach_pose(self, ctx: TaskContext, target: dict) -> Outcome:
@@ -445,7 +445,7 @@ class Reach(TaskProgram):
         if isinstance(trajectory, Fail):
             return trajectory
         self.side = side
-        self.follower = Follower(ctx, [*walk, trajectory])
+        self.follower = Follower(ctx, self, [*walk, trajectory])
         return None
 
     def on_step(self, ctx: TaskContext) -> Outcome:
@@ -453,7 +453,10 @@ class Reach(TaskProgram):
         was planned (knocked, rolling) is reached for again from here, at most
         :data:`REPLANS` times; then the reach fails: it never ends where the object was.
         """
-        if not self.follower.step(ctx):
+        done = self.follower.progress(ctx)
+        if isinstance(done, Fail):
+            return done
+        if not done:
             return None
         target = self.params["target"]
         if isinstance(target, str):

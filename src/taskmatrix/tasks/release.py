@@ -9,34 +9,7 @@ from taskmatrix.skills.types import PoseTarget, TimedTrajectory
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
 from taskmatrix.tasks.motion import Follower, timed_path
 from taskmatrix.world.pose import Pose
-from taskmatrix.world.shapes import aabb
 from taskmatrix.world.state import WorldState
-
-
-def settle(state: WorldState, name: str) -> float:
-    """Put object ``name`` down on the support beneath it; return the drop in metres.
-
-    The support is the highest top, among the parts of the other objects and fixtures whose
-    bounding boxes overlap the object's footprint, that is not above the object's bottom
-    (1 cm of slack): a shelf's board, not the shelf's sides; when there is none, the floor.
-    The object keeps its orientation and drops straight down: there is no physics, so an
-    object released over an edge does not tip.
-    """
-    obj = state.scene.objects[name]
-    lo, hi = obj.aabb(state.object_poses[name])
-    support = state.scene.floor_height
-    for other, pose in state.object_poses.items():
-        if other == name or other in state.removed or state.holder(other) is not None:
-            continue
-        for part in state.scene.objects[other].parts:  # a shelf's board, not its sides
-            o_lo, o_hi = aabb((part,), pose)
-            overlap = np.all(lo[:2] < o_hi[:2]) and np.all(o_lo[:2] < hi[:2])
-            if overlap and o_hi[2] <= lo[2] + 0.01:
-                support = max(support, float(o_hi[2]))
-    drop = float(lo[2] - support)
-    T = state.object_poses[name]
-    state.object_poses[name] = Pose(T.rotation, T.translation - np.array([0.0, 0.0, drop]))
-    return drop
 
 
 class Release(TaskProgram):
@@ -44,7 +17,8 @@ class Release(TaskProgram):
 
     The hand is named, or found: ``object`` names what to let go of (the hand holding it),
     and with neither, the one hand that holds something. The object it held stays where it
-    was put, resting on the support beneath it (see :func:`settle`). Then, with ``retreat``
+    was put, resting on the support beneath it (as the backend puts it down: the kinematic
+    one drops it straight onto that support). Then, with ``retreat``
     (metres, the default 10 cm), the open hand is drawn straight away, the arm alone, so
     that it is clear of what it let go of and of the support before anything else moves (a
     hand whose grasp failed backs off so too): up, or else back the way it came in (see
@@ -94,9 +68,11 @@ class Release(TaskProgram):
     def on_start(self, ctx: TaskContext) -> Outcome:
         """Let go of the object; plan the opening."""
         side = self.side
-        held = ctx.state.attachments.pop(side, None)
-        self.released = held.object if held is not None else None
-        self.drop = settle(ctx.state, self.released) if self.released else 0.0
+        held = ctx.state.attachments.get(side)
+        height = float(ctx.state.object_poses[held.object].translation[2]) if held else 0.0
+        self.released = ctx.backend.let_go(self.name, side)
+        self.drop = height - float(ctx.state.object_poses[self.released].translation[2]) \
+            if self.released else 0.0
         hand = ctx.body.hands[side]
         idx = ctx.body.group_indices(hand.fingers)
         self.retreated = False
@@ -113,7 +89,7 @@ class Release(TaskProgram):
             if up is not None:
                 trajectories.append(up)
                 self.retreated = True
-        self.follower = Follower(ctx, trajectories)
+        self.follower = Follower(ctx, self, trajectories)
         return None
 
     def _retreat(self, ctx: TaskContext, opened: WorldState) -> TimedTrajectory | None:
@@ -175,4 +151,7 @@ class Release(TaskProgram):
 
     def on_step(self, ctx: TaskContext) -> Outcome:
         """Open."""
-        return Done(self._data()) if self.follower.step(ctx) else None
+        done = self.follower.progress(ctx)
+        if isinstance(done, Fail):
+            return done
+        return Done(self._data()) if done else None

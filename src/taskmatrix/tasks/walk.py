@@ -47,7 +47,7 @@ class Walk(TaskProgram):
         if np.max(np.abs(goal - current)) < 1e-6:
             return Done()
         ctx.planning_started(self)
-        follower = plan_motion(ctx, "base", goal, self.params["time_budget"], "the base")
+        follower = plan_motion(ctx, self, "base", goal, self.params["time_budget"], "the base")
         if isinstance(follower, Fail):
             return follower
         self.follower = follower
@@ -55,4 +55,7 @@ class Walk(TaskProgram):
 
     def on_step(self, ctx: TaskContext) -> Outcome:
         """Follow the path."""
-        return Done() if self.follower.step(ctx) else None
+        done = self.follower.progress(ctx)
+        if isinstance(done, Fail):
+            return done
+        return Done() if done else None

@@ -123,14 +123,17 @@ class Wave(TaskProgram):
             return swings
         trajectories.append(swings)
         trajectories.append(down)
-        self.follower = Follower(ctx, trajectories)
+        self.follower = Follower(ctx, self, trajectories)
         self.wave_start = ctx.time + up.duration
         self.wave_end = self.wave_start + swings.duration
         return None
 
     def on_step(self, ctx: TaskContext) -> Outcome:
         """Follow."""
-        if not self.follower.step(ctx):
+        done = self.follower.progress(ctx)
+        if isinstance(done, Fail):
+            return done
+        if not done:
             return None
         return Done({"hand": self.side, "swings": 2 * self.params["times"],
                      "waving": [round(self.wave_start, 4), round(self.wave_end, 4)]})
