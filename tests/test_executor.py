@@ -382,3 +382,87 @@ def test_a_reach_planned_in_two_fresh_processes_gives_identical_traces():
         assert out.returncode == 0, out.stderr[-2000:]
     assert outs[0].stdout.split() == outs[1].stdout.split()
     assert len(outs[0].stdout.split()) == 2
+
+
+# -- a bug in a task's hook ------------------------------------------------------------------
+class Boom(Count):
+    """Raises RuntimeError at its third step (a bug, not a failed behaviour)."""
+
+    task_name = "boom"
+
+    def on_step(self, ctx):
+        if self.steps == 2:
+            raise RuntimeError("the hook fell over")
+        return super().on_step(ctx)
+
+
+class Mover(Count):
+    """Moves the arm along a long ramp while it counts."""
+
+    def on_start(self, ctx):
+        from taskmatrix.skills.types import TimedTrajectory
+
+        times = np.arange(0.0, 5.0 + 1e-9, 0.01)
+        q = (times / 5.0)[:, None]
+        self.command = ctx.backend.follow(self.name, [TimedTrajectory(
+            "arm", ("arm",), times, q, np.full_like(q, 0.2), np.zeros_like(q))])
+        return super().on_start(ctx)
+
+
+def test_an_exception_in_a_hook_ends_the_run_stopping_every_task_and_keeps_the_trace(
+        executor, monkeypatch):
+    from taskmatrix.mdm import MachineBuilder
+    from taskmatrix.mdm.machine import Machine
+    from taskmatrix.skills.types import CommandState
+    from taskmatrix.tasks import PRIMITIVES
+
+    monkeypatch.setitem(PRIMITIVES, "count", Mover)
+    monkeypatch.setitem(PRIMITIVES, "boom", Boom)
+    machine = Machine(MachineBuilder("both").state("watch", "count", ticks=None,
+                                                   claims=["right_arm"])
+                      .state("buggy", "boom", ticks=None).start("watch", "buggy").build())
+    result = executor.run(machine, max_time=10.0)
+    assert (result.status, result.kind) == ("failed", FailureKind.INTERNAL)
+    assert result.reason == "task 'both/buggy' raised RuntimeError: the hook fell over"
+    assert isinstance(result.error.error, RuntimeError) and result.error.task == "both/buggy"
+    assert executor.running == [] and executor.claims == {}
+    timings = result.trace.timings
+    assert (timings["both/watch"].status, timings["both"].status) == ("force-quit", "force-quit")
+    assert "the hook fell over" in timings["both"].reason
+    assert timings["both/watch"].reason == "machine 'both' stopped"
+    assert result.trace.times[-1] == pytest.approx(0.03)  # the crashed tick is recorded
+    # the mover's motion stopped where it was: the robot does not go on after the run
+    assert executor.backend.status(0).state is CommandState.STOPPED
+    arm = float(executor.state.q[3])
+    executor.backend.advance(0.5)
+    assert float(executor.state.q[3]) == arm
+
+
+def test_a_tick_by_hand_raises_the_crash_naming_the_task(executor):
+    from taskmatrix.runtime.executor import TaskCrash
+
+    executor.start(Boom(name="b", ticks=None))
+    executor.tick()
+    executor.tick()
+    with pytest.raises(TaskCrash, match="task 'b' raised RuntimeError: the hook fell over"):
+        executor.tick()
+
+
+def test_the_command_line_says_a_crash_in_one_line_and_its_traceback_with_debug(
+        tmp_path, monkeypatch, capsys):
+    from taskmatrix.cli import main
+    from taskmatrix.tasks import PRIMITIVES
+
+    monkeypatch.setitem(PRIMITIVES, "boom", Boom)
+    program = tmp_path / "buggy.yaml"
+    program.write_text("task: boom\nparams: {ticks: 10}\n")
+    assert main(["run", str(program), "--robot", "panda", "--scene", "living_room"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == ("taskmatrix run: boom failed [internal]: task 'boom' raised "
+                       "RuntimeError: the hook fell over"), err
+    assert not any("Traceback" in line for line in err)
+    assert main(["run", str(program), "--robot", "panda", "--scene", "living_room",
+                 "--debug"]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback (most recent call last)" in err and "RuntimeError: the hook fell over" \
+        in err

@@ -298,6 +298,8 @@ def failure_summary(program: Any, result: Any) -> dict[str, Any]:
     if isinstance(program, Machine) and program.last is not None:
         state = program.last[0]
         first = program.first[0] if program.first is not None else state
+    if result.error is not None:  # a task's hook raised: that task ended the run
+        state = first = result.error.task
     return {"state": state, "first": first, "reason": result.reason,
             "kind": None if result.kind is None else str(result.kind),
             "causes": list(mine[-1].causes) if mine else []}
@@ -378,6 +380,10 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
     if failed is not None:
         sys.stderr.write(f"taskmatrix {args.command}: {program.name} failed "
                          f"[{failed['kind']}]: {failed['reason']}\n")
+    if result.error is not None and getattr(args, "debug", False):
+        import traceback
+
+        sys.stderr.write("".join(traceback.format_exception(result.error.error)))
     if getattr(args, "view", False):
         view_after_run(record_dir, args)
     return EXIT_FAILED if failed is not None else EXIT_OK
@@ -487,6 +493,8 @@ def _run_options(p: argparse.ArgumentParser) -> None:
                    help="simulated seconds the behaviour may run")
     p.add_argument("--record", metavar="DIR", help="write the trace to this directory")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--debug", action="store_true",
+                   help="on a task's unexpected exception, print its traceback too")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -21,6 +21,10 @@ Each tick, in this order:
 7. the tick is recorded: time, configuration, object poses, the semantic frames (hands,
    head) and what each hand holds.
 
+An exception in a program's hook that is not a ``TaskMatrixError`` (a bug) is a
+:class:`TaskCrash` naming the program: :meth:`Executor.run` then force-quits every running
+program (their motion stops), records the tick and returns a failed run of kind ``internal``.
+
 Resources are claimed when a program starts: a program that asks for a body part another
 running program holds fails at once with ``task-failed`` naming the holder. Runs are
 deterministic: nothing depends on the wall clock except the reported wall time (and a
@@ -96,13 +100,29 @@ class Trace:
         self.held.append({side: att.object for side, att in state.attachments.items()})
 
 
+class TaskCrash(Exception):
+    """A task program's hook (or a machine's handling of a message) raised an exception that
+    is not a :class:`~taskmatrix.errors.TaskMatrixError`: a bug, not a failed behaviour.
+    :meth:`Executor.run` ends the run on it (every task force-quit, all motion stopped, the
+    trace kept); a caller that ticks by hand gets it raised, naming the task.
+    """
+
+    def __init__(self, task: str, error: Exception) -> None:
+        super().__init__(f"task '{task}' raised {type(error).__name__}: {error}")
+        self.task = task
+        self.error = error
+
+
 @dataclass
 class RunResult:
     """How a run ended: status (``complete``, ``failed``, ``timeout``), why, and its trace.
 
     ``kind`` is the kind of the failure (:class:`~taskmatrix.failures.FailureKind`): the
     program's (for a machine, that of the failure below that made it fail), ``timeout``
-    when the run's time limit stopped it; None when it completed.
+    when the run's time limit stopped it; None when it completed. ``error`` is the
+    :class:`TaskCrash` that ended a run whose task raised an unexpected exception (the run's
+    status is then ``failed``, of kind ``internal``), with the original exception and its
+    traceback.
     """
 
     status: str
@@ -112,6 +132,7 @@ class RunResult:
     simulated_time: float
     wall_time: float
     kind: FailureKind | None = None
+    error: TaskCrash | None = None
 
     @property
     def ok(self) -> bool:
@@ -223,6 +244,10 @@ class Executor:
         self._starting += 1
         try:
             task.start(self)
+        except (ProgramError, TaskCrash):
+            raise
+        except Exception as exc:
+            raise TaskCrash(task.name, exc) from exc
         finally:
             self._starting -= 1
         if task.status is not TaskStatus.RUNNING and task in self.running:
@@ -240,7 +265,12 @@ class Executor:
                 state.object_poses[name] = obj.motion.pose_at(state.time)
         self.backend.advance(self.dt)
         for task in list(self.running):
-            task.step(self)
+            try:
+                task.step(self)
+            except (ProgramError, TaskCrash):
+                raise
+            except Exception as exc:
+                raise TaskCrash(task.name, exc) from exc
         self.skills.kinematics.update(state)
         for name, tool in state.take_in():
             self.send(Message(TAKEN_IN, name, state.time, data={"by": tool}))
@@ -259,16 +289,47 @@ class Executor:
                 if parent is not None:
                     receive = getattr(parent, "receive", None)
                     if receive is not None:
-                        receive(self, message)
+                        try:
+                            receive(self, message)
+                        except (ProgramError, TaskCrash):
+                            raise
+                        except Exception as exc:
+                            raise TaskCrash(parent.name, exc) from exc
         finally:
             self._delivering = False
+
+    def _crashed(self, program: TaskProgram, crash: TaskCrash) -> None:
+        """End a run on ``crash``: force-quit the program and every task still running
+        (what they commanded stops), say it, and record the tick. A hook that raises again
+        while its task is stopped does not stop the others from being stopped.
+        """
+        self._queue.clear()  # what was to be heard in the crashed tick is not
+        reason = f"stopped: {crash}"
+        for task in [program, *reversed(self.running)]:
+            if task.status is TaskStatus.RUNNING:
+                try:
+                    task.force_quit(self, reason)
+                except Exception:  # noqa: BLE001 - the run is ending on the first error
+                    self.release(task)
+        program.reason = str(crash)
+        for message in self._queue:  # heard by the listeners (a progress line), no machine
+            for listener in list(self.listeners):
+                listener(message)
+        self._queue.clear()
+        if self._record:
+            self.trace.record(self.state)
 
     def run(self, program: TaskProgram, *, max_time: float = 120.0) -> RunResult:
         """Start ``program`` and tick until it ends or ``max_time`` simulated seconds pass."""
         t0 = wallclock.perf_counter()
-        self.start(program)
-        while program.status is TaskStatus.RUNNING and self.time < max_time - 1e-9:
-            self.tick()
+        try:
+            self.start(program)
+            while program.status is TaskStatus.RUNNING and self.time < max_time - 1e-9:
+                self.tick()
+        except TaskCrash as crash:
+            self._crashed(program, crash)
+            return RunResult("failed", str(crash), self.trace, self.state, self.time,
+                             wallclock.perf_counter() - t0, FailureKind.INTERNAL, crash)
         if program.status is TaskStatus.RUNNING:
             program.force_quit(self, f"the run's time limit of {max_time:g} s was reached")
             self._deliver()
