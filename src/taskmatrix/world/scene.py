@@ -45,6 +45,12 @@ MAX_MOUNT_HEIGHT = 3.0
 """Metres: the highest mounting height (``z``) a placement may give."""
 DEFAULT_MASS = 1.0
 """Mass in kg of an object whose file gives none."""
+DEFAULT_FRICTION = 0.8
+"""Coefficient of (Coulomb) friction of an object whose file gives none: about wood, plastic
+or rubber on wood. A physics backend uses it (``taskmatrix.backends.mujoco``); the kinematic
+one does not."""
+MAX_FRICTION = 5.0
+"""The highest friction coefficient a scene may give (above it, a typo is likelier)."""
 
 # -- motions ---------------------------------------------------------------------------------
 
@@ -140,6 +146,8 @@ class SceneObject:
         parts: the shapes, each placed in the object's frame; at least one.
         pose: initial ``T_world_object``.
         mass: kilograms.
+        friction: coefficient of friction (unitless, positive) of its surfaces, for a
+            physics backend; :data:`DEFAULT_FRICTION` when the file gives none.
         color: (r, g, b, a), each in [0, 1].
         fixed: never moves (no motion, cannot be grasped).
         graspable: a hand may grasp it (by one of ``graspable_parts``).
@@ -161,6 +169,7 @@ class SceneObject:
     parts: tuple[Part, ...]
     pose: Pose
     mass: float = DEFAULT_MASS
+    friction: float = DEFAULT_FRICTION
     color: Color = DEFAULT_COLOR
     fixed: bool = False
     graspable: bool = False
@@ -342,9 +351,9 @@ class Scene:
 
 _SCENE_FIELDS = ("name", "description", "bounds", "floor_height", "placements", "fixtures",
                  "objects", "agents")
-_OBJECT_FIELDS = ("name", "shape", "parts", "pose", "mass", "color", "fixed", "graspable",
-                  "graspable_parts", "frames", "motion", "tags", "suction", "floating",
-                  "overlaps")
+_OBJECT_FIELDS = ("name", "shape", "parts", "pose", "mass", "friction", "color", "fixed",
+                  "graspable", "graspable_parts", "frames", "motion", "tags", "suction",
+                  "floating", "overlaps")
 _AGENT_FIELDS = ("name", "model", "pose", "motion", "joints", "frames")
 _PART_FIELDS = ("name", "pose")
 _HEX_COLOR = re.compile(r"#([0-9a-fA-F]{6})([0-9a-fA-F]{2})?")
@@ -365,13 +374,14 @@ def load_scene(path: str | Path) -> Scene:
 
     An OBJECT has ``name``, ``pose: {xyz, rpy}`` (rpy optional, radians), either ``shape:
     SHAPE`` or ``parts: [{name, pose, SHAPE-KEY: ...}, ...]``, and optionally ``mass`` (kg,
-    default 1), ``color`` ([r, g, b], [r, g, b, a] in [0, 1], "#rrggbb" or "#rrggbbaa"),
-    ``fixed``, ``graspable`` (default false), ``graspable_parts`` (part names or indices;
-    default all parts of a graspable object), ``frames: {name: {xyz, rpy, part}}`` (in the
-    object's frame, or in ``part``'s) and ``motion: {loop, waypoints: [{t, xyz, rpy}]}``
-    (a waypoint's missing xyz or rpy is the previous one's; the first's, the pose's). A SHAPE
-    is ``{box: [sx, sy, sz]}``, ``{cylinder: {radius, length}}``, ``{sphere: {radius}}`` or
-    ``{sphere: r}``, ``{capsule: {radius, length}}`` or ``{mesh: {path, scale}}`` (path
+    default 1), ``friction`` (a coefficient, default 0.8, at most 5), ``color`` ([r, g, b],
+    [r, g, b, a] in [0, 1], "#rrggbb" or "#rrggbbaa"), ``fixed``, ``graspable`` (default
+    false), ``graspable_parts`` (part names or indices; default all parts of a graspable
+    object), ``frames: {name: {xyz, rpy, part}}`` (in the object's frame, or in
+    ``part``'s) and ``motion: {loop, waypoints: [{t, xyz, rpy}]}`` (a waypoint's missing
+    xyz or rpy is the previous one's; the first's, the pose's). A SHAPE is ``{box: [sx, sy,
+    sz]}``, ``{cylinder: {radius, length}}``, ``{sphere: {radius}}`` or ``{sphere: r}``,
+    ``{capsule: {radius, length}}`` or ``{mesh: {path, scale}}`` (path
     relative to the scene file; STL or OBJ). Unnamed parts are called ``part0``, ``part1``, …
     An object may have ``tags: [word, ...]`` and, for a tool, ``suction: {frame, radius,
     takes}``: held, it takes in the objects tagged ``takes`` that come within ``radius``
@@ -644,6 +654,13 @@ def _parse_object(node: Node, kind: Literal["fixture", "object"], base_dir: Path
     parts = _parse_parts(fields, node, base_dir)
     pose = _parse_pose(node.child("pose"))
     mass = fields["mass"].float(positive=True) if "mass" in fields else DEFAULT_MASS
+    friction = DEFAULT_FRICTION
+    if "friction" in fields:
+        friction = fields["friction"].float(positive=True)
+        if friction > MAX_FRICTION:
+            raise fields["friction"].fail(
+                f"friction {friction} is a coefficient (about 0.2 to 1.5), at most "
+                f"{MAX_FRICTION:g}")
     color = _parse_color(fields["color"]) if "color" in fields else DEFAULT_COLOR
     fixed = fields["fixed"].bool() if "fixed" in fields else kind == "fixture"
     graspable = fields["graspable"].bool() if "graspable" in fields else False
@@ -679,9 +696,9 @@ def _parse_object(node: Node, kind: Literal["fixture", "object"], base_dir: Path
             positive=True), fields["suction"].child("takes").str())
     floating = fields["floating"].bool() if "floating" in fields else False
     overlaps = tuple(dict.fromkeys(fields["overlaps"].strs())) if "overlaps" in fields else ()
-    return SceneObject(name=name, kind=kind, parts=parts, pose=pose, mass=mass, color=color,
-                       fixed=fixed, graspable=graspable, frames=frames,
-                       graspable_parts=graspable_parts, motion=motion, tags=tags,
+    return SceneObject(name=name, kind=kind, parts=parts, pose=pose, mass=mass,
+                       friction=friction, color=color, fixed=fixed, graspable=graspable,
+                       frames=frames, graspable_parts=graspable_parts, motion=motion, tags=tags,
                        suction=suction, floating=floating, overlaps=overlaps,
                        location=_location(node.child("pose")))
 

@@ -1,0 +1,156 @@
+"""Robot meshes for MuJoCo: the convex hull of each collision mesh, as an STL file in a cache.
+
+MuJoCo decodes STL, OBJ and MSH files only; Romeo's and TIAGo's collision meshes are COLLADA
+(``.dae``). The robot layer has already loaded every collision mesh (coal, through Pinocchio's
+``GeometryModel``, with the URDF's ``scale`` applied), so the vertices are taken from there,
+whatever the file's format, and nothing decodes a mesh file twice.
+
+MuJoCo collides a mesh geom as its convex hull, which fills in a concave mesh's hollows (TIAGo's
+torso, in front of which its hand rests, is 3.5 cm from the hand and its hull touches it). So
+a mesh is first cut into a few pieces (:func:`pieces`) and each piece's hull is what is
+written: a warm build computes no hull again. The files are binary STLs under
+:func:`cache_dir`, named by a hash of the vertices (float64 bytes): the same mesh gives the
+same files, whichever robot or link it comes from; a changed mesh, new files. They are
+written atomically (a temporary name, then a rename), so parallel builds may share the cache.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import struct
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+from taskmatrix.world.pose import FloatArray
+
+
+def cache_dir() -> Path:
+    """Where hull meshes are written: ``$TASKMATRIX_CACHE/mujoco`` (``~/.cache/taskmatrix``)."""
+    root = os.environ.get("TASKMATRIX_CACHE")
+    base = Path(root) if root else Path.home() / ".cache" / "taskmatrix"
+    return base / "mujoco"
+
+
+def hull(vertices: FloatArray) -> tuple[FloatArray, np.ndarray]:
+    """The convex hull of points (N, 3): its vertices (V, 3) and outward triangles (T, 3).
+
+    Points that span no volume (a flat or a degenerate mesh) are hulled after a joggle of
+    about 1e-11 relative (qhull's ``QJ``), which gives a thin closed hull.
+    """
+    points = np.asarray(vertices, dtype=float).reshape(-1, 3)
+    try:
+        h = ConvexHull(points)
+    except QhullError:
+        h = ConvexHull(points, qhull_options="QJ")
+    used = np.unique(h.simplices)
+    renumber = np.full(len(points), -1, dtype=np.int64)
+    renumber[used] = np.arange(len(used))
+    out_vertices = points[used]
+    triangles = renumber[h.simplices]
+    a, b, c = (out_vertices[triangles[:, k]] for k in range(3))
+    inward = np.einsum("ij,ij->i", np.cross(b - a, c - a), h.equations[:, :3]) < 0
+    triangles[inward] = triangles[inward][:, [0, 2, 1]]
+    return out_vertices, triangles
+
+
+def write_stl(path: Path, vertices: FloatArray, triangles: np.ndarray) -> None:
+    """Write a binary STL of ``triangles`` (T, 3) over ``vertices`` (V, 3), atomically."""
+    v = np.asarray(vertices, dtype="<f4")
+    t = np.asarray(triangles, dtype=np.int64)
+    a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+    normals = np.cross(b - a, c - a)
+    lengths = np.linalg.norm(normals, axis=1, keepdims=True)
+    normals = np.where(lengths > 0, normals / np.maximum(lengths, 1e-30), 0.0).astype("<f4")
+    record = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
+    rows = np.zeros(len(t), dtype=record)
+    rows["normal"] = normals
+    rows["v"] = np.stack([a, b, c], axis=1)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".", suffix=".stl")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(b"taskmatrix convex hull".ljust(80, b" "))
+            f.write(struct.pack("<I", len(t)))
+            f.write(rows.tobytes())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def pieces(vertices: FloatArray, triangles: np.ndarray, depth: int) -> list[FloatArray]:
+    """The mesh cut into up to ``2**depth`` pieces, each the vertices of its triangles.
+
+    Each cut halves the triangles of a piece at the median of their centroids along the
+    piece's longest extent; every triangle lies in one piece, so the pieces' convex hulls
+    together cover the mesh's surface and follow a concave mesh closer than one hull does
+    (a torso's hollow front, a hand's palm). A piece with fewer than 8 triangles is not cut.
+    """
+    v = np.asarray(vertices, dtype=float).reshape(-1, 3)
+    t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    if depth <= 0 or len(t) < 8:
+        return [v[np.unique(t)] if len(t) else v]
+    points = v[np.unique(t)]
+    axis = int(np.argmax(np.ptp(points, axis=0)))
+    centroid = v[t].mean(axis=1)[:, axis]
+    cut = float(np.median(centroid))
+    low, high = t[centroid <= cut], t[centroid > cut]
+    if not len(low) or not len(high):
+        return [points]
+    return pieces(v, low, depth - 1) + pieces(v, high, depth - 1)
+
+
+def hull_files(vertices: FloatArray, triangles: Callable[[], np.ndarray], depth: int,
+               directory: Path | None = None) -> tuple[list[Path], int]:
+    """The cached STLs of the convex hulls of a mesh's :func:`pieces`, and how many were
+    written now (0: the cache had them).
+
+    The mesh is keyed by its vertices (float64 bytes) and ``depth``; ``triangles`` (a
+    function giving the (T, 3) indices, which are slow to read from coal) is called only
+    when the cache lacks the mesh. Its pieces are the files ``piece_<i>.stl`` of one
+    directory, which appears whole (written under a temporary name, then renamed).
+    """
+    points = np.ascontiguousarray(vertices, dtype="<f8").reshape(-1, 3)
+    key = hashlib.sha256(points.tobytes() + f"/{depth}".encode()).hexdigest()[:32]
+    root = directory or cache_dir()
+    folder = root / f"mesh_{key}"
+    if not folder.is_dir():
+        root.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(dir=root, prefix=".mesh_"))
+        try:
+            for i, piece in enumerate(pieces(points, triangles(), depth)):
+                hull_vertices, hull_triangles = hull(piece)
+                write_stl(tmp / f"piece_{i}.stl", hull_vertices, hull_triangles)
+            try:
+                os.rename(tmp, folder)
+            except OSError:  # another build wrote it meanwhile
+                if not folder.is_dir():
+                    raise
+        finally:
+            if tmp.exists():
+                shutil.rmtree(tmp, ignore_errors=True)
+        written = len(list(folder.glob("piece_*.stl")))
+    else:
+        written = 0
+    paths = sorted(folder.glob("piece_*.stl"), key=lambda p: int(p.stem.split("_")[1]))
+    return paths, written
+
+
+def hull_file(vertices: FloatArray, directory: Path | None = None) -> tuple[Path, bool]:
+    """The cached STL of the convex hull of ``vertices`` (N, 3), metres, and whether it was
+    written now (False: it was in the cache already).
+    """
+    points = np.ascontiguousarray(vertices, dtype="<f8").reshape(-1, 3)
+    key = hashlib.sha256(points.tobytes()).hexdigest()[:32]
+    path = (directory or cache_dir()) / f"hull_{key}.stl"
+    if path.exists():
+        return path, False
+    hull_vertices, triangles = hull(points)
+    write_stl(path, hull_vertices, triangles)
+    return path, True
