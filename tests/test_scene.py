@@ -27,6 +27,7 @@ from taskmatrix.world import (
     load_scene,
 )
 from taskmatrix.world.pose import rotation_angle, rpy_to_matrix
+from taskmatrix.world.scene import DEFAULT_FRICTION
 
 SCENES = Path(__file__).resolve().parents[1] / "examples" / "scenes"
 LIVING_ROOM = SCENES / "living_room.yaml"
@@ -493,6 +494,20 @@ def test_bad_mass(tmp_path: Path) -> None:
     for mass in ("0", "-1.5"):
         path = write(tmp_path, VALID_OBJECT + f"    mass: {mass}\n")
         expect_error(path, "objects[0].mass", line_of(path, "mass"), "must be positive")
+
+
+def test_friction(tmp_path: Path, living_room: Scene) -> None:
+    # the field is optional: the default where the file gives none, the value where it does
+    assert {o.friction for o in living_room.objects.values()} == {DEFAULT_FRICTION}
+    path = write(tmp_path, VALID_OBJECT + "    friction: 0.35\n")
+    assert load_scene(path).object("cube").friction == 0.35
+
+
+def test_bad_friction(tmp_path: Path) -> None:
+    for friction, word in (("0", "must be positive"), ("-0.2", "must be positive"),
+                           ("7", "at most 5"), ("rough", "number")):
+        path = write(tmp_path, VALID_OBJECT + f"    friction: {friction}\n")
+        expect_error(path, "objects[0].friction", line_of(path, "friction"), word)
 
 
 def test_bad_mesh(tmp_path: Path) -> None:

@@ -1,0 +1,233 @@
+"""The MuJoCo model of each bundled robot in the living room, on the real mujoco.
+
+Built from the same files as the kinematic model: it compiles, actuates every driven joint,
+agrees with Pinocchio's forward kinematics, holds the rest posture without touching itself or
+the scene, and lets a ball and a cup dropped onto the table settle there.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from taskmatrix.backends.mujoco import MujocoModel, build
+from taskmatrix.backends.mujoco.model import FLOOR
+from taskmatrix.robot.model import MOUNT_COORDINATES, Robot, load_robot
+from taskmatrix.runtime.api import scene_path
+from taskmatrix.skills.pinocchio.world import place
+from taskmatrix.world.pose import Pose
+from taskmatrix.world.scene import Scene, load_scene
+from taskmatrix.world.state import WorldState
+
+ROBOTS = ("talos", "romeo", "g1", "tiago", "panda", "pr2")
+TABLE_TOP = 0.75  # metres: the living room's table surface
+
+
+@pytest.fixture(scope="module")
+def living_room() -> Scene:
+    return load_scene(scene_path("living_room"))
+
+
+@pytest.fixture(scope="module", params=ROBOTS)
+def built(request: pytest.FixtureRequest, living_room: Scene
+          ) -> tuple[Robot, WorldState, MujocoModel]:
+    robot = load_robot(request.param)
+    state, _ = place(robot, living_room)
+    return robot, state, build(robot, state)
+
+
+def frame_of_site(robot: Robot, site: str) -> int:
+    """The Pinocchio frame a site of the model stands for."""
+    if site.startswith("hand."):
+        return robot.hand(site[len("hand."):]).grasp_frame_id
+    if site == "head.view":
+        assert robot.head is not None
+        return robot.head.view_frame_id
+    return robot.frame_id(site)
+
+
+def test_compiles_with_an_actuator_for_every_driven_joint(built) -> None:
+    robot, _, m = built
+    mount = robot.profile.base.type == "fixed"
+    driven = [n for n in robot.coordinate_names if not (mount and n in MOUNT_COORDINATES)]
+    assert len(driven) == robot.dof
+    assert m.model.nu == len(driven)
+    names = [mujoco.mj_id2name(m.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in m.actuators]
+    assert names == driven
+    for a in m.actuators:  # each drives the joint of its name, as a position servo
+        joint = mujoco.mj_id2name(m.model, mujoco.mjtObj.mjOBJ_JOINT,
+                                  int(m.model.actuator_trnid[a, 0]))
+        assert joint == mujoco.mj_id2name(m.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a)
+        assert m.model.actuator_gainprm[a, 0] > 0
+        assert m.model.actuator_biasprm[a, 1] == -m.model.actuator_gainprm[a, 0]
+    fingers = {j for hand in robot.hands.values() for j in hand.fingers.joints}
+    assert fingers and fingers <= set(names)
+    # the joints' limits are the robot's, in radians (not MuJoCo's default degrees)
+    for k, iq in enumerate(m.q_indices):
+        jid = mujoco.mj_name2id(m.model, mujoco.mjtObj.mjOBJ_JOINT, robot.coordinate_names[iq])
+        assert int(m.model.jnt_qposadr[jid]) == m.qpos_addresses[k]
+        if robot.continuous[iq]:
+            assert not m.model.jnt_limited[jid]
+        else:
+            assert np.allclose(m.model.jnt_range[jid], [robot.lower[iq], robot.upper[iq]])
+
+
+def test_inertias_and_masses(built, living_room: Scene) -> None:
+    robot, _, m = built
+    # the robot's mass is the URDF's, its locked legs and fixed links included
+    urdf_mass = sum(float(i.mass) for i in robot.model.inertias[1:])
+    robot_mass = sum(float(m.model.body_mass[b]) for b in m.robot_bodies.values())
+    assert robot_mass == pytest.approx(urdf_mass, rel=1e-3)
+    # every movable object is a free body with the scene's mass and friction
+    for obj in living_room.movable_objects:
+        body = m.objects[obj.name]
+        assert m.model.body_jntnum[body] == 1
+        assert m.model.jnt_type[m.model.body_jntadr[body]] == mujoco.mjtJoint.mjJNT_FREE
+        assert float(m.model.body_mass[body]) == pytest.approx(obj.mass, rel=1e-6)
+        geoms = range(m.model.body_geomadr[body],
+                      m.model.body_geomadr[body] + m.model.body_geomnum[body])
+        assert [float(m.model.geom_friction[g, 0]) for g in geoms] == \
+            [obj.friction] * len(obj.parts)
+    assert m.model.opt.gravity[2] == pytest.approx(-9.81)
+
+
+def test_forward_kinematics_agree_with_pinocchio(built) -> None:
+    robot, state, m = built
+    data = mujoco.MjData(m.model)
+    pdata = robot.model.createData()
+    rng = np.random.default_rng(7)
+    driven = np.zeros(robot.nq, dtype=bool)
+    driven[m.q_indices] = True
+    sites = dict(m.sites)
+    assert {f"hand.{s}" for s in robot.hands} <= set(sites)
+    links = {str(f.name) for f in robot.model.frames if f.type == pin.FrameType.BODY
+             and f.parentJoint > 0}
+    assert links <= set(sites)  # every link of the URDF, the locked and the fixed ones too
+    worst_position = worst_rotation = 0.0
+    for _ in range(20):
+        q = rng.uniform(robot.sample_lower, robot.sample_upper)
+        if robot.profile.base.type == "planar":  # within the room, not the base's limits
+            q[:2] = rng.uniform(-2.0, 2.0, 2)
+        q[~driven] = state.q[~driven]  # a fixed base's mount is the build's
+        m.set_configuration(data, q)
+        assert np.array_equal(m.configuration(data), q)  # the map, both ways
+        mujoco.mj_kinematics(m.model, data)
+        pin.framesForwardKinematics(robot.model, pdata, q)
+        for site, sid in sites.items():
+            expected = pdata.oMf[frame_of_site(robot, site)]
+            worst_position = max(worst_position, float(np.linalg.norm(
+                data.site_xpos[sid] - expected.translation)))
+            worst_rotation = max(worst_rotation, float(np.max(np.abs(
+                data.site_xmat[sid].reshape(3, 3) - expected.rotation))))
+    assert worst_position < 1e-6
+    assert worst_rotation < 1e-6
+
+
+def test_rest_is_held_without_contact(built) -> None:
+    robot, state, m = built
+    data = m.make_data(state)
+    touching: set[tuple[str, str]] = set()
+    worst = 0.0
+    while data.time < 1.0:
+        mujoco.mj_step(m.model, data)
+        for a, b, _ in m.contacts(data):
+            if a.startswith("robot:") or b.startswith("robot:"):
+                touching.add((a, b))
+        worst = max(worst, float(np.max(np.abs(m.configuration(data) - state.q))))
+    assert not touching, f"{robot.name} at rest touches: {sorted(touching)[:5]}"
+    assert worst < 1e-2
+
+
+def test_a_dropped_ball_and_cup_settle_on_the_table(built, living_room: Scene) -> None:
+    robot, state, m = built
+    data = m.make_data(state)
+    drop = 0.05
+    heights = {"ball": 0.033, "cup_1": 0.06}  # the sphere's radius, the cup's half length
+    for name, half in heights.items():
+        xy = living_room.object(name).pose.translation[:2]
+        m.set_object_pose(data, name, Pose(np.eye(3), np.array([*xy, TABLE_TOP + half + drop])))
+    mujoco.mj_forward(m.model, data)
+    assert all(m.object_pose(data, n).translation[2] > TABLE_TOP + h + 0.04
+               for n, h in heights.items())
+    while data.time < 2.0:
+        mujoco.mj_step(m.model, data)
+    for name, half in heights.items():
+        pose = m.object_pose(data, name)
+        assert m.object_speed(data, name) < 1e-3, name
+        assert pose.translation[2] == pytest.approx(TABLE_TOP + half, abs=1e-3), name
+        assert np.linalg.norm(pose.translation[:2] - living_room.object(name).pose
+                              .translation[:2]) < 2e-3, name
+        assert pose.rotation[2, 2] > np.cos(np.radians(1.0)), name  # upright
+    on_table = {(a, b) for a, b, _ in m.contacts(data)}
+    assert ("scene:table", "scene:ball") in on_table or ("scene:ball", "scene:table") in on_table
+
+
+def test_self_collision_pairs_are_the_robot_layers(built) -> None:
+    robot, _, m = built
+    model = m.model
+    # robot geoms never collide with each other through contype/conaffinity ...
+    robot_geoms = [g for g in range(model.ngeom) if m.is_robot_geom(g)]
+    for a in robot_geoms[:5]:
+        for b in robot_geoms:
+            assert not (model.geom_contype[a] & model.geom_conaffinity[b])
+    # ... only through explicit pairs: the links the robot layer checks, none the SRDF
+    # disables
+    owner = m.geom_owner
+    pairs = {frozenset((owner[int(model.pair_geom1[p])], owner[int(model.pair_geom2[p])]))
+             for p in range(model.npair)}
+    checked = {frozenset((f"robot:{robot.geometry_links[p.first]}",
+                          f"robot:{robot.geometry_links[p.second]}"))
+               for p in robot.collision_model.collisionPairs}
+    assert pairs == checked
+    assert robot.srdf is not None
+    disabled = {frozenset((f"robot:{a}", f"robot:{b}"))
+                for a, b, _ in robot.srdf.disabled_pairs}
+    assert disabled and not pairs & disabled
+    # the floor touches no geom of the root (a planar base slides on it; balance is not
+    # simulated), and every other robot geom
+    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR)
+    root = m.robot_bodies[next(iter(m.robot_bodies))]
+    for g in robot_geoms:
+        meets = bool(model.geom_contype[floor] & model.geom_conaffinity[g]
+                     or model.geom_contype[g] & model.geom_conaffinity[floor])
+        assert meets == (int(model.geom_bodyid[g]) != root)
+
+
+def test_a_fixed_base_is_welded_where_the_state_mounts_it(living_room: Scene) -> None:
+    robot = load_robot("panda")
+    state, _ = place(robot, living_room)
+    state.q = robot.with_base(state.q, Pose.planar(0.3, -0.4, 0.7, 0.0), height=0.75)
+    m = build(robot, state)
+    data = m.make_data(state)
+    pdata = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, pdata, state.q)
+    root = robot.model.frames[robot.frame_id("panda_link0")]
+    assert root.parentJoint == robot.root_joint
+    sid = m.sites["panda_link0"]
+    assert np.allclose(data.site_xpos[sid], pdata.oMf[robot.frame_id("panda_link0")]
+                       .translation, atol=1e-9)
+    assert data.site_xpos[sid][2] == pytest.approx(0.75)
+    assert np.allclose(m.configuration(data)[:4], state.q[:4])  # the mount, as built
+    body = m.robot_bodies[next(iter(m.robot_bodies))]
+    assert m.model.body_weldid[body] == 0  # welded to the world: no joint
+
+
+def test_dae_meshes_are_converted_once_into_a_cache_keyed_by_content(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, living_room: Scene) -> None:
+    monkeypatch.setenv("TASKMATRIX_CACHE", str(tmp_path))
+    robot = load_robot("tiago")  # COLLADA collision meshes
+    assert any(str(g.meshPath).endswith(".dae") for g in robot.collision_model.geometryObjects)
+    state, _ = place(robot, living_room)
+    cold = build(robot, state)
+    files = sorted((tmp_path / "mujoco").rglob("*.stl"))
+    assert cold.meshes_written == len(files) > 0
+    warm = build(robot, state)
+    assert warm.meshes_written == 0
+    assert sorted((tmp_path / "mujoco").rglob("*.stl")) == files
+    meshes = int(np.sum(warm.model.geom_type == mujoco.mjtGeom.mjGEOM_MESH))
+    assert meshes >= sum(1 for g in robot.collision_model.geometryObjects
+                         if str(g.meshPath).endswith(".dae"))
