@@ -231,3 +231,63 @@ def test_dae_meshes_are_converted_once_into_a_cache_keyed_by_content(
     meshes = int(np.sum(warm.model.geom_type == mujoco.mjtGeom.mjGEOM_MESH))
     assert meshes >= sum(1 for g in robot.collision_model.geometryObjects
                          if str(g.meshPath).endswith(".dae"))
+
+
+CUBE_OBJ = "\n".join(
+    [f"v {x} {y} {z}" for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]
+    + ["f 1 3 4 2", "f 5 6 8 7", "f 1 2 6 5", "f 3 7 8 4", "f 1 5 7 3", "f 2 4 8 6"]) + "\n"
+
+SCENE = """\
+name: bits
+bounds: {min: [-3, -3], max: [3, 3]}
+fixtures:
+  - name: bench
+    shape: {box: [0.6, 0.4, 0.5]}
+    pose: {xyz: [1.5, 1.5, 0.25]}
+objects:
+  - name: brick
+    shape: {mesh: {path: cube.obj, scale: [0.05, 0.03, 0.02]}}
+    pose: {xyz: [1.5, -1.5, 0.06]}
+    mass: 0.4
+    friction: 0.3
+  - name: drone
+    shape: {sphere: 0.05}
+    pose: {xyz: [-1.5, 1.5, 1.0]}
+    floating: true
+    motion: {waypoints: [{t: 0, xyz: [-1.5, 1.5, 1.0]}, {t: 2, xyz: [-1.5, 1.0, 1.0]}]}
+  - name: crumb
+    shape: {sphere: 0.01}
+    pose: {xyz: [-1.5, -1.5, 0.01]}
+"""
+
+
+def test_meshes_scripted_and_removed_objects(tmp_path: Path) -> None:
+    (tmp_path / "cube.obj").write_text(CUBE_OBJ)
+    (tmp_path / "bits.yaml").write_text(SCENE)
+    scene = load_scene(tmp_path / "bits.yaml")
+    robot = load_robot("pr2")
+    state, _ = place(robot, scene)
+    state.removed.add("crumb")
+    m = build(robot, state)
+    assert "crumb" not in m.objects and "bench" not in m.objects  # removed; a fixture
+    assert set(m.objects) == {"brick", "drone"} and set(m.mocap) == {"drone"}
+    brick = m.objects["brick"]
+    assert float(m.model.body_mass[brick]) == pytest.approx(0.4)
+    geom = int(m.model.body_geomadr[brick])
+    assert m.model.geom_type[geom] == mujoco.mjtGeom.mjGEOM_MESH
+    assert float(m.model.geom_friction[geom, 0]) == 0.3 and m.model.geom_priority[geom] == 1
+    data = m.make_data(state)
+    while data.time < 1.0:  # the brick, 4 cm above the floor, drops onto it and stays
+        mujoco.mj_step(m.model, data)
+    pose = m.object_pose(data, "brick")
+    assert pose.translation[2] == pytest.approx(0.02, abs=1e-3)
+    assert m.object_speed(data, "brick") < 1e-3
+    on_floor = [data.contact[k] for k in range(data.ncon)
+                if {m.geom_owner[data.contact[k].geom1], m.geom_owner[data.contact[k].geom2]}
+                == {"floor", "scene:brick"}]
+    assert on_floor and all(c.friction[0] == pytest.approx(0.3) for c in on_floor)
+    # a scripted object is moved, not simulated: it hangs where it is put
+    assert np.allclose(m.object_pose(data, "drone").translation, [-1.5, 1.5, 1.0])
+    m.set_object_pose(data, "drone", scene.object("drone").pose_at(2.0))
+    mujoco.mj_forward(m.model, data)
+    assert np.allclose(m.object_pose(data, "drone").translation, [-1.5, 1.0, 1.0])
