@@ -76,6 +76,13 @@ def test_compiles_with_an_actuator_for_every_driven_joint(built) -> None:
             assert np.allclose(m.model.jnt_range[jid], [robot.lower[iq], robot.upper[iq]])
 
 
+def test_the_gains_are_the_pd_trackers() -> None:
+    from taskmatrix.backends.mujoco import model
+    from taskmatrix.skills.pinocchio import tracking
+
+    assert model.DEFAULT_GAINS == tracking.DEFAULT_GAINS  # a copy: the layers are siblings
+
+
 def test_inertias_and_masses(built, living_room: Scene) -> None:
     robot, _, m = built
     # the robot's mass is the URDF's, its locked legs and fixed links included
@@ -169,24 +176,32 @@ def test_a_dropped_ball_and_cup_settle_on_the_table(built, living_room: Scene) -
 def test_self_collision_pairs_are_the_robot_layers(built) -> None:
     robot, _, m = built
     model = m.model
-    # robot geoms never collide with each other through contype/conaffinity ...
+    assert model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_FILTERPARENT
+    excluded = set()
+    for signature in model.exclude_signature:
+        excluded.add(frozenset((int(signature) >> 16, int(signature) & 0xFFFF)))
+    explicit = {frozenset((int(model.pair_geom1[p]), int(model.pair_geom2[p])))
+                for p in range(model.npair)}
     robot_geoms = [g for g in range(model.ngeom) if m.is_robot_geom(g)]
-    for a in robot_geoms[:5]:
-        for b in robot_geoms:
-            assert not (model.geom_contype[a] & model.geom_conaffinity[b])
-    # ... only through explicit pairs: the links the robot layer checks, none the SRDF
-    # disables
-    owner = m.geom_owner
-    pairs = {frozenset((owner[int(model.pair_geom1[p])], owner[int(model.pair_geom2[p])]))
-             for p in range(model.npair)}
+    touching = set()  # the links whose geoms MuJoCo lets touch
+    for k, a in enumerate(robot_geoms):
+        for b in robot_geoms[k + 1:]:
+            ba, bb = int(model.geom_bodyid[a]), int(model.geom_bodyid[b])
+            if ba == bb:
+                continue
+            dynamic = frozenset((ba, bb)) not in excluded and bool(
+                model.geom_contype[a] & model.geom_conaffinity[b]
+                or model.geom_contype[b] & model.geom_conaffinity[a])
+            if dynamic or frozenset((a, b)) in explicit:
+                touching.add(frozenset((m.geom_owner[a], m.geom_owner[b])))
     checked = {frozenset((f"robot:{robot.geometry_links[p.first]}",
                           f"robot:{robot.geometry_links[p.second]}"))
                for p in robot.collision_model.collisionPairs}
-    assert pairs == checked
+    assert touching == checked  # exactly the pairs the robot layer checks ...
     assert robot.srdf is not None
     disabled = {frozenset((f"robot:{a}", f"robot:{b}"))
                 for a, b, _ in robot.srdf.disabled_pairs}
-    assert disabled and not pairs & disabled
+    assert disabled and not touching & disabled  # ... so none the SRDF disables
     # the floor touches no geom of the root (a planar base slides on it; balance is not
     # simulated), and every other robot geom
     floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR)

@@ -7,8 +7,9 @@ whatever the file's format, and nothing decodes a mesh file twice.
 
 MuJoCo collides a mesh geom as its convex hull, which fills in a concave mesh's hollows (TIAGo's
 torso, in front of which its hand rests, is 3.5 cm from the hand and its hull touches it). So
-a mesh is first cut into a few pieces (:func:`pieces`) and each piece's hull is what is
-written: a warm build computes no hull again. The files are binary STLs under
+a mesh whose hull stands out of it by more than a tolerance is cut into pieces until each
+piece's hull does not (:func:`pieces`, a few cuts at most), and the hulls are what is written:
+a warm build computes none again. The files are binary STLs under
 :func:`cache_dir`, named by a hash of the vertices (float64 bytes): the same mesh gives the
 same files, whichever robot or link it comes from; a changed mesh, new files. They are
 written atomically (a temporary name, then a rename), so parallel builds may share the cache.
@@ -84,60 +85,83 @@ def write_stl(path: Path, vertices: FloatArray, triangles: np.ndarray) -> None:
         raise
 
 
-def pieces(vertices: FloatArray, triangles: np.ndarray, depth: int) -> list[FloatArray]:
-    """The mesh cut into up to ``2**depth`` pieces, each the vertices of its triangles.
+SAMPLES = 256
+"""Points of a hull's surface measured against the mesh: the centroids of its largest faces."""
 
-    Each cut halves the triangles of a piece at the median of their centroids along the
-    piece's longest extent; every triangle lies in one piece, so the pieces' convex hulls
-    together cover the mesh's surface and follow a concave mesh closer than one hull does
-    (a torso's hollow front, a hand's palm). A piece with fewer than 8 triangles is not cut.
+
+def hull_excess(hull_vertices: FloatArray, hull_triangles: np.ndarray,
+                distance: Callable[[FloatArray], FloatArray]) -> float:
+    """Metres: how far a hull stands out of the mesh it wraps, the largest ``distance`` (to
+    the mesh's surface) of the centroids of its :data:`SAMPLES` largest faces. A hull's
+    vertices are the mesh's; its faces span the mesh's hollows, so their centroids tell.
+    """
+    a, b, c = (hull_vertices[hull_triangles[:, k]] for k in range(3))
+    area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    largest = np.argsort(area)[::-1][:SAMPLES]
+    centroids = (a[largest] + b[largest] + c[largest]) / 3.0
+    return float(np.max(distance(centroids))) if len(centroids) else 0.0
+
+
+def pieces(vertices: FloatArray, triangles: np.ndarray,
+           distance: Callable[[FloatArray], FloatArray], tolerance: float, depth: int
+           ) -> list[tuple[FloatArray, np.ndarray]]:
+    """Convex pieces of a mesh whose hulls stand out of it by at most ``tolerance`` metres
+    (:func:`hull_excess`), cutting at most ``depth`` times: their hulls (vertices, triangles).
+
+    A piece whose hull stands out more is cut in two: its triangles halved at the median of
+    their centroids along its longest extent. Every triangle lies in one piece, so the hulls
+    together cover the mesh's surface; a piece with fewer than 8 triangles is not cut.
+    ``distance`` gives the distance (N,) of points (N, 3) to the whole mesh's surface.
     """
     v = np.asarray(vertices, dtype=float).reshape(-1, 3)
     t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
-    if depth <= 0 or len(t) < 8:
-        return [v[np.unique(t)] if len(t) else v]
-    points = v[np.unique(t)]
+    points = v[np.unique(t)] if len(t) else v
+    hull_vertices, hull_triangles = hull(points)
+    if depth <= 0 or len(t) < 8 or hull_excess(hull_vertices, hull_triangles,
+                                               distance) <= tolerance:
+        return [(hull_vertices, hull_triangles)]
     axis = int(np.argmax(np.ptp(points, axis=0)))
     centroid = v[t].mean(axis=1)[:, axis]
     cut = float(np.median(centroid))
     low, high = t[centroid <= cut], t[centroid > cut]
     if not len(low) or not len(high):
-        return [points]
-    return pieces(v, low, depth - 1) + pieces(v, high, depth - 1)
+        return [(hull_vertices, hull_triangles)]
+    return (pieces(v, low, distance, tolerance, depth - 1)
+            + pieces(v, high, distance, tolerance, depth - 1))
 
 
-def hull_files(vertices: FloatArray, triangles: Callable[[], np.ndarray], depth: int,
+def hull_files(vertices: FloatArray, triangles: Callable[[], np.ndarray],
+               distance: Callable[[FloatArray], FloatArray], tolerance: float, depth: int,
                directory: Path | None = None) -> tuple[list[Path], int]:
-    """The cached STLs of the convex hulls of a mesh's :func:`pieces`, and how many were
+    """The cached STLs of the hulls of a mesh's convex :func:`pieces`, and how many were
     written now (0: the cache had them).
 
-    The mesh is keyed by its vertices (float64 bytes) and ``depth``; ``triangles`` (a
-    function giving the (T, 3) indices, which are slow to read from coal) is called only
-    when the cache lacks the mesh. Its pieces are the files ``piece_<i>.stl`` of one
+    The mesh is keyed by its vertices (float64 bytes), ``tolerance`` and ``depth``;
+    ``triangles`` (a function giving the (T, 3) indices, slow to read from coal) is called
+    only when the cache lacks the mesh. Its pieces are the files ``piece_<i>.stl`` of one
     directory, which appears whole (written under a temporary name, then renamed).
     """
     points = np.ascontiguousarray(vertices, dtype="<f8").reshape(-1, 3)
-    key = hashlib.sha256(points.tobytes() + f"/{depth}".encode()).hexdigest()[:32]
+    key = hashlib.sha256(points.tobytes() + f"/{tolerance!r}/{depth}".encode()).hexdigest()
     root = directory or cache_dir()
-    folder = root / f"mesh_{key}"
+    folder = root / f"mesh_{key[:32]}"
+    written = 0
     if not folder.is_dir():
         root.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(dir=root, prefix=".mesh_"))
         try:
-            for i, piece in enumerate(pieces(points, triangles(), depth)):
-                hull_vertices, hull_triangles = hull(piece)
+            found = pieces(points, triangles(), distance, tolerance, depth)
+            for i, (hull_vertices, hull_triangles) in enumerate(found):
                 write_stl(tmp / f"piece_{i}.stl", hull_vertices, hull_triangles)
             try:
                 os.rename(tmp, folder)
+                written = len(found)
             except OSError:  # another build wrote it meanwhile
                 if not folder.is_dir():
                     raise
         finally:
             if tmp.exists():
                 shutil.rmtree(tmp, ignore_errors=True)
-        written = len(list(folder.glob("piece_*.stl")))
-    else:
-        written = 0
     paths = sorted(folder.glob("piece_*.stl"), key=lambda p: int(p.stem.split("_")[1]))
     return paths, written
 

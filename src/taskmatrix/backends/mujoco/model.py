@@ -13,8 +13,9 @@ What is built from what:
   (a humanoid's legs at ``standing``, TIAGo's wheels) are welded at their locked values, and
   the root is turned so that the profile's ``base.front`` lies along +x, exactly as the
   robot layer does. The forward kinematics agree with Pinocchio's to rounding
-  (``tests/test_mujoco_model.py``). MuJoCo's own URDF importer is not used: it would fuse and
-  lock nothing the way the robot layer does, and each of those steps would be redone.
+  (``tests/test_mujoco_model.py``). MuJoCo's own URDF importer
+  (``MjSpec.from_string``) is not used: it knows nothing of the profile (the locked joints,
+  the front, the base, the mount), and each of those steps would be redone on its output.
 - **The base**: a planar base is a root body at the standing height with three joints,
   ``base_x`` and ``base_y`` (slides along the world's x and y) and ``base_yaw`` (a hinge
   about z), the robot layer's composite joint. A fixed base has no joint: its root body is
@@ -41,13 +42,15 @@ What is built from what:
   joint's limits, the force range the URDF's ``effort`` where it gives one.
 - **Collision geometry** from the robot's collision model (the URDF's ``<collision>``, as
   Pinocchio and coal loaded it, scaled): boxes, cylinders, spheres and capsules as MuJoCo
-  primitives, meshes as the STL of their convex hull (:mod:`.meshes`, cached by content;
-  MuJoCo collides a mesh as its hull anyway, and decodes no ``.dae``). Visual geometry is
+  primitives, a mesh as the STLs of the convex hulls of its pieces, cut until each hull
+  stands out of the mesh by at most :data:`MESH_TOLERANCE` (:mod:`.meshes`, cached by
+  content; MuJoCo collides a mesh as its hull, and decodes no ``.dae``). Visual geometry is
   left out.
-- **Self-collision**: robot geoms make no contact with each other through
-  ``contype``/``conaffinity``; each pair the robot layer checks (every pair of geometries
-  less the SRDF's disabled pairs and those on one joint) is an explicit MuJoCo ``pair``. So
-  the pairs the SRDF disables make no contact.
+- **Self-collision**: exactly the pairs the robot layer checks (every pair of geometries
+  less the SRDF's disabled pairs and those on one joint): two bodies all of whose pairs are
+  checked collide through MuJoCo's own detection (its parent-child filter off); two bodies
+  with a disabled pair between them are an ``exclude``, and their checked pairs explicit
+  ``pair`` s. So the pairs the SRDF disables make no contact.
 - **The scene**: a floor plane at ``floor_height``; fixtures (``fixed``) as static geoms of
   the world body; movable objects as free bodies with their scene mass (shared among their
   parts by volume; inertia from the shapes) and their ``friction``; an object with a
@@ -56,8 +59,9 @@ What is built from what:
 - **Friction**: an object's geoms have its ``friction`` (the scene field, default
   :data:`~taskmatrix.world.scene.DEFAULT_FRICTION`) and priority 1, so a contact of an object
   with a fixture, the floor or the robot uses the object's coefficient; two objects use the
-  larger. Robot links, fixtures and the floor have the default. Objects' contacts have
-  ``condim`` 6 (sliding, torsional and rolling friction).
+  larger. A fixture's geoms have its own ``friction`` (the same field), robot links and the
+  floor the default; a fixture's contact with the robot uses the larger. Objects' contacts
+  have ``condim`` 6 (sliding, torsional and rolling friction).
 - **Options**: time step :data:`TIMESTEP`, the ``implicitfast`` integrator, gravity.
 
 The map between taskmatrix's configuration ``q`` (``robot.nq`` entries) and MuJoCo's
@@ -93,9 +97,12 @@ TIMESTEP = 0.002
 DEFAULT_GAINS = {"kp": 400.0, "kd": 40.0, "armature": 0.05}
 """The ``pd`` tracker's gains (:mod:`taskmatrix.skills.pinocchio.tracking`), when the
 profile's ``gains`` give none: ``kp`` s^-2, ``kd`` s^-1, ``armature`` kg m^2."""
-MESH_DEPTH = 2
-"""A robot's collision mesh is cut in halves this many times (up to 4 pieces), each piece
-collided as its convex hull (:func:`~taskmatrix.backends.mujoco.meshes.pieces`)."""
+MESH_TOLERANCE = 0.01
+"""Metres: a robot's collision mesh whose convex hull stands out of it by more is cut into
+pieces until each piece's hull stands out by no more, each collided as its hull
+(:func:`~taskmatrix.backends.mujoco.meshes.pieces`)."""
+MESH_DEPTH = 3
+"""The most cuts in a robot's collision mesh along one branch (up to 8 pieces)."""
 TORSIONAL_FRICTION = 0.005
 """Metres: an object's torsional friction (MuJoCo's default)."""
 ROLLING_FRICTION = 0.0001
@@ -319,7 +326,14 @@ def _robot_geoms(spec: mujoco.MjSpec, body: mujoco.MjsBody,
                              (g.tri_indices(k) for k in range(int(g.num_tris)))],
                             dtype=np.int64).reshape(-1, 3)
 
-        paths, new = hull_files(vertices, triangles, MESH_DEPTH)
+        def distance(points: FloatArray) -> FloatArray:  # to the mesh's surface
+            dot = coal.Sphere(1e-9)
+            request = coal.DistanceRequest()
+            return np.array([coal.distance(g, coal.Transform3s(), dot,
+                                           coal.Transform3s(np.eye(3), p), request,
+                                           coal.DistanceResult()) for p in points])
+
+        paths, new = hull_files(vertices, triangles, distance, MESH_TOLERANCE, MESH_DEPTH)
         written[0] += new
         for k, path in enumerate(paths):
             mesh_name = f"mesh/{path.parent.name}/{path.stem}"
@@ -335,7 +349,7 @@ def _robot_geoms(spec: mujoco.MjSpec, body: mujoco.MjsBody,
     for geom in geoms:
         _place(geom, geometry_object.placement)
         geom.contype = _ROBOT_BIT
-        geom.conaffinity = _SCENE_BIT if root else _SCENE_BIT | _FLOOR_BIT
+        geom.conaffinity = _SCENE_BIT | _ROBOT_BIT | (0 if root else _FLOOR_BIT)
         geom.friction = np.array([DEFAULT_FRICTION, TORSIONAL_FRICTION, ROLLING_FRICTION])
         geom.rgba = np.array([0.6, 0.6, 0.65, 1.0])
     return [str(geom.name) for geom in geoms]
@@ -403,6 +417,37 @@ def _add_robot(spec: mujoco.MjSpec, robot: Robot, q: FloatArray, written: list[i
         _place(site, placement)
         site.group = 4
     return names, geoms
+
+
+def _self_collision(spec: mujoco.MjSpec, robot: Robot, names: dict[int, str],
+                    geoms: list[list[str]]) -> None:
+    """Let the robot's geoms touch each other exactly where the robot layer checks them.
+
+    Two bodies (Pinocchio joints) all of whose geometry pairs the robot layer checks collide
+    as MuJoCo finds them (MuJoCo's parent-child filter is off: a checked pair of neighbours
+    is checked). Two bodies some or all of whose pairs it does not check (the SRDF
+    disables them) are an ``exclude``, and each pair it does check between them is an
+    explicit ``pair``. So a pair the SRDF disables never touches, and the explicit pairs,
+    which MuJoCo tests one by one every step, are few.
+    """
+    cm = robot.collision_model
+    checked = {frozenset((p.first, p.second)) for p in cm.collisionPairs}
+    by_body: dict[int, list[int]] = {}
+    for i, g in enumerate(cm.geometryObjects):
+        by_body.setdefault(int(g.parentJoint), []).append(i)
+    bodies = sorted(by_body)
+    for k, a in enumerate(bodies):
+        for b in bodies[k + 1:]:
+            pairs = [frozenset((i, j)) for i in by_body[a] for j in by_body[b]]
+            keep = [p for p in pairs if p in checked]
+            if len(keep) == len(pairs):
+                continue  # every pair checked: MuJoCo's own collision detection finds them
+            spec.add_exclude(bodyname1=names[a], bodyname2=names[b])
+            for pair in keep:
+                i, j = sorted(pair)
+                for ga in geoms[i]:
+                    for gb in geoms[j]:
+                        spec.add_pair(geomname1=ga, geomname2=gb)
 
 
 def _add_actuators(spec: mujoco.MjSpec, robot: Robot, q: FloatArray) -> None:
@@ -477,10 +522,8 @@ def _scene_geom(spec: mujoco.MjSpec, body: mujoco.MjsBody, obj: SceneObject, ind
     geom.rgba = np.asarray(obj.color, dtype=float)
     geom.contype = _SCENE_BIT
     geom.conaffinity = _SCENE_BIT | _ROBOT_BIT
-    if obj.fixed:
-        geom.friction = np.array([obj.friction, TORSIONAL_FRICTION, ROLLING_FRICTION])
-    else:
-        geom.friction = np.array([obj.friction, TORSIONAL_FRICTION, ROLLING_FRICTION])
+    geom.friction = np.array([obj.friction, TORSIONAL_FRICTION, ROLLING_FRICTION])
+    if not obj.fixed:  # its contacts take its friction, with torsion and rolling
         geom.priority = 1
         geom.condim = 6
     return geom
@@ -542,13 +585,11 @@ def build(robot: Robot, state: WorldState | None = None, scene: Scene | None = N
     spec.option.timestep = TIMESTEP
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.gravity = np.array([0.0, 0.0, -9.81])
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_FILTERPARENT  # _self_collision
     written = [0]
     names, geoms = _add_robot(spec, robot, q, written)
     _add_actuators(spec, robot, q)
-    for pair in robot.collision_model.collisionPairs:
-        for a in geoms[pair.first]:
-            for b in geoms[pair.second]:
-                spec.add_pair(geomname1=a, geomname2=b)
+    _self_collision(spec, robot, names, geoms)
     if scene is not None:
         poses = state.object_poses if state is not None else {}
         removed = state.removed if state is not None else set()
