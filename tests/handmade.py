@@ -20,6 +20,7 @@ class Count(TaskProgram):
     """Completes after ``ticks`` steps (never, when None); records its hooks."""
 
     task_name = "count"
+    plans = True  # with ``plans``, it says planning-started
     parameters = {
         "ticks": Parameter((int, type(None)), default=None, help="steps to take"),
         "claims": Parameter((list,), default=[], help="resources"),

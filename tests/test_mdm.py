@@ -191,21 +191,51 @@ def test_a_caught_failure_takes_the_other_path(executor):
                                  ("task-complete", "catch", 0.02)]
 
 
+def clash(order: tuple[str, str]) -> Machine:
+    return states_of(MachineBuilder("clash").state("a", "count", ticks=1, claims=["head"])
+                     .state("b", "count", ticks=None, claims=["head", "base"])
+                     .state("c", "count", ticks=1)
+                     .start(*order).on("a", "task-failed", execute="c")
+                     .on("b", "task-failed", execute="c"))
+
+
 def test_a_state_that_fails_to_start_is_heard_in_the_same_tick(executor):
-    """A resource conflict fails a state at its start; its failure is handled before the
-    machine could think every state was done (the live rule)."""
-    m = states_of(MachineBuilder("clash").state("a", "count", ticks=1, claims=["head"])
-                  .state("b", "count", ticks=None, claims=["head"])
-                  .state("c", "count", ticks=1)
-                  .start("a", "b").on("b", "task-failed", execute="c"))
+    """A resource conflict fails states at their start; their failures are handled before
+    the machine could think every state was done (the live rule)."""
+    m = clash(("a", "b"))
     executor.start(m)
-    assert endings(executor) == [("task-failed", "clash/b", 0.0)]
-    assert "held by 'clash/a'" in executor.heard[-1].reason
+    assert endings(executor) == [("task-failed", "clash/a", 0.0),
+                                 ("task-failed", "clash/b", 0.0)]
     assert m.running and m.current["c"].running
     executor.tick()
-    assert endings(executor)[-3:] == [("task-complete", "clash/a", 0.01),
-                                      ("task-complete", "clash/c", 0.01),
+    assert endings(executor)[-2:] == [("task-complete", "clash/c", 0.01),
                                       ("task-complete", "clash", 0.01)]
+
+
+@pytest.mark.parametrize("order", [("a", "b"), ("b", "a")])
+def test_states_started_together_that_claim_one_resource_both_fail_whatever_their_order(
+        scene, order):
+    """Rule 10: neither of two states started together that claim the head starts, in
+    either order of the list; each says the resource and both states."""
+    executor = make_executor(scene)
+    executor.start(clash(order))
+    failed = sorted((m.source, m.failure_kind, m.reason) for m in executor.heard
+                    if m.kind == "task-failed")
+    why = ("resource 'head' is claimed by both 'clash/a' and 'clash/b', started together: "
+           "neither starts")
+    assert failed == [("clash/a", "resource", why), ("clash/b", "resource", why)]
+    assert executor.claims == {}
+
+
+def test_a_state_whose_resource_an_earlier_state_holds_fails_alone_naming_the_holder(executor):
+    m = states_of(MachineBuilder("late").state("a", "count", ticks=3, claims=["head"])
+                  .state("go", "count", ticks=1)
+                  .state("b", "count", ticks=1, claims=["head"])
+                  .start("a", "go").on("go", "task-complete", execute="b"))
+    executor.start(m)
+    executor.tick()
+    assert ("task-failed", "late/b", 0.01) in endings(executor)
+    assert "held by 'late/a'" in [x for x in executor.heard if x.source == "late/b"][0].reason
 
 
 # -- rules 7, 8: nesting ---------------------------------------------------------------------------
@@ -643,3 +673,31 @@ def test_diagrams_nest_and_render(tmp_path):
             render(spec, tmp_path / "m.svg")
     else:
         assert "<svg" in render(spec, tmp_path / "m.svg").read_text()
+
+
+def test_planning_started_is_heard_only_from_a_state_whose_task_plans():
+    """A state waits for planning-started only if its task sends it: a reach plans, a grasp
+    and a nested machine do not (a machine's states plan, not the machine)."""
+    ok = (MachineBuilder("plans").state("r", "reach", target="ball")
+          .state("f", "fixate", target="ball", duration=1.0)
+          .start("r").on("r", "planning-started", execute="f").build())
+    assert ok.messages_of("r") >= {"planning-started"}
+    with pytest.raises(ProgramError, match="state 'g' never sends message 'planning-started' "
+                                           r"\(task 'grasp' does not plan\); it sends "
+                                           "task-complete, task-failed, force-quit"):
+        (MachineBuilder("grasps").state("g", "grasp", object="ball")
+         .state("f", "fixate", target="ball", duration=1.0)
+         .start("g").on("g", "planning-started", execute="f").build())
+    with pytest.raises(ProgramError, match=r"\(a machine does not plan: its states do\)"):
+        (MachineBuilder("outer").state("m", machine=inner(), n=1)
+         .state("f", "fixate", target="ball", duration=1.0)
+         .start("m").on("m", "planning-started", execute="f").build())
+
+
+def test_a_task_that_does_not_plan_may_not_say_planning_started(executor):
+    class Sneaky(Count):
+        plans = False
+
+    with pytest.raises(ProgramError, match="sent planning-started, but its class does not "
+                                           "say it plans"):
+        executor.start(Sneaky(name="s", plans=True))

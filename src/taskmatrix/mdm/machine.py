@@ -46,6 +46,11 @@ tick in which it was sent, in the order sent. The rules, each with a tick-by-tic
    machine with kind ``bad-input``. A ``foreach`` state runs as a
    :class:`~taskmatrix.mdm.foreach.ForEach` over its list, the loop variable bound to each
    element in turn.
+10. **Claims started together.** When a machine starts, or a transition executes, several
+   states whose tasks claim a common resource (both the right arm), none of those states
+   starts: each fails at once with kind ``resource``, naming the resource and both states,
+   whatever their order in the list. A state whose resource a state started earlier holds
+   fails alone, naming the holder (the executor's rule for any claim).
 """
 
 from __future__ import annotations
@@ -97,11 +102,7 @@ class Machine(TaskProgram):
                     self.params[key] = resolve_selector(value, ctx.state)
                 except ProgramError as exc:
                     return Fail(FailureKind.BAD_INPUT, f"parameter '{key}': {exc.message}")
-        for state in self.spec.start:
-            outcome = self._execute(ctx, state)
-            if outcome is not None:
-                return outcome
-        return RUNNING
+        return self._execute(ctx, self.spec.start) or RUNNING
 
     def on_step(self, ctx: TaskContext) -> Outcome:
         """Nothing: the states are stepped by the executor; messages drive the machine."""
@@ -139,11 +140,10 @@ class Machine(TaskProgram):
                 if task is not None and task.running:
                     task.force_quit(ctx, f"terminated by machine '{self.name}' on "
                                          f"{message.kind} from '{state}'")
-            for s in t.execute:
-                outcome = self._execute(ctx, s)
-                if outcome is not None:
-                    self.finish(ctx, outcome)
-                    return
+            outcome = self._execute(ctx, t.execute)
+            if outcome is not None:
+                self.finish(ctx, outcome)
+                return
             for m in t.send:
                 ctx.send(Message(m, self.name, ctx.time, data={"state": state}))
         if self.running and not self.live:
@@ -184,8 +184,27 @@ class Machine(TaskProgram):
                     causes=tuple(causes))
 
     # -- executing a state ----------------------------------------------------------------
-    def _execute(self, ctx: TaskContext, state: str) -> Fail | None:
-        """Start a new instance of ``state`` (rule 2); a failure to build it fails us."""
+    def _execute(self, ctx: TaskContext, states: tuple[str, ...] | list[str]) -> Fail | None:
+        """Start new instances of ``states``, in order (rule 2); a failure to build one fails
+        us. States of the list that claim a common resource all fail to start (rule 10).
+        """
+        built: list[tuple[str, TaskProgram]] = []
+        for state in states:
+            outcome = self._prepare(ctx, state)
+            if isinstance(outcome, Fail):
+                return outcome
+            if outcome is not None:
+                built.append((state, outcome))
+        for task, reason in self._conflicts(ctx, [t for _, t in built]).items():
+            task.refuse(reason)
+        for state, task in built:
+            self.current[state] = task
+            self.live[task.name] = state
+            ctx.start(task, parent=self)
+        return None
+
+    def _prepare(self, ctx: TaskContext, state: str) -> TaskProgram | Fail | None:
+        """A new instance of ``state``, or None when it is running already (rule 2)."""
         running = self.current.get(state)
         if running is not None and running.running:
             self.ignored.append((ctx.time, state))
@@ -206,10 +225,34 @@ class Machine(TaskProgram):
         except ProgramError as exc:
             return Fail(FailureKind.BAD_INPUT, f"state '{state}' cannot start: {exc.message}")
         self.runs[state] = n
-        self.current[state] = task
-        self.live[name] = state
-        ctx.start(task, parent=self)
-        return None
+        return task
+
+    @staticmethod
+    def _conflicts(ctx: TaskContext, tasks: list[TaskProgram]) -> dict[TaskProgram, str]:
+        """The tasks started together that claim a resource another of them claims, each
+        with the reason it does not start: the same whatever their order in the list.
+        """
+        if len(tasks) < 2:
+            return {}
+        claims: dict[str, list[TaskProgram]] = {}
+        for task in tasks:
+            if isinstance(task, Machine | ForEach):
+                continue  # they claim nothing themselves: their states do, when they start
+            try:
+                wanted = task.resources(ctx)
+            except Exception:  # noqa: BLE001 - its own start will say what is wrong
+                continue
+            for resource in wanted:
+                claims.setdefault(resource, []).append(task)
+        out: dict[TaskProgram, str] = {}
+        for resource in sorted(claims):
+            both = claims[resource]
+            if len(both) > 1:
+                names = " and ".join(f"'{t.name}'" for t in sorted(both, key=lambda t: t.name))
+                for task in both:
+                    out.setdefault(task, f"resource '{resource}' is claimed by both {names}, "
+                                         "started together: neither starts")
+        return out
 
     @staticmethod
     def _build(spec: StateSpec, name: str, params: dict[str, Any]) -> TaskProgram:

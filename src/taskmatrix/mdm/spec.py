@@ -43,7 +43,7 @@ from typing import Any
 from taskmatrix.errors import ProgramError
 from taskmatrix.tasks import PRIMITIVES
 from taskmatrix.tasks.base import TaskProgram
-from taskmatrix.tasks.messages import SYSTEM_MESSAGES
+from taskmatrix.tasks.messages import PLANNING_STARTED, SYSTEM_MESSAGES
 from taskmatrix.world.state import WorldState
 
 PARAM_TYPES: dict[str, tuple[type, ...]] = {
@@ -224,10 +224,16 @@ class MachineSpec:
         return frozenset(m for t in self.transitions for m in t.send)
 
     def messages_of(self, state: str) -> frozenset[str]:
-        """The messages a state can send: the system ones, and a machine's user messages."""
+        """The messages a state can send: the system ones (``planning-started`` only from a
+        task that plans: :attr:`TaskProgram.plans`), and a machine's user messages.
+        """
         spec = self.states[state]
-        extra = spec.machine_spec.sends() if spec.machine is not None else frozenset()
-        return frozenset(SYSTEM_MESSAGES) | extra
+        if spec.machine is not None:
+            return frozenset(SYSTEM_MESSAGES) - {PLANNING_STARTED} | spec.machine_spec.sends()
+        task = PRIMITIVES.get(spec.task or "")
+        if task is not None and not task.plans:
+            return frozenset(SYSTEM_MESSAGES) - {PLANNING_STARTED}
+        return frozenset(SYSTEM_MESSAGES)
 
     def describe(self) -> dict[str, Any]:
         """A JSON-friendly description (nested machines included), for traces and tools."""
@@ -282,10 +288,17 @@ class MachineSpec:
         for t in self.transitions:
             self._known_state(t.source, t.where.sub("from"))
             if t.on not in self.messages_of(t.source):
-                sent = sorted(self.messages_of(t.source) - set(SYSTEM_MESSAGES))
+                sends = self.messages_of(t.source)
+                said = [m for m in SYSTEM_MESSAGES if m in sends] + sorted(
+                    sends - set(SYSTEM_MESSAGES))
+                why = ""
+                if t.on == PLANNING_STARTED:
+                    what = self.states[t.source]
+                    why = (" (a machine does not plan: its states do)" if what.machine
+                           is not None else f" (task '{what.task}' does not plan)")
                 raise t.where.sub("on").fail(
-                    f"state '{t.source}' never sends message '{t.on}'; it sends "
-                    f"{', '.join(list(SYSTEM_MESSAGES) + sent)}")
+                    f"state '{t.source}' never sends message '{t.on}'{why}; it sends "
+                    f"{', '.join(said)}")
             if not (t.execute or t.terminate or t.send):
                 raise t.where.fail("a transition needs 'execute', 'terminate' or 'send'")
             for s in t.execute:

@@ -182,7 +182,10 @@ class Executor:
         return self.state.time
 
     def planning_started(self, task: TaskProgram) -> None:
-        """Send ``planning-started`` for ``task``."""
+        """Send ``planning-started`` for ``task`` (one whose class says it plans)."""
+        if not task.plans:
+            raise ProgramError(f"task '{task.name}' ({task.task_name}) sent planning-started, "
+                               "but its class does not say it plans (plans = True)")
         self.send(Message(PLANNING_STARTED, task.name, self.time))
 
     def send(self, message: Message) -> None:

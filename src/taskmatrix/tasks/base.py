@@ -193,6 +193,10 @@ class TaskProgram:
 
     task_name: ClassVar[str] = ""
     parameters: ClassVar[dict[str, Parameter]] = {}
+    plans: ClassVar[bool] = False
+    """Whether the task deliberates and says so (``planning-started``): a machine may wait
+    for that message only from a state whose task plans, and a task that does not plan may
+    not send it."""
 
     def __init__(self, name: str | None = None, **params: Any) -> None:
         self.name = name or self.task_name
@@ -202,6 +206,7 @@ class TaskProgram:
         self.ended_at: float | None = None
         self.reason = ""
         self.failure_kind: FailureKind | None = None  # when it failed
+        self._refused = ""  # why it may not claim its resources (see refuse)
 
     # -- parameters -------------------------------------------------------------------------
     @classmethod
@@ -301,6 +306,9 @@ class TaskProgram:
                 self._end(ctx, Fail(FailureKind.PRECONDITION, f"precondition {condition.name} "
                                     f"is false: {result.reason}"))
                 return
+        if self._refused:
+            self._end(ctx, Fail(FailureKind.RESOURCE, self._refused))
+            return
         holder = ctx.claim(self, self.resources(ctx))
         if holder is not None:
             self._end(ctx, Fail(FailureKind.RESOURCE, holder))
@@ -318,6 +326,13 @@ class TaskProgram:
                                     f"became false: {result.reason}"))
                 return
         self._settle(ctx, self._guard(ctx, self.on_step))
+
+    def refuse(self, reason: str) -> None:
+        """Before it starts: the task will fail at its start, of kind ``resource``, for
+        ``reason``, instead of claiming its resources (a machine starting two states that
+        claim the same body part).
+        """
+        self._refused = reason
 
     def force_quit(self, ctx: TaskContext, reason: str = "") -> None:
         """End a running task from outside: ``force-quit``."""

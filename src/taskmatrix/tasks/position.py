@@ -96,6 +96,7 @@ class Position(TaskProgram):
     """
 
     task_name = "position"
+    plans = True
     parameters = {
         "object": Parameter((str,), required=True,
                             help="the held object, or its task frame (vacuum.nozzle)"),

@@ -18,6 +18,7 @@ class Posture(TaskProgram):
     """
 
     task_name = "posture"
+    plans = True
     parameters = {
         "chain": Parameter((str,), required=True, help="the group to move, e.g. right_arm_torso"),
         "posture": Parameter((str,), required=True, help="the posture, e.g. arms_rest"),

@@ -128,6 +128,7 @@ class Reach(TaskProgram):
     """
 
     task_name = "reach"
+    plans = True
     parameters = {
         "target": Parameter((str, dict), required=True,
                             help="an object name, or a hand pose {xyz, rpy}"),

@@ -16,6 +16,7 @@ class Walk(TaskProgram):
     """
 
     task_name = "walk"
+    plans = True
     parameters = {
         "x": Parameter((float,), required=True, help="metres, world"),
         "y": Parameter((float,), required=True, help="metres, world"),

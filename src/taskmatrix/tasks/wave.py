@@ -29,6 +29,7 @@ class Wave(TaskProgram):
     """
 
     task_name = "wave"
+    plans = True
     parameters = {
         "hand": Parameter((str,), default="auto", choices=("left", "right", "auto"),
                           help="the waving hand; auto: right if there is one"),
