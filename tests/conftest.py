@@ -1,3 +1,4 @@
+import os
 import warnings
 from pathlib import Path
 
@@ -6,6 +7,11 @@ import pytest
 warnings.filterwarnings("ignore", message=".*package dir.*", category=UserWarning)
 
 pytest_plugins = ("pytester", "skips_in_ci")  # under CI, a skipped test fails the run
+
+# The command line charges planning to the simulated clock by default (its processor time, so
+# a run's outcome could depend on the machine's load): the tests' runs, in this process and
+# in the subprocesses they start, plan for free. The tests of charged planning ask for it.
+os.environ["TASKMATRIX_PLANNING_TIME"] = "free"
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import tempfile
 import time
@@ -325,7 +326,8 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
     note = world.standing.note() if world.standing is not None else None
     if note:
         sys.stderr.write(f"{note}\n")
-    executor = Executor(world.state, world.skills.body, world.skills, dt=args.dt)
+    executor = Executor(world.state, world.skills.body, world.skills, dt=args.dt,
+                        planning_time=args.planning_time)
     if not args.json:
         progress = Progress(sys.stderr)
         executor.listeners.append(progress.heard)
@@ -343,6 +345,9 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
         "scene": str(scene_file),
         "seed": args.seed,
         "simulated_s": round(result.simulated_time, 4),
+        "planning_time": args.planning_time,
+        "planning_s": round(sum(b - a for t in result.trace.timings.values()
+                                for a, b in t.planning), 4),
         "wall_s": round(wall, 4),
         "tasks": tasks,
         "messages": [m.to_dict() for m in result.messages],
@@ -375,8 +380,10 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
             sys.stderr.write(f"taskmatrix {args.command}: warning: no replay.html: {exc}\n")
     text = "\n".join(f"{t['name']:28s} {t['status']:14s} {t['duration']:7.2f} s"
                      + (f"  {t['reason']}" if t.get("reason") else "") for t in tasks)
+    thinking = (f", {payload['planning_s']} s of it planning" if args.planning_time == "charged"
+                else ", planning not counted")
     _emit(args, payload, text + f"\n{result.status} after {payload['simulated_s']} s "
-                                f"simulated ({payload['wall_s']} s wall)")
+                                f"simulated{thinking} ({payload['wall_s']} s wall)")
     if failed is not None:
         sys.stderr.write(f"taskmatrix {args.command}: {program.name} failed "
                          f"[{failed['kind']}]: {failed['reason']}\n")
@@ -493,6 +500,11 @@ def _run_options(p: argparse.ArgumentParser) -> None:
                    help="simulated seconds the behaviour may run")
     p.add_argument("--record", metavar="DIR", help="write the trace to this directory")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--planning-time", choices=("charged", "free"),
+                   default=os.environ.get("TASKMATRIX_PLANNING_TIME", "charged"),
+                   help="charged (the default, or $TASKMATRIX_PLANNING_TIME): planning takes "
+                        "the simulated time its processor time took, and the world goes on "
+                        "meanwhile; free: it takes none, so that a seed gives one trace")
     p.add_argument("--debug", action="store_true",
                    help="on a task's unexpected exception, print its traceback too")
 

@@ -82,13 +82,17 @@ class World:
 
 
 def run(program: TaskProgram, world: World, *, dt: float = 0.01, max_time: float = 120.0,
-        record: bool = True) -> RunResult:
+        record: bool = True, planning_time: str = "free") -> RunResult:
     """Run ``program`` in ``world`` (its state changes in place) until it ends.
 
-    Returns a :class:`~taskmatrix.runtime.executor.RunResult`: status, reason, the kind of
-    the failure, the messages, the trace and per-task durations.
+    ``planning_time``: ``free`` (planning takes no simulated time: a seed gives one trace)
+    or ``charged`` (it takes the processor time it took, and the world goes on meanwhile:
+    :mod:`taskmatrix.runtime.deliberation`). Returns a
+    :class:`~taskmatrix.runtime.executor.RunResult`: status, reason, the kind of the failure,
+    the messages, the trace and per-task durations.
     """
-    executor = Executor(world.state, world.skills.body, world.skills, dt=dt, record=record)
+    executor = Executor(world.state, world.skills.body, world.skills, dt=dt, record=record,
+                        planning_time=planning_time)
     return executor.run(program, max_time=max_time)
 
 

@@ -21,6 +21,11 @@ Each tick, in this order:
 7. the tick is recorded: time, configuration, object poses, the semantic frames (hands,
    head) and what each hand holds.
 
+With ``planning_time="charged"``, a program that says ``planning-started`` takes the
+simulated time its planning took before its commands start and its later messages are heard;
+it is not stepped meanwhile, the others are (:mod:`taskmatrix.runtime.deliberation`). The
+default, ``free``, keeps planning out of the simulated clock.
+
 An exception in a program's hook that is not a ``TaskMatrixError`` (a bug) is a
 :class:`TaskCrash` naming the program: :meth:`Executor.run` then force-quits every running
 program (their motion stops), records the tick and returns a failed run of kind ``internal``.
@@ -35,7 +40,7 @@ from __future__ import annotations
 
 import time as wallclock
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -43,6 +48,7 @@ import numpy as np
 from taskmatrix.backends.kinematic import KinematicBackend
 from taskmatrix.errors import ProgramError
 from taskmatrix.failures import FailureKind
+from taskmatrix.runtime.deliberation import PLANNING_TIMES, Gate
 from taskmatrix.skills.body import Body
 from taskmatrix.skills.interfaces import Backend, SkillSet
 from taskmatrix.tasks.base import TaskProgram, TaskStatus
@@ -67,6 +73,8 @@ class TaskTiming:
     params: dict[str, Any] = field(default_factory=dict)
     kind: FailureKind | None = None
     causes: tuple[str, ...] = ()
+    planning: list[tuple[float, float]] = field(default_factory=list)
+    """When it deliberated with planning charged: (from, to) in simulated seconds."""
 
     @property
     def duration(self) -> float:
@@ -153,14 +161,25 @@ class Executor:
     """Runs task programs on a world state with a skill set; is their :class:`TaskContext`."""
 
     def __init__(self, state: WorldState, body: Body, skills: SkillSet, *, dt: float = 0.01,
-                 record: bool = True, backend: Backend | None = None) -> None:
+                 record: bool = True, backend: Backend | None = None,
+                 planning_time: str = "free") -> None:
         if dt <= 0:
             raise ValueError(f"the time step must be positive, got {dt}")
+        if planning_time not in PLANNING_TIMES:
+            raise ValueError(f"planning_time is one of {', '.join(PLANNING_TIMES)}, got "
+                             f"{planning_time!r}")
         self.state = state
         self.body = body
         self.skills = skills
-        self.backend: Backend = backend if backend is not None else KinematicBackend(
+        self.planning_time = planning_time
+        moves: Backend = backend if backend is not None else KinematicBackend(
             state, body, skills.kinematics)
+        self._gate = Gate(moves, lambda: self.state.time) if planning_time == "charged" \
+            else None
+        self.backend: Backend = self._gate if self._gate is not None else moves
+        self._thinking: dict[str, float] = {}  # task -> when its charged planning is over
+        self._planning_from: dict[str, float] = {}  # task -> processor time at planning-started
+        self._later: list[Message] = []  # messages of a deliberating task, heard at their time
         self.dt = dt
         self.running: list[TaskProgram] = []
         self.claims: dict[str, TaskProgram] = {}
@@ -187,9 +206,16 @@ class Executor:
             raise ProgramError(f"task '{task.name}' ({task.task_name}) sent planning-started, "
                                "but its class does not say it plans (plans = True)")
         self.send(Message(PLANNING_STARTED, task.name, self.time))
+        if self._gate is not None:
+            self._planning_from[task.name] = wallclock.process_time()
 
     def send(self, message: Message) -> None:
-        """Queue a message for delivery at the end of the tick (and record it)."""
+        """Queue a message for delivery at the end of the tick (and record it); one of a
+        task whose charged planning is not over is heard when it is.
+        """
+        if message.source in self._planning_from and message.kind != PLANNING_STARTED:
+            self._later.append(message)
+            return
         self.trace.messages.append(message)
         timing = self.trace.timings.get(message.source)
         if timing is not None and message.kind in ("task-complete", "task-failed",
@@ -246,7 +272,7 @@ class Executor:
         self.running.append(task)
         self._starting += 1
         try:
-            task.start(self)
+            self._hook(task, task.start)
         except (ProgramError, TaskCrash):
             raise
         except Exception as exc:
@@ -267,9 +293,13 @@ class Executor:
                     and name not in state.removed:
                 state.object_poses[name] = obj.motion.pose_at(state.time)
         self.backend.advance(self.dt)
+        if self._later:
+            self._hear_later()
         for task in list(self.running):
+            if self._thinking.get(task.name, -1.0) > state.time + 1e-9:
+                continue  # deliberating: it is not stepped until its planning is over
             try:
-                task.step(self)
+                self._hook(task, task.step)
             except (ProgramError, TaskCrash):
                 raise
             except Exception as exc:
@@ -280,6 +310,39 @@ class Executor:
         self._deliver()
         if self._record:
             self.trace.record(state)
+
+    def _hook(self, task: TaskProgram, hook: Callable[[Executor], None]) -> None:
+        """Run ``task``'s start or step. With planning charged, a planning task's commands
+        wait while the hook runs; if it said ``planning-started``, the processor time from
+        then to the end of the hook is the simulated time the world goes on before its
+        commands start and its later messages are heard (``runtime/deliberation.py``).
+        """
+        if self._gate is None or not task.plans:
+            hook(self)
+            return
+        self._gate.holding = task.name
+        try:
+            hook(self)
+        finally:
+            self._gate.holding = None
+            began = self._planning_from.pop(task.name, None)
+            if began is None:
+                self._gate.release(task.name, None)
+            else:
+                took = wallclock.process_time() - began
+                until = self.time + took
+                self._thinking[task.name] = until
+                self._gate.release(task.name, until)
+                self.trace.timings[task.name].planning.append((self.time, until))
+                self._later = [m if m.source != task.name else replace(m, time=until)
+                               for m in self._later]
+
+    def _hear_later(self) -> None:
+        """Send the held messages whose time has come (at this tick's time)."""
+        due = [m for m in self._later if m.time <= self.time + 1e-9]
+        self._later = [m for m in self._later if m.time > self.time + 1e-9]
+        for message in due:
+            self.send(replace(message, time=self.time))
 
     def _deliver(self) -> None:
         self._delivering = True

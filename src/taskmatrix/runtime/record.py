@@ -139,6 +139,7 @@ def task_entries(trace: Trace) -> list[dict[str, Any]]:
                     "duration": round(t.duration, 6), "status": t.status,
                     "reason": t.reason, "kind": None if t.kind is None else str(t.kind),
                     "causes": list(t.causes),
+                    "planning": [[round(a, 6), round(b, 6)] for a, b in t.planning],
                     "params": _plain(t.params)})
     return out
 

@@ -1,0 +1,180 @@
+"""Planning that does not stop the world (``planning_time="charged"``).
+
+A task that plans takes the simulated time its planning took: its commands start, and its
+later messages are heard, that long after ``planning-started``, while every other task goes
+on ticking. Handmade programs burn a known amount of processor time; the scenario runs a real
+reach beside a fixation on a rolling ball, with a planner made slow.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+import pytest
+
+from handmade import Count, make_executor
+from taskmatrix.failures import FailureKind
+from taskmatrix.mdm import MachineBuilder
+from taskmatrix.mdm.machine import Machine
+from taskmatrix.skills.types import TimedTrajectory
+from taskmatrix.tasks import PRIMITIVES, Done, Fail
+from taskmatrix.tasks.motion import Follower
+from taskmatrix.world.scene import load_scene
+
+THINK = 0.3
+"""Processor seconds the handmade planner burns."""
+
+
+def burn(seconds: float) -> None:
+    """Spend ``seconds`` of processor time (a planner at work)."""
+    start = time.process_time()
+    while time.process_time() - start < seconds:
+        pass
+
+
+class Thinker(Count):
+    """Says planning-started, burns :data:`THINK` s of processor time, then moves the arm
+    along a 0.2 s ramp (or fails, with ``fail_at=0``)."""
+
+    task_name = "thinker"
+    plans = True
+
+    def on_start(self, ctx):
+        ctx.planning_started(self)
+        burn(THINK)
+        if self.params["fail_at"] == 0:
+            return Fail(FailureKind.UNREACHABLE, "no plan")
+        times = np.arange(0.0, 0.2 + 1e-9, 0.01)
+        q = (times / 0.2)[:, None]
+        self.follower = Follower(ctx, self, [TimedTrajectory(
+            "arm", ("arm",), times, q, np.full_like(q, 5.0), np.zeros_like(q))])
+        return None
+
+    def on_step(self, ctx):
+        self.steps += 1
+        done = self.follower.progress(ctx)
+        return done if isinstance(done, Fail) else (Done() if done else None)
+
+
+@pytest.fixture(scope="module")
+def scene(living_room_path):
+    return load_scene(living_room_path)
+
+
+@pytest.fixture(autouse=True)
+def tasks(monkeypatch):
+    monkeypatch.setitem(PRIMITIVES, "count", Count)
+    monkeypatch.setitem(PRIMITIVES, "thinker", Thinker)
+
+
+def both() -> Machine:
+    return Machine(MachineBuilder("both").state("think", "thinker", claims=["right_arm"])
+                   .state("watch", "count", ticks=None, claims=["head"])
+                   .start("think", "watch")
+                   .on("think", "task-complete", terminate="watch").build())
+
+
+def run_charged(scene, machine: Machine, planning_time: str = "charged"):
+    from taskmatrix.runtime.executor import Executor
+
+    handmade = make_executor(scene)
+    charged = Executor(handmade.state, handmade.body, handmade.skills,
+                       planning_time=planning_time)
+    charged.heard = []  # type: ignore[attr-defined]
+    charged.listeners.append(lambda m: charged.heard.append(m))  # type: ignore[attr-defined]
+    result = charged.run(machine, max_time=5.0)
+    return charged, result
+
+
+def test_while_a_task_plans_the_others_tick_and_its_motion_waits(scene):
+    machine = both()
+    _, result = run_charged(scene, machine)
+    assert result.ok, result.reason
+    (start, until), = result.trace.timings["both/think"].planning
+    assert start == 0.0 and until >= THINK
+    times = np.array(result.trace.times)
+    arm = np.array([q[3] for q in result.trace.configurations])
+    assert np.all(arm[times < until - 1e-9] == 0.0), "the arm waits for the plan"
+    first = float(times[np.argmax(arm > 0.0)])
+    assert until <= first < until + 0.02  # then it moves, at once
+    watch = result.trace.timings["both/watch"]
+    assert watch.status == "force-quit"  # when the 0.2 s motion ended, 20 ticks on
+    assert watch.end == pytest.approx(first + 0.19, abs=1e-9)
+    # the watcher was stepped on every tick while the thinker thought
+    steps_while_thinking = int(np.sum((times > 0) & (times < until - 1e-9)))
+    assert steps_while_thinking >= round(THINK / 0.01) - 1
+
+
+def test_free_planning_moves_the_arm_at_the_next_tick(scene):
+    _, result = run_charged(scene, both(), planning_time="free")
+    assert result.ok
+    assert result.trace.timings["both/think"].planning == []
+    assert result.trace.configurations[1][3] > 0.0  # t = 0.01 s
+
+
+def test_a_plan_that_fails_is_heard_when_the_planning_is_over(scene):
+    machine = Machine(MachineBuilder("nope").state("think", "thinker", fail_at=0)
+                      .start("think").build())
+    executor, result = run_charged(scene, machine)
+    assert result.status == "failed" and result.kind is FailureKind.UNREACHABLE
+    failed = [m for m in executor.heard if m.kind == "task-failed" and m.source == "nope/think"]
+    started = [m for m in executor.heard if m.kind == "planning-started"]
+    assert started[0].time == 0.0
+    assert failed[0].time >= THINK - 1e-9
+
+
+def test_a_bad_planning_time_is_a_clear_error(scene):
+    from taskmatrix.runtime.executor import Executor
+
+    ex = make_executor(scene)
+    with pytest.raises(ValueError, match="planning_time is one of free, charged, got 'later'"):
+        Executor(ex.state, ex.body, ex.skills, planning_time="later")
+
+
+# -- the scenario: a fixation keeps its lock while a reach beside it plans ------------------
+class SlowPlanner:
+    """The robot's planner, made to take at least ``seconds`` of processor time a query (a
+    hard problem)."""
+
+    def __init__(self, planner, seconds: float) -> None:
+        self.planner, self.seconds = planner, seconds
+
+    def plan(self, *args, **kwargs):
+        burn(self.seconds)
+        return self.planner.plan(*args, **kwargs)
+
+
+@pytest.mark.slow
+def test_fixate_keeps_a_rolling_ball_in_view_while_a_reach_beside_it_plans():
+    """Issue 19's acceptance: fixate on a ball rolling at 0.5 m/s keeps it within 5 degrees
+    on every tick while a reach beside it plans for at least 0.5 s; the trace shows the
+    planning interval, and the reach then runs."""
+    from taskmatrix.runtime.api import World, run
+    from test_scenarios import box_centre, rolling_ball, view_error_deg
+
+    w = World.load("talos", "living_room")
+    w = dataclasses.replace(w, skills=dataclasses.replace(
+        w.skills, planner=SlowPlanner(w.skills.planner, 0.5)))
+    motion = rolling_ball(w)
+    machine = Machine(MachineBuilder("look_and_reach")
+                      .state("look", "fixate", target="ball", duration=motion.end_time,
+                             turn_base=False)
+                      .state("reach", "reach", target="cup_1", hand="right")
+                      .start("look", "reach").build())
+    result = run(machine, w, max_time=motion.end_time + 1.0, planning_time="charged")
+    assert result.ok, result.reason
+    timing = result.trace.timings["look_and_reach/reach"]
+    assert timing.planning, "the reach planned"
+    (start, until), *_ = timing.planning
+    assert until - start >= 0.5
+    assert timing.end > until  # it ran after planning
+    settle = 0.5
+    errors = [view_error_deg(w, q, box_centre(w, "ball", motion.pose_at(t)))
+              for t, q in zip(result.trace.times, result.trace.configurations, strict=True)
+              if t >= settle - 1e-9]
+    thinking = [e for t, e in zip([t for t in result.trace.times if t >= settle - 1e-9],
+                                  errors, strict=True) if start <= t <= until]
+    assert thinking, "the fixation ticked while the reach planned"
+    assert max(errors) < 5.0, f"lag {max(errors):.2f} deg"
