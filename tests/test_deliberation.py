@@ -178,3 +178,28 @@ def test_fixate_keeps_a_rolling_ball_in_view_while_a_reach_beside_it_plans():
                                   errors, strict=True) if start <= t <= until]
     assert thinking, "the fixation ticked while the reach planned"
     assert max(errors) < 5.0, f"lag {max(errors):.2f} deg"
+
+
+def test_a_charged_run_shows_planning_and_motion_apart_in_its_json_and_its_mtm_analysis(
+        tmp_path, capsys):
+    import json
+
+    from taskmatrix.cli import main
+    from taskmatrix.mtm.trace import analyse_trace
+
+    trace = tmp_path / "trace"
+    assert main(["run", "pick_up", "--robot", "panda", "--scene", "living_room",
+                 "--planning-time", "charged", "--json", "--record", str(trace)]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["planning_time"] == "charged" and payload["planning_s"] > 0
+    reach = next(t for t in payload["tasks"] if t["task"] == "reach")
+    assert reach["planning"] and reach["planning"][0][1] > reach["planning"][0][0]
+    analysis = analyse_trace(trace)
+    assert analysis.robot_planning_s == pytest.approx(payload["planning_s"])
+    assert "s planning, " in analysis.to_text() and "s moving)" in analysis.to_text()
+    free = tmp_path / "free"
+    assert main(["run", "pick_up", "--robot", "panda", "--scene", "living_room",
+                 "--planning-time", "free", "--json", "--record", str(free)]) == 0
+    capsys.readouterr()
+    assert analyse_trace(free).robot_planning_s is None
+    assert "(planning not counted)" in analyse_trace(free).to_text()

@@ -123,6 +123,9 @@ class Analysis:
         source: where it came from (``{"sequence": text}`` or the trace's run data).
         robot_total_s: the run's simulated seconds (None for a sequence).
         notes: remarks for the reader (tasks without an MTM element, failures).
+        robot_planning_s: of ``robot_total_s``, the seconds the robot spent planning when
+            the run charged planning to its clock (``--planning-time charged``); None when
+            it did not (planning then took no simulated time) or for a sequence.
     """
 
     title: str
@@ -130,6 +133,7 @@ class Analysis:
     source: dict[str, Any] = field(default_factory=dict)
     robot_total_s: float | None = None
     notes: list[str] = field(default_factory=list)
+    robot_planning_s: float | None = None
 
     def __post_init__(self) -> None:
         for line in self.lines:
@@ -185,6 +189,10 @@ class Analysis:
         if self.robot_total_s is not None:
             out["robot_seconds"] = self.robot_elements_s
             out["robot_total_s"] = round(self.robot_total_s, 4)
+            out["robot_planning_s"] = None if self.robot_planning_s is None else round(
+                self.robot_planning_s, 4)
+            if self.robot_planning_s is not None:
+                out["robot_motion_s"] = round(self.robot_total_s - self.robot_planning_s, 4)
         if self.unverified:
             out["unverified"] = self.unverified
             out["confidence_U"] = CONFIDENCE_MEANING["U"]
@@ -263,6 +271,9 @@ class Analysis:
         if self.robot_total_s is not None:
             total += (f"; robot {self.robot_elements_s or 0.0:.2f} s in these elements, "
                       f"{self.robot_total_s:.2f} s simulated in all")
+            total += (" (planning not counted)" if self.robot_planning_s is None else
+                      f" ({self.robot_planning_s:.2f} s planning, "
+                      f"{self.robot_total_s - self.robot_planning_s:.2f} s moving)")
         out.append(total)
         if self.unverified:
             out.append(f"U: {CONFIDENCE_MEANING['U']} ({', '.join(self.unverified)})")
@@ -315,8 +326,9 @@ def side_by_side(analyses: list[Analysis], names: list[str]) -> str:
     out.append(rule)
     human = [f"{a.total_tmu:.1f} TMU = {a.total_seconds:.2f} s" for a in analyses]
     out.append("human | " + " | ".join(f"{h:<{width[k]}}" for k, h in enumerate(human)))
-    robot = [f"{a.robot_total_s:.2f} s simulated" if a.robot_total_s is not None else "—"
-             for a in analyses]
+    robot = [(f"{a.robot_total_s:.2f} s simulated" + (
+        f", {a.robot_planning_s:.2f} s of it planning" if a.robot_planning_s is not None
+        else "")) if a.robot_total_s is not None else "—" for a in analyses]
     out.append("robot | " + " | ".join(f"{r:<{width[k]}}" for k, r in enumerate(robot)))
     ratio = [f"{a.robot_total_s / a.total_seconds:.1f} x the human time"
              if a.robot_total_s and a.total_seconds else "—" for a in analyses]

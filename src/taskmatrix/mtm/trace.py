@@ -174,8 +174,11 @@ def analyse_trace(directory: str | Path) -> Analysis:
     title = f"{program} on {robot} in {run.scene.name}"
     source = {"trace": str(directory), "robot": robot, "scene": record.scene,
               "program": record.meta.get("program"), "status": record.meta.get("status")}
+    charged = record.meta.get("planning_time") == "charged"
     return Analysis(title, lines, source=source,
-                    robot_total_s=float(record.meta.get("simulated_s") or 0.0), notes=notes)
+                    robot_total_s=float(record.meta.get("simulated_s") or 0.0), notes=notes,
+                    robot_planning_s=float(record.meta.get("planning_s") or 0.0) if charged
+                    else None)
 
 
 def _reach_hands(record: Record) -> dict[str, str]:
