@@ -203,3 +203,28 @@ def test_a_charged_run_shows_planning_and_motion_apart_in_its_json_and_its_mtm_a
     capsys.readouterr()
     assert analyse_trace(free).robot_planning_s is None
     assert "(planning not counted)" in analyse_trace(free).to_text()
+
+
+# -- real time ---------------------------------------------------------------------------------
+def test_a_realtime_run_is_paced_to_the_wall_clock_and_reports_its_ticks(scene):
+    from taskmatrix.runtime.executor import Executor, tick_report
+
+    handmade = make_executor(scene)
+    executor = Executor(handmade.state, handmade.body, handmade.skills, dt=0.02)
+    wall = time.perf_counter()
+    result = executor.run(Count(name="c", ticks=25), realtime=True)
+    wall = time.perf_counter() - wall
+    assert result.ok and result.simulated_time == pytest.approx(0.5)
+    assert wall >= 0.5 - 0.02, "25 ticks of 20 ms take half a second of wall time"
+    report = tick_report(executor.tick_wall, 0.02)
+    assert report["ticks"] == 26 and report["rate_hz"] == 50.0  # the start, then 25 ticks
+    assert 0 <= report["p50_ms"] <= report["p99_ms"] <= report["max_ms"]
+    assert tick_report([0.001, 0.03, 0.002], 0.02)["misses"] == 1
+
+
+def test_rate_without_realtime_is_a_usage_error(capsys):
+    from taskmatrix.cli import main
+
+    assert main(["run", "pick_up", "--robot", "panda", "--scene", "living_room",
+                 "--rate", "50"]) == 2
+    assert "--rate paces a --realtime run" in capsys.readouterr().err

@@ -310,7 +310,7 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
     """Run a behaviour file (a machine, a sequence or one task) as ``taskmatrix run`` does."""
     from taskmatrix.mdm import load_behaviour, single_program
     from taskmatrix.runtime.api import World
-    from taskmatrix.runtime.executor import Executor
+    from taskmatrix.runtime.executor import Executor, tick_report
 
     spec = load_behaviour(path)  # bad input is reported before any loading
     for warning in spec.check():
@@ -319,6 +319,12 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
     program = single_program(spec, params)
     if args.dt <= 0:
         raise UsageError(f"--dt must be positive, got {args.dt}", field="--dt")
+    if args.rate is not None and not args.realtime:
+        raise UsageError("--rate paces a --realtime run: give --realtime too", field="--rate")
+    if args.rate is not None:
+        if args.rate <= 0:
+            raise UsageError(f"--rate must be positive, got {args.rate}", field="--rate")
+        args.dt = 1.0 / args.rate  # a tick of the simulated clock per period
     if args.max_time <= 0:
         raise UsageError(f"--max-time must be positive, got {args.max_time}", field="--max-time")
     scene_file = resolve_scene_path(args.scene)
@@ -333,7 +339,7 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
         executor.listeners.append(progress.heard)
         executor.on_start.append(progress.started)
     t0 = time.perf_counter()
-    result = executor.run(program, max_time=args.max_time)
+    result = executor.run(program, max_time=args.max_time, realtime=args.realtime)
     wall = time.perf_counter() - t0
     from taskmatrix.runtime.record import task_entries
 
@@ -346,6 +352,7 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
         "seed": args.seed,
         "simulated_s": round(result.simulated_time, 4),
         "planning_time": args.planning_time,
+        "ticks": tick_report(executor.tick_wall, args.dt) | {"realtime": args.realtime},
         "planning_s": round(sum(b - a for t in result.trace.timings.values()
                                 for a, b in t.planning), 4),
         "wall_s": round(wall, 4),
@@ -382,8 +389,12 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
                      + (f"  {t['reason']}" if t.get("reason") else "") for t in tasks)
     thinking = (f", {payload['planning_s']} s of it planning" if args.planning_time == "charged"
                 else ", planning not counted")
+    ticks = payload["ticks"]
+    paced = (f"\nreal time at {ticks['rate_hz']:g} Hz: {ticks['misses']} of {ticks['ticks']} "
+             f"ticks missed their deadline; tick work p50 {ticks['p50_ms']} ms, p99 "
+             f"{ticks['p99_ms']} ms, max {ticks['max_ms']} ms") if args.realtime else ""
     _emit(args, payload, text + f"\n{result.status} after {payload['simulated_s']} s "
-                                f"simulated{thinking} ({payload['wall_s']} s wall)")
+                                f"simulated{thinking} ({payload['wall_s']} s wall){paced}")
     if failed is not None:
         sys.stderr.write(f"taskmatrix {args.command}: {program.name} failed "
                          f"[{failed['kind']}]: {failed['reason']}\n")
@@ -500,6 +511,11 @@ def _run_options(p: argparse.ArgumentParser) -> None:
                    help="simulated seconds the behaviour may run")
     p.add_argument("--record", metavar="DIR", help="write the trace to this directory")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--realtime", action="store_true",
+                   help="pace the ticks to the wall clock and report deadline misses and "
+                        "the ticks' p50/p99/max")
+    p.add_argument("--rate", type=float, default=None, metavar="HZ",
+                   help="ticks per second of a --realtime run (default 100, i.e. --dt 0.01)")
     p.add_argument("--planning-time", choices=("charged", "free"),
                    default=os.environ.get("TASKMATRIX_PLANNING_TIME", "charged"),
                    help="charged (the default, or $TASKMATRIX_PLANNING_TIME): planning takes "

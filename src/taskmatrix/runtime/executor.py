@@ -187,6 +187,7 @@ class Executor:
         self.parents: dict[str, TaskProgram] = {}  # instance name -> the machine that started it
         self.on_start: list[Callable[[str, str, float], None]] = []  # (name, task, time)
         self.trace = Trace(tuple(state.coordinate_names))
+        self.tick_wall: list[float] = []  # wall seconds of each tick's work (run)
         self._queue: list[Message] = []
         self._delivering = False
         self._starting = 0
@@ -385,13 +386,31 @@ class Executor:
         if self._record:
             self.trace.record(self.state)
 
-    def run(self, program: TaskProgram, *, max_time: float = 120.0) -> RunResult:
-        """Start ``program`` and tick until it ends or ``max_time`` simulated seconds pass."""
+    def run(self, program: TaskProgram, *, max_time: float = 120.0,
+            realtime: bool = False) -> RunResult:
+        """Start ``program`` and tick until it ends or ``max_time`` simulated seconds pass.
+
+        With ``realtime``, the ticks are paced to the wall clock, one every ``dt`` seconds
+        (a tick that ends early waits; one that ends late is a deadline miss, and the next
+        starts at once, the schedule kept). Every run measures each tick's work in wall
+        seconds (:attr:`tick_wall`; :func:`tick_report`).
+        """
         t0 = wallclock.perf_counter()
+        self.tick_wall = []
         try:
+            start = wallclock.perf_counter()
             self.start(program)
+            self.tick_wall.append(wallclock.perf_counter() - start)
+            due = start + self.dt
             while program.status is TaskStatus.RUNNING and self.time < max_time - 1e-9:
+                if realtime:
+                    wait = due - wallclock.perf_counter()
+                    if wait > 0:
+                        wallclock.sleep(wait)
+                    due += self.dt
+                began = wallclock.perf_counter()
                 self.tick()
+                self.tick_wall.append(wallclock.perf_counter() - began)
         except TaskCrash as crash:
             self._crashed(program, crash)
             return RunResult("failed", str(crash), self.trace, self.state, self.time,
@@ -411,3 +430,18 @@ class Executor:
             kind = failed[-1].failure_kind if failed else FailureKind.INTERNAL
         return RunResult(status, reason, self.trace, self.state, self.time,
                          wallclock.perf_counter() - t0, kind)
+
+
+def tick_report(tick_wall: list[float], dt: float) -> dict[str, Any]:
+    """The wall time of a run's ticks against their period ``dt``: how many, p50, p99 and
+    max in milliseconds, and the deadline misses (ticks whose work took longer than ``dt``).
+    The first entry is the program's start (planning at the start included).
+    """
+    if not tick_wall:
+        return {"ticks": 0, "p50_ms": 0.0, "p99_ms": 0.0, "max_ms": 0.0, "misses": 0,
+                "rate_hz": round(1.0 / dt, 3)}
+    ms = np.asarray(tick_wall) * 1e3
+    return {"ticks": len(ms), "p50_ms": round(float(np.percentile(ms, 50)), 3),
+            "p99_ms": round(float(np.percentile(ms, 99)), 3),
+            "max_ms": round(float(ms.max()), 3),
+            "misses": int(np.sum(ms > dt * 1e3)), "rate_hz": round(1.0 / dt, 3)}
