@@ -10,7 +10,11 @@ the program under test with a time limit, and judges the result (:class:`Outcome
   the first failure in the run being the expected state's, of an expected kind
   (:class:`~taskmatrix.failures.FailureKind`), its reason naming what it must name (the
   case, the block, the target); a completion, a time-out, a wrong kind, a reason that does
-  not name them, or an exception does not.
+  not name them, or an exception does not;
+- a trial the robot lacks a part for (:data:`~taskmatrix.trials.spec.LACKING_KINDS`) is
+  judged as an infeasible one, against what its lack must give
+  (:data:`~taskmatrix.trials.generator.EXPECTED_LACKS`); one with nothing to expect (no
+  hand with fingers) is not run: status ``not-run``, neither passed nor counted.
 
 Planning time is the wall time the program under test spends in the skills that
 deliberate — inverse kinematics, collision checks, the planner, the grasp skill, the timing
@@ -33,7 +37,7 @@ import numpy as np
 import yaml
 
 from taskmatrix.trials.checks import CHECKS
-from taskmatrix.trials.spec import Step, Trial
+from taskmatrix.trials.spec import FEASIBLE, LACKING_KINDS, Step, Trial
 
 # The runtime, the skills and the machines are imported inside the functions that run a trial:
 # the pool's parent process imports this module (for Outcome) and never loads Pinocchio.
@@ -50,8 +54,8 @@ class Outcome:
         label: the trial's key, ``robot/task/seed/feasible``.
         robot, task, seed, feasible, kind: the key and how it is (in)feasible.
         status: ``complete``, ``failed`` or ``timeout`` (the run's), ``setup-failed``,
-            ``error`` (an exception), ``killed`` (over its processor budget) or ``crashed``
-            (its process died).
+            ``error`` (an exception), ``killed`` (over its processor budget), ``crashed``
+            (its process died) or ``not-run`` (the robot lacks a part every trial task needs).
         passed: a feasible trial succeeded (checked); an infeasible one failed cleanly.
         verdict: why it passed or not, one line.
         reason: the run's reason (the outermost failure's), empty when it completed.
@@ -194,7 +198,7 @@ def judge(trial: Trial, outcome: Outcome, result: Any, state: Any, skills: Any,
     skill set, for the checks).
     """
     expect = trial.expect
-    if trial.key.feasible:
+    if trial.kind == FEASIBLE:
         if result.status != "complete":
             outcome.verdict = f"did not complete: {result.status}: {result.reason}"
             return
@@ -235,6 +239,11 @@ def names(reason: str, name: str) -> bool:
 def run_trial(trial: Trial, robot: Any, skills: Any) -> Outcome:
     """Run ``trial`` on ``robot`` (loaded) with its skill set; never raises."""
     outcome = Outcome.blank(trial)
+    if trial.kind in LACKING_KINDS and not trial.expect.failing:
+        outcome.status = "not-run"
+        outcome.verdict = (f"not run: {trial.key.robot} lacks {LACKING_KINDS[trial.kind]}, "
+                           f"which {trial.key.task} needs")
+        return outcome
     t_start = time.perf_counter()
     try:
         _run(trial, robot, skills, outcome)

@@ -21,6 +21,18 @@ Feasible trials, per task (every one may walk: ``use_base: true`` wherever it ap
   table beside it (its top 0.6 m to 0.8 m high; from 0.7 m for a robot that cannot put an
   object lower, :data:`SIDE_TABLE_LOW`), let go.
 
+A robot that cannot walk (its :class:`~taskmatrix.trials.spec.Parts`: a fixed base) stands
+where it is put; its trials are drawn within reach of there (``tags["standing"]``, and the
+description says so): the object 4 cm to 10 cm in from the table's edge and no more than
+0.2 m to either side of the robot (:data:`STANDING_SIDE`, :data:`STANDING_DEPTH`), a point
+target within 5 cm along and 10 cm across of where the object was, 8 cm to 20 cm over it, a
+place on the table itself (never the side table, beside the table, which needs walking).
+
+A trial whose task needs a part the robot lacks
+(:data:`~taskmatrix.trials.spec.LACKING_KINDS`; a ``put_down``, which looks, on a robot
+without a head) is drawn as a feasible one, and must fail as :data:`EXPECTED_LACKS` says,
+whether its key says feasible or not: it cannot be otherwise.
+
 The object of an infeasible trial is always a ball (which every bundled hand takes from a
 table), so that the trial would be feasible but for what makes it not.
 
@@ -43,10 +55,13 @@ from taskmatrix.trials.spec import (
     FEASIBLE,
     INFEASIBLE_KINDS,
     INSIDE_OBSTACLE,
+    LACKING_KINDS,
+    LACKS_HEAD,
     OUT_OF_REACH,
     ROBOTS,
     TASKS,
     Expectation,
+    Parts,
     Step,
     Trial,
     TrialKey,
@@ -77,6 +92,12 @@ listed: :data:`SIDE_TABLE`'s."""
 CRATE_SPACING = 0.6
 """Metres: the least distance between the centres of two crates (each at most 0.4 m by
 0.4 m, turned any way: 0.57 m apart they cannot overlap)."""
+STANDING_SIDE = 0.2
+"""Metres: how far to either side of a robot that cannot walk its object is drawn (0.3 m of
+the table's middle for one that walks)."""
+STANDING_DEPTH = 0.10
+"""Metres: how far in from the table's edge, at the most, the object of a robot that cannot
+walk is drawn (0.14 m for one that walks)."""
 POSTURE_SPREAD = 0.12
 """Radians: the standard deviation of the start posture's perturbation of each arm joint."""
 
@@ -121,6 +142,14 @@ only that the grasp skill has no reachable, collision-free grasp of the target
 (``no-grasp``), whatever the cause (out of reach, in a case, in a block): it does not ask
 the skill which it was."""
 
+EXPECTED_LACKS: dict[tuple[str, str], tuple[str, tuple[FailureKind, ...], tuple[str, ...]]] = {
+    ("put_down", LACKS_HEAD): ("put_down/look", (FailureKind.BAD_INPUT,), ("head",)),
+}
+"""For each (task, part lacking) of a trial that is run: as :data:`EXPECTED_FAILURES`. The
+``look`` of ``put_down`` (a fixate) refuses a robot whose profile names no head: the robot
+has nothing to look with. (A robot without a hand with fingers can do no trial task; those
+trials are not run.)"""
+
 TARGET = "target"
 """The name of the object a trial is about (clutter is ``clutter_1``, ...)."""
 
@@ -158,9 +187,10 @@ def keys(robots: tuple[str, ...] | list[str] = ROBOTS, tasks: tuple[str, ...] | 
 class _Layout:
     """The room as it is drawn, with helpers to place things in it."""
 
-    def __init__(self, key: TrialKey, rng: np.random.Generator) -> None:
+    def __init__(self, key: TrialKey, rng: np.random.Generator, standing: bool) -> None:
         self.rng = rng
         self.robot = key.robot
+        self.standing = standing  # it cannot walk: everything within reach of where it stands
         self.robot_xy = np.array([BASE_X.get(key.robot, 0.0) + rng.uniform(-0.03, 0.03),
                                   rng.uniform(-0.05, 0.05)])
         self.robot_yaw = float(rng.uniform(-0.1, 0.1))
@@ -196,12 +226,20 @@ class _Layout:
         return scenes.carton(name, x, y, z, size, float(rng.uniform(-0.4, 0.4)))
 
     def target_on_table(self, shape: str | None) -> dict[str, Any]:
-        """The object, 4 cm to 14 cm in from the near edge, up to 0.3 m to either side."""
+        """The object, 4 cm to 14 cm in from the near edge, up to 0.3 m to either side (for
+        a robot that cannot walk: up to :data:`STANDING_DEPTH` in, :data:`STANDING_SIDE` to
+        either side of it).
+        """
         half = self.width / 2 - 0.1
-        y = float(np.clip(self.rng.uniform(-0.3, 0.3), self.table_y - half, self.table_y + half))
+        if self.standing:
+            y = self.robot_xy[1] + self.rng.uniform(-STANDING_SIDE, STANDING_SIDE)
+        else:
+            y = self.rng.uniform(-0.3, 0.3)
+        y = float(np.clip(y, self.table_y - half, self.table_y + half))
         obj = self.draw_object(TARGET, 0.0, y, self.height, shape)
         hx, _, _ = scenes.half_extents(obj)
-        x = self.edge + float(self.rng.uniform(0.04, 0.14)) + hx
+        x = self.edge + float(self.rng.uniform(0.04, STANDING_DEPTH if self.standing
+                                               else 0.14)) + hx
         obj["pose"]["xyz"][0] = scenes.r(x)
         self.taken.append((x, y, 0.15))
         return obj
@@ -277,16 +315,22 @@ class _Layout:
         }
 
 
-def generate(key: TrialKey) -> Trial:
-    """The trial of ``key`` (see the module's docstring). Unknown tasks are a ValueError."""
+def generate(key: TrialKey, parts: Parts | None = None) -> Trial:
+    """The trial of ``key`` on a robot whose body has ``parts`` (all a trial may need when
+    None; see the module's docstring). Unknown tasks are a ValueError.
+    """
     if key.task not in TASKS:
         raise ValueError(f"unknown trial task '{key.task}'; known: {', '.join(TASKS)}")
+    parts = parts or Parts()
     rng = trial_rng(key)
-    kind = kind_of(key)
-    lay = _Layout(key, rng)
+    lacking = parts.lacking(key.task)
+    # a trial the robot lacks a part for is drawn as a feasible one: that part is all it lacks
+    kind = kind_of(key) if lacking is None else FEASIBLE
+    drawn_feasible = kind == FEASIBLE
+    lay = _Layout(key, rng, standing=not parts.walks)
     # an infeasible trial's object is a ball, which every bundled hand can take from a
     # table: without what makes the trial infeasible, it would be feasible
-    obj = lay.target_on_table(None if key.feasible else "ball")
+    obj = lay.target_on_table(None if drawn_feasible else "ball")
     ox, oy = obj["pose"]["xyz"][0], obj["pose"]["xyz"][1]
     hx, hy, hz = scenes.half_extents(obj)
     place_kind = key.task in ("position", "put_down")  # infeasible by where it goes
@@ -334,10 +378,10 @@ def generate(key: TrialKey) -> Trial:
         program = reach
         expect = Expectation("reach", {"object": TARGET})
     elif key.task == "grasp":
-        setup = (reach,) if key.feasible else ()
+        setup = (reach,) if drawn_feasible else ()
         program = grasp
         expect = Expectation("grasp", {"object": TARGET})
-        if not key.feasible:
+        if not drawn_feasible:
             what += " (the hand is not at it)"
     elif key.task == "position":
         setup = (reach, grasp)
@@ -355,13 +399,30 @@ def generate(key: TrialKey) -> Trial:
         if kind == FEASIBLE:
             what += f", to go on the {target_name.replace('_', ' ')}"
 
-    if not key.feasible:
+    if lacking is not None:
+        kind = lacking
+        expected = EXPECTED_LACKS.get((key.task, lacking))
+        if expected is None:  # not run (see LACKING_KINDS)
+            expect = Expectation()
+        else:
+            failing, failure_kinds, names = expected
+            expect = Expectation(failing=failing, kinds=tuple(str(k) for k in failure_kinds),
+                                 names=names)
+        what += (f"; {key.robot} lacks {LACKING_KINDS[lacking]}, which {key.task} needs: "
+                 + ("it must fail saying so" if expected else "not run"))
+    elif not key.feasible:
         failing, failure_kinds, names = EXPECTED_FAILURES[(key.task, kind)]
         expect = Expectation(failing=failing, kinds=tuple(str(k) for k in failure_kinds),
                              names=names)
+    if lay.standing:
+        what += (f"; {key.robot} cannot walk: " + ("drawn" if kind not in INFEASIBLE_KINDS[
+            key.task] else "but for what makes it infeasible, drawn") + " within reach of "
+                 "where it stands")
     clutter = len(lay.objects) - 1
     crates = sum(f["name"].startswith("crate") for f in lay.fixtures)
     tags = {"shape": _shape(obj), "clutter": clutter, "crates": crates}
+    if lay.standing:
+        tags["standing"] = True
     return Trial(
         key=key, kind=kind, scene=lay.scene(key), setup=setup, program=program, expect=expect,
         tags=tags,
@@ -394,6 +455,10 @@ def _position_target(lay: _Layout, rng: np.random.Generator, obj: dict[str, Any]
     if rng.uniform() < 0.3:
         return "table"
     x, y, z = obj["pose"]["xyz"]
+    if lay.standing:  # within reach of where it stands
+        return {"xyz": [scenes.r(x + rng.uniform(-0.05, 0.05)),
+                        scenes.r(y + rng.uniform(-0.1, 0.1)),
+                        scenes.r(z + rng.uniform(0.08, 0.2))], "tolerance": 0.03}
     return {"xyz": [scenes.r(x + rng.uniform(-0.05, 0.1)), scenes.r(y + rng.uniform(-0.15, 0.15)),
                     scenes.r(z + rng.uniform(0.08, 0.25))], "tolerance": 0.03}
 
@@ -408,7 +473,7 @@ def _put_down_target(lay: _Layout, rng: np.random.Generator, kind: str) -> str:
         return "case.inside"
     if kind == INSIDE_OBSTACLE:
         return "block.inside"
-    if rng.uniform() < 0.5:
+    if rng.uniform() < 0.5 or lay.standing:  # the side table is beside the table: a walk
         return "table"
     height = float(rng.uniform(SIDE_TABLE_LOW.get(lay.robot, SIDE_TABLE[0]), SIDE_TABLE[1]))
     lay.fixtures.append(scenes.table("side_table", lay.beside_x, lay.beside_y, 0.5, 0.5,

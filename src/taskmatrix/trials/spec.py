@@ -1,10 +1,21 @@
 """What a randomized trial is: its key, the scene it runs in, what runs, what must come out.
 
-A trial is a pure function of its key, :class:`TrialKey` ``(robot, task, seed, feasible)``:
-the generator (:func:`taskmatrix.trials.generator.generate`) turns the key into a
-:class:`Trial` without looking at any robot model, and the runner runs it in a process of its
-own forked from one that has loaded only that robot, so that the outcome does not depend on
-which trials ran before it, nor on where (a local worker or a Ray node).
+A trial is a pure function of its key, :class:`TrialKey` ``(robot, task, seed, feasible)``,
+and of the :class:`Parts` the robot's body has (a base that walks, a head, a hand with
+fingers: read from its body description, never from its name): the generator
+(:func:`taskmatrix.trials.generator.generate`) turns them into a :class:`Trial` without
+looking at any robot model, and the runner runs it in a process of its own forked from one
+that has loaded only that robot, so that the outcome does not depend on which trials ran
+before it, nor on where (a local worker or a Ray node).
+
+A robot that lacks a part some trials need is measured on what it can do:
+
+- one that cannot walk (a fixed base) gets trials drawn within reach of where it stands
+  (:mod:`taskmatrix.trials.generator`), each one's description saying so;
+- a trial whose task needs a part the robot lacks (``put_down`` looks at the object: a
+  head) is of a class of its own, :data:`LACKING_KINDS`, whatever its key's ``feasible``:
+  it must fail cleanly, saying what is missing, and it counts in neither the feasible
+  success figures nor the infeasible ones (:func:`taskmatrix.trials.summary.summarize`).
 """
 
 from __future__ import annotations
@@ -12,8 +23,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-ROBOTS = ("talos", "romeo", "g1", "tiago")
-"""The bundled robots trials run on."""
+ROBOTS = ("talos", "romeo", "g1", "tiago", "panda", "pr2")
+"""The bundled robots trials run on: every one (``tests/test_trials.py`` checks it)."""
 
 TASKS = ("reach", "grasp", "position", "put_down", "pick_up")
 """What a trial tests: three primitives, and the two demos that compose them."""
@@ -40,6 +51,68 @@ INFEASIBLE_KINDS: dict[str, tuple[str, ...]] = {
 - ``inside_obstacle``: the object is embedded in a solid block (``reach``), or the place is
   inside one (``position``, ``put_down``).
 """
+
+
+LACKS_HEAD = "lacks_head"
+LACKS_FINGERS = "lacks_fingers"
+LACKING_KINDS: dict[str, str] = {
+    LACKS_HEAD: "a head (the view frame and the joints that aim it)",
+    LACKS_FINGERS: "a hand with fingers",
+}
+"""Kinds of trial that the robot cannot do by construction, for want of a part of its body,
+and the part:
+
+- ``lacks_head``: ``put_down`` (the demo) looks at the object while it puts it down; a
+  robot without a head must fail at the look (``bad-input``), saying it has nothing to look
+  with;
+- ``lacks_fingers``: every trial task is a reach to a grasp, judged by a closing of the
+  fingers: a robot without a hand with fingers can do none; its trials are not run (status
+  ``not-run``).
+"""
+NEEDS: dict[str, tuple[str, ...]] = {
+    "reach": (LACKS_FINGERS,), "grasp": (LACKS_FINGERS,), "position": (LACKS_FINGERS,),
+    "pick_up": (LACKS_FINGERS,), "put_down": (LACKS_FINGERS, LACKS_HEAD),
+}
+"""What each task needs beyond an arm, as the kind of trial it is without it, in the order
+they are looked at."""
+
+
+@dataclass(frozen=True)
+class Parts:
+    """What a robot's body has that a trial may need, read from its body description
+    (:meth:`of`; a :class:`~taskmatrix.skills.body.Body`), never from its name.
+
+    Attributes:
+        walks: a base that moves (not ``fixed``): what is out of the arms' reach from where
+            it stands can be walked to.
+        looks: a head: a view frame and the joints that aim it.
+        grasps: a hand with fingers.
+    """
+
+    walks: bool = True
+    looks: bool = True
+    grasps: bool = True
+
+    @staticmethod
+    def of(body: Any) -> Parts:
+        """The parts of ``body`` (a :class:`~taskmatrix.skills.body.Body`)."""
+        return Parts(walks=body.base is not None,
+                     looks=body.head is not None and body.view_axis is not None,
+                     grasps=any(h.has_fingers for h in body.hands.values()))
+
+    def lacking(self, task: str) -> str | None:
+        """The kind (:data:`LACKING_KINDS`) of a trial of ``task`` for want of a part, or
+        None when the robot has all the task needs.
+        """
+        has = {LACKS_FINGERS: self.grasps, LACKS_HEAD: self.looks}
+        return next((kind for kind in NEEDS[task] if not has[kind]), None)
+
+    def describe(self) -> str:
+        """``no head, a fixed base`` (empty when nothing is missing)."""
+        missing = [what for what, has in (("a fixed base", not self.walks),
+                                          ("no head", not self.looks),
+                                          ("no hand with fingers", not self.grasps)) if has]
+        return ", ".join(missing)
 
 
 @dataclass(frozen=True, order=True)
@@ -100,13 +173,16 @@ class Trial:
 
     Attributes:
         key: what it is a function of.
-        kind: ``feasible`` or how it was made infeasible (:data:`INFEASIBLE_KINDS`).
+        kind: ``feasible``, how it was made infeasible (:data:`INFEASIBLE_KINDS`), or the
+            part the robot lacks for it (:data:`LACKING_KINDS`).
         scene: the scene file's contents (a YAML-ready mapping).
         setup: programs run first, not measured (a reach and a grasp before a ``position``).
         program: the program under test.
         expect: what must come out of it.
         tags: what was drawn, for breakdowns: ``shape`` (ball, cup, carton), ``clutter``
-            (objects on the table besides the object), ``crates`` (on the floor).
+            (objects on the table besides the object), ``crates`` (on the floor),
+            ``standing`` (True: drawn within reach of where the robot stands, for it cannot
+            walk).
         posture_seed: seed of the start posture's perturbation of the arms (radians).
         posture_spread: standard deviation of that perturbation, radians (0: the rest
             posture).

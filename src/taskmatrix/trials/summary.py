@@ -1,4 +1,11 @@
-"""The figures of a set of trial outcomes, per robot and task."""
+"""The figures of a set of trial outcomes, per robot and task.
+
+Three classes of trial, by their outcome's ``kind``: feasible ones (``feasible``), infeasible
+ones (how they were made so, :data:`~taskmatrix.trials.spec.INFEASIBLE_KINDS`), and those the
+robot lacks a part for (:data:`~taskmatrix.trials.spec.LACKING_KINDS`), which count in
+neither the feasible success nor the infeasible clean failures: they have figures of their
+own (``lacking_*``).
+"""
 
 from __future__ import annotations
 
@@ -6,6 +13,8 @@ from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
+
+from taskmatrix.trials.spec import FEASIBLE, LACKING_KINDS
 
 
 def _percentile(values: list[float], q: float) -> float | None:
@@ -19,10 +28,23 @@ def _fail_ms(o: dict[str, Any]) -> float:
     return float(o.get("cpu_ms") or o["wall_ms"] or o["total_ms"])
 
 
+def lacking(outcome: dict[str, Any]) -> bool:
+    """Whether ``outcome`` is of a trial the robot lacks a part for."""
+    return outcome["kind"] in LACKING_KINDS
+
+
 def _cell(outcomes: list[dict[str, Any]]) -> dict[str, Any]:
-    feasible = [o for o in outcomes if o["feasible"]]
+    feasible = [o for o in outcomes if o["kind"] == FEASIBLE]
     tested = [o for o in feasible if o["status"] != "setup-failed"]
-    infeasible = [o for o in outcomes if not o["feasible"]]
+    infeasible = [o for o in outcomes if o["kind"] != FEASIBLE and not lacking(o)]
+    lack = [o for o in outcomes if lacking(o)]
+    run = [o for o in lack if o["status"] != "not-run"]
+    by_part: dict[str, dict[str, int]] = {}
+    for o in lack:
+        k = by_part.setdefault(o["kind"], {"trials": 0, "not_run": 0, "clean": 0})
+        k["trials"] += 1
+        k["not_run"] += int(o["status"] == "not-run")
+        k["clean"] += int(o["passed"])
     ok = [o for o in tested if o["passed"]]
     plan = [o["plan_ms"] for o in ok]
     execution = [o["exec_s"] for o in ok]
@@ -57,6 +79,12 @@ def _cell(outcomes: list[dict[str, Any]]) -> dict[str, Any]:
         "fail_p95_ms": _percentile(fail_ms, 95),
         "fail_max_ms": max(fail_ms) if fail_ms else None,
         "infeasible_by_kind": by_kind,
+        "standing_trials": sum(bool(o.get("extra", {}).get("standing")) for o in outcomes),
+        "lacking_trials": len(lack),
+        "lacking_not_run": len(lack) - len(run),
+        "lacking_clean_failure_rate": (sum(o["passed"] for o in run) / len(run)
+                                       if run else None),
+        "lacking_by_part": by_part,
         "statuses": statuses,
     }
 
@@ -74,6 +102,13 @@ def summarize(outcomes: Iterable[dict[str, Any]]) -> dict[str, Any]:
     (``fail_p50_ms``/``fail_p95_ms``/``fail_max_ms``, processor) over the infeasible ones.
     ``failures`` lists every trial that did not pass, with its verdict and the kind of its
     first failure (``failed_kind``, empty when nothing failed).
+
+    The trials the robot lacks a part for (a ``put_down``, which looks, on a robot without a
+    head): ``lacking_trials``, of which ``lacking_not_run`` were not run (no hand with
+    fingers), ``lacking_clean_failure_rate`` over those run (each must fail saying what is
+    missing), ``lacking_by_part``. ``standing_trials`` counts the trials drawn within reach
+    of where the robot stands, for it cannot walk (a fixed base): its feasible figures are
+    of what it can do without walking.
     """
     items = list(outcomes)
     table: dict[str, dict[str, Any]] = {}
@@ -85,5 +120,5 @@ def summarize(outcomes: Iterable[dict[str, Any]]) -> dict[str, Any]:
     failures = [{"label": o["label"], "kind": o["kind"], "status": o["status"],
                  "failed_kind": o.get("failed_kind", ""), "verdict": o["verdict"],
                  "description": o["description"]}
-                for o in items if not o["passed"]]
+                for o in items if not o["passed"] and o["status"] != "not-run"]
     return {"trials": table, "overall": _cell(items) if items else {}, "failures": failures}
