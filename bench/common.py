@@ -10,7 +10,9 @@ on, and the exact command that wrote it.
 Where results go: a full run's to ``bench/results/NAME.json`` (its report is
 ``bench/REPORT.md``); a ``--quick`` run's to ``bench/results/quick/NAME.json`` (its report
 ``bench/results/quick/REPORT.md``), so that a short check never replaces a full run's
-figures. ``TASKMATRIX_BENCH_RESULTS=DIR`` puts them in ``DIR`` and ``DIR/quick`` instead
+figures; a run of part of a benchmark (``bench trials --robot panda,pr2``) to the
+``filtered/`` folder of either (:data:`FILTERED`), under a name that says which part.
+``TASKMATRIX_BENCH_RESULTS=DIR`` puts them in ``DIR`` and ``DIR/quick`` instead
 (the full report then in ``DIR/REPORT.md``).
 """
 
@@ -38,6 +40,10 @@ RESULTS_ENV = "TASKMATRIX_BENCH_RESULTS"
 """The environment variable naming another directory for the result files."""
 QUICK = "quick"
 """The subdirectory of the results directory that quick runs write to."""
+FILTERED = "filtered"
+"""The subdirectory of a results directory (the full runs' or the quick ones') that a run of
+part of a benchmark writes to (``bench trials --robot panda``: ``filtered/trials-panda.json``):
+it never replaces the whole run's file, and the report is never written from it."""
 
 LIBRARIES = ("pin", "coal", "numpy", "scipy", "ompl", "toppra", "eigenpy", "trimesh",
              "matplotlib", "ray", "taskmatrix")

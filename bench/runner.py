@@ -11,7 +11,10 @@ time as they were last written, each with its provenance), with plots in ``bench
 A ``--quick`` run writes to ``bench/results/quick/`` instead (its report
 ``bench/results/quick/REPORT.md``, plots beside it): it never replaces a full run's figures,
 and ``bench/REPORT.md`` is only ever written from full runs. ``TASKMATRIX_BENCH_RESULTS=DIR``
-moves both (see :mod:`bench.common`).
+moves both (see :mod:`bench.common`). ``--robot NAME[,NAME]`` (the benchmarks that take
+robots) and ``--task NAME[,NAME]`` (``trials``) run a part of a benchmark: its result goes to
+the ``filtered/`` folder of the results, named for the part (``filtered/trials-panda+pr2.json``),
+and never replaces the whole run's file nor enters the report.
 
 Benchmarks run one after the other, never side by side: most of them measure wall time.
 Without a name, :data:`DEFAULT` run; ``--quick`` runs them small (minutes on 2 cores).
@@ -29,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.common import (
+    FILTERED,
     NOT_RECORDED,
     REPORT,
     RESULTS_DIR,
@@ -74,6 +78,21 @@ def write(name: str, result: dict[str, Any], directory: Path | None = None, *,
                         provenance_block=provenance_block)
 
 
+def filtered_name(name: str, result: dict[str, Any], robots: Sequence[str] | None
+                  ) -> str | None:
+    """The file name (without ``.json``) of a run of part of benchmark ``name``:
+    ``NAME-PART``, PART the result's own ``config.filter`` when it says (``bench trials``:
+    :func:`bench.trials.filter_label`), else the robots it ran on joined by ``+``; None for
+    a run of the whole benchmark.
+    """
+    config = result.get("config")
+    if isinstance(config, dict) and "filter" in config:
+        label = config["filter"]
+    else:
+        label = "+".join(robots) if robots is not None else None
+    return None if label is None else f"{name}-{label}"
+
+
 def table_of(name: str, result: dict[str, Any]) -> str:
     """The benchmark's own table when it has one, else the common one."""
     module = load_module(name)
@@ -87,7 +106,8 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
         ray: str | None = None, counts: tuple[int, int] | None = None,
         seed: int | None = None, results_dir: Path | None = None, report: Path | bool | None = True,
         plots_dir: Path | None = None, echo: Callable[[str], Any] | None = None,
-        note: str | None = None, options: dict[str, dict[str, Any]] | None = None
+        note: str | None = None, options: dict[str, dict[str, Any]] | None = None,
+        robots: Sequence[str] | None = None, tasks: Sequence[str] | None = None
         ) -> dict[str, Any]:
     """Run the benchmarks ``names`` (:data:`DEFAULT` when empty); write each result with its
     provenance and, unless ``report`` is None or False, the report from every result there.
@@ -99,11 +119,31 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
     the trials per robot and task of ``trials``, ``seed`` their first seed (a name that takes
     no seed given one is an InputError); ``options`` maps a benchmark to more
     keyword arguments of its ``run`` (sizes; they are recorded in the provenance); ``note``
-    goes into every result's provenance (e.g. that the machine was shared). ``echo`` (e.g.
-    ``sys.stdout.write``) hears each table as it is ready. Returns the results by name.
+    goes into every result's provenance (e.g. that the machine was shared). ``robots`` and
+    ``tasks`` run part of each benchmark (those that take them; another given them is an
+    InputError, as is a robot that is not bundled): the result of such a run is written to
+    ``filtered/NAME-PART.json`` (:func:`filtered_name`), never over the whole run's. ``echo``
+    (e.g. ``sys.stdout.write``) hears each table as it is ready. Returns the results by name.
     """
     chosen = list(names or DEFAULT)
     modules = {name: load_module(name) for name in chosen}  # every name checked first
+    for option, value in (("robots", robots), ("tasks", tasks)):
+        if value is None:
+            continue
+        flag = "--robot" if option == "robots" else "--task"
+        without = [n for n, m in modules.items()
+                   if option not in inspect.signature(m.run).parameters]
+        if without:
+            raise InputError(f"{flag} filters the benchmarks that take {option}; "
+                             f"{', '.join(without)} takes none", field=flag)
+    if robots is not None:
+        from taskmatrix.robot.model import bundled_robots
+
+        known = bundled_robots()
+        unknown = [r for r in robots if r not in known]
+        if unknown or not robots:
+            raise InputError(f"unknown robot '{unknown[0] if unknown else ''}'; bundled "
+                             f"robots: {', '.join(known)}", field="--robot")
     if seed is not None:
         seedless = [n for n, m in modules.items()
                     if "seed" not in inspect.signature(m.run).parameters]
@@ -130,6 +170,10 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
             kwargs["counts"] = counts
         if seed is not None:
             kwargs["seed"] = seed
+        if robots is not None:
+            kwargs["robots"] = tuple(robots)
+        if tasks is not None:
+            kwargs["tasks"] = tuple(tasks)
         extra = dict((options or {}).get(name, {}))
         unknown = sorted(set(extra) - set(accepted))
         if unknown:
@@ -143,7 +187,11 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
         block = provenance(quick=quick, started=started, note=note, code=code,
                            options={k: list(v) if isinstance(v, tuple) else v
                                     for k, v in recorded.items()})
-        path = write(name, result, directory, quick=quick, provenance_block=block)
+        part = filtered_name(name, result, robots)
+        if part is None:
+            path = write(name, result, directory, quick=quick, provenance_block=block)
+        else:
+            path = write(part, result, directory / FILTERED, quick=quick, provenance_block=block)
         out[name] = result
         if echo is not None:
             echo(f"{name} (written to {path}, {result['bench_wall_s']} s):\n"

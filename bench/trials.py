@@ -20,8 +20,18 @@ each, the feasible one of seed ``N``, the infeasible one of seed ``N`` plus the 
 ``N``, the first seed, is 0 unless ``--seed N`` says otherwise; ``config.first_seed`` records
 it, and the report states it.
 
-Run: ``taskmatrix bench trials [--quick] [--seed N] [--workers N] [--ray ADDRESS]``
-(writes bench/results/trials.json; quick: bench/results/quick/trials.json).
+Every bundled robot is in the trials, the Panda (a fixed base: trials drawn within reach of
+where it stands; no head: its ``put_down`` trials, which look, are of a class of their own,
+``lacks_head``, counted apart) and the PR2 too; see :mod:`taskmatrix.trials`.
+
+``--robot NAME[,NAME]`` and ``--task NAME[,NAME]`` run a part of the trial set (the same
+keys, hence the same trials, as in a run of them all); such a filtered run writes its own
+file, ``bench/results/filtered/trials-ROBOTS[-TASKS].json`` (:func:`filter_label`), and never
+replaces the full run's figures; an unknown robot or task is bad input naming the option.
+
+Run: ``taskmatrix bench trials [--quick] [--seed N] [--workers N] [--ray ADDRESS]
+[--robot NAMES] [--task NAMES]`` (writes bench/results/trials.json; quick:
+bench/results/quick/trials.json; filtered: their ``filtered/`` folder).
 """
 
 from __future__ import annotations
@@ -31,10 +41,11 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from bench.common import write_result
+from bench.common import FILTERED, results_dir, write_result
 from taskmatrix.errors import InputError
 from taskmatrix.trials import ROBOTS, TASKS, TrialKey, keys, run_trials, summarize
 
@@ -79,6 +90,34 @@ def _progress(started: float, total: int) -> Any:
     return said
 
 
+def chosen(names: str | Sequence[str] | None, known: tuple[str, ...], option: str
+           ) -> tuple[str, ...]:
+    """The names a filter option (``--robot``, ``--task``) chooses, each once, in the order
+    of ``known`` (all of them when None); a name not known is an InputError naming the
+    option and what is known. ``names`` is a sequence or one comma-separated string.
+    """
+    if names is None:
+        return known
+    given = names.split(",") if isinstance(names, str) else list(names)
+    given = [str(n).strip() for n in given]
+    unknown = [n for n in given if n not in known]
+    if unknown or not given:
+        what = "robot" if option == "--robot" else "task"
+        raise InputError(f"unknown trial {what} '{unknown[0] if unknown else ''}'; known: "
+                         f"{', '.join(known)}", field=option)
+    return tuple(n for n in known if n in given)
+
+
+def filter_label(robots: tuple[str, ...], tasks: tuple[str, ...]) -> str | None:
+    """``panda+pr2`` (or ``panda+pr2-reach+grasp``, or ``all-reach``) for a run of part of
+    the trial set, None for a run of them all.
+    """
+    if set(robots) == set(ROBOTS) and set(tasks) == set(TASKS):
+        return None
+    label = "+".join(robots) if set(robots) != set(ROBOTS) else "all"
+    return label + ("-" + "+".join(tasks) if set(tasks) != set(TASKS) else "")
+
+
 def trial_set(quick: bool = False, *, robots: tuple[str, ...] = ROBOTS,
               tasks: tuple[str, ...] = TASKS, counts: tuple[int, int] | None = None,
               seed: int = FIRST_SEED) -> list[TrialKey]:
@@ -97,13 +136,16 @@ def trial_set(quick: bool = False, *, robots: tuple[str, ...] = ROBOTS,
 
 
 def run(quick: bool = False, *, workers: int | None = None, ray: str | None = None,
-        robots: tuple[str, ...] = ROBOTS, tasks: tuple[str, ...] = TASKS,
+        robots: str | Sequence[str] | None = None, tasks: str | Sequence[str] | None = None,
         counts: tuple[int, int] | None = None, seed: int = FIRST_SEED,
         progress: bool = True) -> dict[str, Any]:
     """Run the suite (``counts`` feasible and infeasible trials per robot and task: QUICK
-    or FULL by default; seeds from ``seed`` on, see the module's docstring); return the
-    figures and every outcome.
+    or FULL by default; seeds from ``seed`` on, see the module's docstring) on ``robots``
+    and ``tasks`` (all when None; see :func:`chosen`); return the figures and every outcome.
+    ``config.filter`` is the run's :func:`filter_label` (None: the whole set).
     """
+    robots = chosen(robots, ROBOTS, "--robot")
+    tasks = chosen(tasks, TASKS, "--task")
     feasible, infeasible = counts or (QUICK if quick else FULL)
     suite = trial_set(quick, robots=robots, tasks=tasks, counts=counts, seed=seed)
     n_workers = workers or default_workers()
@@ -120,7 +162,7 @@ def run(quick: bool = False, *, workers: int | None = None, ray: str | None = No
                     "infeasible_clean_failure_rate": TARGET_CLEAN},
         "config": {"quick": quick, "feasible_per_cell": feasible,
                    "infeasible_per_cell": infeasible, "first_seed": seed,
-                   "robots": list(robots),
+                   "robots": list(robots), "filter": filter_label(robots, tasks),
                    "tasks": list(tasks), "workers": n_workers, "backend": "ray" if ray
                    else "local", "trials": len(suite), "wall_s": round(wall, 1),
                    "code": code},
@@ -138,9 +180,12 @@ def _ms(x: float | None) -> str:
 
 
 def format_table(result: dict[str, Any]) -> str:
-    """One row per robot and task: success, planning and execution time, clean failures."""
+    """One row per robot and task: success, planning and execution time, clean failures
+    (of the infeasible trials, and of those the robot lacks a part for: ``lacking``).
+    """
     head = ["robot", "task", "feasible", "success", "plan p50 ms", "plan p95 ms",
-            "exec p50 s", "infeasible", "clean", "fail p50 ms", "fail max ms"]
+            "exec p50 s", "infeasible", "clean", "fail p50 ms", "fail max ms", "lacking",
+            "clean"]
     rows = [head]
     for robot, by_task in result["trials"].items():
         for task, c in by_task.items():
@@ -150,7 +195,9 @@ def format_table(result: dict[str, Any]) -> str:
                          _ms(c["plan_p95_ms"]),
                          "—" if c["exec_p50_s"] is None else f"{c['exec_p50_s']:.2f}",
                          str(c["infeasible_trials"]), _rate(c["infeasible_clean_failure_rate"]),
-                         _ms(c["fail_p50_ms"]), _ms(c["fail_max_ms"])])
+                         _ms(c["fail_p50_ms"]), _ms(c["fail_max_ms"]),
+                         str(c.get("lacking_trials", 0)),
+                         _rate(c.get("lacking_clean_failure_rate"))])
     widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
     return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True))
                      for r in rows)
@@ -163,10 +210,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(prog="python -m bench.trials")
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--seed", type=int, default=FIRST_SEED)
+    parser.add_argument("--robot", metavar="NAME[,NAME]")
+    parser.add_argument("--task", metavar="NAME[,NAME]")
     args = parser.parse_args()
     quick = args.quick
-    result = run(quick=quick, seed=args.seed)
-    print(f"written to {write_result('trials', result, quick=quick)}")
+    result = run(quick=quick, seed=args.seed, robots=args.robot, tasks=args.task)
+    label = result["config"]["filter"]
+    directory = results_dir(quick) / FILTERED if label else None
+    name = f"trials-{label}" if label else "trials"
+    print(f"written to {write_result(name, result, quick=quick, directory=directory)}")
     print(format_table(result))
 
 

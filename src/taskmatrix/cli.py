@@ -226,9 +226,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
         counts = (feasible, infeasible)
     if args.seed is not None and args.seed < 0:
         raise UsageError(f"--seed must be 0 or more, got {args.seed}", field="--seed")
+    robots = None if args.robot is None else [n.strip() for n in args.robot.split(",")]
+    tasks = None if args.task is None else [n.strip() for n in args.task.split(",")]
     out = runner.run(args.names, quick=args.quick, workers=args.workers, ray=args.ray,
-                     counts=counts, seed=args.seed, note=args.note,
-                     echo=None if args.json else sys.stdout.write)
+                     counts=counts, seed=args.seed, note=args.note, robots=robots,
+                     tasks=tasks, echo=None if args.json else sys.stdout.write)
     if args.json:
         payload = out[args.names[0]] if len(args.names) == 1 else out
         sys.stdout.write(json.dumps(payload) + "\n")
@@ -570,6 +572,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, metavar="N",
                    help="the first seed of the trials (default 0): each robot and task's "
                         "trials have seeds N, N+1, ...; the report states it")
+    p.add_argument("--robot", metavar="NAME[,NAME]",
+                   help="only these robots (bench trials and the benchmarks that take "
+                        "robots); written to bench/results/filtered/, never over a whole "
+                        "run's results")
+    p.add_argument("--task", metavar="NAME[,NAME]",
+                   help="only these trial tasks (bench trials): reach, grasp, position, "
+                        "put_down, pick_up; written to bench/results/filtered/")
     p.add_argument("--note", metavar="TEXT",
                    help="a remark recorded in each result's provenance (e.g. that the "
                         "machine was shared)")
