@@ -1,8 +1,11 @@
 """Randomized trials: the generator, the judging, the isolation, the pool and its backends.
 
-The fast tests need no robot: the generator is a pure function of the key (each kind of
-infeasible trial has what makes it so, where it must be), the verdicts follow the rules, a
-trial that hangs is killed and one that crashes is reported, the worker speaks its protocol.
+The fast tests need no robot: the generator is a pure function of the key and of the parts
+the robot's body has (each kind of infeasible trial has what makes it so, where it must be;
+a robot that cannot walk gets trials within reach of where it stands; one without a head gets
+its put_down trials as a class of their own), the verdicts follow the rules, a trial that
+hangs is killed and one that crashes is reported, the worker speaks its protocol, a run of
+part of the trial set writes its own file.
 The slow ones run a small suite on every bundled robot (no infeasible trial may complete,
 time out or hang, none may raise) and some of its trials again on a local Ray cluster
 started here, in other chunks: they must give the same outcomes, fingerprints included.
@@ -49,17 +52,41 @@ from taskmatrix.trials import (
     keys,
     summarize,
 )
-from taskmatrix.trials.execute import Outcome, judge
+from taskmatrix.trials.execute import Outcome, judge, run_trial
 from taskmatrix.trials.generator import (
     CABINET_TOP,
+    EXPECTED_LACKS,
     SIDE_TABLE,
     SIDE_TABLE_LOW,
+    STANDING_DEPTH,
+    STANDING_SIDE,
     TABLE_EDGE,
     kind_of,
 )
 from taskmatrix.trials.pool import chunks, run_trials
 from taskmatrix.trials.scenes import WALL
-from taskmatrix.trials.spec import ENCLOSED, FEASIBLE, INSIDE_OBSTACLE, OUT_OF_REACH
+from taskmatrix.trials.spec import (
+    ENCLOSED,
+    FEASIBLE,
+    INSIDE_OBSTACLE,
+    LACKING_KINDS,
+    LACKS_FINGERS,
+    LACKS_HEAD,
+    OUT_OF_REACH,
+    Parts,
+)
+
+ARM_ON_A_TABLE = Parts(walks=False, looks=False)
+"""A body with a fixed base and no head (the Panda's: the slow suite checks that its worker
+draws its trials for these parts)."""
+PARTS = {"panda": ARM_ON_A_TABLE}
+"""The bundled robots that lack a part a trial may need, and their parts (the others have
+every one)."""
+
+
+def parts_of(robot):
+    """The parts of a bundled robot's body, as :data:`PARTS` says."""
+    return PARTS.get(robot, Parts())
 
 
 # -- the generator ----------------------------------------------------------------------------
@@ -113,9 +140,15 @@ def test_kinds_cycle_with_the_seed_and_every_one_expects_its_kind_of_failure():
                         INSIDE_OBSTACLE: (("collision",), ("block",))}
 
 
+def test_every_bundled_robot_is_in_the_trials():
+    from taskmatrix.robot.model import bundled_robots
+
+    assert sorted(ROBOTS) == bundled_robots()
+
+
 def test_feasible_objects_lie_on_the_table_near_its_edge():
     for key in keys(ROBOTS, TASKS, 10, 0):
-        trial = generate(key)
+        trial = generate(key, parts_of(key.robot))
         table = by_name(trial, "table")
         top = max(p["pose"]["xyz"][2] + p["box"][2] / 2 for p in table["parts"])
         edge = table["pose"]["xyz"][0] - table["parts"][0]["box"][0] / 2
@@ -130,9 +163,10 @@ def test_feasible_objects_lie_on_the_table_near_its_edge():
 
 
 def test_side_tables_are_as_high_as_the_robot_can_put_an_object():
-    tops = {robot: [] for robot in ROBOTS}
-    for key in keys(ROBOTS, ["put_down"], 50, 0):
-        trial = generate(key)
+    walkers = [r for r in ROBOTS if parts_of(r).walks]
+    tops = {robot: [] for robot in walkers}
+    for key in keys(walkers, ["put_down"], 50, 0):
+        trial = generate(key, parts_of(key.robot))
         if trial.program.args["target"] == "side_table":
             side = by_name(trial, "side_table")
             tops[key.robot].append(side["frames"]["surface"]["xyz"][2])
@@ -205,7 +239,9 @@ def test_romeo_holds_an_object_taken_from_the_side_no_lower_than_its_least_side_
 
 def test_infeasible_trials_have_what_makes_them_so():
     for key in keys(ROBOTS, TASKS, 0, 6):
-        trial = generate(key)
+        trial = generate(key, parts_of(key.robot))
+        if trial.kind in LACKING_KINDS:
+            continue  # a trial the robot lacks a part for: see below
         obj = by_name(trial, "target")
         assert trial.tags["shape"] == "ball", "the object would be feasible but for the cause"
         lo, hi = box_of(obj)
@@ -244,6 +280,66 @@ def place_point(trial):
             + [0, 0, 0.01 + 0.036])  # the object's centre, 1 cm over the frame
 
 
+def test_a_robot_that_cannot_walk_gets_trials_within_reach_of_where_it_stands():
+    """Its object no more than STANDING_SIDE to either side of it and STANDING_DEPTH in
+    from the table's edge, a point target near where the object was, never the side table
+    (beside the table: a walk); its descriptions and tags say so. A body that walks draws the
+    trials it always drew."""
+    fixed = Parts(walks=False)
+    for key in keys(["talos", "panda"], TASKS, 12, 6):
+        trial = generate(key, fixed)
+        assert trial.tags["standing"] is True
+        assert "cannot walk" in trial.description
+        assert generate(key, Parts()).to_dict() == generate(key).to_dict()
+        assert "standing" not in generate(key).tags
+        if trial.kind != FEASIBLE:
+            continue
+        table = by_name(trial, "table")
+        edge = table["pose"]["xyz"][0] - table["parts"][0]["box"][0] / 2
+        lo, hi = box_of(by_name(trial, "target"))
+        robot_y = trial.scene["placements"][key.robot]["y"]
+        assert 0.035 <= lo[0] - edge <= STANDING_DEPTH + 1e-3
+        assert abs((lo[1] + hi[1]) / 2 - robot_y) <= STANDING_SIDE + 1e-3
+        target = trial.program.args.get("target")
+        assert target != "side_table", "a side table is beside the table: a walk"
+        if key.task == "position" and isinstance(target, dict):
+            point = np.array(target["xyz"])
+            centre = (lo + hi) / 2
+            assert np.all(np.abs(point[:2] - centre[:2]) <= [0.05 + 1e-3, 0.1 + 1e-3])
+            assert 0.08 - 1e-3 <= point[2] - centre[2] <= 0.2 + 1e-3
+    wider = [abs(by_name(generate(k), "target")["pose"]["xyz"][1]) for k in
+             keys(["talos"], ["reach"], 40, 0)]
+    assert max(wider) > STANDING_SIDE + 0.05, "a robot that walks: up to 0.3 m to the side"
+
+
+def test_a_trial_the_robot_lacks_a_part_for_is_a_class_of_its_own():
+    """put_down looks at the object: on a body without a head, every put_down trial, its
+    key feasible or not, is lacks_head, drawn as a feasible one, and must fail at the look
+    for want of the head. Without a hand with fingers no task can be done: lacks_fingers,
+    not run. The other tasks of a headless body are as they were."""
+    for key in keys(["panda", "g1"], TASKS, 4, 4):
+        trial = generate(key, ARM_ON_A_TABLE)
+        if key.task != "put_down":
+            assert trial.kind == kind_of(key)
+            continue
+        assert trial.kind == LACKS_HEAD
+        assert "lacks a head" in trial.description and "it must fail saying so" in (
+            trial.description)
+        failing, kinds, names = EXPECTED_LACKS[("put_down", LACKS_HEAD)]
+        assert (trial.expect.failing, trial.expect.kinds, trial.expect.names) == (
+            failing, tuple(str(k) for k in kinds), names)
+        assert trial.program.args["target"] == "table", "drawn as a feasible one"
+        assert not any(f["name"] in ("cabinet", "case", "block")
+                       for f in trial.scene["fixtures"])
+    fingerless = Parts(grasps=False)
+    for key in keys(["g1"], TASKS, 1, 1):
+        trial = generate(key, fingerless)
+        assert trial.kind == LACKS_FINGERS and not trial.expect.failing
+        out = run_trial(trial, None, None)  # never touches a robot
+        assert out.status == "not-run" and not out.passed
+        assert out.verdict == f"not run: g1 lacks a hand with fingers, which {key.task} needs"
+
+
 # -- judging ----------------------------------------------------------------------------------
 def fake_result(status, failures=()):
     messages = [SimpleNamespace(kind="task-failed", source=s, reason=r, time=0.0,
@@ -252,11 +348,11 @@ def fake_result(status, failures=()):
                            messages=messages)
 
 
-def verdict(key, status, failures=()):
+def verdict(key, status, failures=(), parts=None):
     """The verdict on a run that ended in ``status`` with ``failures`` (state, kind, reason),
-    the first first.
+    the first first, of the trial of ``key`` for a body with ``parts``.
     """
-    trial = generate(key)
+    trial = generate(key, parts)
     outcome = Outcome.blank(trial)
     if failures:
         outcome.failed_state, outcome.failed_kind, outcome.failed_reason = failures[0]
@@ -319,6 +415,20 @@ def test_verdicts(monkeypatch):
     assert verdict(grasp, "failed", [away]).passed
     other = ("grasp", "precondition", "precondition hand_free(target) is false: ...")
     assert not verdict(grasp, "failed", [other]).passed, "the graspable condition, named"
+    for feasible in (True, False):  # a trial the robot lacks a part for: judged by the lack
+        headless = TrialKey("panda", "put_down", 3, feasible)
+        look = ("put_down/look", "bad-input", "panda has nothing to look with: its profile "
+                "names no head (a view frame and the joints that aim it)")
+        out = verdict(headless, "failed", [look], ARM_ON_A_TABLE)
+        assert out.passed and out.verdict == "failed cleanly, of the expected kind (bad-input)"
+        assert not verdict(headless, "complete", [], ARM_ON_A_TABLE).passed
+        place = ("put_down/place", "unreachable", "target 1 of 1 is out of the right hand's "
+                 "reach")
+        assert not verdict(headless, "failed", [place], ARM_ON_A_TABLE).passed
+        pick = ("put_down/pick/reach", "no-grasp", "panda cannot walk (a fixed base); "
+                "standing: no reachable, collision-free grasp of target: out of reach")
+        out = verdict(headless, "failed", [pick], ARM_ON_A_TABLE)
+        assert not out.passed and "first failure" in out.verdict
 
 
 def outcome(robot, task, feasible, passed, status, plan=0.0, wall=0.0, kind=FEASIBLE,
@@ -346,6 +456,28 @@ def test_summary_figures():
                                       "cup": {"trials": 1, "passed": 0}}
     assert c["infeasible_by_kind"][ENCLOSED] == {"trials": 1, "clean": 1}
     assert len(s["failures"]) == 3
+    assert c["lacking_trials"] == 0 and c["lacking_clean_failure_rate"] is None
+
+
+def test_trials_the_robot_lacks_a_part_for_count_apart():
+    """Neither a success nor a failure of the feasible or the infeasible figures: their own."""
+    items = [outcome("panda", "put_down", True, True, "failed", kind=LACKS_HEAD),
+             outcome("panda", "put_down", False, True, "failed", kind=LACKS_HEAD),
+             outcome("panda", "put_down", True, False, "complete", kind=LACKS_HEAD),
+             outcome("panda", "put_down", True, False, "not-run", kind=LACKS_FINGERS),
+             outcome("panda", "put_down", True, True, "complete"),
+             outcome("panda", "put_down", False, True, "failed", kind=ENCLOSED)]
+    items[4]["extra"]["standing"] = True
+    s = summarize(items)
+    c = s["trials"]["panda"]["put_down"]
+    assert c["feasible_trials"] == 1 and c["feasible_success_rate"] == 1.0
+    assert c["infeasible_trials"] == 1 and c["infeasible_clean_failure_rate"] == 1.0
+    assert c["lacking_trials"] == 4 and c["lacking_not_run"] == 1
+    assert c["lacking_clean_failure_rate"] == pytest.approx(2 / 3)
+    assert c["lacking_by_part"] == {LACKS_HEAD: {"trials": 3, "not_run": 0, "clean": 2},
+                                    LACKS_FINGERS: {"trials": 1, "not_run": 1, "clean": 0}}
+    assert c["standing_trials"] == 1
+    assert [f["status"] for f in s["failures"]] == ["complete"], "not-run is no failure"
 
 
 # -- isolation, the worker, the pool ----------------------------------------------------------
@@ -463,7 +595,8 @@ def test_unknown_trial_tasks_are_refused():
 
 # -- on the robots ----------------------------------------------------------------------------
 SUITE = keys(ROBOTS, TASKS, 1, 1)
-"""One feasible and one infeasible trial (out of reach: the first kind) per robot and task."""
+"""One feasible and one infeasible trial (out of reach: the first kind) per robot and task
+(on the Panda, whose body has no head, both of put_down's are lacks_head)."""
 EXTRA = [TrialKey("g1", "position", 1, False), TrialKey("g1", "put_down", 2, False)]
 """And an enclosed and an inside-obstacle one."""
 DISTRIBUTED = [TrialKey("g1", "reach", 0, True), TrialKey("g1", "position", 1, False),
@@ -508,7 +641,7 @@ def unnamed_cause(outcome) -> str | None:
     if outcome["status"] not in ("failed", "timeout"):
         return None
     trial = generate(TrialKey(outcome["robot"], outcome["task"], outcome["seed"],
-                              outcome["feasible"]))
+                              outcome["feasible"]), parts_of(outcome["robot"]))
     objects = {x["name"] for x in trial.scene["fixtures"] + trial.scene["objects"]}
     known = objects | body_names(outcome["robot"])
     for reason in (outcome["reason"], outcome["failed_reason"]):
@@ -546,7 +679,12 @@ def test_every_trial_ends_and_no_infeasible_one_reports_success(suite_outcomes):
     for label, o in suite_outcomes.items():
         assert o["status"] not in ("error", "crashed", "killed"), f"{label}: {o['verdict']}"
         assert unnamed_cause(o) is None, f"{label}: {unnamed_cause(o)}"
-        if not o["feasible"]:
+        key = TrialKey(o["robot"], o["task"], o["seed"], o["feasible"])
+        drawn = generate(key, parts_of(o["robot"]))  # the worker drew it for the body's parts
+        assert (o["kind"], o["description"]) == (drawn.kind, drawn.description), label
+        if o["kind"] in LACKING_KINDS:
+            assert o["status"] == "failed" and o["passed"], f"{label}: {o['verdict']}"
+        elif not o["feasible"]:
             # (one past its processor budget is 'killed', refused above)
             assert o["status"] == "failed", f"{label} must end in task-failed: {o['verdict']}"
             assert o["passed"], f"{label} ({o['kind']}) must fail cleanly: {o['verdict']}"
@@ -688,3 +826,39 @@ def test_bad_trial_counts_on_the_command_line_exit_2_naming_the_option(value, ca
     assert main(["bench", "trials", f"--trials={value}"]) == 2
     err = capsys.readouterr().err
     assert "--trials" in err and value in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("args", [["trials", "--robot", "asimo"],
+                                  ["trials", "--robot", "panda,asimo"],
+                                  ["trials", "--task", "juggle"],
+                                  ["ik", "--task", "reach"],
+                                  ["planning", "--robot", "panda"]])
+def test_an_unknown_robot_or_task_to_filter_by_exits_2_naming_the_option(args, capsys):
+    from taskmatrix.cli import main
+
+    assert main(["bench", *args]) == 2
+    err = capsys.readouterr().err
+    option = args[1]
+    assert option in err and len(err.strip().splitlines()) == 1, err
+    assert args[2].split(",")[-1] in err or "takes none" in err
+
+
+def test_a_run_of_part_of_the_trials_writes_its_own_file(tmp_path, monkeypatch, capsys):
+    """``bench trials --robot panda --task grasp``: its figures go to
+    ``filtered/trials-panda-grasp.json``; the whole run's file (here a stand-in) and the
+    report written from it are left as they were."""
+    from taskmatrix.cli import main
+
+    monkeypatch.setenv("TASKMATRIX_BENCH_RESULTS", str(tmp_path))
+    whole = tmp_path / "trials.json"
+    whole.write_text('{"trials": {}, "config": {"trials": 0}}\n')
+    assert main(["bench", "trials", "--robot", "panda", "--task", "grasp", "--trials", "0,1",
+                 "--workers", "1", "--json"]) == 0
+    part = json.loads((tmp_path / "filtered" / "trials-panda-grasp.json").read_text())
+    assert whole.read_text() == '{"trials": {}, "config": {"trials": 0}}\n'
+    assert part["config"]["filter"] == "panda-grasp" and part["config"]["trials"] == 1
+    assert part["provenance"]["options"]["robots"] == ["panda"]
+    (o,) = part["outcomes"]
+    assert o["label"] == "panda/grasp/0/infeasible" and o["passed"], o["verdict"]
+    assert o["extra"]["standing"] is True, "drawn for the Panda's body: it cannot walk"
+    assert json.loads(capsys.readouterr().out)["config"]["filter"] == "panda-grasp"
