@@ -80,10 +80,12 @@ def write(name: str, result: dict[str, Any], directory: Path | None = None, *,
 
 def filtered_name(name: str, result: dict[str, Any], robots: Sequence[str] | None
                   ) -> str | None:
-    """The file name (without ``.json``) of a run of part of benchmark ``name``:
+    """The file name (without ``.json``) of a run of part of benchmark ``name`` (by
+    :func:`run`'s ``robots`` or ``tasks``: the command line's ``--robot``, ``--task``):
     ``NAME-PART``, PART the result's own ``config.filter`` when it says (``bench trials``:
-    :func:`bench.trials.filter_label`), else the robots it ran on joined by ``+``; None for
-    a run of the whole benchmark.
+    :func:`bench.trials.filter_label`), else the robots it ran on joined by ``+``; None when
+    the part is the whole benchmark. (``options`` size a benchmark, as before: a run sized
+    by them writes ``NAME.json``.)
     """
     config = result.get("config")
     if isinstance(config, dict) and "filter" in config:
@@ -187,7 +189,7 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
         block = provenance(quick=quick, started=started, note=note, code=code,
                            options={k: list(v) if isinstance(v, tuple) else v
                                     for k, v in recorded.items()})
-        part = filtered_name(name, result, robots)
+        part = None if robots is None and tasks is None else filtered_name(name, result, robots)
         if part is None:
             path = write(name, result, directory, quick=quick, provenance_block=block)
         else:
@@ -344,7 +346,11 @@ def _trials_section(result: dict[str, Any], plots: dict[str, str]) -> list[str]:
              "100 %. Success is over the trials whose set-up (the reach before `grasp`, "
              "the reach and grasp before `position`) succeeded; `set-up failed` counts the "
              "others. Planning: wall time in the deliberating skills; execution: the "
-             "robot's (simulated) time; time to fail: wall time of the program under test.",
+             "robot's (simulated) time; time to fail: wall time of the program under test. "
+             "A robot that cannot walk gets trials drawn within reach of where it stands "
+             "(`standing`); a trial whose task needs a part the robot lacks (`put_down`, "
+             "which looks, without a head) counts in neither figure but as `lacking`, which "
+             "must fail cleanly for want of that part (docs/robustness.md).",
              ""]
     rows = []
     for robot, by_task in result["trials"].items():
@@ -356,10 +362,11 @@ def _trials_section(result: dict[str, Any], plots: dict[str, str]) -> list[str]:
                          _pct(c["feasible_success_rate"]), shapes, _num(c["plan_p50_ms"]),
                          _num(c["plan_p95_ms"]), _num(c["exec_p50_s"], 2),
                          f"{c['infeasible_trials']}", _pct(c["infeasible_clean_failure_rate"]),
-                         _num(c["fail_p50_ms"]), _num(c["fail_max_ms"])])
+                         _num(c["fail_p50_ms"]), _num(c["fail_max_ms"]),
+                         _lacking(c)])
     lines += _md_table(["robot", "task", "tested / feasible", "success", "by shape",
                         "plan p50 ms", "plan p95 ms", "exec p50 s", "infeasible", "clean",
-                        "fail p50 ms", "fail max ms"], rows)
+                        "fail p50 ms", "fail max ms", "lacking: failed cleanly"], rows)
     if overall:
         tested_all = overall.get("feasible_trials", 0) - overall.get("feasible_setup_failed", 0)
         lines += ["", f"Overall: feasible success {_pct(overall.get('feasible_success_rate'))} "
@@ -388,6 +395,18 @@ def _trials_section(result: dict[str, Any], plots: dict[str, str]) -> list[str]:
             lines.append(f"- {robot} {task}, {len(items)} × ({seeds}{more}): "
                          f"{items[0]['verdict'][:240]}")
     return lines
+
+
+def _lacking(cell: dict[str, Any]) -> str:
+    """``lacks_head 48/50`` (``N not run`` for those not run), ``(standing)`` when the
+    trials were drawn within reach of where the robot stands; ``—`` when neither.
+    """
+    out = [f"{kind} " + (f"{v['clean']}/{v['trials'] - v['not_run']}" if v["not_run"] <
+                         v["trials"] else f"{v['trials']} not run")
+           for kind, v in sorted(cell.get("lacking_by_part", {}).items())]
+    if cell.get("standing_trials"):
+        out.append("(standing)")
+    return " ".join(out) or "—"
 
 
 def _gist(verdict: str) -> str:

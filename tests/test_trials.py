@@ -312,6 +312,17 @@ def test_a_robot_that_cannot_walk_gets_trials_within_reach_of_where_it_stands():
     assert max(wider) > STANDING_SIDE + 0.05, "a robot that walks: up to 0.3 m to the side"
 
 
+def test_the_scenes_drawn_for_a_body_that_lacks_parts_pass_the_scene_check(tmp_path):
+    from taskmatrix.skills.pinocchio.scene_check import layout_problems
+    from taskmatrix.world.scene import load_scene
+
+    path = tmp_path / "trial.yaml"
+    for key in keys(["panda"], TASKS, 3, 3):
+        trial = generate(key, ARM_ON_A_TABLE)
+        path.write_text(yaml.safe_dump(trial.scene, sort_keys=False))
+        assert [e.message for e in layout_problems(load_scene(path))] == [], key.label
+
+
 def test_a_trial_the_robot_lacks_a_part_for_is_a_class_of_its_own():
     """put_down looks at the object: on a body without a head, every put_down trial, its
     key feasible or not, is lacks_head, drawn as a feasible one, and must fail at the look
@@ -636,7 +647,8 @@ def body_names(robot: str) -> frozenset[str]:
 def unnamed_cause(outcome) -> str | None:
     """Why ``outcome``'s failure reasons break the headline contract (None when they keep
     it): each is one line of at most 200 characters that names an object of the trial's
-    scene, a part of the robot's body (a link, a joint, a group, a hand) or a limit.
+    scene, a part of the robot's body (a link, a joint, a group, a hand) or a limit — or, in
+    a trial the robot lacks a part for, that part (the head it has not).
     """
     if outcome["status"] not in ("failed", "timeout"):
         return None
@@ -644,6 +656,8 @@ def unnamed_cause(outcome) -> str | None:
                               outcome["feasible"]), parts_of(outcome["robot"]))
     objects = {x["name"] for x in trial.scene["fixtures"] + trial.scene["objects"]}
     known = objects | body_names(outcome["robot"])
+    if trial.kind in LACKING_KINDS:
+        known |= set(trial.expect.names)
     for reason in (outcome["reason"], outcome["failed_reason"]):
         if len(reason) > MAX_REASON or "\n" in reason:
             return f"{len(reason)} characters: {reason}"

@@ -34,7 +34,9 @@ without a head) is drawn as a feasible one, and must fail as :data:`EXPECTED_LAC
 whether its key says feasible or not: it cannot be otherwise.
 
 The object of an infeasible trial is always a ball (which every bundled hand takes from a
-table), so that the trial would be feasible but for what makes it not.
+table), so that the trial would be feasible but for what makes it not. (The PR2's hand is
+the exception, by its grasp skill, which finds no placement in it for a ball 7 cm or more
+across, as the draw, 6 cm to 7.2 cm, sometimes is: see ``docs/robustness.md``.)
 
 Infeasible trials (the kind cycles with the seed through the task's
 :data:`~taskmatrix.trials.spec.INFEASIBLE_KINDS`) add what makes them so, and say which
