@@ -11,7 +11,10 @@ time as they were last written, each with its provenance), with plots in ``bench
 A ``--quick`` run writes to ``bench/results/quick/`` instead (its report
 ``bench/results/quick/REPORT.md``, plots beside it): it never replaces a full run's figures,
 and ``bench/REPORT.md`` is only ever written from full runs. ``TASKMATRIX_BENCH_RESULTS=DIR``
-moves both (see :mod:`bench.common`).
+moves both (see :mod:`bench.common`). ``--robot NAME[,NAME]`` (the benchmarks that take
+robots) and ``--task NAME[,NAME]`` (``trials``) run a part of a benchmark: its result goes to
+the ``filtered/`` folder of the results, named for the part (``filtered/trials-panda+pr2.json``),
+and never replaces the whole run's file nor enters the report.
 
 Benchmarks run one after the other, never side by side: most of them measure wall time.
 Without a name, :data:`DEFAULT` run; ``--quick`` runs them small (minutes on 2 cores).
@@ -29,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.common import (
+    FILTERED,
     NOT_RECORDED,
     REPORT,
     RESULTS_DIR,
@@ -74,6 +78,23 @@ def write(name: str, result: dict[str, Any], directory: Path | None = None, *,
                         provenance_block=provenance_block)
 
 
+def filtered_name(name: str, result: dict[str, Any], robots: Sequence[str] | None
+                  ) -> str | None:
+    """The file name (without ``.json``) of a run of part of benchmark ``name`` (by
+    :func:`run`'s ``robots`` or ``tasks``: the command line's ``--robot``, ``--task``):
+    ``NAME-PART``, PART the result's own ``config.filter`` when it says (``bench trials``:
+    :func:`bench.trials.filter_label`), else the robots it ran on joined by ``+``; None when
+    the part is the whole benchmark. (``options`` size a benchmark, as before: a run sized
+    by them writes ``NAME.json``.)
+    """
+    config = result.get("config")
+    if isinstance(config, dict) and "filter" in config:
+        label = config["filter"]
+    else:
+        label = "+".join(robots) if robots is not None else None
+    return None if label is None else f"{name}-{label}"
+
+
 def table_of(name: str, result: dict[str, Any]) -> str:
     """The benchmark's own table when it has one, else the common one."""
     module = load_module(name)
@@ -87,7 +108,8 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
         ray: str | None = None, counts: tuple[int, int] | None = None,
         seed: int | None = None, results_dir: Path | None = None, report: Path | bool | None = True,
         plots_dir: Path | None = None, echo: Callable[[str], Any] | None = None,
-        note: str | None = None, options: dict[str, dict[str, Any]] | None = None
+        note: str | None = None, options: dict[str, dict[str, Any]] | None = None,
+        robots: Sequence[str] | None = None, tasks: Sequence[str] | None = None
         ) -> dict[str, Any]:
     """Run the benchmarks ``names`` (:data:`DEFAULT` when empty); write each result with its
     provenance and, unless ``report`` is None or False, the report from every result there.
@@ -99,11 +121,31 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
     the trials per robot and task of ``trials``, ``seed`` their first seed (a name that takes
     no seed given one is an InputError); ``options`` maps a benchmark to more
     keyword arguments of its ``run`` (sizes; they are recorded in the provenance); ``note``
-    goes into every result's provenance (e.g. that the machine was shared). ``echo`` (e.g.
-    ``sys.stdout.write``) hears each table as it is ready. Returns the results by name.
+    goes into every result's provenance (e.g. that the machine was shared). ``robots`` and
+    ``tasks`` run part of each benchmark (those that take them; another given them is an
+    InputError, as is a robot that is not bundled): the result of such a run is written to
+    ``filtered/NAME-PART.json`` (:func:`filtered_name`), never over the whole run's. ``echo``
+    (e.g. ``sys.stdout.write``) hears each table as it is ready. Returns the results by name.
     """
     chosen = list(names or DEFAULT)
     modules = {name: load_module(name) for name in chosen}  # every name checked first
+    for option, value in (("robots", robots), ("tasks", tasks)):
+        if value is None:
+            continue
+        flag = "--robot" if option == "robots" else "--task"
+        without = [n for n, m in modules.items()
+                   if option not in inspect.signature(m.run).parameters]
+        if without:
+            raise InputError(f"{flag} filters the benchmarks that take {option}; "
+                             f"{', '.join(without)} takes none", field=flag)
+    if robots is not None:
+        from taskmatrix.robot.model import bundled_robots
+
+        known = bundled_robots()
+        unknown = [r for r in robots if r not in known]
+        if unknown or not robots:
+            raise InputError(f"unknown robot '{unknown[0] if unknown else ''}'; bundled "
+                             f"robots: {', '.join(known)}", field="--robot")
     if seed is not None:
         seedless = [n for n, m in modules.items()
                     if "seed" not in inspect.signature(m.run).parameters]
@@ -130,6 +172,10 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
             kwargs["counts"] = counts
         if seed is not None:
             kwargs["seed"] = seed
+        if robots is not None:
+            kwargs["robots"] = tuple(robots)
+        if tasks is not None:
+            kwargs["tasks"] = tuple(tasks)
         extra = dict((options or {}).get(name, {}))
         unknown = sorted(set(extra) - set(accepted))
         if unknown:
@@ -143,7 +189,11 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
         block = provenance(quick=quick, started=started, note=note, code=code,
                            options={k: list(v) if isinstance(v, tuple) else v
                                     for k, v in recorded.items()})
-        path = write(name, result, directory, quick=quick, provenance_block=block)
+        part = None if robots is None and tasks is None else filtered_name(name, result, robots)
+        if part is None:
+            path = write(name, result, directory, quick=quick, provenance_block=block)
+        else:
+            path = write(part, result, directory / FILTERED, quick=quick, provenance_block=block)
         out[name] = result
         if echo is not None:
             echo(f"{name} (written to {path}, {result['bench_wall_s']} s):\n"
@@ -296,7 +346,11 @@ def _trials_section(result: dict[str, Any], plots: dict[str, str]) -> list[str]:
              "100 %. Success is over the trials whose set-up (the reach before `grasp`, "
              "the reach and grasp before `position`) succeeded; `set-up failed` counts the "
              "others. Planning: wall time in the deliberating skills; execution: the "
-             "robot's (simulated) time; time to fail: wall time of the program under test.",
+             "robot's (simulated) time; time to fail: wall time of the program under test. "
+             "A robot that cannot walk gets trials drawn within reach of where it stands "
+             "(`standing`); a trial whose task needs a part the robot lacks (`put_down`, "
+             "which looks, without a head) counts in neither figure but as `lacking`, which "
+             "must fail cleanly for want of that part (docs/robustness.md).",
              ""]
     rows = []
     for robot, by_task in result["trials"].items():
@@ -308,10 +362,11 @@ def _trials_section(result: dict[str, Any], plots: dict[str, str]) -> list[str]:
                          _pct(c["feasible_success_rate"]), shapes, _num(c["plan_p50_ms"]),
                          _num(c["plan_p95_ms"]), _num(c["exec_p50_s"], 2),
                          f"{c['infeasible_trials']}", _pct(c["infeasible_clean_failure_rate"]),
-                         _num(c["fail_p50_ms"]), _num(c["fail_max_ms"])])
+                         _num(c["fail_p50_ms"]), _num(c["fail_max_ms"]),
+                         _lacking(c)])
     lines += _md_table(["robot", "task", "tested / feasible", "success", "by shape",
                         "plan p50 ms", "plan p95 ms", "exec p50 s", "infeasible", "clean",
-                        "fail p50 ms", "fail max ms"], rows)
+                        "fail p50 ms", "fail max ms", "lacking: failed cleanly"], rows)
     if overall:
         tested_all = overall.get("feasible_trials", 0) - overall.get("feasible_setup_failed", 0)
         lines += ["", f"Overall: feasible success {_pct(overall.get('feasible_success_rate'))} "
@@ -340,6 +395,18 @@ def _trials_section(result: dict[str, Any], plots: dict[str, str]) -> list[str]:
             lines.append(f"- {robot} {task}, {len(items)} × ({seeds}{more}): "
                          f"{items[0]['verdict'][:240]}")
     return lines
+
+
+def _lacking(cell: dict[str, Any]) -> str:
+    """``lacks_head 48/50`` (``N not run`` for those not run), ``(standing)`` when the
+    trials were drawn within reach of where the robot stands; ``—`` when neither.
+    """
+    out = [f"{kind} " + (f"{v['clean']}/{v['trials'] - v['not_run']}" if v["not_run"] <
+                         v["trials"] else f"{v['trials']} not run")
+           for kind, v in sorted(cell.get("lacking_by_part", {}).items())]
+    if cell.get("standing_trials"):
+        out.append("(standing)")
+    return " ".join(out) or "—"
 
 
 def _gist(verdict: str) -> str:
