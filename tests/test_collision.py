@@ -17,6 +17,7 @@ from taskmatrix.skills.pinocchio.collision import (
     PinocchioCollision,
     boxes_overlap,
     part_distance,
+    robot_spheres,
 )
 from taskmatrix.world.pose import Pose
 from taskmatrix.world.scene import Scene, load_scene
@@ -197,6 +198,45 @@ def test_sphere_cache_tolerates_a_read_only_or_broken_directory(tmp_path: Path,
     files[0].write_bytes(b"not a numpy file")  # a broken entry is refitted
     again = sp.geometry_spheres(mesh, 0.005)
     assert np.allclose(again.radii, first.radii)
+
+
+def test_a_cached_tree_is_the_tree_built_bit_for_bit_and_a_bad_entry_is_rebuilt(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The trees a robot's fast check uses are read from the disk cache when they are
+    there: what is read is exactly what :meth:`SphereTree.build` gives (the fast check's
+    answers, and so the traces, do not depend on the cache), and an entry that is broken,
+    or holds another set's tree, is never used."""
+    robot = load_robot("panda")
+    sets = [s for s in robot_spheres(robot) if len(s) > 8][:3]
+    monkeypatch.setenv("TASKMATRIX_CACHE", str(tmp_path / "cache"))
+    folder = tmp_path / "cache" / "spheres" / "trees"
+
+    def same(a: sp.SphereTree, b: sp.SphereTree) -> bool:
+        return all(getattr(a, f).dtype == getattr(b, f).dtype
+                   and getattr(a, f).tobytes() == getattr(b, f).tobytes()
+                   for f in ("centers", "radii", "children", "leaf"))
+
+    built = [sp.SphereTree.build(s, 4) for s in sets]
+    assert all(same(sp.cached_tree(s, 4), b) for s, b in zip(sets, built, strict=True))
+    files = sorted(folder.glob("*.npz"))
+    assert len(files) == len(sets)
+    stamps = [f.stat().st_mtime_ns for f in files]
+    assert all(same(sp.cached_tree(s, 4), b) for s, b in zip(sets, built, strict=True))
+    assert [f.stat().st_mtime_ns for f in files] == stamps, "read, not built again"
+    key = folder / f"{sp._tree_key(sets[0], 4)}.npz"
+    other = folder / f"{sp._tree_key(sets[1], 4)}.npz"
+    with np.load(key) as data:
+        arrays = dict(data)
+    # inner balls that no longer hold the leaves under them
+    bad = {**arrays, "radii": np.where(arrays["leaf"], arrays["radii"], arrays["radii"] * 0.5)}
+    for content in (b"not a numpy file", other.read_bytes()):
+        key.write_bytes(content)
+        assert same(sp.cached_tree(sets[0], 4), built[0])
+    np.savez(key, **bad)
+    assert same(sp.cached_tree(sets[0], 4), built[0])
+    with np.load(key) as data:
+        assert np.array_equal(data["radii"], built[0].radii), "the bad entry is replaced"
+    assert same(sp.cached_tree(sets[0], 4, use_cache=False), built[0])
 
 
 # -- kinematics ----------------------------------------------------------------------------

@@ -66,6 +66,7 @@ from taskmatrix.skills.pinocchio.spheres import (
     DEFAULT_TOLERANCE,
     SphereSet,
     SphereTree,
+    cached_tree,
     geometry_spheres,
     shape_spheres,
 )
@@ -714,15 +715,19 @@ def robot_trees(robot: Robot, tolerance: float = DEFAULT_TOLERANCE,
     """A bounding-ball tree over each geometry's sphere set, in geometry frames."""
     per_robot = _TREE_CACHE.setdefault(robot, {})
     if tolerance not in per_robot:
-        per_robot[tolerance] = [_tree(s) for s in robot_spheres(robot, tolerance, use_cache)]
+        per_robot[tolerance] = [_tree(s, use_cache)
+                                for s in robot_spheres(robot, tolerance, use_cache)]
     return per_robot[tolerance]
 
 
-def _tree(spheres: SphereSet) -> SphereTree:
-    """The tree of a sphere set; an empty set (a geometry without triangles) gets a point."""
+def _tree(spheres: SphereSet, use_cache: bool = False) -> SphereTree:
+    """The tree of a sphere set; an empty set (a geometry without triangles) gets a point.
+    With ``use_cache``, read from (or stored in) the disk cache: a robot's trees, the same
+    in every process that loads it.
+    """
     if len(spheres) == 0:
         spheres = SphereSet(np.zeros((1, 3)), np.zeros(1))
-    return SphereTree.build(spheres, TREE_ARITY)
+    return cached_tree(spheres, TREE_ARITY, use_cache)
 
 
 _TABLE_CACHE: weakref.WeakKeyDictionary[Robot, dict[float, dict[tuple[int, int], PairTable]]] = (

@@ -39,7 +39,9 @@ tested exactly.)
 Fitting a whole humanoid takes 10 to 20 seconds; results are cached on disk under
 ``~/.cache/taskmatrix/spheres`` (``$TASKMATRIX_CACHE`` overrides the root), keyed by a hash
 of the vertex data and the fitting parameters, and checked on reading (every vertex must be
-in a ball). A missing, read-only or broken cache only costs time.
+in a ball). The bounding-ball trees built over them (seconds a robot) are cached beside them
+(``spheres/trees``, keyed by a hash of the balls), and checked on reading too: a tree read is
+the tree built, bit for bit. A missing, read-only or broken cache only costs time.
 """
 
 from __future__ import annotations
@@ -781,3 +783,90 @@ class SphereTree:
     def leaves(self) -> SphereSet:
         """The leaf balls."""
         return SphereSet(self.centers[self.leaf], self.radii[self.leaf])
+
+
+TREE_VERSION = 1
+"""Bumped whenever :meth:`SphereTree.build` changes, so that stale cached trees are not
+reused."""
+
+
+def _tree_key(spheres: SphereSet, arity: int) -> str:
+    h = hashlib.sha256()
+    h.update(f"tree{TREE_VERSION}:{arity}:{len(spheres)}:".encode())
+    h.update(np.ascontiguousarray(spheres.centers, dtype=np.float64).tobytes())
+    h.update(np.ascontiguousarray(spheres.radii, dtype=np.float64).tobytes())
+    return h.hexdigest()[:32]
+
+
+def _load_tree(path: Path, spheres: SphereSet, arity: int) -> SphereTree | None:
+    """A cached tree, or None when the file is missing, broken or not a tree of
+    ``spheres``: its leaves must be the balls themselves, every node but the root the child
+    of one node, and every leaf's ball held by the balls of all the nodes above it.
+    """
+    try:
+        with np.load(path) as data:
+            tree = SphereTree(data["centers"], data["radii"], data["children"], data["leaf"])
+    except (OSError, KeyError, ValueError, EOFError):
+        return None
+    n = len(tree.radii)
+    if (tree.centers.shape != (n, 3) or tree.children.shape != (n, arity)
+            or tree.leaf.shape != (n,) or tree.centers.dtype != np.float64
+            or tree.radii.dtype != np.float64 or tree.children.dtype != np.int64
+            or tree.leaf.dtype != np.bool_ or n == 0
+            or tree.children.min() < -1 or tree.children.max() >= n):
+        return None
+    if int(tree.leaf.sum()) != len(spheres) or np.any(tree.children[tree.leaf] != -1):
+        return None
+    # the leaves, in any order, are exactly the balls of the set
+    def rows(c: FloatArray, r: FloatArray) -> FloatArray:
+        a = np.column_stack([c, r])
+        return a[np.lexsort(a.T[::-1])]
+
+    if not np.array_equal(rows(tree.centers[tree.leaf], tree.radii[tree.leaf]),
+                          rows(spheres.centers, spheres.radii)):
+        return None
+    parent, slot = np.nonzero(tree.children >= 0)
+    child = tree.children[parent, slot]
+    parent_of = np.full(n, -1, dtype=np.int64)
+    parent_of[child] = parent
+    if (len(child) != n - 1 or len(np.unique(child)) != n - 1 or parent_of[0] != -1
+            or np.any(child == 0)):
+        return None
+    leaves = np.flatnonzero(tree.leaf)
+    above = parent_of[leaves]
+    for _ in range(n):  # up from every leaf to the root, a level at a time
+        on = above >= 0
+        if not on.any():
+            return tree
+        lv, up = leaves[on], above[on]
+        reach = np.linalg.norm(tree.centers[lv] - tree.centers[up], axis=1) + tree.radii[lv]
+        if np.any(reach > tree.radii[up] + 1e-9):
+            return None
+        above = np.where(on, parent_of[np.maximum(above, 0)], -1)
+    return None  # a cycle
+
+
+def cached_tree(spheres: SphereSet, arity: int, use_cache: bool = True) -> SphereTree:
+    """:meth:`SphereTree.build` of ``spheres``, read from the disk cache (next to the fitted
+    sphere sets, keyed by a hash of the balls and ``arity``) when it holds it, else built and
+    stored there. The tree read is the one built, bit for bit: a robot's trees take seconds
+    to build (most of loading a robot whose balls are cached), and every process that loads
+    it would build them again.
+    """
+    if not use_cache:
+        return SphereTree.build(spheres, arity)
+    path = cache_dir() / "trees" / f"{_tree_key(spheres, arity)}.npz"
+    if path.exists():
+        cached = _load_tree(path, spheres, arity)
+        if cached is not None:
+            return cached
+    tree = SphereTree.build(spheres, arity)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
+        np.savez(tmp, centers=tree.centers, radii=tree.radii, children=tree.children,
+                 leaf=tree.leaf)
+        os.replace(tmp, path)
+    except OSError:
+        pass  # a read-only or missing cache directory only costs time
+    return tree
