@@ -239,6 +239,43 @@ def test_a_cached_tree_is_the_tree_built_bit_for_bit_and_a_bad_entry_is_rebuilt(
     assert same(sp.cached_tree(sets[0], 4, use_cache=False), built[0])
 
 
+def test_the_exact_check_near_a_free_configuration_gives_every_pairs_answer(
+        living_room: Scene) -> None:
+    """The exact check of a configuration that changed from the last free one only in some
+    joints (the head, one arm, a wrist, all of them), free or in collision, answers as the
+    check of every pair does; and it did check only the pairs those joints move, at least
+    once (else this would test nothing new)."""
+    robot = load_robot("talos")
+    state = state_for(robot, living_room)
+    checker = PinocchioCollision(robot).checker(state)
+    names = [str(n) for n in robot.model.names]
+    head = [robot.model.idx_qs[names.index(n)] for n in names if n.startswith("head")]
+    arm = [robot.model.idx_qs[names.index(n)] for n in names if n.startswith("arm_left")]
+    wrist = arm[-2:]
+    rng = np.random.default_rng(5)
+    q = state.q.copy()
+    hits = 0
+    for step in range(240):
+        which = [head, arm, wrist, list(driven(robot))][step % 4 if step % 12 else 3]
+        idx = np.array(which)
+        moved = q.copy()
+        if rng.random() < 0.6:  # a small step from where it is, or anywhere in the limits
+            moved[idx] = np.clip(moved[idx] + rng.normal(scale=0.08, size=len(idx)),
+                                 robot.sample_lower[idx], robot.sample_upper[idx])
+        else:
+            moved[idx] = rng.uniform(robot.sample_lower[idx], robot.sample_upper[idx])
+        answer = checker.exact_in_collision(moved)
+        assert answer == checker.exact_in_collision_all_pairs(moved, True), (step, which)
+        hits += answer
+        if not answer:
+            q = moved
+    assert 0 < hits < 240
+    assert checker._partial, "no check was limited to the pairs the change moved"
+    # the same configuration again, and the free one it came from
+    assert checker.exact_in_collision(q) is False
+    assert checker.exact_in_collision(q) == checker.exact_in_collision_all_pairs(q, True)
+
+
 # -- kinematics ----------------------------------------------------------------------------
 
 

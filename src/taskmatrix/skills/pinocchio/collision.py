@@ -82,6 +82,10 @@ TREE_ARITY = 4  # children per node of the bounding-ball trees
 SMALL_BATCH = 4  # batches up to this size get their kinematics from Pinocchio
 GRAND_STEPS = False  # batched descents: two tree levels a step instead of one
 DENSE_BATCH = 2  # batches up to this size place every ball, then descend two levels a step
+PARTIAL_MODELS = 16
+"""Most exact-check models of the pairs some joints move (:meth:`PinocchioChecker.
+exact_in_collision`) a checker keeps; each is made the second time its joints are the ones
+that changed."""
 
 _BIG = 1e9
 _BOX, _CYLINDER, _CAPSULE = 0, 1, 2
@@ -1200,15 +1204,23 @@ class PinocchioChecker:
         """
         gm = self.exact_model.copy()
         gm.removeAllCollisionPairs()
+        kept = []
         for p in self.exact_model.collisionPairs:
-            if (int(p.first), int(p.second)) not in static:
-                gm.addCollisionPair(pin.CollisionPair(int(p.first), int(p.second)))
+            pair = (int(p.first), int(p.second))
+            if pair not in static:
+                gm.addCollisionPair(pin.CollisionPair(*pair))
+                kept.append(pair)
         self.n_moving_exact_pairs = len(gm.collisionPairs)
         self._bp_geometry = gm
         self._bp_data = pin.GeometryData(gm)
         self._bp_model_data = self.model.createData()
         self._broadphase = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
             self.model, gm, self._bp_data)
+        self._bp_pairs = np.array(kept, dtype=np.int64).reshape(-1, 2)
+        self._moves_of_q: BoolArray | None = None  # made at the first check near a free one
+        self._free_q: FloatArray | None = None
+        self._partial: dict[bytes, Any] = {}
+        self._partial_seen: set[bytes] = set()
 
     # ---------------------------------------------------------------------------------------
     # configurations
@@ -1544,12 +1556,69 @@ class PinocchioChecker:
         every configuration of the group); the others are Pinocchio's ``computeCollisions``
         behind coal's broad phase (which only skips pairs whose bounding boxes are apart).
         The same answer as :meth:`exact_in_collision_all_pairs`.
+
+        Near the last configuration found free, only the pairs the change moves relative to
+        each other are checked: a pair no changed joint lies between (neither geometry moved,
+        or both on the same side of every changed joint, carried together) is where it was
+        relative to itself, as the static pairs are, and was free. That is fixate's case:
+        the head turns while an arm waves, and the pairs within the hand (TIAGo's Hey5
+        phalanges, micrometres apart, most of a whole-body check) are not checked again at
+        every step. The answer is the one every pair's check gives; the greet and vacuum
+        demos on TIAGo give the same runs with it as without.
         """
         if self._static_collision:
             return True
         qf = self.full(np.asarray(q, dtype=float))
-        return bool(pin.computeCollisions(self.model, self._bp_model_data, self._broadphase,
-                                          qf, True))
+        manager = self._broadphase
+        if self._free_q is not None:
+            changed = qf != self._free_q
+            if not changed.any():
+                return False
+            moves = self._geometries_moved_by()[changed]  # (changed entries, geometries)
+            # a pair moves when a changed entry moves one of its geometries, not the other
+            affected = (moves[:, self._bp_pairs[:, 0]] != moves[:, self._bp_pairs[:, 1]]).any(0)
+            if not affected.all():
+                manager = self._partial_manager(affected) or manager
+        hit = bool(pin.computeCollisions(self.model, self._bp_model_data, manager, qf, True))
+        if not hit:
+            self._free_q = qf.copy()
+        return hit
+
+    def _geometries_moved_by(self) -> BoolArray:
+        """(nq, geometries) bool: which geometries of the exact check each configuration
+        entry moves (those on the joints of the subtree of the entry's joint).
+        """
+        if self._moves_of_q is None:
+            model = self.model
+            geom_joint = np.array([int(g.parentJoint) for g in self._bp_geometry.geometryObjects],
+                                  dtype=np.int64)
+            moves = np.zeros((model.njoints, len(geom_joint)), dtype=bool)
+            joint_of_q = np.zeros(model.nq, dtype=np.int64)
+            for j in range(1, model.njoints):
+                moves[j] = np.isin(geom_joint, np.array(list(model.subtrees[j]), dtype=np.int64))
+                joint_of_q[model.idx_qs[j]: model.idx_qs[j] + model.nqs[j]] = j
+            self._moves_of_q = moves[joint_of_q]
+        return self._moves_of_q
+
+    def _partial_manager(self, affected: BoolArray) -> Any | None:
+        """A broad phase over the ``affected`` moving pairs (None the first time these are
+        the affected ones, or past :data:`PARTIAL_MODELS`).
+        """
+        key = np.packbits(affected).tobytes()
+        found = self._partial.get(key)
+        if found is not None:
+            return found[2]
+        if key not in self._partial_seen or len(self._partial) >= PARTIAL_MODELS:
+            self._partial_seen.add(key)
+            return None
+        gm = self._bp_geometry.copy()
+        gm.removeAllCollisionPairs()
+        for a, b in self._bp_pairs[affected]:
+            gm.addCollisionPair(pin.CollisionPair(int(a), int(b)))
+        gd = pin.GeometryData(gm)
+        manager = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(self.model, gm, gd)
+        self._partial[key] = (gm, gd, manager)  # the manager refers to the model and data
+        return manager
 
     def moving_pairs(self) -> pin.GeometryModel:
         """The exact check's geometry model of the pairs the group's motion changes (every
