@@ -9,10 +9,11 @@ from typing import Any
 
 import numpy as np
 
+from taskmatrix.backends import BackendError, check_backend
 from taskmatrix.bundled import example_names, file_or_example
 from taskmatrix.errors import SceneError
 from taskmatrix.runtime.executor import Executor, RunResult
-from taskmatrix.skills.interfaces import SkillSet
+from taskmatrix.skills.interfaces import Backend, SkillSet
 from taskmatrix.skills.types import PathValidation, Plan
 from taskmatrix.tasks.base import TaskProgram
 from taskmatrix.world.moveit import GoalSet, JointGoal, MotionRequest, PoseGoal, RobotStateSpec
@@ -47,10 +48,18 @@ class World:
     planner leaves them out."""
     frames: dict[str, Any] = field(default_factory=dict)
     """A MoveIt scene's ``fixed_frame_transforms``: ``T_world_frame`` by name, for goals."""
+    backend: str = "kinematic"
+    """What moves the robot under the tasks (:data:`~taskmatrix.backends.BACKENDS`):
+    :func:`make_backend` makes it."""
 
     @staticmethod
-    def load(robot: str, scene: str, *, seed: int = 0) -> World:
+    def load(robot: str, scene: str, *, seed: int = 0, backend: str = "kinematic") -> World:
         """Load a bundled robot (or a profile path) into a scene file (or example name).
+
+        ``backend`` is what will move the robot when a program runs in the world
+        (``kinematic``, the default, or ``mujoco``; see ``docs/backends.md``); an unknown
+        name is a :class:`~taskmatrix.backends.BackendError` naming the choices, raised
+        before anything loads.
 
         The scene is checked as ``taskmatrix check`` checks it: a field that is wrong, or
         things that overlap, float or stand outside its bounds, are a ``SceneError``. A
@@ -64,6 +73,7 @@ class World:
         from taskmatrix.skills.pinocchio.world import place
         from taskmatrix.world.moveit import is_planning_scene, load_planning_scene
 
+        check_backend(backend)
         r = load_robot(robot)
         path = scene_path(scene)
         if is_planning_scene(path):
@@ -76,9 +86,36 @@ class World:
             moveit = load_planning_scene(path)
             state, frames = moveit_state(r, moveit)
             return World(state, make_skills(r, seed=seed), moveit_standing(r, moveit, state),
-                         r, allowed_objects(r, moveit), frames)
+                         r, allowed_objects(r, moveit), frames, backend)
         state, standing = place(r, load_checked_scene(path))
-        return World(state, make_skills(r, seed=seed), standing, r)
+        return World(state, make_skills(r, seed=seed), standing, r, backend=backend)
+
+
+def make_backend(world: World) -> Backend:
+    """The backend named by ``world.backend``, on the world's state (changed in place).
+
+    ``kinematic``: :class:`~taskmatrix.backends.kinematic.KinematicBackend`; ``mujoco``:
+    :class:`~taskmatrix.backends.mujoco.MujocoBackend` on the MuJoCo model of the world's
+    robot and scene (:func:`~taskmatrix.backends.mujoco.build`), which needs a world from
+    :meth:`World.load` (it knows its robot).
+
+    Raises:
+        BackendError: an unknown backend name (naming the choices), or ``mujoco`` for a
+            world without its robot.
+    """
+    from taskmatrix.backends.kinematic import KinematicBackend
+
+    check_backend(world.backend)
+    skills = world.skills
+    if world.backend == "kinematic":
+        return KinematicBackend(world.state, skills.body, skills.kinematics)
+    if world.robot is None:
+        raise BackendError("the mujoco backend needs a world from World.load (it builds "
+                           "the robot's model)")
+    from taskmatrix.backends.mujoco import MujocoBackend, build
+
+    return MujocoBackend(world.state, skills.body, skills.kinematics,
+                         build(world.robot, world.state))
 
 
 def run(program: TaskProgram, world: World, *, dt: float = 0.01, max_time: float = 120.0,
@@ -88,7 +125,8 @@ def run(program: TaskProgram, world: World, *, dt: float = 0.01, max_time: float
     Returns a :class:`~taskmatrix.runtime.executor.RunResult`: status, reason, the kind of
     the failure, the messages, the trace and per-task durations.
     """
-    executor = Executor(world.state, world.skills.body, world.skills, dt=dt, record=record)
+    executor = Executor(world.state, world.skills.body, world.skills, dt=dt, record=record,
+                        backend=make_backend(world))
     return executor.run(program, max_time=max_time)
 
 
