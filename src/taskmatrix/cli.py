@@ -19,6 +19,7 @@ from typing import Any
 
 import yaml
 
+from taskmatrix.backends import BACKENDS
 from taskmatrix.cliutil import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CommandParser
 from taskmatrix.errors import InputError, SceneError, TaskMatrixError
 from taskmatrix.mtm.cli import add_parser as add_mtm_parser
@@ -308,7 +309,7 @@ def failure_summary(program: Any, result: Any) -> dict[str, Any]:
 def run_behaviour(args: argparse.Namespace, path: Path) -> int:
     """Run a behaviour file (a machine, a sequence or one task) as ``taskmatrix run`` does."""
     from taskmatrix.mdm import load_behaviour, single_program
-    from taskmatrix.runtime.api import World
+    from taskmatrix.runtime.api import World, make_backend
     from taskmatrix.runtime.executor import Executor
 
     spec = load_behaviour(path)  # bad input is reported before any loading
@@ -321,11 +322,13 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
     if args.max_time <= 0:
         raise UsageError(f"--max-time must be positive, got {args.max_time}", field="--max-time")
     scene_file = resolve_scene_path(args.scene)
-    world = World.load(args.robot, str(scene_file), seed=args.seed)
+    world = World.load(args.robot, str(scene_file), seed=args.seed,
+                       backend=getattr(args, "backend", "kinematic"))
     note = world.standing.note() if world.standing is not None else None
     if note:
         sys.stderr.write(f"{note}\n")
-    executor = Executor(world.state, world.skills.body, world.skills, dt=args.dt)
+    executor = Executor(world.state, world.skills.body, world.skills, dt=args.dt,
+                        backend=make_backend(world))
     if not args.json:
         progress = Progress(sys.stderr)
         executor.listeners.append(progress.heard)
@@ -342,6 +345,7 @@ def run_behaviour(args: argparse.Namespace, path: Path) -> int:
         "program": str(path),
         "scene": str(scene_file),
         "seed": args.seed,
+        "backend": world.backend,
         "simulated_s": round(result.simulated_time, 4),
         "wall_s": round(wall, 4),
         "tasks": tasks,
@@ -488,6 +492,9 @@ def _run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--param", action="append", metavar="K=V",
                    help="a machine parameter (repeatable); V is read as YAML")
     p.add_argument("--seed", type=int, default=0, help="random seed (planning)")
+    p.add_argument("--backend", choices=BACKENDS, default="kinematic",
+                   help="what moves the robot: kinematic (commands carried out exactly, the "
+                        "default) or mujoco (physics; docs/backends.md)")
     p.add_argument("--dt", type=float, default=0.01, help="seconds per tick")
     p.add_argument("--max-time", type=float, default=300.0,
                    help="simulated seconds the behaviour may run")
