@@ -94,6 +94,7 @@ class _Grasp:
     where: FloatArray  # the object's position when the fingers started closing
     stalled: float = 0.0  # seconds the fingers have not moved
     squeezing: bool = False
+    touched: list[str] = field(default_factory=list)  # links that touched it while closing
 
 
 @dataclass
@@ -412,12 +413,15 @@ class MujocoBackend:
                                  f"{grasp.object} was taken away while the {grasp.side} "
                                  "hand closed on it")
         on_object = touches[grasp.side].get(grasp.object, [])
+        for touch in on_object:
+            if touch.link not in grasp.touched:
+                grasp.touched.append(touch.link)
         moved = float(np.linalg.norm(
             np.asarray(state.object_poses[grasp.object].translation) - grasp.where))
         if moved > LOST_DISTANCE and not on_object:
             return CommandStatus(CommandState.FAILED, FailureKind.LOST_OBJECT,
                                  f"{grasp.object} moved {moved * 100:.1f} cm away while the "
-                                 f"{grasp.side} hand closed on it")
+                                 f"{grasp.side} hand closed on it{_touched(grasp)}")
         if command.local < trajectory.duration - 1e-9:
             return RUNNING
         speed = float(np.abs(self.sim.velocity(self.data)[idx]).max(initial=0.0))
@@ -426,7 +430,8 @@ class MujocoBackend:
             return RUNNING
         problem = not_held(grasp.side, grasp.object, on_object)
         if problem:
-            return CommandStatus(CommandState.FAILED, FailureKind.NO_GRASP, problem)
+            return CommandStatus(CommandState.FAILED, FailureKind.NO_GRASP,
+                                 problem + _touched(grasp, on_object))
         state.attachments[grasp.side] = Attachment(
             grasp.object, grasp.side, self._hand_object(grasp.side, grasp.object),
             tuple(dict.fromkeys(t.link for t in on_object)))
@@ -482,6 +487,13 @@ def not_held(side: str, name: str, touches: Sequence[_Touch]) -> str:
     return (f"{', '.join(links)} touch {name} on one side (their pushes span "
             f"{math.degrees(best):.0f} degrees, not more than "
             f"{math.degrees(OPPOSITION_ANGLE):.0f}): it is not held")
+
+
+def _touched(grasp: _Grasp, now: Sequence[_Touch] = ()) -> str:
+    """What touched the object while the hand closed, when more than touches it now."""
+    if set(grasp.touched) <= {t.link for t in now}:
+        return ""
+    return f" ({', '.join(grasp.touched)} touched it as the fingers closed)"
 
 
 def _joints(parts: Sequence[tuple[np.ndarray, TimedTrajectory]]) -> frozenset[int]:
