@@ -149,8 +149,10 @@ def test_fingers_that_close_above_the_ball_do_not_hold_it_and_the_closing_fails_
     status = backend.status(command)
     assert status.state is CommandState.FAILED
     assert status.kind is FailureKind.NO_GRASP
-    assert status.reason.startswith("no link of the right hand touches ball: it is not held")
-    assert "panda_leftfinger" in status.reason  # what touched it as they closed
+    # both fingers press on its top half, from one side: it is not held
+    assert status.reason.startswith("panda_leftfinger, panda_rightfinger touch ball on one "
+                                    "side (their pushes span ")
+    assert status.reason.endswith("not more than 100): it is not held")
     assert world.state.holder("ball") is None
     ball = backend.sim.object_pose(backend.data, "ball").translation
     assert abs(ball[2] - start[2]) < 0.005  # squeezed out, still on the table

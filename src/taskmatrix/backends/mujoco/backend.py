@@ -11,10 +11,13 @@ Nothing is teleported. Each tick (:meth:`MujocoBackend.advance`):
    trajectory at its own time (the target leads by the trajectory's velocity times
    ``kv / kp``, so that the servo's law is the ``pd`` tracker's ``kp (q_d - q) + kd (v_d -
    v)``); a ``stream`` target; a closing hand's fingers along the closing found by the
-   grasping skill, then on toward the hand's closed posture (:meth:`MujocoBackend.close`);
+   grasping skill, then squeezing under force control (:meth:`MujocoBackend.close`);
 3. MuJoCo steps ``dt / timestep`` times;
 4. the state is measured: ``state.q`` (a fixed base's mount entries are left as they are:
-   MuJoCo has no joint for them), every free object's pose, and what each hand holds.
+   MuJoCo has no joint for them; a joint that MuJoCo's soft limit lets a hair past its
+   range reads at its limit, as an encoder at a hard stop does, so that the planners and
+   the timing, which refuse a start outside the limits, get one inside), every free
+   object's pose, and what each hand holds.
 
 **Held** is measured, not declared. A hand holds an object when the object touches at
 least two links of that hand (fingers and palm) that push it from opposing sides: two of the
@@ -79,6 +82,17 @@ GRIP_FORCE = 10.0
 each finger joint pushes with this force at the object's centre (a slide joint: this force;
 a hinge: this force times the centre's distance from its axis), within the URDF's effort,
 until a newer command takes the fingers (the release's opening)."""
+SQUEEZE_BAND = (0.2, 0.01)
+"""Radians (a hinge), metres (a slide): how far past where it was when the squeeze began (its
+contact) a finger joint pushes; a finger that closes farther has lost the object, and stops
+pushing (so the fingers do not chase an object out of the hand, nor crush on)."""
+IMPRATIO = 10.0
+"""MuJoCo's ratio of frictional to normal constraint impedance (with elliptic friction
+cones): friction that holds, as MuJoCo's documentation advises for grasping."""
+NOSLIP_ITERATIONS = 5
+"""MuJoCo's no-slip solver iterations, while a hand squeezes (none otherwise: they cost a
+third of a step): without them a held object creeps out of soft contacts under a constant
+squeeze."""
 CONTACT_DISTANCE = 1e-3
 """Metres: a contact of MuJoCo's nearer than this (negative: interpenetrating) is a touch."""
 
@@ -109,6 +123,16 @@ class _Command:
 
 
 @dataclass(frozen=True)
+class _Squeeze:
+    joints: frozenset[int]  # the fingers' configuration entries
+    entries: np.ndarray  # the same, in the order of the arrays below
+    dofs: np.ndarray  # their MuJoCo dofs
+    force: np.ndarray  # signed, toward closed: generalised force (N or N m)
+    start: np.ndarray  # where each was when the squeeze began (the contact)
+    band: np.ndarray  # how far past ``start`` it pushes
+
+
+@dataclass(frozen=True)
 class _Touch:
     link: str
     push: FloatArray  # unit: the direction the link pushes the object
@@ -133,8 +157,7 @@ class MujocoBackend:
         self.sim = sim
         self.model = copy.deepcopy(sim.model)
         self.model.opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-        self.model.opt.impratio = 10.0
-        self.model.opt.noslip_iterations = 5
+        self.model.opt.impratio = IMPRATIO
         self.data = sim.make_data(state)
         mujoco.mj_forward(self.model, self.data)
         self.target = np.array(state.q, dtype=float)  # the servos' targets (nq,)
@@ -144,11 +167,16 @@ class MujocoBackend:
         kp = self.model.actuator_gainprm[act, 0]
         ratio[sim.q_indices] = np.where(kp > 0, -self.model.actuator_biasprm[act, 2] / kp, 0.0)
         self.kv_over_kp = ratio
+        joints = [self._joint_of_entry(int(i)) for i in sim.q_indices]
+        limited = np.array([bool(self.model.jnt_limited[j]) for j in joints])
+        ranges = np.array([self.model.jnt_range[j] for j in joints]).reshape(-1, 2)
+        self._lower = np.where(limited, ranges[:, 0], -np.inf)
+        self._upper = np.where(limited, ranges[:, 1], np.inf)
         self._commands: list[_Command] = []
         self._streams: dict[str, set[int]] = {}
         self._parked: set[str] = set()
         self._unheld: dict[str, float] = {}
-        self._squeeze: dict[str, tuple[frozenset[int], np.ndarray, np.ndarray]] = {}
+        self._squeeze: dict[str, _Squeeze] = {}
         self._joint_of = {int(i): int(mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT,
                                                          state.coordinate_names[int(i)]))
                           for i in sim.q_indices}
@@ -157,6 +185,10 @@ class MujocoBackend:
                              for owner in sim.geom_owner]
         self._geom_link = [owner[len("robot:"):] if owner.startswith("robot:") else None
                            for owner in sim.geom_owner]
+
+    def _joint_of_entry(self, i: int) -> int:
+        return int(mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT,
+                                     self.state.coordinate_names[i]))
 
     # -- commands -------------------------------------------------------------------------
     def follow(self, owner: str, trajectories: Sequence[TimedTrajectory]) -> int:
@@ -181,8 +213,9 @@ class MujocoBackend:
     def close(self, owner: str, side: str, object_name: str, trajectory: TimedTrajectory,
               contacts: Sequence[str]) -> int:
         """Close the fingers of ``side`` along ``trajectory`` (to where the grasping skill
-        found they touch), then on toward the hand's closed posture: they squeeze the object
-        with what their servos give, within the URDF's effort limits, until they stall.
+        found they touch), then squeeze: each finger joint's servo only damps, and it pushes
+        toward the hand's closed posture with :data:`GRIP_FORCE` (within the URDF's effort),
+        up to :data:`SQUEEZE_BAND` past where the squeeze began, until they stall.
         ``done`` when they stall holding the object from opposing sides (it is then in
         ``state.attachments``); ``failed``, kind ``no-grasp``, when they stall without (the
         reason names the links that touch); ``lost-object`` when the object is taken away
@@ -224,10 +257,18 @@ class MujocoBackend:
         for command in self._commands:
             if command.status.running and command.index < len(command.parts):
                 self._drive(command, dt)
-        sim.set_targets(data, self.target + self.kv_over_kp * self.lead)
         data.qfrc_applied[:] = 0.0
-        for _, dofs, force in self._squeeze.values():
-            data.qfrc_applied[dofs] += force
+        for squeeze in self._squeeze.values():
+            # force control: within its band a finger's servo only damps, and it pushes with
+            # the squeeze; one that closed past its band stops there
+            sign = np.sign(squeeze.force)
+            inside = (state.q[squeeze.entries] - squeeze.start) * sign <= squeeze.band
+            self.target[squeeze.entries] = np.where(
+                inside, state.q[squeeze.entries], squeeze.start + sign * squeeze.band)
+            self.lead[squeeze.entries] = 0.0
+            data.qfrc_applied[squeeze.dofs] += np.where(inside, squeeze.force, 0.0)
+        sim.set_targets(data, self.target + self.kv_over_kp * self.lead)
+        self.model.opt.noslip_iterations = NOSLIP_ITERATIONS if self._squeeze else 0
         for _ in range(max(1, round(dt / float(self.model.opt.timestep)))):
             mujoco.mj_step(self.model, data)
         self._measure()
@@ -267,7 +308,7 @@ class MujocoBackend:
         """Stop the running commands that move any of ``joints``: a newer command has them
         (and a hand's squeeze on them ends).
         """
-        for side in [s for s, (held, _, _) in self._squeeze.items() if held & joints]:
+        for side in [s for s, sq in self._squeeze.items() if sq.joints & joints]:
             del self._squeeze[side]
         for other in self._commands:
             if other.status.running and other.joints & joints:
@@ -282,36 +323,42 @@ class MujocoBackend:
         q, v, _ = trajectory.sample(command.local)
         grasp = command.grasp
         if grasp is not None and command.local >= trajectory.duration:
-            q, v = grasp.closed, np.zeros_like(q)  # squeeze: on toward closed
+            v = np.zeros_like(q)  # the servos hold the closing's end; the squeeze pushes on
             if not grasp.squeezing:
                 grasp.squeezing = True
                 self._squeeze[grasp.side] = self._squeeze_law(grasp, idx)
         self.target[idx] = q
         self.lead[idx] = v
 
-    def _squeeze_law(self, grasp: _Grasp, idx: np.ndarray
-                     ) -> tuple[frozenset[int], np.ndarray, np.ndarray]:
-        """The joints, dofs and generalised forces of a hand's squeeze (:data:`GRIP_FORCE`)."""
+    def _squeeze_law(self, grasp: _Grasp, idx: np.ndarray) -> _Squeeze:
+        """A hand's squeeze (:data:`GRIP_FORCE`, within :data:`SQUEEZE_BAND` of where each
+        finger joint is now).
+        """
         model, data = self.model, self.data
         centre = np.asarray(self.sim.object_pose(data, grasp.object).translation)
         opened = np.asarray(self.body.hands[grasp.side].open, dtype=float)
-        dofs, forces = [], []
+        entries, dofs, forces, bands = [], [], [], []
         for k, i in enumerate(idx):
             j = self._joint_of.get(int(i), -1)
             if j < 0:
                 continue
-            lever = 1.0
+            lever, band = 1.0, SQUEEZE_BAND[1]
             if int(model.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_HINGE):
                 axis = np.asarray(data.xaxis[j])
                 lever = float(np.linalg.norm(np.cross(centre - data.xanchor[j], axis)))
+                band = SQUEEZE_BAND[0]
             force = GRIP_FORCE * lever
             act = int(self.sim.actuators[int(np.searchsorted(self.sim.q_indices, i))])
             if model.actuator_forcelimited[act]:
                 force = min(force, float(np.abs(model.actuator_forcerange[act]).max()))
+            entries.append(int(i))
             dofs.append(int(model.jnt_dofadr[j]))
             forces.append(force * float(np.sign(grasp.closed[k] - opened[k])))
-        return (frozenset(int(i) for i in idx), np.array(dofs, dtype=int),
-                np.array(forces, dtype=float))
+            bands.append(band)
+        where = np.array(entries, dtype=int)
+        return _Squeeze(frozenset(int(i) for i in idx), where, np.array(dofs, dtype=int),
+                        np.array(forces, dtype=float), self.state.q[where].copy(),
+                        np.array(bands, dtype=float))
 
     def _park(self, name: str) -> None:
         """Take ``name`` out of the simulation: no contacts, out of the way, held still."""
@@ -337,7 +384,8 @@ class MujocoBackend:
     def _measure(self) -> None:
         """The robot's configuration and the free objects' poses, from the simulation."""
         state, sim, data = self.state, self.sim, self.data
-        state.q[sim.q_indices] = data.qpos[sim.qpos_addresses]
+        state.q[sim.q_indices] = np.clip(data.qpos[sim.qpos_addresses], self._lower,
+                                         self._upper)
         for name in sim.object_qpos:
             if name not in state.removed:
                 state.object_poses[name] = sim.object_pose(data, name)
