@@ -33,6 +33,13 @@ def densify(waypoints: FloatArray, max_step: float) -> FloatArray:
     return np.asarray(out)
 
 
+STILL = 1e-4
+"""Radians or metres: a path none of whose waypoints is farther than this from its last one
+(on any joint) is no motion: a trajectory of zero duration at its last point. TOPP-RA cannot
+condition a path that short (a physics backend's measured fingers 5e-5 rad off their open
+posture, shaped to it)."""
+
+
 class ToppraTiming:
     """Time-optimal parameterization of joint-space paths (TOPP-RA) for one robot."""
 
@@ -64,7 +71,7 @@ class ToppraTiming:
         The path is interpolated by a cubic spline through the waypoints parameterized by
         cumulative joint-space distance, then parameterized by TOPP-RA, and sampled every
         ``dt`` seconds. A path of one point (or of identical points) gives a trajectory of
-        zero duration. Segments are first cut into steps of at most ``max_step`` (radians
+        zero duration; so does one within :data:`STILL` of its last point (at that point). Segments are first cut into steps of at most ``max_step`` (radians
         or metres), so that the spline keeps close to the straight segments that a planner
         checked; the returned trajectory should still be checked by the exact collision
         check, as every returned path is.
@@ -87,6 +94,8 @@ class ToppraTiming:
             if np.linalg.norm(waypoints[i] - waypoints[keep[-1]]) > 1e-9:
                 keep.append(i)
         waypoints = waypoints[keep]
+        if len(waypoints) >= 2 and np.max(np.abs(waypoints - waypoints[-1])) < STILL:
+            waypoints = waypoints[-1:]  # a measured start a hair off the goal: already there
         if len(waypoints) < 2:
             q = waypoints[:1]
             z = np.zeros_like(q)
