@@ -71,10 +71,11 @@ class ToppraTiming:
         The path is interpolated by a cubic spline through the waypoints parameterized by
         cumulative joint-space distance, then parameterized by TOPP-RA, and sampled every
         ``dt`` seconds. A path of one point (or of identical points) gives a trajectory of
-        zero duration; so does one within :data:`STILL` of its last point (at that point). Segments are first cut into steps of at most ``max_step`` (radians
-        or metres), so that the spline keeps close to the straight segments that a planner
-        checked; the returned trajectory should still be checked by the exact collision
-        check, as every returned path is.
+        zero duration; so does one within :data:`STILL` of its last point (at that point).
+        Segments are first cut into steps of at most ``max_step`` (radians or metres), so
+        that the spline keeps close to the straight segments that a planner checked; the
+        returned trajectory should still be checked by the exact collision check, as every
+        returned path is.
         """
         if isinstance(group, str):  # a group, or several joined by "+" (base+right_arm)
             group = (self.robot.combine(group, group.split("+")) if "+" in group
