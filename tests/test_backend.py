@@ -220,3 +220,28 @@ def test_the_rule_check_finds_such_a_write(tmp_path):
                       "    copy = ctx.state.copy()\n    copy.q[idx] = q\n")
     assert _writes_to_the_measured_state(sample, tmp_path) == [
         "sample_write.py:2", "sample_write.py:3", "sample_write.py:4"]
+
+
+def test_a_positioned_object_that_leaves_the_hand_fails_the_position_as_lost():
+    """Under a physics backend a held object may slip; the task then fails, of kind
+    lost-object, naming it (it used to raise a KeyError)."""
+    from taskmatrix.runtime.api import World
+    from taskmatrix.runtime.executor import Executor
+    from taskmatrix.tasks import Position
+
+    w = World.load("panda", "living_room")
+    side = next(iter(w.skills.body.hands))
+    w.skills.kinematics.update(w.state)
+    T_hand = w.state.frames[f"hand.{side}"]
+    w.state.attachments[side] = Attachment("ball", side, Pose.identity())
+    w.state.object_poses["ball"] = T_hand
+    ex = Executor(w.state, w.skills.body, w.skills)
+    up = (np.asarray(T_hand.translation) + [0.0, 0.0, 0.05]).tolist()
+    task = Position(object="ball", target={"xyz": up, "tolerance": 0.02})
+    ex.start(task)
+    assert task.running, task.reason
+    ex.tick()
+    del w.state.attachments[side]  # it slipped out
+    ex.tick()
+    assert task.failure_kind is FailureKind.LOST_OBJECT, task.reason
+    assert task.reason.startswith(f"ball left the {side} hand while it was being positioned")

@@ -92,7 +92,8 @@ class Position(TaskProgram):
     A target out of reach fails with kind ``unreachable``, or ``collision`` when the places
     to stand reach it only in collision; a target reached only in collision, or with no
     path there, with the planner's kind; a frame still off its target after the corrections
-    with ``timeout``; an object no hand holds with ``lost-object``.
+    with ``timeout``; an object no hand holds with ``lost-object`` (at the start, or when it
+    leaves the hand on the way: a backend with physics may let it slip).
     """
 
     task_name = "position"
@@ -642,6 +643,11 @@ class Position(TaskProgram):
         from meanwhile, e.g. a fixation turning G1's waist); fail when it still is not, never
         report a target reached that was not; then the next target.
         """
+        name, _ = self._names()
+        if ctx.state.holder(name) != self.side:  # it slipped, or was dropped (a physics backend)
+            return Fail(FailureKind.LOST_OBJECT, f"{name} left the {self.side} hand while "
+                        f"it was being positioned (target {self.reached + 1} of "
+                        f"{len(self.targets)})")
         if self.pending is not None:
             if self._settling(ctx):
                 return None
