@@ -15,7 +15,10 @@ import pytest
 from taskmatrix.errors import GraspError, RobotDescriptionError, SceneError
 from taskmatrix.robot.model import Robot, load_robot
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
-from taskmatrix.skills.pinocchio.grasping import CONTACT_TOLERANCE, PinocchioGrasping
+from taskmatrix.skills.pinocchio.grasping import (
+    CONTACT_TOLERANCE,
+    PinocchioGrasping,
+)
 from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
 from taskmatrix.skills.pinocchio.world import initial_state
 from taskmatrix.world.pose import Pose
@@ -207,6 +210,50 @@ def test_a_safety_box_around_the_fingers_is_not_a_palm():
     # TIAGo's hand_safety_box encloses the Hey5 hand: taken as a palm, every object inside
     # the hand would penetrate it and no placement would be found
     assert grasping.placements("right", Sphere(0.033))
+
+
+def test_a_parallel_linkage_fingertip_moves_with_its_finger(talos, grasping):
+    """PR2's and TALOS's fingertip joints turn back against the finger joint before them
+    (mimics of it in their URDFs), keeping the pads' orientation: each moves with that
+    joint, by the same fraction of its range, not on its own. Closed alone, PR2's fingertips
+    turned their pads outward, off the ball, and the hand held no ball 7 cm across though
+    its fingertips open 12.6 cm apart: it holds an 8 cm ball now, pads parallel."""
+    def follows(robot, g, side):
+        joints = robot.hands[side].fingers.joints
+        return {joints[k]: joints[j] for k, j in enumerate(g._hand_model(side).leader)
+                if j != k}
+
+    assert follows(talos, grasping, "right") == {
+        "gripper_right_fingertip_1_joint": "gripper_right_inner_double_joint",
+        "gripper_right_fingertip_2_joint": "gripper_right_inner_double_joint",
+        "gripper_right_fingertip_3_joint": "gripper_right_inner_single_joint"}
+    pr2 = load_robot("pr2")
+    g = PinocchioGrasping(pr2, PinocchioKinematics(pr2), PinocchioCollision(pr2))
+    assert follows(pr2, g, "left") == {"l_gripper_l_finger_tip_joint": "l_gripper_l_finger_joint",
+                                       "l_gripper_r_finger_tip_joint": "l_gripper_r_finger_joint"}
+    ball = Sphere(0.04)
+    placements = g.placements("left", ball)
+    assert placements and placements[0].family == "centre"
+    # closed at the best placement: each fingertip where its finger is (open and closed
+    # values are equal on PR2), both pads on the ball
+    hand = pr2.hands["left"]
+    living_room = load_scene(SCENES / "living_room.yaml")
+    wide = dataclasses.replace(living_room.objects["ball"],
+                               parts=(Part(ball, Pose.identity(), "part0"),))
+    state = initial_state(pr2, dataclasses.replace(living_room,
+                                                   objects={**living_room.objects, "ball": wide}))
+    state.q[hand.fingers.q_indices] = hand.open
+    state.object_poses["ball"] = (g.kinematics.hand_pose(state.q, "left")
+                                  @ placements[0].T_grasp_part)
+    closure = g.close(state, "left", "ball")
+    assert closure.grasped, closure.reason
+    q = dict(zip(closure.joints, closure.q_fingers, strict=True))
+    assert q["l_gripper_l_finger_tip_joint"] == pytest.approx(q["l_gripper_l_finger_joint"])
+    assert q["l_gripper_r_finger_tip_joint"] == pytest.approx(q["l_gripper_r_finger_joint"])
+    assert 0.0 < q["l_gripper_l_finger_joint"] < hand.open[0]
+    assert {"l_gripper_l_finger_tip_link", "l_gripper_r_finger_tip_link"} <= set(
+        closure.links_in_contact)
+    assert closure.stopped == ("contact",) * 4
 
 
 def test_a_part_wider_than_the_hand_has_no_placement(grasping):

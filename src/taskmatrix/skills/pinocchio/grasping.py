@@ -18,7 +18,12 @@ values. The rest is measured by forward kinematics of the robot's own collision 
   axis* is ``c = e x a``, the direction the fingers close across;
 - the *opening*: the largest distance, in the open hand, between the centres of two fingertip
   links (the last segments of their fingers) that come nearer each other as the hand closes.
-  A part wider than that across ``c`` is not grasped by the hand.
+  A part wider than that across ``c`` is not grasped by the hand;
+- the *followers*: a revolute finger joint whose closing turns its segment back against the
+  closing of the finger joint before it on its finger (parallel axes, opposite senses) keeps
+  that segment's orientation as the finger closes: the fingertip of a parallel linkage (PR2's
+  and TALOS's grippers, whose URDFs make it a mimic of the finger's joint). It is not a joint
+  of its own: it moves with the joint before it, by the same fraction of its range.
 
 **Where a part sits in the hand** (:meth:`PinocchioGrasping.placements`). For a part's shape
 and size, positions of the part in the open hand are tried on a grid of
@@ -110,12 +115,15 @@ in the way of the poses tried.
 
 **Closing** (:meth:`PinocchioGrasping.close`). Every finger joint moves from its current value
 toward its closed value in steps of ``step`` (radians or metres), all of them in turn, each
-independently: a joint stops when any geometry it moves (its link and the links distal to it)
-would touch the object or another body of the scene near the hand (its last step is bisected
-to within ``step / 32``); the joints distal to it go on until they touch too or reach their
-closed values. A joint that touches at the start does not move (``blocked``). When the
-closing so ended does not hold the object (below), it goes on: a joint that stopped at a
-contact its distal joints then took away (a fingertip that touched first and curled on, off
+independently (a follower with the joint it follows, as one joint): a joint stops when any
+geometry it moves (its link and the links distal to it) would touch the object or another
+body of the scene near the hand (its last step is bisected to within ``step / 32``); the
+joints distal to it go on until they touch too or reach their closed values. (Closed on its
+own, a parallel linkage's fingertip would turn its pad outward, off what the finger touched:
+PR2's gripper held no ball 7 cm across that way, though its fingertips open 12.6 cm apart.)
+A joint that touches at the start does not move (``blocked``). When the closing so ended
+does not hold the object (below), it goes on: a joint that stopped at a contact its distal
+joints then took away (a fingertip that touched first and curled on, off
 the part) closes on, as an underactuated finger does, up to :data:`RESUMPTIONS` times, and
 the end of that is the closing's (a closing that held is left as it was). The upright
 families' search in the hand, and the world's check of their candidates, close without it,
@@ -379,6 +387,11 @@ class _HandModel:
     moved_reach: list[float]  # per finger joint: metres from it that its geometries stay in
     swept_points: FloatArray  # shape (M, 3): the fingers' geometry over the closing, grasp
     palm_c: float  # metres: the mean of the palm's geometry along c, grasp frame
+    followers: list[list[tuple[int, float]]] = field(default_factory=list)
+    # per finger joint: the finger joints that move with it (a parallel linkage's
+    # fingertip), each with its ratio (its change per unit change of this one); empty for a
+    # joint that follows another or has none
+    leader: list[int] = field(default_factory=list)  # per finger joint: the one it moves with
 
 
 class PinocchioGrasping:
@@ -505,6 +518,11 @@ class PinocchioGrasping:
             palm_c=float((points_in_grasp(q_open, palm) @ axes[:, 1]).mean()) if palm else 0.0,
             moved_reach=[self._moved_reach(j, m) for j, m in zip(joint_ids, moved, strict=True)],
         )
+        model_hand.leader = self._leaders(hand, joint_ids, q_open)
+        model_hand.followers = [
+            [(f, float((hand.closed[f] - hand.open[f]) / (hand.closed[k] - hand.open[k])))
+             for f in range(len(joint_ids)) if f != k and model_hand.leader[f] == k]
+            for k in range(len(joint_ids))]
         self._hands[side] = model_hand
         return model_hand
 
@@ -528,6 +546,42 @@ class PinocchioGrasping:
                 j = int(model.parents[j])
             out = max(out, length)
         return out
+
+    def _leaders(self, hand: Hand, joint_ids: list[int], q_open: FloatArray) -> list[int]:
+        """Per finger joint, the finger joint it moves with (itself when it moves alone).
+
+        A revolute finger joint whose closing turns its segment back against the closing of
+        the finger joint before it on its finger (the nearest finger joint it hangs from:
+        axes parallel, senses opposite, both with a range) keeps that segment's orientation
+        as the finger closes: a parallel linkage's fingertip (PR2's, TALOS's), whose URDF
+        joint is a mimic of the finger's, not a joint of its own. Closed alone it would turn
+        the fingertip's pad outward, off what the finger touched; it moves with the joint
+        before it (and with that one's leader), by the same fraction of its range.
+        """
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, q_open)
+        span = np.asarray(hand.closed, dtype=float) - np.asarray(hand.open, dtype=float)
+        turns: list[FloatArray | None] = []
+        for k, j in enumerate(joint_ids):
+            column = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)[
+                :, model.joints[j].idx_v]
+            w = np.asarray(column[3:], dtype=float) * math.copysign(1.0, float(span[k]))
+            n = float(np.linalg.norm(w))
+            turns.append(w / n if n > 1e-9 and abs(span[k]) > 1e-9 else None)
+        leader = list(range(len(joint_ids)))
+        for k, j in enumerate(joint_ids):  # profile order; a leader is resolved below
+            support = [int(i) for i in model.supports[j]][:-1]  # root first, j itself last
+            before = [joint_ids.index(i) for i in support if i in joint_ids]
+            if not before:
+                continue
+            p = before[-1]
+            own, prior = turns[k], turns[p]
+            if own is not None and prior is not None and float(own @ prior) < -0.99:
+                leader[k] = p  # parallel axes, opposite senses
+        for k in range(len(leader)):  # a follower of a follower moves with the first
+            while leader[leader[k]] != leader[k]:
+                leader[k] = leader[leader[k]]
+        return leader
 
     def _arm_length(self, hand: Hand) -> float:
         """Metres: the sum of the link lengths from the arm's first joint to the grasp frame."""
@@ -842,6 +896,8 @@ class PinocchioGrasping:
         pin.forwardKinematics(self.model, self.data, q)
         active = []
         for k in range(len(q_idx)):
+            if hand.leader and hand.leader[k] != k:
+                continue  # it moves with its leader
             if q[q_idx[k]] == closed[k]:
                 stopped[k] = "limit"
             elif self._moved_touches(hand, k, bodies, request):
@@ -849,7 +905,28 @@ class PinocchioGrasping:
             else:
                 active.append(k)
         self._run_joints(hand, q, active, stopped, bodies, step, request)
-        return q, stopped
+        return q, self._followed(hand, stopped)
+
+    @staticmethod
+    def _followed(hand: _HandModel, stopped: list[str]) -> list[str]:
+        """``stopped`` with each follower's stop its leader's."""
+        return [stopped[hand.leader[k]] if hand.leader else why for k, why in enumerate(stopped)]
+
+    @staticmethod
+    def _set_joint(hand: _HandModel, q: FloatArray, k: int, value: float,
+                   base: FloatArray) -> None:
+        """Put finger joint ``k`` at ``value`` in ``q`` (in place), the joints that follow it
+        moved by their ratios from where they are in ``base`` (never past their closed
+        values).
+        """
+        q_idx = hand.hand.fingers.q_indices
+        i = int(q_idx[k])
+        q[i] = value
+        for f, ratio in (hand.followers[k] if hand.followers else ()):
+            j = int(q_idx[f])
+            v = float(base[j] + ratio * (value - base[i]))
+            low, high = sorted((float(hand.hand.open[f]), float(hand.hand.closed[f])))
+            q[j] = min(max(v, low), high) if low <= base[j] <= high else v
 
     def _close_on(self, hand: _HandModel, q: FloatArray, stopped: list[str],
                   bodies: Sequence[_Body], step: float) -> tuple[FloatArray, list[str], bool]:
@@ -870,13 +947,14 @@ class PinocchioGrasping:
             for k in active:
                 stopped[k] = ""
             self._run_joints(hand, q, active, stopped, bodies, step, request)
-        return q, stopped, moved
+        return q, self._followed(hand, stopped), moved
 
     def _run_joints(self, hand: _HandModel, q: FloatArray, active: list[int],
                     stopped: list[str], bodies: Sequence[_Body], step: float,
                     request: coal.CollisionRequest) -> None:
-        """Step the ``active`` finger joints in turn until each touches or reaches its closed
-        value; ``q`` and ``stopped`` are updated in place.
+        """Step the ``active`` finger joints in turn (each with the joints that follow it)
+        until each touches or reaches its closed value; ``q`` and ``stopped`` are updated in
+        place.
         """
         model = self.model
         q_idx = hand.hand.fingers.q_indices
@@ -885,22 +963,23 @@ class PinocchioGrasping:
         while active:
             for k in list(active):
                 i = int(q_idx[k])
+                base = q.copy()
                 current = q[i]
                 target = float(closed[k])
                 nxt = current + min(max(target - current, -step), step)
-                q[i] = nxt
+                self._set_joint(hand, q, k, nxt, base)
                 pin.forwardKinematics(model, self.data, q)
                 if self._moved_touches(hand, k, bodies, request):
                     free, hit = current, nxt
                     for _ in range(BISECTIONS):
                         middle = 0.5 * (free + hit)
-                        q[i] = middle
+                        self._set_joint(hand, q, k, middle, base)
                         pin.forwardKinematics(model, self.data, q)
                         if self._moved_touches(hand, k, bodies, request):
                             hit = middle
                         else:
                             free = middle
-                    q[i] = free
+                    self._set_joint(hand, q, k, free, base)
                     stopped[k] = "contact"
                     active.remove(k)
                 elif nxt == target:
@@ -918,15 +997,17 @@ class PinocchioGrasping:
         nudge = step / 2**BISECTIONS * 1.01
         out = []
         for k, why in enumerate(stopped):
-            if why != "contact":
+            if why != "contact" or (hand.leader and hand.leader[k] != k):
                 continue
             i = int(q_idx[k])
+            base = q.copy()
             current = q[i]
-            q[i] = current + min(max(float(closed[k]) - current, -nudge), nudge)
+            self._set_joint(hand, q, k, current + min(max(float(closed[k]) - current, -nudge),
+                                                      nudge), base)
             pin.forwardKinematics(self.model, self.data, q)
             if not self._moved_touches(hand, k, bodies, request):
                 out.append(k)
-            q[i] = current
+            q[:] = base
         return out
 
     def _contacts(self, hand: _HandModel, q: FloatArray, bodies: Sequence[_Body]
