@@ -61,7 +61,9 @@ def check_pick_up(world, result, start):
     state = world.state
     assert state.holder("ball") is not None, "the ball is held"
     rise = state.object_poses["ball"].translation[2] - start["ball"][2]
-    assert rise > 0.12, f"the ball was lifted ({rise:.3f} m)"
+    # by pick_up's 15 cm, to within position's 5 mm and 2 mm: the 3 cm it is first lifted
+    # off the table by is part of them, not added to them
+    assert abs(rise - 0.15) <= 0.007, f"the ball was lifted by {rise:.3f} m, not 0.15"
 
 
 def check_put_down(world, result, start):

@@ -71,7 +71,8 @@ class Position(TaskProgram):
     - a point ``{xyz: [x, y, z]}`` with an optional ``tolerance`` (metres: a region) and
       ``rpy``; with ``relative: true`` the point is an offset, in world axes, from where the
       object's frame is when the target's turn comes (``{xyz: [0, 0, 0.15], relative:
-      true}`` lifts it 15 cm);
+      true}`` lifts it 15 cm: the 3 cm lift off a support, or a walk, on the way to a target
+      is part of its motion, not a new start);
     - a list of these for a sweeping motion, visited in order.
 
     Without ``rpy`` the object keeps its orientation, free to turn about the vertical. The
@@ -158,6 +159,7 @@ class Position(TaskProgram):
         targets = self.params["target"]
         self.targets: list[Any] = list(targets) if isinstance(targets, list) else [targets]
         self.reached = 0
+        self.turn_from = self._frame_pose(ctx)[0].translation.copy()  # a relative target's origin
         self.corrections = 0
         self.preliminary = False  # following a lift or a walk: the target's motion is next
         self.walks = 0  # walks before the arm's motion, for the current target
@@ -280,7 +282,7 @@ class Position(TaskProgram):
             return Pose(T_world_frame.rotation, xyz), 0.02, True
         xyz = np.asarray(target["xyz"], dtype=float)
         if target.get("relative", False):
-            xyz = T_world_frame.translation + xyz
+            xyz = self.turn_from + xyz
         tol = float(target.get("tolerance", 0.005))
         if "rpy" in target:
             return Pose.from_xyz_rpy(xyz, target["rpy"]), tol, False
@@ -668,6 +670,7 @@ class Position(TaskProgram):
                         f"{100 * off:.1f} cm from it, its tolerance {100 * tol:.1f} cm, after "
                         f"{CORRECTIONS} corrections")
         self.reached += 1
+        self.turn_from = T_world_frame.translation.copy()
         self.walks = 0
         if self.reached == len(self.targets):
             T_world_frame, _ = self._frame_pose(ctx)
