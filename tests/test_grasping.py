@@ -17,10 +17,12 @@ from taskmatrix.robot.model import Robot, load_robot
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
 from taskmatrix.skills.pinocchio.grasping import (
     CONTACT_TOLERANCE,
+    LIFT_CHECK,
     PinocchioGrasping,
 )
 from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
 from taskmatrix.skills.pinocchio.world import initial_state
+from taskmatrix.skills.types import PoseTarget
 from taskmatrix.world.pose import Pose
 from taskmatrix.world.scene import Scene, SceneObject, load_scene
 from taskmatrix.world.shapes import Box, Capsule, Cylinder, Part, Sphere
@@ -269,8 +271,10 @@ def test_ball_on_the_table_has_reachable_ranked_candidates(talos, grasping, ball
     valid = [c for c in ball_candidates if c.valid]
     assert valid, [c.reason for c in ball_candidates]
     assert ball_candidates[: len(valid)] == valid  # valid ones first
-    scores = [c.score for c in valid]
-    assert scores == sorted(scores, reverse=True)
+    # those the hand can lift from first, each group by score
+    assert all(c.liftable is not None for c in valid)
+    ranks = [(c.liftable, c.score) for c in valid]
+    assert ranks == sorted(ranks, reverse=True)
     kin = grasping.kinematics
     ball = state.pose("ball").translation
     for c in valid:
@@ -291,6 +295,33 @@ def test_ball_on_the_table_has_reachable_ranked_candidates(talos, grasping, ball
         np.testing.assert_allclose(c.T_world_pregrasp.rotation, c.T_world_grasp.rotation)
     invalid = [c for c in ball_candidates if not c.valid]
     assert all(c.reason for c in invalid)
+
+
+def test_a_candidate_the_hand_cannot_lift_from_ranks_after_those_it_can(talos, grasping,
+                                                                         ball_candidates, state):
+    """The lift check is an inverse kinematics that can fail: TALOS lifts the ball 15 cm
+    from its best candidates, not 1.5 m from any; with the check off, nothing is checked and
+    the ranking is the score's."""
+    valid = [c for c in ball_candidates if c.valid]
+    assert valid[0].liftable
+    kin = grasping.kinematics
+    for c in valid:  # liftable means that the raised pose is reached from the candidate
+        T = c.T_world_grasp
+        up = Pose(T.rotation, T.translation + np.array([0.0, 0.0, grasping.lift_check]))
+        res = kin.solve(c.side, PoseTarget(up, position_tolerance=0.005, angle_tolerance=0.05,
+                                           free_axis=T.rotation.T @ np.array([0.0, 0.0, 1.0])),
+                        c.q, max_restarts=grasping.ik_restarts)
+        assert res.ok == c.liftable
+    try:
+        grasping.lift_check = 1.5
+        far = [c for c in grasping.candidates(state, "ball") if c.valid]
+        assert far and all(c.liftable is False for c in far)
+        assert [c.score for c in far] == sorted((c.score for c in far), reverse=True)
+        grasping.lift_check = 0.0
+        unchecked = grasping.candidates(state, "ball")
+        assert unchecked and all(c.liftable is None for c in unchecked)
+    finally:
+        grasping.lift_check = LIFT_CHECK
 
 
 def test_candidates_are_limited_and_can_be_for_one_hand(talos, grasping, state):

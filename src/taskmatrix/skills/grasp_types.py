@@ -150,6 +150,11 @@ class GraspCandidate:
         score: the ranking key (higher is better): see
             :meth:`taskmatrix.skills.pinocchio.grasping.PinocchioGrasping.candidates`.
         reason: why the candidate is not valid (empty when it is).
+        liftable: whether the hand, from ``q``, can also rise straight up from
+            ``T_world_grasp`` by the grasp skill's lift check (its orientation kept, free
+            about the vertical): a valid candidate that cannot ranks after those that can,
+            whatever its score (the lift of a pick-up after it would be out of reach); None
+            when not checked (an invalid candidate, or the check turned off).
     """
 
     side: str
@@ -167,6 +172,7 @@ class GraspCandidate:
     joint_distance: float = np.inf
     score: float = -np.inf
     reason: str = ""
+    liftable: bool | None = None
 
     @property
     def valid(self) -> bool:

@@ -94,7 +94,12 @@ the robot is free of collision with itself and the scene with the object left ou
 collision skill: fast check, then exact), and the fingers closed there (the closing below, on
 the object and the bodies near it) hold the object. The search stops at ``limit`` valid
 candidates, at :attr:`~PinocchioGrasping.enough` tried with one valid, or at
-:attr:`~PinocchioGrasping.max_evaluations` tried. Valid candidates are ranked by ``score =
+:attr:`~PinocchioGrasping.max_evaluations` tried. Valid candidates from which the hand can also
+rise straight up by :attr:`~PinocchioGrasping.lift_check` (:data:`LIFT_CHECK`, 15 cm; inverse
+kinematics from the candidate's configuration, the hand's orientation kept, free about the
+vertical: ``liftable``) come first, for a grasp is mostly followed by a lift: a grasp tilted
+down at the edge of the arm's reach can hold the object and leave no reach to lift it
+(the Panda's). Within each of the two, candidates are ranked by ``score =
 robustness - distance / 0.02 m + min(clearance, 0.05 m) / 0.05 m - 0.1 * |q - state.q|``: the
 placement's robustness and distance from the grasp frame's origin to the part, the robot's
 clearance to the scene's bodies near the object, and how far it moves.
@@ -219,6 +224,19 @@ PRESHAPES = (0.0, 0.25)
 surface, tried in turn for each family until one gives placements: a hand opened no wider
 than the part needs keeps its fingers clear of the surface (G1's thumb, open, stands out
 across its palm)."""
+
+LIFT_CHECK = 0.15
+"""Metres: a valid candidate is checked for a rise of the hand by this much after the grasp
+(:attr:`~taskmatrix.skills.grasp_types.GraspCandidate.liftable`): a grasp is mostly followed
+by a lift (``pick_up`` lifts by 15 cm), and a grasp pose at the edge of the arm's reach, or
+tilted so that the wrist is near its limits, can hold the object and not lift it."""
+
+LIFT_POSITION_TOLERANCE = 0.005
+"""Metres: the lift check's position tolerance (a ``position`` target's default)."""
+
+LIFT_ANGLE_TOLERANCE = 0.05
+"""Radians: the lift check's orientation tolerance (``position``'s, keeping a held object's
+orientation)."""
 
 SUPPORT_SIZE = (0.6, 0.6, 0.05)
 """Metres: the slab that stands for the surface a part rests on in the placement search."""
@@ -413,6 +431,8 @@ class PinocchioGrasping:
             candidate is enough (the search goes on to :attr:`max_evaluations` while none is).
         placements_per_family: placements kept per family by the placement search.
         ik_restarts: random restarts of each candidate's inverse kinematics.
+        lift_check: metres the hand of a valid candidate must also be able to rise by, to
+            rank first (:data:`LIFT_CHECK`; 0 turns the check off).
     """
 
     def __init__(self, robot: Robot, kinematics: PinocchioKinematics,
@@ -431,6 +451,7 @@ class PinocchioGrasping:
         self.enough = 24
         self.placements_per_family = 3
         self.ik_restarts = 2
+        self.lift_check = LIFT_CHECK
         self._hands: dict[str, _HandModel] = {}
         self._query_geometry: dict[int, Any] = {}  # robot geometry index -> coal geometry
         self._query_radius: dict[int, float] = {}
@@ -1588,8 +1609,10 @@ class PinocchioGrasping:
                 their reasons.
 
         Returns:
-            The candidates, valid ones first, ranked by :attr:`GraspCandidate.score` (see the
-            module's docstring); empty when none of those tried is valid.
+            The candidates, valid ones first: the liftable ones
+            (:attr:`GraspCandidate.liftable`), then the others, each ranked by
+            :attr:`GraspCandidate.score` (see the module's docstring); empty when none of
+            those tried is valid.
 
         Raises:
             SceneError: no such object, or it was removed.
@@ -1681,7 +1704,8 @@ class PinocchioGrasping:
                 raise NoGraspError("; ".join(notes) + tried)
             if not include_invalid:
                 invalid = []
-        valid.sort(key=lambda c: -c.score)
+        valid = [self._lift_checked(c, seed) for c in valid]
+        valid.sort(key=lambda c: (c.liftable is False, -c.score))
         out = valid[:limit]
         if include_invalid:
             out += invalid
@@ -1970,6 +1994,25 @@ class PinocchioGrasping:
                  + min(clearance, 0.05) / 0.05 - 0.1 * joint_distance)
         return _replace(candidate, **base, collision_free=True, clearance=clearance,
                         score=score)
+
+    def _lift_checked(self, candidate: GraspCandidate, seed: int) -> GraspCandidate:
+        """The valid ``candidate`` with :attr:`GraspCandidate.liftable` measured: inverse
+        kinematics (arm and torso, the base where the candidate has it) from its ``q`` to its
+        grasp pose raised by :attr:`lift_check`, the orientation kept to within
+        :data:`LIFT_ANGLE_TOLERANCE`, free about the vertical, the position to within
+        :data:`LIFT_POSITION_TOLERANCE` (unchanged when the check is off).
+        """
+        if not self.lift_check > 0.0 or candidate.q is None:
+            return candidate
+        T = candidate.T_world_grasp
+        R = np.asarray(T.rotation)
+        up = Pose(R, np.asarray(T.translation) + np.array([0.0, 0.0, self.lift_check]))
+        target = PoseTarget(up, position_tolerance=LIFT_POSITION_TOLERANCE,
+                            angle_tolerance=LIFT_ANGLE_TOLERANCE,
+                            free_axis=R.T @ np.array([0.0, 0.0, 1.0]))
+        result = self.kinematics.solve(candidate.side, target, candidate.q, use_torso=True,
+                                       seed=seed, max_restarts=self.ik_restarts)
+        return _replace(candidate, liftable=bool(result.ok))
 
     def _clearance(self, q: FloatArray, obstacles: Sequence[_Body]) -> float:
         """Metres: the robot's smallest distance at ``q`` to the bodies near the object.
