@@ -383,17 +383,25 @@ def test_each_finger_joint_stops_at_contact_or_at_its_closed_value(talos, closed
 
 
 def test_a_joint_that_stopped_would_touch_with_one_more_step(talos, grasping, closed_on_ball):
-    """Stopped at contact: one more step toward closed makes that joint's links touch."""
+    """Stopped at contact: one more step toward closed makes that joint's links touch (a
+    joint with the fingertips that follow it, which stop where it does)."""
     best, state, closure = closed_on_ball
     hand = talos.hands[best.side]
+    model = grasping._hand_model(best.side)
     q = np.array(best.q)
     q[hand.fingers.q_indices] = closure.q_fingers
     for k, why in enumerate(closure.stopped):
+        if model.leader[k] != k:
+            assert why == closure.stopped[model.leader[k]]
+            continue
         if why != "contact":
             continue
         pushed = np.array(q)
         i = hand.fingers.q_indices[k]
-        pushed[i] += np.sign(hand.closed[k] - pushed[i]) * grasping.step
+        step = np.sign(hand.closed[k] - pushed[i]) * grasping.step
+        pushed[i] += step
+        for f, ratio in model.followers[k]:
+            pushed[hand.fingers.q_indices[f]] += ratio * step
         again = grasping.close(state, best.side, "ball", pushed)
         assert again.stopped[k] == "blocked"
 
@@ -408,11 +416,11 @@ def test_closing_in_the_air_reaches_the_closed_values(talos, grasping, state):
 
 
 def test_a_touch_on_one_side_is_not_a_grasp(grasping, state):
-    """The ball beside the gripper (along its wrap axis): one finger side alone reaches it."""
+    """The ball beside the gripper (along its wrap axis): one finger side alone reaches it
+    (two of its links: the fingertips, moving with their inner links, turn away)."""
     a, c, e, _ = grasping.hand_axes("right")
     T = grasping.kinematics.hand_pose(state.q, "right")
-    state.object_poses["ball"] = Pose(np.eye(3), T.translation + T.rotation @ (0.01 * a
-                                                                               + 0.06 * e))
+    state.object_poses["ball"] = Pose(np.eye(3), T.translation + T.rotation @ (0.055 * e))
     closure = grasping.close(state, "right", "ball")
     assert len(closure.links_in_contact) >= 2
     assert not closure.grasped and "one side" in closure.reason
