@@ -15,9 +15,14 @@ import pytest
 from taskmatrix.errors import GraspError, RobotDescriptionError, SceneError
 from taskmatrix.robot.model import Robot, load_robot
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
-from taskmatrix.skills.pinocchio.grasping import CONTACT_TOLERANCE, PinocchioGrasping
+from taskmatrix.skills.pinocchio.grasping import (
+    CONTACT_TOLERANCE,
+    LIFT_CHECK,
+    PinocchioGrasping,
+)
 from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
 from taskmatrix.skills.pinocchio.world import initial_state
+from taskmatrix.skills.types import PoseTarget
 from taskmatrix.world.pose import Pose
 from taskmatrix.world.scene import Scene, SceneObject, load_scene
 from taskmatrix.world.shapes import Box, Capsule, Cylinder, Part, Sphere
@@ -209,6 +214,50 @@ def test_a_safety_box_around_the_fingers_is_not_a_palm():
     assert grasping.placements("right", Sphere(0.033))
 
 
+def test_a_parallel_linkage_fingertip_moves_with_its_finger(talos, grasping):
+    """PR2's and TALOS's fingertip joints turn back against the finger joint before them
+    (mimics of it in their URDFs), keeping the pads' orientation: each moves with that
+    joint, by the same fraction of its range, not on its own. Closed alone, PR2's fingertips
+    turned their pads outward, off the ball, and the hand held no ball 7 cm across though
+    its fingertips open 12.6 cm apart: it holds an 8 cm ball now, pads parallel."""
+    def follows(robot, g, side):
+        joints = robot.hands[side].fingers.joints
+        return {joints[k]: joints[j] for k, j in enumerate(g._hand_model(side).leader)
+                if j != k}
+
+    assert follows(talos, grasping, "right") == {
+        "gripper_right_fingertip_1_joint": "gripper_right_inner_double_joint",
+        "gripper_right_fingertip_2_joint": "gripper_right_inner_double_joint",
+        "gripper_right_fingertip_3_joint": "gripper_right_inner_single_joint"}
+    pr2 = load_robot("pr2")
+    g = PinocchioGrasping(pr2, PinocchioKinematics(pr2), PinocchioCollision(pr2))
+    assert follows(pr2, g, "left") == {"l_gripper_l_finger_tip_joint": "l_gripper_l_finger_joint",
+                                       "l_gripper_r_finger_tip_joint": "l_gripper_r_finger_joint"}
+    ball = Sphere(0.04)
+    placements = g.placements("left", ball)
+    assert placements and placements[0].family == "centre"
+    # closed at the best placement: each fingertip where its finger is (open and closed
+    # values are equal on PR2), both pads on the ball
+    hand = pr2.hands["left"]
+    living_room = load_scene(SCENES / "living_room.yaml")
+    wide = dataclasses.replace(living_room.objects["ball"],
+                               parts=(Part(ball, Pose.identity(), "part0"),))
+    state = initial_state(pr2, dataclasses.replace(living_room,
+                                                   objects={**living_room.objects, "ball": wide}))
+    state.q[hand.fingers.q_indices] = hand.open
+    state.object_poses["ball"] = (g.kinematics.hand_pose(state.q, "left")
+                                  @ placements[0].T_grasp_part)
+    closure = g.close(state, "left", "ball")
+    assert closure.grasped, closure.reason
+    q = dict(zip(closure.joints, closure.q_fingers, strict=True))
+    assert q["l_gripper_l_finger_tip_joint"] == pytest.approx(q["l_gripper_l_finger_joint"])
+    assert q["l_gripper_r_finger_tip_joint"] == pytest.approx(q["l_gripper_r_finger_joint"])
+    assert 0.0 < q["l_gripper_l_finger_joint"] < hand.open[0]
+    assert {"l_gripper_l_finger_tip_link", "l_gripper_r_finger_tip_link"} <= set(
+        closure.links_in_contact)
+    assert closure.stopped == ("contact",) * 4
+
+
 def test_a_part_wider_than_the_hand_has_no_placement(grasping):
     assert grasping.placements("right", Sphere(0.2)) == []
     assert grasping.placements("right", Cylinder(0.2, 0.3)) == []
@@ -222,8 +271,10 @@ def test_ball_on_the_table_has_reachable_ranked_candidates(talos, grasping, ball
     valid = [c for c in ball_candidates if c.valid]
     assert valid, [c.reason for c in ball_candidates]
     assert ball_candidates[: len(valid)] == valid  # valid ones first
-    scores = [c.score for c in valid]
-    assert scores == sorted(scores, reverse=True)
+    # those the hand can lift from first, each group by score
+    assert all(c.liftable is not None for c in valid)
+    ranks = [(c.liftable, c.score) for c in valid]
+    assert ranks == sorted(ranks, reverse=True)
     kin = grasping.kinematics
     ball = state.pose("ball").translation
     for c in valid:
@@ -244,6 +295,33 @@ def test_ball_on_the_table_has_reachable_ranked_candidates(talos, grasping, ball
         np.testing.assert_allclose(c.T_world_pregrasp.rotation, c.T_world_grasp.rotation)
     invalid = [c for c in ball_candidates if not c.valid]
     assert all(c.reason for c in invalid)
+
+
+def test_a_candidate_the_hand_cannot_lift_from_ranks_after_those_it_can(talos, grasping,
+                                                                         ball_candidates, state):
+    """The lift check is an inverse kinematics that can fail: TALOS lifts the ball 15 cm
+    from its best candidates, not 1.5 m from any; with the check off, nothing is checked and
+    the ranking is the score's."""
+    valid = [c for c in ball_candidates if c.valid]
+    assert valid[0].liftable
+    kin = grasping.kinematics
+    for c in valid:  # liftable means that the raised pose is reached from the candidate
+        T = c.T_world_grasp
+        up = Pose(T.rotation, T.translation + np.array([0.0, 0.0, grasping.lift_check]))
+        res = kin.solve(c.side, PoseTarget(up, position_tolerance=0.005, angle_tolerance=0.05,
+                                           free_axis=T.rotation.T @ np.array([0.0, 0.0, 1.0])),
+                        c.q, max_restarts=grasping.ik_restarts)
+        assert res.ok == c.liftable
+    try:
+        grasping.lift_check = 1.5
+        far = [c for c in grasping.candidates(state, "ball") if c.valid]
+        assert far and all(c.liftable is False for c in far)
+        assert [c.score for c in far] == sorted((c.score for c in far), reverse=True)
+        grasping.lift_check = 0.0
+        unchecked = grasping.candidates(state, "ball")
+        assert unchecked and all(c.liftable is None for c in unchecked)
+    finally:
+        grasping.lift_check = LIFT_CHECK
 
 
 def test_candidates_are_limited_and_can_be_for_one_hand(talos, grasping, state):
@@ -305,17 +383,25 @@ def test_each_finger_joint_stops_at_contact_or_at_its_closed_value(talos, closed
 
 
 def test_a_joint_that_stopped_would_touch_with_one_more_step(talos, grasping, closed_on_ball):
-    """Stopped at contact: one more step toward closed makes that joint's links touch."""
+    """Stopped at contact: one more step toward closed makes that joint's links touch (a
+    joint with the fingertips that follow it, which stop where it does)."""
     best, state, closure = closed_on_ball
     hand = talos.hands[best.side]
+    model = grasping._hand_model(best.side)
     q = np.array(best.q)
     q[hand.fingers.q_indices] = closure.q_fingers
     for k, why in enumerate(closure.stopped):
+        if model.leader[k] != k:
+            assert why == closure.stopped[model.leader[k]]
+            continue
         if why != "contact":
             continue
         pushed = np.array(q)
         i = hand.fingers.q_indices[k]
-        pushed[i] += np.sign(hand.closed[k] - pushed[i]) * grasping.step
+        step = np.sign(hand.closed[k] - pushed[i]) * grasping.step
+        pushed[i] += step
+        for f, ratio in model.followers[k]:
+            pushed[hand.fingers.q_indices[f]] += ratio * step
         again = grasping.close(state, best.side, "ball", pushed)
         assert again.stopped[k] == "blocked"
 
@@ -330,11 +416,11 @@ def test_closing_in_the_air_reaches_the_closed_values(talos, grasping, state):
 
 
 def test_a_touch_on_one_side_is_not_a_grasp(grasping, state):
-    """The ball beside the gripper (along its wrap axis): one finger side alone reaches it."""
+    """The ball beside the gripper (along its wrap axis): one finger side alone reaches it
+    (two of its links: the fingertips, moving with their inner links, turn away)."""
     a, c, e, _ = grasping.hand_axes("right")
     T = grasping.kinematics.hand_pose(state.q, "right")
-    state.object_poses["ball"] = Pose(np.eye(3), T.translation + T.rotation @ (0.01 * a
-                                                                               + 0.06 * e))
+    state.object_poses["ball"] = Pose(np.eye(3), T.translation + T.rotation @ (0.055 * e))
     closure = grasping.close(state, "right", "ball")
     assert len(closure.links_in_contact) >= 2
     assert not closure.grasped and "one side" in closure.reason
