@@ -184,3 +184,58 @@ def test_a_seed_for_a_benchmark_that_takes_none_or_below_0_is_bad_input(results,
     assert main(["bench", "trials", "--seed=-2"]) == 2
     err = capsys.readouterr().err
     assert "--seed" in err and "-2" in err and len(err.strip().splitlines()) == 1
+
+
+# -- the planning benchmark's hard sets -----------------------------------------------------------
+def test_the_hard_sets_are_the_same_for_a_seed_and_their_goals_are_free_and_within_limits(
+        tmp_path):
+    """The Panda's cages and narrow passages, one scene each (5 problems), generated twice
+    from one seed: the same files byte for byte and the same problems; every goal within the
+    joint limits and free of collision by the independent exact check (not the collision
+    skill the generator asked); read back as ``bench planning --moveit`` reads a directory,
+    the requests give the same starts and goals. Another seed gives other scenes."""
+    import numpy as np
+    from bench.hard_problems import generate, moveit_problems
+    from bench.naive import IndependentCheck
+
+    def files(root):
+        return {p.relative_to(root): p.read_bytes() for p in sorted(root.rglob("*.yaml"))}
+
+    for family in ("cage", "narrow_passage"):
+        first = generate("panda", family, 5, 7, tmp_path / "a")
+        again = generate("panda", family, 5, 7, tmp_path / "b")
+        assert len(first.problems) == 5 and first.scenes == 1
+        assert [(p.start_kind, p.start.tobytes(), p.goal.tobytes()) for p in first.problems] \
+            == [(p.start_kind, p.start.tobytes(), p.goal.tobytes()) for p in again.problems]
+        other = generate("panda", family, 5, 8, tmp_path / "c")
+        assert other.problems[0].goal.tobytes() != first.problems[0].goal.tobytes()
+    assert files(tmp_path / "a") == files(tmp_path / "b") and files(tmp_path / "a")
+
+    loaded = moveit_problems(tmp_path / "a", {}, lambda robot: None)
+    assert len(loaded) == 10
+    robot = loaded[0].robot
+    by_request = {p.request: p for p in loaded}
+    for family in ("cage", "narrow_passage"):
+        for p in generate("panda", family, 5, 7, tmp_path / "a").problems:
+            read = by_request[p.request]
+            g = robot.group(read.group)
+            assert np.array_equal(read.state.q[g.q_indices], p.start)
+            assert len(read.goals) == 1 and np.array_equal(read.goals[0], p.goal)
+            assert np.all(p.goal >= robot.lower[g.q_indices])
+            assert np.all(p.goal <= robot.upper[g.q_indices])
+            independent = IndependentCheck(robot, read.state)
+            q = read.state.q.copy()
+            q[g.q_indices] = p.goal
+            assert not independent.hit(q), p.request
+            assert len(read.state.scene.objects) >= 2  # the boxes are there to collide with
+
+
+def test_bench_planning_on_a_directory_without_a_moveit_scene_is_bad_input(tmp_path, capsys):
+    from taskmatrix.cli import main
+
+    (tmp_path / "request.yaml").write_text("group_name: arm\n")
+    assert main(["bench", "planning", "--moveit", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "--moveit" in err and "no MoveIt planning scene" in err
+    assert len(err.strip().splitlines()) == 1
+    assert main(["bench", "ik", "--moveit", str(tmp_path)]) == 2

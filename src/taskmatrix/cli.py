@@ -227,8 +227,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
         counts = (feasible, infeasible)
     if args.seed is not None and args.seed < 0:
         raise UsageError(f"--seed must be 0 or more, got {args.seed}", field="--seed")
+    options = None
+    if args.moveit is not None:
+        if args.names != ["planning"]:
+            raise UsageError("--moveit DIR is an option of bench planning alone: "
+                             "taskmatrix bench planning --moveit DIR", field="--moveit")
+        options = {"planning": {"moveit": args.moveit}}
     out = runner.run(args.names, quick=args.quick, workers=args.workers, ray=args.ray,
-                     counts=counts, seed=args.seed, note=args.note,
+                     counts=counts, seed=args.seed, note=args.note, options=options,
                      echo=None if args.json else sys.stdout.write)
     if args.json:
         payload = out[args.names[0]] if len(args.names) == 1 else out
@@ -609,6 +615,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--note", metavar="TEXT",
                    help="a remark recorded in each result's provenance (e.g. that the "
                         "machine was shared)")
+    p.add_argument("--moveit", metavar="DIR",
+                   help="bench planning on every MoveIt planning scene under DIR and the "
+                        "requests beside each (docs/planning.md)")
     p.set_defaults(func=cmd_bench)
     return parser
 
