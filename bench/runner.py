@@ -349,9 +349,46 @@ def _gist(verdict: str) -> str:
     return re.sub(r"[-0-9.]+", "#", verdict)[:90]
 
 
+def _planning_sets(result: dict[str, Any]) -> list[str]:
+    """The planners per query set (and the hard sets pooled), and issue 17's targets."""
+    blocks = list(result.get("sets", {}).items())
+    blocks += [(f"hard: {robot}", f) for robot, f in result.get("hard_by_robot", {}).items()]
+    if "hard" in result:
+        blocks.append(("hard: all", result["hard"]))
+    rows = []
+    for name, s in blocks:
+        ratios = s.get("ratios", {})
+        for planner, f in s.get("planners", {}).items():
+            ratio = "" if planner == "ours" else (
+                f"{_num(ratios.get(f'{planner}_vs_ours_median'), 1)} / "
+                f"{_num(ratios.get(f'{planner}_vs_ours_p95'), 1)}")
+            rows.append([name, planner, f"{f.get('solved')} / {f.get('queries')}",
+                         _num(f.get("median_ms"), 1), _num(f.get("mean_ms"), 1),
+                         _num(f.get("p95_ms"), 1), _num(f.get("path_length_median_rad"), 2),
+                         str(f.get("colliding")), ratio])
+    lines = ["Processor time of every query (1 s budget), solved within it, median path length "
+             "(rad), colliding paths (the proof of `validate_path` or the independent exact "
+             "check every 0.001 rad finds a collision), and the baseline's time over ours at "
+             "the median / p95. `strong`: OMPL RRTConnect over the collision skill's group "
+             "checker (the exact check behind the broad phase), the same straight-edge try; "
+             "`naive`: every pair, no broad phase.", ""]
+    lines += _md_table(["set", "planner", "solved", "median ms", "mean ms", "p95 ms",
+                        "length rad", "colliding", "its time / ours"], rows)
+    t = result.get("targets")
+    if t:
+        lines += ["", "Issue 17's targets on the hard sets, pooled: " + "; ".join(
+            f"{k} {_num(t['ours'][k], 3)} (target {t['target'][k]}: "
+            f"{'met' if t['met'][k] else 'not met'})" for k in t["target"]) + "."]
+    return lines
+
+
 def _planning_section(result: dict[str, Any], plots: dict[str, str]) -> list[str]:
-    lines = ["## Planning against the naive baseline (`bench planning`)", "",
+    lines = ["## Planning against a strong and a naive baseline (`bench planning`)", "",
              f"Written {_when(result)}.", ""]
+    if "sets" in result:
+        plot = ["", f"![Planning time on the bundled set, ours and the naive baseline]"
+                    f"({plots['planning']})"] if "planning" in plots else []
+        return lines + _planning_sets(result) + plot + _simplifier_section(result)
     rows = []
     for robot, f in result.get("robots", {}).items():
         rows.append([robot, str(f.get("group")), str(f.get("queries")),
@@ -364,6 +401,11 @@ def _planning_section(result: dict[str, Any], plots: dict[str, str]) -> list[str
                         "speed-up"], rows)
     if "planning" in plots:
         lines += ["", f"![Planning time, ours and the baseline]({plots['planning']})"]
+    return lines + _simplifier_section(result)
+
+
+def _simplifier_section(result: dict[str, Any]) -> list[str]:
+    lines: list[str] = []
     simplifier_rows = []
     for queries, by_subset in result.get("simplifiers", {}).items():
         for subset in ("straight", "searched"):
