@@ -405,6 +405,8 @@ def generate(robot_name: str, family: str, count: int, seed: int, out_dir: Path,
     rng = np.random.default_rng([seed, ROBOTS.index(robot_name) if robot_name in ROBOTS
                                  else len(ROBOTS), FAMILIES.index(family)])
     out = HardSet(robot_name, family, reach.group)
+    for stale in sorted((out_dir / robot_name).glob(f"{family}_*/*.yaml")):
+        stale.unlink()  # a set written before, of another size: its files would be read too
     scenes_needed = math.ceil(count / PROBLEMS_PER_SCENE)
     attempts = 0
     while out.scenes < scenes_needed:
@@ -422,6 +424,7 @@ def generate(robot_name: str, family: str, count: int, seed: int, out_dir: Path,
         checker = collision.checker(state, group=reach.group)
         if checker.exact_in_collision(state.q):
             out.scenes_redrawn += 1
+            scene_path.unlink()
             continue
         goals: list[FloatArray] = []
         tried = 0
@@ -494,7 +497,8 @@ def moveit_problems(directory: Path, robots: dict[str, Robot], skills_of: Any
     root = Path(directory)
     if not root.is_dir():
         raise InputError(f"--moveit {root}: not a directory", field="--moveit")
-    files = sorted(p for p in root.rglob("*") if p.suffix in (".yaml", ".yml", ".json"))
+    files = sorted(p for p in root.rglob("*") if p.suffix in (".yaml", ".yml", ".json")
+                   and p.is_file())
     scenes = [p for p in files if is_planning_scene(p)]
     if not scenes:
         raise InputError(f"--moveit {root}: no MoveIt planning scene under it", field="--moveit")
