@@ -553,6 +553,8 @@ def run(quick: bool = False, moveit: str | None = None, bundled: int | None = No
             for robot in dict.fromkeys(summaries[n]["robot"] for n in hard_names)}
         result["targets"] = _targets(pooled)
     result["queries"] = {name: rows[name] for name in rows}
+    if moveit is not None:  # written as planning_moveit.json, beside the benchmark's own
+        result["result_name"] = "planning_moveit"
     if "bundled" in summaries:
         f = summaries["bundled"]["planners"]
         result["robots"] = {"talos": {  # the report's and the plot's summary: the bundled set

@@ -143,7 +143,10 @@ def run(names: Sequence[str] | None = None, *, quick: bool = False, workers: int
         block = provenance(quick=quick, started=started, note=note, code=code,
                            options={k: list(v) if isinstance(v, tuple) else v
                                     for k, v in recorded.items()})
-        path = write(name, result, directory, quick=quick, provenance_block=block)
+        # a run on other queries than the benchmark's own (bench planning --moveit DIR)
+        # names its own file: it never replaces the benchmark's figures
+        path = write(result.pop("result_name", name), result, directory, quick=quick,
+                     provenance_block=block)
         out[name] = result
         if echo is not None:
             echo(f"{name} (written to {path}, {result['bench_wall_s']} s):\n"

@@ -239,3 +239,27 @@ def test_bench_planning_on_a_directory_without_a_moveit_scene_is_bad_input(tmp_p
     assert "--moveit" in err and "no MoveIt planning scene" in err
     assert len(err.strip().splitlines()) == 1
     assert main(["bench", "ik", "--moveit", str(tmp_path)]) == 2
+
+
+def test_bench_planning_on_a_moveit_directory_plans_every_request_with_the_three_planners(
+        results, tmp_path):
+    """The Panda's cage (one scene, 5 requests) as ``bench planning --moveit DIR`` runs it:
+    every request planned by ours, the strong and the naive baseline, every path re-checked,
+    written as planning_moveit.json (the benchmark's own planning.json is not written)."""
+    from bench.hard_problems import generate
+
+    generate("panda", "cage", 5, 3, tmp_path / "problems")
+    runner.run(["planning"], options={"planning": {"moveit": str(tmp_path / "problems")}},
+               report=False)
+    assert not (results / "planning.json").exists()
+    written = json.loads((results / "planning_moveit.json").read_text())
+    assert written["provenance"]["options"] == {"moveit": str(tmp_path / "problems")}
+    s = written["sets"]["moveit/panda"]
+    assert s["problems"] == 5 and s["refused"] == 0
+    for name in ("ours", "strong", "naive"):
+        f = s["planners"][name]
+        assert f["queries"] == 5 and 0 <= f["solved"] <= 5
+        assert f["recheck"]["paths"] == sum(r[name]["found"] for r in written["queries"]
+                                            ["moveit/panda"])
+        assert f["median_ms"] > 0
+    assert written["hard"]["problems"] == 5 and "targets" in written
