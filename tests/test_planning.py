@@ -102,6 +102,7 @@ def test_the_path_recheck_counts_what_a_check_of_every_pair_at_every_sample_coun
                 q[g.q_indices] = a + s * (b - a)
                 every += check.hit(q)
         assert check.path_hits(state.q, g, path, step=0.05) == every
+        assert check.path_hits(state.q, g, path, step=0.05, broad_phase=True) == every
         counted += every
     assert counted > 0, "some of the paths collide: the count is tested, not only zero"
 
