@@ -230,9 +230,16 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise UsageError(f"--seed must be 0 or more, got {args.seed}", field="--seed")
     robots = None if args.robot is None else [n.strip() for n in args.robot.split(",")]
     tasks = None if args.task is None else [n.strip() for n in args.task.split(",")]
+    options = None
+    if args.moveit is not None:
+        if args.names != ["planning"]:
+            raise UsageError("--moveit DIR is an option of bench planning alone: "
+                             "taskmatrix bench planning --moveit DIR", field="--moveit")
+        options = {"planning": {"moveit": args.moveit}}
     out = runner.run(args.names, quick=args.quick, workers=args.workers, ray=args.ray,
                      counts=counts, seed=args.seed, note=args.note, robots=robots,
-                     tasks=tasks, echo=None if args.json else sys.stdout.write)
+                     tasks=tasks, options=options,
+                     echo=None if args.json else sys.stdout.write)
     if args.json:
         payload = out[args.names[0]] if len(args.names) == 1 else out
         sys.stdout.write(json.dumps(payload) + "\n")
@@ -624,6 +631,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--note", metavar="TEXT",
                    help="a remark recorded in each result's provenance (e.g. that the "
                         "machine was shared)")
+    p.add_argument("--moveit", metavar="DIR",
+                   help="bench planning on every MoveIt planning scene under DIR and the "
+                        "requests beside each (docs/planning.md)")
     p.set_defaults(func=cmd_bench)
     return parser
 
