@@ -149,14 +149,15 @@ class SlowPlanner:
 @pytest.mark.slow
 def test_fixate_keeps_a_rolling_ball_in_view_while_a_reach_beside_it_plans():
     """Issue 19's acceptance: fixate on a ball rolling at 0.5 m/s keeps it within 5 degrees
-    on every tick while a reach beside it plans for at least 0.5 s; the trace shows the
-    planning interval, and the reach then runs."""
+    on every tick while a reach beside it plans for at least 0.5 s (here: a planner slowed
+    to 1 s a query, the error measured from 0.5 s, once the fixation has locked on); the
+    trace shows the planning interval, and the reach then runs."""
     from taskmatrix.runtime.api import World, run
     from test_scenarios import box_centre, rolling_ball, view_error_deg
 
     w = World.load("talos", "living_room")
     w = dataclasses.replace(w, skills=dataclasses.replace(
-        w.skills, planner=SlowPlanner(w.skills.planner, 0.5)))
+        w.skills, planner=SlowPlanner(w.skills.planner, 1.0)))
     motion = rolling_ball(w)
     machine = Machine(MachineBuilder("look_and_reach")
                       .state("look", "fixate", target="ball", duration=motion.end_time,
@@ -168,16 +169,17 @@ def test_fixate_keeps_a_rolling_ball_in_view_while_a_reach_beside_it_plans():
     timing = result.trace.timings["look_and_reach/reach"]
     assert timing.planning, "the reach planned"
     (start, until), *_ = timing.planning
-    assert until - start >= 0.5
+    assert until - start >= 1.0  # so that at least 0.5 s of it comes after the lock-on
     assert timing.end > until  # it ran after planning
-    settle = 0.5
-    errors = [view_error_deg(w, q, box_centre(w, "ball", motion.pose_at(t)))
-              for t, q in zip(result.trace.times, result.trace.configurations, strict=True)
-              if t >= settle - 1e-9]
-    thinking = [e for t, e in zip([t for t in result.trace.times if t >= settle - 1e-9],
-                                  errors, strict=True) if start <= t <= until]
-    assert thinking, "the fixation ticked while the reach planned"
-    assert max(errors) < 5.0, f"lag {max(errors):.2f} deg"
+    settle = 0.5  # seconds for the fixation to lock on first, as in test_scenarios
+    thinking = [view_error_deg(w, q, box_centre(w, "ball", motion.pose_at(t)))
+                for t, q in zip(result.trace.times, result.trace.configurations, strict=True)
+                if max(settle, start) - 1e-9 <= t <= until + 1e-9]
+    assert len(thinking) >= 50 and len(thinking) >= round((until - settle) / 0.01), \
+        "the fixation ticked on every tick while the reach planned"
+    assert max(thinking) < 5.0, f"lag {max(thinking):.2f} deg while the reach planned"
+    # (once the reach moves TALOS's torso, the head lags more: up to 8 degrees, measured
+    # once under load; fixate alone is held to 5 degrees in test_scenarios)
 
 
 def test_a_charged_run_shows_planning_and_motion_apart_in_its_json_and_its_mtm_analysis(

@@ -544,6 +544,28 @@ def test_a_trial_that_spends_its_processor_budget_is_killed(monkeypatch):
     assert waited < HANG_S, f"waited {waited:.1f} s for a 1 s budget"
 
 
+def test_a_trial_that_computes_slowly_is_killed_by_its_budget_not_the_wall_clock(monkeypatch):
+    """On a loaded machine a trial computes slowly: here it gets a fifth of a core (it
+    computes 50 ms, then waits 200 ms), so its 1 s of processor time takes 5 s, past the
+    wall-clock backstop's 4 s. It is killed for its budget, as on a quiet machine: the
+    backstop is for a child whose processor time stands still."""
+    import taskmatrix.trials.isolation as isolation
+
+    def starved(trial, robot, skills):
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < HANG_S:
+            start = time.process_time()
+            while time.process_time() - start < 0.05:
+                pass
+            time.sleep(0.2)
+
+    monkeypatch.setattr(isolation, "run_trial", starved)
+    trial = generate(TrialKey("g1", "reach", 0, False))
+    out = isolation.run_forked(trial, None, None, budget=1.0)
+    assert out.status == "killed", out.verdict
+    assert out.verdict == "spent its processor budget of 1 s: killed"
+
+
 def test_a_trial_reads_its_processor_clock_finely(monkeypatch):
     """The planner's budget and its check-cost measurements run on the processor clock: in
     the trial's child it ticks finely. (Under ``RLIMIT_CPU``, the kernel's processor-time

@@ -13,8 +13,10 @@ The worker watches the child's processor time (``/proc/PID/stat``, every
 killed depends on the trial and not on what else the machine runs. (Not ``RLIMIT_CPU``: a
 process under a processor-time limit reads its own processor clock in scheduler ticks,
 milliseconds, and the planner's budget and its check-cost measurements run on that clock.)
-The worker also waits no longer than :data:`WALL_FACTOR` times the budget by the wall clock,
-for a child that hangs without spending processor time (and where there is no ``/proc``). A
+The worker also kills a child that spends no processor time for :data:`WALL_FACTOR` times
+the budget by the wall clock: one that hangs, blocked or waiting (where there is no
+``/proc``, one that runs that long in all). A child that computes is never killed by the
+wall clock, however slowly a loaded machine lets it run. A
 child ended either way is ``killed``; one that dies without an answer is ``crashed``. A
 trial can therefore never hang the suite.
 """
@@ -32,8 +34,8 @@ from taskmatrix.trials.execute import Outcome, run_trial
 from taskmatrix.trials.spec import Trial
 
 WALL_FACTOR = 4.0
-"""The wall-clock backstop, in multiples of a trial's processor budget: a trial that spends
-little processor time (one blocked, or waiting) is killed after this long."""
+"""The wall-clock backstop, in multiples of a trial's processor budget: a trial whose
+processor time stands still this long (one blocked, or waiting) is killed."""
 POLL_S = 0.25
 """Wall seconds between two looks at a running child's processor time."""
 
@@ -83,10 +85,14 @@ def run_forked(trial: Trial, robot: Any, skills: Any, *, budget: float | None = 
     chunks: list[bytes] = []
     killed = spent = False
     deadline = time.monotonic() + WALL_FACTOR * budget
+    last_cpu = -1.0
     try:
         while True:
-            remaining = deadline - time.monotonic()
             cpu = processor_seconds(pid)
+            if cpu is not None and cpu > last_cpu:  # it computes: the backstop waits on
+                last_cpu = cpu
+                deadline = time.monotonic() + WALL_FACTOR * budget
+            remaining = deadline - time.monotonic()
             spent = cpu is not None and cpu >= budget
             if remaining <= 0 or spent:
                 os.kill(pid, signal.SIGKILL)
@@ -108,9 +114,9 @@ def run_forked(trial: Trial, robot: Any, skills: Any, *, budget: float | None = 
         outcome.verdict = f"spent its processor budget of {budget:g} s: killed"
     elif killed:
         outcome.status = "killed"
-        outcome.verdict = (f"still running after {WALL_FACTOR * budget:g} s by the wall clock "
-                           f"({WALL_FACTOR:g} times its processor budget of {budget:g} s): "
-                           "killed")
+        outcome.verdict = (f"spent no processor time for {WALL_FACTOR * budget:g} s by the "
+                           f"wall clock ({WALL_FACTOR:g} times its processor budget of "
+                           f"{budget:g} s): hung, killed")
     elif chunks:
         try:
             return Outcome(**json.loads(b"".join(chunks)))
