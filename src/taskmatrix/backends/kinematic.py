@@ -16,10 +16,11 @@ the one it moves.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from taskmatrix.backends.commands import DONE, Command, CommandBook, new_command
 from taskmatrix.failures import FailureKind
 from taskmatrix.skills.body import Body
 from taskmatrix.skills.interfaces import Kinematics
@@ -32,27 +33,12 @@ HOLD_DISTANCE = 0.005
 """Metres: an object that moved farther than this from where the fingers closed on it (it was
 knocked, or its script moved it) is not held when they have closed."""
 
-RUNNING = CommandStatus(CommandState.RUNNING)
-DONE = CommandStatus(CommandState.DONE)
-
-
 @dataclass
 class _Grasp:
     side: str
     object: str
     contacts: tuple[str, ...]
     where: FloatArray  # the object's position when the fingers started closing
-
-
-@dataclass
-class _Command:
-    owner: str
-    parts: list[tuple[np.ndarray, TimedTrajectory]]
-    joints: frozenset[int]
-    grasp: _Grasp | None = None
-    index: int = 0  # the part being played
-    local: float = 0.0  # seconds into it
-    status: CommandStatus = field(default=RUNNING)
 
 
 class KinematicBackend:
@@ -65,18 +51,17 @@ class KinematicBackend:
         self.state = state
         self.body = body
         self.kinematics = kinematics
-        self._commands: list[_Command] = []
+        self._commands = CommandBook()
 
     # -- commands -------------------------------------------------------------------------
     def follow(self, owner: str, trajectories: Sequence[TimedTrajectory]) -> int:
         """Play ``trajectories`` in turn (see the protocol); the command's id."""
-        parts = [(np.asarray(self.body.group_indices(t.group)), t) for t in trajectories]
-        return self._add(_Command(owner, parts, _joints(parts)))
+        return self._commands.add(new_command(self.body, owner, trajectories))
 
     def stream(self, owner: str, group: str, values: FloatArray) -> None:
         """Set ``group`` to ``values`` now (a kinematic robot is where it is told)."""
         idx = np.asarray(self.body.group_indices(group))
-        self._take_over(frozenset(int(i) for i in idx))
+        self._commands.take_over(frozenset(int(i) for i in idx))
         self.state.q[idx] = values
 
     def close(self, owner: str, side: str, object_name: str, trajectory: TimedTrajectory,
@@ -84,10 +69,9 @@ class KinematicBackend:
         """Close the fingers along ``trajectory``; then hold ``object_name`` if it is still
         there (see the module's docstring).
         """
-        parts = [(np.asarray(self.body.group_indices(trajectory.group)), trajectory)]
         where = np.asarray(self.state.object_poses[object_name].translation, dtype=float).copy()
         grasp = _Grasp(side, object_name, tuple(contacts), where)
-        return self._add(_Command(owner, parts, _joints(parts), grasp))
+        return self._commands.add(new_command(self.body, owner, [trajectory], grasp))
 
     def let_go(self, owner: str, side: str) -> str | None:
         """Let go of what ``side`` holds: it is put down on its support (:func:`settle`)."""
@@ -99,10 +83,7 @@ class KinematicBackend:
 
     def status(self, command: int) -> CommandStatus:
         """Where command ``command`` stands."""
-        if not 0 <= command < len(self._commands):
-            raise ValueError(f"no command {command}: the backend has sent "
-                             f"{len(self._commands)}")
-        return self._commands[command].status
+        return self._commands.status(command)
 
     # -- the executor's -------------------------------------------------------------------
     def advance(self, dt: float) -> None:
@@ -133,25 +114,9 @@ class KinematicBackend:
 
     def stop(self, owner: str) -> None:
         """Stop ``owner``'s running commands where they are."""
-        for command in self._commands:
-            if command.owner == owner and command.status.running:
-                command.status = CommandStatus(CommandState.STOPPED, FailureKind.INTERNAL,
-                                               f"stopped: '{owner}' ended")
+        self._commands.stop(owner)
 
     # -- inside -----------------------------------------------------------------------------
-    def _add(self, command: _Command) -> int:
-        self._take_over(command.joints)
-        self._commands.append(command)
-        return len(self._commands) - 1
-
-    def _take_over(self, joints: frozenset[int]) -> None:
-        """Stop the running commands that move any of ``joints``: a newer command has them."""
-        for other in self._commands:
-            if other.status.running and other.joints & joints:
-                other.status = CommandStatus(
-                    CommandState.STOPPED, FailureKind.RESOURCE,
-                    "stopped: a newer command took over its joints")
-
     def _lost(self, grasp: _Grasp | None) -> CommandStatus | None:
         """The failure of a closing hand whose object went away (see :data:`HOLD_DISTANCE`),
         or None.
@@ -171,7 +136,7 @@ class KinematicBackend:
                                  f"{grasp.side} hand closed on it")
         return None
 
-    def _finish(self, command: _Command) -> CommandStatus:
+    def _finish(self, command: Command) -> CommandStatus:
         """A command played to its end: done; a grasp's hand takes hold of its object."""
         grasp = command.grasp
         if grasp is None:
@@ -183,10 +148,6 @@ class KinematicBackend:
             grasp.object, grasp.side, T_world_hand.inverse() @ state.object_poses[grasp.object],
             grasp.contacts)
         return DONE
-
-
-def _joints(parts: Sequence[tuple[np.ndarray, TimedTrajectory]]) -> frozenset[int]:
-    return frozenset(int(i) for idx, _ in parts for i in idx)
 
 
 def settle(state: WorldState, name: str) -> float:

@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from taskmatrix.backends.commands import DONE, RUNNING, Command, CommandBook, new_command
 from taskmatrix.backends.mujoco.model import MujocoModel
 from taskmatrix.failures import FailureKind
 from taskmatrix.skills.body import Body
@@ -96,8 +97,6 @@ squeeze."""
 CONTACT_DISTANCE = 1e-3
 """Metres: a contact of MuJoCo's nearer than this (negative: interpenetrating) is a touch."""
 
-RUNNING = CommandStatus(CommandState.RUNNING)
-DONE = CommandStatus(CommandState.DONE)
 
 
 @dataclass
@@ -109,17 +108,6 @@ class _Grasp:
     stalled: float = 0.0  # seconds the fingers have not moved
     squeezing: bool = False
     touched: list[str] = field(default_factory=list)  # links that touched it while closing
-
-
-@dataclass
-class _Command:
-    owner: str
-    parts: list[tuple[np.ndarray, TimedTrajectory]]
-    joints: frozenset[int]
-    grasp: _Grasp | None = None
-    index: int = 0  # the part being played
-    local: float = 0.0  # seconds into it
-    status: CommandStatus = field(default=RUNNING)
 
 
 @dataclass(frozen=True)
@@ -172,7 +160,7 @@ class MujocoBackend:
         ranges = np.array([self.model.jnt_range[j] for j in joints]).reshape(-1, 2)
         self._lower = np.where(limited, ranges[:, 0], -np.inf)
         self._upper = np.where(limited, ranges[:, 1], np.inf)
-        self._commands: list[_Command] = []
+        self._commands = CommandBook()
         self._streams: dict[str, set[int]] = {}
         self._parked: set[str] = set()
         self._unheld: dict[str, float] = {}
@@ -193,8 +181,7 @@ class MujocoBackend:
     # -- commands -------------------------------------------------------------------------
     def follow(self, owner: str, trajectories: Sequence[TimedTrajectory]) -> int:
         """Play ``trajectories`` in turn on the servos (see the module's docstring)."""
-        parts = [(np.asarray(self.body.group_indices(t.group)), t) for t in trajectories]
-        return self._add(_Command(owner, parts, _joints(parts)))
+        return self._add(new_command(self.body, owner, trajectories))
 
     def stream(self, owner: str, group: str, values: FloatArray) -> None:
         """Set ``group``'s servo targets to ``values``: the joints get there as the servos
@@ -222,11 +209,10 @@ class MujocoBackend:
         or moves off while they close. ``contacts`` (the skill's prediction) is not used:
         the simulation says which links touch.
         """
-        parts = [(np.asarray(self.body.group_indices(trajectory.group)), trajectory)]
         where = np.asarray(self.state.object_poses[object_name].translation, dtype=float).copy()
         closed = np.asarray(self.body.hands[side].closed, dtype=float)
         grasp = _Grasp(side, object_name, closed, where)
-        return self._add(_Command(owner, parts, _joints(parts), grasp))
+        return self._add(new_command(self.body, owner, [trajectory], grasp))
 
     def let_go(self, owner: str, side: str) -> str | None:
         """The hand of ``side`` no longer holds what it held; the object stays in the
@@ -238,10 +224,7 @@ class MujocoBackend:
 
     def status(self, command: int) -> CommandStatus:
         """Where command ``command`` stands."""
-        if not 0 <= command < len(self._commands):
-            raise ValueError(f"no command {command}: the backend has sent "
-                             f"{len(self._commands)}")
-        return self._commands[command].status
+        return self._commands.status(command)
 
     # -- the executor's -------------------------------------------------------------------
     def advance(self, dt: float) -> None:
@@ -281,15 +264,12 @@ class MujocoBackend:
     def stop(self, owner: str) -> None:
         """``owner``'s running commands stop: their joints hold where they are now."""
         here = self.state.q
-        for command in self._commands:
-            if command.owner == owner and command.status.running:
-                command.status = CommandStatus(CommandState.STOPPED, FailureKind.INTERNAL,
-                                               f"stopped: '{owner}' ended")
-                idx = np.fromiter(command.joints, dtype=int)
-                self.target[idx] = here[idx]
-                self.lead[idx] = 0.0
-                if command.grasp is not None:
-                    self._squeeze.pop(command.grasp.side, None)
+        for command in self._commands.stop(owner):  # their joints hold where they are
+            idx = np.fromiter(command.joints, dtype=int)
+            self.target[idx] = here[idx]
+            self.lead[idx] = 0.0
+            if command.grasp is not None:
+                self._squeeze.pop(command.grasp.side, None)
         streamed = self._streams.pop(owner, set())
         if streamed:
             idx = np.fromiter(streamed, dtype=int)
@@ -297,12 +277,11 @@ class MujocoBackend:
             self.lead[idx] = 0.0
 
     # -- inside -----------------------------------------------------------------------------
-    def _add(self, command: _Command) -> int:
+    def _add(self, command: Command) -> int:
         self._take_over(command.joints)
         for held in self._streams.values():
             held -= command.joints
-        self._commands.append(command)
-        return len(self._commands) - 1
+        return self._commands.add(command)
 
     def _take_over(self, joints: frozenset[int]) -> None:
         """Stop the running commands that move any of ``joints``: a newer command has them
@@ -310,13 +289,9 @@ class MujocoBackend:
         """
         for side in [s for s, sq in self._squeeze.items() if sq.joints & joints]:
             del self._squeeze[side]
-        for other in self._commands:
-            if other.status.running and other.joints & joints:
-                other.status = CommandStatus(
-                    CommandState.STOPPED, FailureKind.RESOURCE,
-                    "stopped: a newer command took over its joints")
+        self._commands.take_over(joints)
 
-    def _drive(self, command: _Command, dt: float) -> None:
+    def _drive(self, command: Command, dt: float) -> None:
         """Move a running command's targets on by ``dt``."""
         idx, trajectory = command.parts[command.index]
         command.local += dt
@@ -425,7 +400,7 @@ class MujocoBackend:
                         out[side].setdefault(obj, []).append(_Touch(link, push))
         return out
 
-    def _judge(self, command: _Command, dt: float,
+    def _judge(self, command: Command, dt: float,
                touches: dict[str, dict[str, list[_Touch]]]) -> CommandStatus:
         """A running command's status after this tick."""
         idx, trajectory = command.parts[command.index]
@@ -452,7 +427,7 @@ class MujocoBackend:
                 f"bound is {TRACK_BOUND:g})")
         return RUNNING
 
-    def _judge_grasp(self, command: _Command, grasp: _Grasp, idx: np.ndarray,
+    def _judge_grasp(self, command: Command, grasp: _Grasp, idx: np.ndarray,
                      trajectory: TimedTrajectory, dt: float,
                      touches: dict[str, dict[str, list[_Touch]]]) -> CommandStatus:
         state = self.state
@@ -544,8 +519,3 @@ def _touched(grasp: _Grasp, now: Sequence[_Touch] = ()) -> str:
     return f" ({', '.join(grasp.touched)} touched it as the fingers closed)"
 
 
-def _joints(parts: Sequence[tuple[np.ndarray, TimedTrajectory]]) -> frozenset[int]:
-    return frozenset(int(i) for idx, _ in parts for i in idx)
-
-
-__all__ = ["MujocoBackend", "not_held"]
