@@ -15,6 +15,14 @@ Per bundled robot, in the living room, at 100 Hz (``dt`` 0.01 s):
   step). ``fixate_status`` and ``fixate_error_deg`` (the view error at the end) say whether
   it tracked, ``fixate_blocked`` whether a step was not taken because it would collide.
 
+- ``pick_up_*``: the ``pick_up`` demo under each backend (``kinematic``, ``mujoco``; planning
+  free): ``pick_up_<backend>_status``, its simulated seconds, and two real-time factors on
+  CPU time: of the whole run (``pick_up_<backend>_rtf_cpu``: planning, inverse kinematics and
+  grasp search included, which take no simulated time) and of the backend's own work
+  (``pick_up_<backend>_backend_rtf_cpu``: simulated seconds per CPU second inside
+  ``Backend.advance``: what a physics simulation costs per simulated second). Issue 18's
+  target for ``mujoco`` is 5 (five times real time).
+
 Each time is also given on CPU time (``tick_cpu_us``, ``message_cpu_us``, ``fixate_cpu_s``,
 ``fixate_realtime_factor_cpu``): the process's own, which waiting for a core on a shared
 machine does not add to.
@@ -129,7 +137,38 @@ def bench_robot(name: str, ticks: int, messages: int, seconds: float) -> dict[st
         "fixate_status": fixated.status,
         "fixate_error_deg": data.get("error_deg"),
         "fixate_blocked": data.get("blocked"),
-    }
+    } | pick_up_under(name, "kinematic") | pick_up_under(name, "mujoco")
+
+
+def pick_up_under(name: str, backend: str) -> dict[str, Any]:
+    """The ``pick_up`` demo on robot ``name`` under ``backend``: status, simulated seconds,
+    and the real-time factors (CPU) of the whole run and of the backend's own work.
+    """
+    from taskmatrix.mdm import PROGRAMS_DIR, load_behaviour, single_program
+    from taskmatrix.runtime.api import make_backend
+
+    world = World.load(name, "living_room", backend=backend)
+    ex = Executor(world.state, world.skills.body, world.skills, dt=0.01,
+                  backend=make_backend(world))
+    inside = [0.0]
+    advance = ex.backend.advance
+
+    def timed(dt: float) -> None:
+        c0 = time.process_time()
+        advance(dt)
+        inside[0] += time.process_time() - c0
+
+    ex.backend.advance = timed  # type: ignore[method-assign]
+    program = single_program(load_behaviour(PROGRAMS_DIR / "pick_up.yaml"))
+    c0 = time.process_time()
+    result = ex.run(program, max_time=120.0)
+    cpu = time.process_time() - c0
+    key = f"pick_up_{backend}"
+    return {f"{key}_status": result.status,
+            f"{key}_simulated_s": round(result.simulated_time, 3),
+            f"{key}_rtf_cpu": round(result.simulated_time / cpu, 3) if cpu else None,
+            f"{key}_backend_rtf_cpu": round(result.simulated_time / inside[0], 3)
+            if inside[0] else None}
 
 
 def run(quick: bool = False, *, robots: tuple[str, ...] | None = None,
