@@ -273,11 +273,7 @@ class Executor:
         self.running.append(task)
         self._starting += 1
         try:
-            self._hook(task, task.start)
-        except (ProgramError, TaskCrash):
-            raise
-        except Exception as exc:
-            raise TaskCrash(task.name, exc) from exc
+            _guarded(task.name, self._hook, task, task.start)
         finally:
             self._starting -= 1
         if task.status is not TaskStatus.RUNNING and task in self.running:
@@ -297,14 +293,9 @@ class Executor:
         if self._later:
             self._hear_later()
         for task in list(self.running):
-            if self._thinking.get(task.name, -1.0) > state.time + 1e-9:
+            if self._thinking and self._thinking.get(task.name, -1.0) > state.time + 1e-9:
                 continue  # deliberating: it is not stepped until its planning is over
-            try:
-                self._hook(task, task.step)
-            except (ProgramError, TaskCrash):
-                raise
-            except Exception as exc:
-                raise TaskCrash(task.name, exc) from exc
+            _guarded(task.name, self._hook, task, task.step)
         self.skills.kinematics.update(state)
         for name, tool in state.take_in():
             self.send(Message(TAKEN_IN, name, state.time, data={"by": tool}))
@@ -356,12 +347,7 @@ class Executor:
                 if parent is not None:
                     receive = getattr(parent, "receive", None)
                     if receive is not None:
-                        try:
-                            receive(self, message)
-                        except (ProgramError, TaskCrash):
-                            raise
-                        except Exception as exc:
-                            raise TaskCrash(parent.name, exc) from exc
+                        _guarded(parent.name, receive, self, message)
         finally:
             self._delivering = False
 
@@ -430,6 +416,18 @@ class Executor:
             kind = failed[-1].failure_kind if failed else FailureKind.INTERNAL
         return RunResult(status, reason, self.trace, self.state, self.time,
                          wallclock.perf_counter() - t0, kind)
+
+
+def _guarded(name: str, call: Callable[..., object], *args: Any) -> None:
+    """Run ``call(*args)``, the code of program ``name``: an exception that is not a program error
+    (bad input, raised as it is) becomes a :class:`TaskCrash` naming the program.
+    """
+    try:
+        call(*args)
+    except (ProgramError, TaskCrash):
+        raise
+    except Exception as exc:
+        raise TaskCrash(name, exc) from exc
 
 
 def tick_report(tick_wall: list[float], dt: float) -> dict[str, Any]:
