@@ -202,6 +202,67 @@ def test_same_seed_same_paths_in_a_fresh_process(living_room_path):
     assert all(int(line.split()[1]) > 2 for line in lines[5:])  # searched: not the direct edge
 
 
+def test_a_query_plans_the_same_path_whatever_ran_before_it(living_room):
+    """Each query draws its own random numbers (a digest of the seed and the query): other
+    queries in between, in this process, change nothing; another seed does."""
+    robot = load_robot("talos")
+    state = initial_state(robot, living_room)
+    goal = np.array([0.85, 1.75, np.pi / 2])  # past the table's corner: a search
+    planner = OmplPlanner(robot, PinocchioCollision(robot), seed=2)
+    first = planner.plan(state, "base", goal, time_budget=5.0)
+    assert first.status is PlanStatus.SOLVED and len(first.path) > 2
+    for other in ([-1.5, 1.5, 0.0], [2.0, -1.0, 1.0]):  # random numbers drawn in between
+        planner.plan(state, "base", np.array(other), time_budget=5.0)
+    again = planner.plan(state, "base", goal, time_budget=5.0)
+    np.testing.assert_array_equal(again.path, first.path)
+    paths = {OmplPlanner(robot, PinocchioCollision(robot), seed=s).plan(
+        state, "base", goal, time_budget=5.0).path.tobytes() for s in (3, 4, 5)}
+    assert len(paths | {first.path.tobytes()}) > 1  # the seed does matter
+
+
+def test_the_base_searches_within_the_scene_and_loses_no_path(living_room):
+    """A planar base samples the scene's box grown by the robot's reach, not its 10 m
+    limits; outside that box the robot touches nothing whatever its arm does (so a path
+    clamped to the box stays free): checked on random arm postures, and on the box's edge."""
+    from taskmatrix.skills.pinocchio.planning import _sampling_box
+
+    robot = load_robot("talos")
+    state = initial_state(robot, living_room)
+    g = robot.combine("base+right_arm_torso", ["base", "right_arm_torso"])
+    checker = PinocchioCollision(robot).checker(state)  # a combined group's: all joints move
+    floor = checker.floor_bounds()
+    assert floor is not None
+    low, high = floor
+    # the room's walls are within it, by the robot's reach and no more than 2 m
+    assert np.all(low < [-3.05, -2.55]) and np.all(high > [3.05, 2.55])
+    assert np.all(low > [-5.05, -4.55]) and np.all(high < [5.05, 4.55])
+    box_lo, box_hi = _sampling_box(g, checker, robot.lower[g.q_indices],
+                                   robot.upper[g.q_indices], [state.q[g.q_indices]])
+    ix = [list(g.joints).index("base_x"), list(g.joints).index("base_y")]
+    np.testing.assert_allclose(box_lo[ix], low)
+    np.testing.assert_allclose(box_hi[ix], high)
+    rng = np.random.default_rng(4)
+    lo, hi = robot.lower[g.q_indices], robot.upper[g.q_indices]
+    free_q = []
+    for _ in range(200):
+        x = rng.uniform(np.maximum(lo, -50), np.minimum(hi, 50))
+        q = state.q.copy()
+        q[g.q_indices] = x
+        if checker.in_collision(q) or checker.exact_in_collision_all_pairs(q):
+            continue  # a self-contact of the arm (or the spheres'): not the box's business
+        free_q.append(q)
+    assert len(free_q) > 20
+    edge = 0
+    for q in free_q:  # on the box's edge, at every heading
+        q = q.copy()
+        side = rng.integers(4)
+        q[ix[side % 2]] = (low if side < 2 else high)[side % 2]
+        q[ix[1 - side % 2]] = rng.uniform(low[1 - side % 2], high[1 - side % 2])
+        assert not checker.in_collision(q) and not checker.exact_in_collision_all_pairs(q)
+        edge += 1
+    assert edge == len(free_q)
+
+
 def test_bisection_order_visits_every_sample_once_the_end_first():
     for n in (1, 2, 3, 7, 64, 101):
         order = bisection_order(n)
@@ -337,12 +398,12 @@ def test_the_pieces_ompl_leaves_unchecked_are_checked():
 def test_ompl_shortcuts_keep_the_ends_and_every_edge_free():
     """Around a box, through thin slabs: whatever OMPL makes, the path returned has the same
     ends, is no longer, and every edge of it passes the check at the resolution."""
-    from taskmatrix.skills.pinocchio.planning import _seed_ompl, ompl_shortcuts
+    from taskmatrix.skills.pinocchio.planning import _reseed_ompl, ompl_shortcuts
 
-    # OMPL's random numbers are process-wide: seeded here when no planner came first, and
-    # otherwise wherever earlier tests left them, so enough paths that the claim holds for
-    # any of them (13-16 of 48 shortened over OMPL seeds 0, 1, 2, 5; 12 paths gave 1-3)
-    _seed_ompl(0)
+    # called alone, the simplifier draws from OMPL's generator as seeded here; enough
+    # paths that the claim holds for any seed (13-16 of 48 shortened over OMPL seeds 0, 1,
+    # 2, 5; 12 paths gave 1-3)
+    _reseed_ompl(1)
     rng = np.random.default_rng(3)
     shortened = 0
     for _ in range(48):

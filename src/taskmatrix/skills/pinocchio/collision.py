@@ -571,6 +571,17 @@ def _fast_part(obj: str, name: str, shape: Any, T: Pose) -> _Part:
     raise TypeError(f"unsupported shape {type(shape).__name__}")
 
 
+def _half_extents(part: _Part) -> FloatArray:
+    """The half extents (3,) of the world-aligned box about ``part.t`` that holds the part."""
+    if part.kind == _BOX:
+        h = np.abs(part.R) @ part.params
+    else:  # a cylinder's or a capsule's axis is its frame's z
+        axis = np.abs(part.R[:, 2])
+        radius = part.params[0] * np.sqrt(np.clip(1.0 - axis * axis, 0.0, 1.0))
+        h = radius + part.params[1] * axis
+    return np.asarray(h + part.rounding, dtype=float)
+
+
 def _coal_part(name: str, label: str, geometry: Any, T: Pose) -> _Part | None:
     """A coal primitive as a part (in the frame ``T`` is given in), or None for a mesh."""
     import coal
@@ -909,11 +920,16 @@ class PinocchioChecker:
 
     # ---------------------------------------------------------------------------------------
     def _reach(self) -> tuple[FloatArray, FloatArray]:
-        """Per body, a world ball (centre (n, 3), radius (n,)) it never leaves; inf: unknown."""
+        """Per body, a world ball (centre (n, 3), radius (n,)) it never leaves; inf: unknown.
+
+        Sets :attr:`base_reach` too: a bound on how far from the planar base's origin any
+        body gets, whatever the group's joints (0 when the group does not move the base).
+        """
         model, kin = self.model, self.kin
         n = len(self.bodies)
         centre = np.zeros((n, 3))
         radius = np.zeros(n)
+        self.base_reach = 0.0
         for i, body in enumerate(self.bodies):
             s = body.spheres
             local = kin.local(body.joint, body.placement)
@@ -933,6 +949,7 @@ class PinocchioChecker:
             while j:
                 jm = model.joints[j]
                 if jm.shortname() == "JointModelComposite":  # the planar base: anywhere
+                    self.base_reach = max(self.base_reach, ext)
                     ext = np.inf
                     break
                 revolute, _ = _axis_of(jm)
@@ -949,6 +966,24 @@ class PinocchioChecker:
             centre[i] = kin.oMi0[top].translation
             radius[i] = ext
         return centre, radius
+
+    def floor_bounds(self) -> tuple[FloatArray, FloatArray] | None:
+        """Where the planar base's origin need go: the (x, y) box (low (2,), high (2,)) of
+        the scene parts grown by :attr:`base_reach`, or None when the group does not move
+        the base or the scene has no part.
+
+        Outside the box no body is within reach of a part, whatever the group's other
+        joints; a free path that leaves it stays free with its (x, y) clamped to the box
+        (what moves it clear of the parts changes no self-contact), so a search within the
+        box loses no path. It can only be faster: a base's joint limits (``xy_limit``,
+        10 m by default) make a space about a room's size many times over.
+        """
+        if not self.base_reach or not self._fast_parts:
+            return None
+        centres = np.array([p.t[:2] for p in self._fast_parts])
+        half = np.array([_half_extents(p)[:2] for p in self._fast_parts])
+        grow = self.base_reach + MARGIN
+        return (centres - half).min(0) - grow, (centres + half).max(0) + grow
 
     def _build_exact(self) -> None:
         robot = self.robot

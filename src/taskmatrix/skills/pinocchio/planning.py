@@ -22,7 +22,10 @@ A query, step by step:
 
 1. The start and the goals are checked; a direct edge to a goal is tried first.
 2. OMPL searches, checking its edges at :data:`SEARCH_COARSENESS` times the resolution
-   (lazily: most edges a search checks are not on the path it finds).
+   (lazily: most edges a search checks are not on the path it finds). It samples within
+   the joint limits, but a planar base only where the scene is (its parts' box grown by
+   how far the robot reaches from the base: ``PinocchioChecker.floor_bounds``), which loses
+   no path and spares the samples a base's 10 m limits would spend outside the walls.
 3. Greedy vertex reduction, its shortcuts checked at the resolution; then every edge of the
    path that is still the search's is checked at the resolution, and one that fails is
    replaced by a detour searched at the resolution.
@@ -55,16 +58,18 @@ planning scene's update). The search (a detour's too) and shortcutting stop at
 :data:`FINISH_SHARE` of it (a shortcut's check gives up there, and the path is kept as it
 is); the checks of step 3 are never skipped.
 
-Determinism: OMPL takes one random seed per process, before it draws its first number (the
-planner's ``seed``, set when the first planner is made); the search and the simplifier draw
-from it, and a process that makes the same queries in the same order with the same seed
-plans the same paths. The shortcuts are bounded by work (:data:`SHORTCUT_EFFORT`), not by the
+Determinism: each query reseeds OMPL's generator of seeds from a digest of the planner's
+``seed`` and the query (:func:`query_seed`: the group, the planner, the start and the goals);
+the search, a detour and the simplifier draw from it. The same query in the same world plans
+the same path, whatever ran before it in the process: another query, another test, another
+run. The shortcuts are bounded by work (:data:`SHORTCUT_EFFORT`), not by the
 clock, so where they stop does not depend on the machine. A query that runs into its time
 budget is the exception: what it finds depends on the machine's speed.
 """
 
 from __future__ import annotations
 
+import hashlib
 import time
 from collections import deque
 from collections.abc import Callable, Sequence
@@ -129,14 +134,32 @@ REPAIR_DEPTH = 2
 certifier does not prove free (:meth:`OmplPlanner._certified`)."""
 
 ou.setLogLevel(ou.LOG_WARN)
-_SEEDED: list[int] = []
 
 
-def _seed_ompl(seed: int) -> None:
-    """OMPL takes one global seed per process, before its first random number."""
-    if not _SEEDED:
-        ou.RNG.setSeed(seed + 1)  # OMPL refuses seed 0
-        _SEEDED.append(seed)
+def query_seed(seed: int, group: str, planner: str, start: FloatArray,
+               goals: Sequence[FloatArray]) -> int:
+    """The seed of one query's random numbers: a digest of the planner's ``seed`` and the
+    query (group, planner, start and goals, to the bit), in [1, 2**31).
+    """
+    h = hashlib.blake2b(digest_size=8)
+    h.update(f"{seed}|{group}|{planner}|".encode())
+    for x in (start, *goals):
+        h.update(np.ascontiguousarray(x, dtype=np.float64).tobytes())
+    return 1 + int.from_bytes(h.digest(), "little") % (2**31 - 1)
+
+
+def _reseed_ompl(seed: int) -> None:
+    """Seed OMPL's generator of seeds: every generator OMPL makes from now on (a planner's
+    sampler, a simplifier's) draws from it. OMPL logs an error when random numbers were
+    drawn before (the sequence is then not the one a fresh process would draw); the
+    sequence from here on is what matters, so the log is silenced for the call.
+    """
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LOG_NONE)
+    try:
+        ou.RNG.setSeed(seed)
+    finally:
+        ou.setLogLevel(level)
 
 
 @dataclass(frozen=True)
@@ -312,13 +335,12 @@ class _EdgeValidator(ob.MotionValidator):
 def _space_information(query: _Query, resolution: float, deadline: float = float("inf"),
                        passed: set[EdgeKey] | None = None,
                        allowance: float = float("inf")) -> ob.SpaceInformation:
-    """OMPL's space of the query's group within its joint limits, states checked by
+    """OMPL's space of the query's group within its box (:attr:`_Query.lower` and
+    :attr:`_Query.upper`: the joint limits, or less for a base), states checked by
     :meth:`_Query.state_free` and edges by :meth:`_Query.edge_free` at ``resolution`` (see
     :class:`_EdgeValidator` for ``deadline``, ``passed`` and ``allowance``).
     """
-    g = query.group
-    lower, upper = query.robot.lower[g.q_indices], query.robot.upper[g.q_indices]
-    space = query.make_space(lower, upper)
+    space = query.make_space(query.lower, query.upper)
     si = ob.SpaceInformation(space)
     si.setStateValidityChecker(lambda s: query.state_free(query.to_array(s)))
     si.setMotionValidator(_EdgeValidator(si, query, resolution, deadline, passed, allowance))
@@ -339,6 +361,9 @@ class _Query:
                  costs: CheckCosts, resolution: float) -> None:
         self.robot = robot
         self.group = group
+        # the box the search samples: the joint limits, narrowed by OmplPlanner.plan
+        self.lower = robot.lower[group.q_indices].copy()
+        self.upper = robot.upper[group.q_indices].copy()
         self.q_base = np.array(q_base, dtype=float)
         self.checker = checker
         self.costs = costs
@@ -601,13 +626,34 @@ def ompl_simplified(query: _Query, waypoints: FloatArray,
     return out, free
 
 
+def _sampling_box(g: Group, checker: object, lower: FloatArray, upper: FloatArray,
+                  points: Sequence[FloatArray]) -> tuple[FloatArray, FloatArray]:
+    """The box (low (k,), high (k,)) the search of group ``g`` samples: the joint limits
+    ``lower`` and ``upper``, with a planar base's x and y narrowed to where the base need go
+    (:meth:`PinocchioChecker.floor_bounds`, holding ``points`` too: the start and goals).
+    """
+    names = list(g.joints)
+    if "base_x" not in names or "base_y" not in names:
+        return lower, upper
+    floor = checker.floor_bounds()  # type: ignore[attr-defined]
+    if floor is None:
+        return lower, upper
+    ix = [names.index("base_x"), names.index("base_y")]
+    xy = np.array(points)[:, ix]
+    low, high = lower.copy(), upper.copy()
+    low[ix] = np.maximum(lower[ix], np.minimum(floor[0], xy.min(0)))
+    high[ix] = np.minimum(upper[ix], np.maximum(floor[1], xy.max(0)))
+    return low, high
+
+
 class OmplPlanner:
     """Motion planning for a robot's groups with OMPL over the collision skill.
 
     Args:
         robot: the robot.
         collision: the collision skill (a checker per world and group).
-        seed: OMPL's random seed, one per process (the search's and the shortcutting's).
+        seed: the random seed: each query's random numbers (the search's and the
+            simplifier's) are drawn from a digest of it and the query (:func:`query_seed`).
         checks: which check is asked first: ``"measured"`` (the cheaper one, measured on a
             group's first checker), ``"exact"`` or ``"fast"``. The answers, and so the
             paths, are the same; only the time differs.
@@ -630,7 +676,7 @@ class OmplPlanner:
         self.certify = bool(certify)
         self._checkers: dict[tuple[object, ...], tuple[object, CheckCosts, object]] = {}
         self._group_costs: dict[tuple[str, bool], CheckCosts] = {}
-        _seed_ompl(seed)
+        self.seed = int(seed)
 
     def _group(self, group: str | Sequence[str]) -> Group:
         if isinstance(group, str):
@@ -688,6 +734,11 @@ class OmplPlanner:
             return failed(PlanStatus.GOAL_IN_COLLISION,
                           f"every goal of '{g.name}' is in collision ({len(goal_list)} "
                           f"tried): {self._contacts(checker, query.full(goal_list[0]))}")
+        # the random numbers from here on are the query's own: what ran before in this
+        # process (another query, another test) changes nothing
+        _reseed_ompl(query_seed(self.seed, g.name, planner, start, goal_list))
+        query.lower, query.upper = _sampling_box(g, checker, query.lower, query.upper,
+                                                 [start, *free_goals])
         # a direct edge first: many queries need no search
         for x in free_goals:
             if query.edge_free(start, x):
