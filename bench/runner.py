@@ -48,11 +48,12 @@ from taskmatrix.errors import InputError
 BENCH_DIR = Path(__file__).resolve().parent
 PLOTS_DIR = BENCH_DIR / "plots"
 
-DEFAULT = ("ik", "collision", "planning", "grasping", "executor", "trials", "mtm_demos")
+DEFAULT = ("ik", "collision", "planning", "walks", "grasping", "executor", "trials",
+           "mtm_demos")
 """What ``taskmatrix bench`` runs without a name (``viewer`` runs by name only)."""
 ORDER = (*DEFAULT, "viewer")
-REPORT_ORDER = ("trials", "planning", "ik", "collision", "grasping", "executor", "mtm_demos",
-                "viewer")
+REPORT_ORDER = ("trials", "planning", "walks", "ik", "collision", "grasping", "executor",
+                "mtm_demos", "viewer")
 """The sections of the report, in order."""
 __all__ = ["DEFAULT", "ORDER", "REPORT", "RESULTS_DIR", "run", "write", "write_report"]
 

@@ -1,8 +1,9 @@
 """One trial in a process of its own, forked from a process that has loaded the robot.
 
 Loading a robot takes seconds, so a worker loads it once; but a trial run after others in
-the same process would not be a function of its key alone (OMPL draws its random numbers
-from one generator per process, and the skills keep caches). So the worker never runs a
+the same process would not be a function of its key alone (the skills keep caches: the
+collision skill's checkers, the planner's measured check costs, which decide which check
+goes first and so the time a query takes). So the worker never runs a
 trial itself: it forks, and the child runs the trial from the worker's state as it was right
 after loading, sends its :class:`~taskmatrix.trials.execute.Outcome` back through a pipe
 and exits. Every trial of a robot thus starts from the same process state, whichever worker

@@ -586,7 +586,8 @@ def ompl_shortcuts(query: _Query, waypoints: FloatArray,
     pieces are checked here, by the same check, and if one is not free (or ``deadline``, a
     ``budget_clock()`` value, passes first) the path is returned as it was given. The ends
     never move. OMPL's random numbers (``reduceVertices`` draws the vertices it tries to
-    join) come from its process-wide seed, as the search's do.
+    join) come from OMPL's generator as :func:`_reseed_ompl` last seeded it (in a plan: the
+    query's own seed, as the search's do).
     """
     shortened, free = ompl_simplified(query, waypoints, _rope, deadline, SHORTCUT_EFFORT)
     return shortened if free else np.asarray(waypoints, dtype=float)
@@ -664,16 +665,21 @@ class OmplPlanner:
             within the budget where 199 were. Without it, an edge is checked at the
             resolution, not proved between its samples; :func:`taskmatrix.runtime.api.validate_path`
             proves a path after the fact.
+        floor_box: a planar base samples only where the scene is (step 2 of the module's
+            docstring); False samples the whole of its joint limits (``bench walks``
+            compares the two).
     """
 
     def __init__(self, robot: Robot, collision: object, *, seed: int = 0,
-                 checks: str = "measured", certify: bool = False) -> None:
+                 checks: str = "measured", certify: bool = False,
+                 floor_box: bool = True) -> None:
         if checks not in ("measured", "exact", "fast"):
             raise PlanningError(f"checks is 'measured', 'exact' or 'fast', not '{checks}'")
         self.robot = robot
         self.collision = collision
         self.checks = checks
         self.certify = bool(certify)
+        self.floor_box = bool(floor_box)
         self._checkers: dict[tuple[object, ...], tuple[object, CheckCosts, object]] = {}
         self._group_costs: dict[tuple[str, bool], CheckCosts] = {}
         self.seed = int(seed)
@@ -737,8 +743,9 @@ class OmplPlanner:
         # the random numbers from here on are the query's own: what ran before in this
         # process (another query, another test) changes nothing
         _reseed_ompl(query_seed(self.seed, g.name, planner, start, goal_list))
-        query.lower, query.upper = _sampling_box(g, checker, query.lower, query.upper,
-                                                 [start, *free_goals])
+        if self.floor_box:
+            query.lower, query.upper = _sampling_box(g, checker, query.lower, query.upper,
+                                                     [start, *free_goals])
         # a direct edge first: many queries need no search
         for x in free_goals:
             if query.edge_free(start, x):
