@@ -20,6 +20,7 @@ from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -263,3 +264,22 @@ def test_bench_planning_on_a_moveit_directory_plans_every_request_with_the_three
                                             ["moveit/panda"])
         assert f["median_ms"] > 0
     assert written["hard"]["problems"] == 5 and "targets" in written
+
+
+def test_bench_walks_plans_each_walk_with_both_boxes_and_reports_both(results):
+    """``bench walks`` on one robot, one walk a scene: both variants plan the same walks (a
+    start and goal free, apart), the result holds both figures and the table has a row a
+    scene and one for the robot in all."""
+    from bench import walks
+
+    runner.run(["walks"], robots=["g1"], options={"walks": {"walks": 1}}, report=False)
+    written = json.loads((results / "filtered" / "walks-g1.json").read_text())
+    assert list(written["scenes"]["g1"]) == list(walks.SCENES)
+    for scene in written["scenes"]["g1"].values():
+        (walk,) = scene["walks"]
+        assert np.linalg.norm(np.subtract(walk["start"][:2], walk["goal"][:2])) >= 1.5
+        for variant in walks.VARIANTS:
+            assert walk[variant]["cpu_s"] > 0 and walk[variant]["status"]
+    assert written["robots"]["g1"]["queries"] == 3
+    table = walks.format_table(written)
+    assert len(table.splitlines()) == 1 + len(walks.SCENES) + 1
