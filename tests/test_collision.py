@@ -513,6 +513,76 @@ def test_ignore_leaves_an_object_out(talos_skill: PinocchioCollision, talos: Rob
                    for c in ignoring.report(touching.q).contacts)
 
 
+@pytest.mark.parametrize("group", [None, "right_arm_torso"])
+def test_moving_objects_in_a_checker_gives_a_fresh_checkers_answers(
+        talos_skill: PinocchioCollision, talos: Robot, living_room: Scene,
+        group: str | None) -> None:
+    """The ball moved to the right hand of random arm postures (and a cup about the table)
+    by ``move_objects``: the fast and the exact check answer as a checker made for the moved
+    world does, on configurations about that posture, many touching the ball; or the move
+    is refused (a part would come within reach of a body it was not paired with, or of one
+    the group does not move) and changes nothing."""
+    state = state_for(talos, living_room)
+    state.object_poses["ball"] = Pose(np.eye(3), [0.45, -0.3, 1.0])  # before the right hand
+    moved = talos_skill.checker(state, group)
+    model, data = talos.model, talos.model.createData()
+    arm = talos.group("right_arm_torso").q_indices
+    hand = talos.hand("right").grasp_frame_id
+    rng = np.random.default_rng(17)
+    compared = ball_contacts = refused = 0
+    for _ in range(10):
+        posture = state.q.copy()
+        posture[arm] += rng.normal(0.0, 0.5, len(arm))
+        posture = np.clip(posture, talos.lower, talos.upper)
+        pin.framesForwardKinematics(model, data, posture)
+        at = data.oMf[hand].translation + rng.uniform(-0.06, 0.06, 3)
+        poses = {"ball": Pose(np.eye(3), at)}
+        if group is None:  # a cup too, near the left hand (which the group does not move)
+            poses["cup_1"] = Pose.from_xyz_rpy(
+                np.add(state.object_poses["cup_1"].translation, [rng.uniform(-0.3, 0.1), 0, 0]),
+                (0.0, 0.0, rng.uniform(-3, 3)))
+        world = state.copy()
+        world.object_poses.update(poses)
+        before = [moved.in_collision(posture), moved.exact_in_collision(posture)]
+        if not moved.move_objects(poses):
+            refused += 1
+            assert [moved.in_collision(posture), moved.exact_in_collision(posture)] == before
+            continue
+        fresh = talos_skill.checker(world, group)
+        qs = np.repeat(posture[None], 20, axis=0)
+        qs[:, arm] += rng.normal(0.0, 0.15, (len(qs), len(arm)))
+        qs = np.clip(qs, talos.lower, talos.upper)
+        np.testing.assert_array_equal(moved.in_collision_batch(qs), fresh.in_collision_batch(qs))
+        for q in qs:
+            assert moved.in_collision(q) == fresh.in_collision(q)
+            exact = fresh.exact_in_collision_all_pairs(q)
+            assert moved.exact_in_collision(q) == exact
+            if exact:
+                ball_contacts += any("ball" in (c.first, c.second)
+                                     for c in fresh.report(q).contacts)
+            compared += 1
+    assert compared >= 100 and ball_contacts >= 10, (compared, ball_contacts, refused)
+
+
+def test_a_move_that_would_change_the_pairs_is_refused(talos_skill: PinocchioCollision,
+                                                       talos: Robot, living_room: Scene) -> None:
+    """The head alone cannot reach the table's cups: a cup put by its face would need a
+    pair the checker never made, so the move is refused and the checker is as it was; an
+    unknown object is a SceneError."""
+    state = state_for(talos, living_room)
+    checker = talos_skill.checker(state, "head")
+    model, data = talos.model, talos.model.createData()
+    pin.framesForwardKinematics(model, data, state.q)
+    face = data.oMf[model.getFrameId(talos.profile.head.view_frame.name)].translation
+    near = {"cup_1": Pose(np.eye(3), face + [0.12, 0.0, 0.0])}
+    world = state.copy()
+    world.object_poses.update(near)
+    assert not checker.move_objects(near)
+    assert checker.move_objects({"cup_1": state.object_poses["cup_1"]})  # where it was: fine
+    with pytest.raises(SceneError, match="no object 'teapot'"):
+        checker.move_objects({"teapot": Pose.identity()})
+
+
 def test_pair_tables_only_certify_free_configurations(talos_skill: PinocchioCollision,
                                                       talos: Robot) -> None:
     assert talos_skill.tables, "TALOS has pairs two joints apart"

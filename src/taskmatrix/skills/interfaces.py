@@ -8,7 +8,7 @@ Configurations are numpy arrays of shape (nq,) in radians or metres; poses are
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -94,6 +94,15 @@ class ConfigurationChecker(Protocol):
 
     def clearance(self, q: FloatArray) -> ClearanceReport:
         """The smallest distance between the robot and itself or the scene at ``q``."""
+        ...
+
+    def move_objects(self, poses: Mapping[str, Pose]) -> bool:
+        """Move scene objects to ``poses`` (``T_world_object`` by name) in this checker, as
+        a new checker of the moved world would have them, at a fraction of its cost.
+
+        False, with nothing changed, when the move would change which pairs it checks (then
+        make a new checker); an object the checker leaves out (ignored, held) is passed over.
+        """
         ...
 
 

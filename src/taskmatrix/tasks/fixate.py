@@ -291,7 +291,8 @@ class Fixate(TaskProgram):
         configuration does not matter); made again when what it holds changes. What moves:
         the frames the head carries, and, when the base turns (``turning``), every frame and
         the base. An object rolling past a hand, out of the head's way, does not remake it
-        each tick while only the head moves.
+        each tick while only the head moves; one rolling near what moves is moved in the
+        checker kept (``move_objects``), which is made again only when that cannot be.
         """
         state = ctx.state
         turning_base = turning and ctx.body.base is not None
@@ -315,6 +316,13 @@ class Fixate(TaskProgram):
                             for s, a in state.attachments.items())),
                tuple((n, state.object_poses[n].matrix().tobytes()) for n in near))
         kept = self._checkers.get(turning)
+        if kept is not None and kept[0] != key and kept[0][:4] == key[:4]:
+            # the same objects, some of them moved: move them in the checker if it can
+            was = dict(kept[0][4])
+            moved = {n: state.object_poses[n] for n, pose in key[4] if was.get(n) != pose}
+            if kept[1].move_objects(moved):
+                kept = (key, kept[1])
+                self._checkers[turning] = kept
         if kept is None or kept[0] != key:
             kept = (key, ctx.skills.collision.checker(state, ignore=far))
             self._checkers[turning] = kept  # one with the base turning, one without

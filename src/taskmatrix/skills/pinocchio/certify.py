@@ -440,16 +440,18 @@ class _Node:
         return exact
 
 
-_CERTIFIERS: weakref.WeakKeyDictionary[PinocchioChecker, EdgeCertifier] = (
+_CERTIFIERS: weakref.WeakKeyDictionary[PinocchioChecker, tuple[int, EdgeCertifier]] = (
     weakref.WeakKeyDictionary())
 
 
 def certifier(checker: PinocchioChecker) -> EdgeCertifier:
-    """The certifier of ``checker``, made once a checker."""
+    """The certifier of ``checker``, made once a checker (and again once its objects have
+    moved: :meth:`PinocchioChecker.move_objects`).
+    """
     made = _CERTIFIERS.get(checker)
-    if made is None:
-        made = _CERTIFIERS[checker] = EdgeCertifier(checker)
-    return made
+    if made is None or made[0] != checker.objects_moved:
+        made = _CERTIFIERS[checker] = (checker.objects_moved, EdgeCertifier(checker))
+    return made[1]
 
 
 def validate_checked(checker: PinocchioChecker, path: FloatArray,

@@ -52,7 +52,7 @@ checker keeps buffers between calls: use one per thread.
 from __future__ import annotations
 
 import weakref
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -844,6 +844,7 @@ class PinocchioChecker:
             raise SceneError(f"cannot ignore {', '.join(repr(u) for u in unknown)}: not in "
                              f"scene '{state.scene.name}'; known: {', '.join(sorted(known))}")
         self.kin = BatchKinematics(self.model, moving, self.q0)
+        self.objects_moved = 0  # times move_objects moved objects (a certifier's key)
         self._build_world(skill)
         self._build_exact()
         self._build_fast(skill.tables)
@@ -984,6 +985,57 @@ class PinocchioChecker:
         half = np.array([_half_extents(p)[:2] for p in self._fast_parts])
         grow = self.base_reach + MARGIN
         return (centres - half).min(0) - grow, (centres + half).max(0) + grow
+
+    def move_objects(self, poses: Mapping[str, Pose]) -> bool:
+        """Move scene objects of this checker to ``poses`` (``T_world_object`` by name), in
+        place: what a rebuild of the checker would give, at a fraction of its cost (a few
+        array rows and geometry placements against the whole set-up).
+
+        Only the objects' poses change: an object the checker leaves out (ignored, held,
+        removed) is no business of it and is passed over. False, with nothing changed, when
+        a move would change what the checker checks rather than where: a part that comes
+        within reach of a body it was not paired with (a group that cannot reach it), or one
+        paired with a body the group does not move (a static pair, checked once); then make
+        a new checker. An unknown name is a SceneError.
+        """
+        moved: dict[int, Pose] = {}
+        for name, T_world_object in poses.items():
+            if name not in self.state.scene.objects:
+                raise SceneError(f"no object '{name}' in scene '{self.state.scene.name}'")
+            for k, (obj, pname, _, _) in enumerate(self._scene_parts):
+                if obj == name:
+                    scene_part = self.state.scene.object(name).part(pname)
+                    moved[k] = T_world_object @ scene_part.T_object_part
+        if not moved:
+            return True
+        static = {k for _, k in self._static_scene}
+        if static & set(moved):
+            return False
+        new_parts = {k: replace(_fast_part(*self._scene_parts[k][:3], T), slot=0)
+                     for k, T in moved.items()}
+        finite = np.isfinite(self._reach_r)
+        for k, part in new_parts.items():
+            dist = self._point_part(self._reach_c, part)
+            for i in np.flatnonzero(finite & (dist <= self._reach_r + 1e-6)):
+                if k not in self._parts_of_body[i]:
+                    return False  # it comes within reach of a body it was not paired with
+        f32 = np.float32
+        for k, part in new_parts.items():
+            obj, pname, shape, _ = self._scene_parts[k]
+            self._scene_parts[k] = (obj, pname, shape, moved[k])
+            self._fast_parts[k] = part
+            self._part_R[k], self._part_t[k] = part.R, part.t
+            self._part_R9[k] = part.R.T.reshape(9).astype(f32)
+            self._part_T3[k] = part.t.astype(f32)
+            placement = _se3(moved[k])
+            g = self._scene_geoms[k]
+            self.exact_model.geometryObjects[g].placement = placement
+            self._bp_geometry.geometryObjects[g].placement = placement
+            for gm, _, _ in self._partial.values():
+                gm.geometryObjects[g].placement = placement
+            self._moved_geoms[g] = True  # its pairs are checked again, near a free one too
+        self.objects_moved += 1
+        return True
 
     def _build_exact(self) -> None:
         robot = self.robot
@@ -1254,6 +1306,8 @@ class PinocchioChecker:
         self._bp_pairs = np.array(kept, dtype=np.int64).reshape(-1, 2)
         self._moves_of_q: BoolArray | None = None  # made at the first check near a free one
         self._free_q: FloatArray | None = None
+        # geometries moved (move_objects) since the last configuration found free
+        self._moved_geoms = np.zeros(len(gm.geometryObjects), dtype=bool)
         self._partial: dict[bytes, Any] = {}
         self._partial_seen: set[bytes] = set()
 
@@ -1607,16 +1661,22 @@ class PinocchioChecker:
         manager = self._broadphase
         if self._free_q is not None:
             changed = qf != self._free_q
-            if not changed.any():
+            first, second = self._bp_pairs[:, 0], self._bp_pairs[:, 1]
+            moved = self._moved_geoms
+            if not changed.any() and not moved.any():
                 return False
-            moves = self._geometries_moved_by()[changed]  # (changed entries, geometries)
-            # a pair moves when a changed entry moves one of its geometries, not the other
-            affected = (moves[:, self._bp_pairs[:, 0]] != moves[:, self._bp_pairs[:, 1]]).any(0)
+            # a pair with a geometry move_objects moved is checked again
+            affected = moved[first] | moved[second]
+            if changed.any():
+                moves = self._geometries_moved_by()[changed]  # (changed entries, geometries)
+                # a pair moves when a changed entry moves one of its geometries, not the other
+                affected |= (moves[:, first] != moves[:, second]).any(0)
             if not affected.all():
                 manager = self._partial_manager(affected) or manager
         hit = bool(pin.computeCollisions(self.model, self._bp_model_data, manager, qf, True))
         if not hit:
             self._free_q = qf.copy()
+            self._moved_geoms[:] = False
         return hit
 
     def _geometries_moved_by(self) -> BoolArray:
