@@ -583,6 +583,44 @@ def test_a_move_that_would_change_the_pairs_is_refused(talos_skill: PinocchioCol
         checker.move_objects({"teapot": Pose.identity()})
 
 
+def test_an_allowed_pair_touches_and_every_other_pair_is_checked(
+        talos_skill: PinocchioCollision, talos: Robot, living_room: Scene) -> None:
+    """``ignore=[("hand.right", "ball")]``: the ball in the right hand is no contact, but
+    the same ball at the right forearm is; a link named alone allows only that link; a name
+    that is neither an object, a link nor a hand is a SceneError naming it."""
+    state = state_for(talos, living_room)
+    model, data = talos.model, talos.model.createData()
+    pin.framesForwardKinematics(model, data, state.q)
+
+    def ball_at(xyz: np.ndarray) -> WorldState:
+        poses = dict(state.object_poses)
+        poses["ball"] = Pose(np.eye(3), xyz)
+        return WorldState(state.scene, state.q, state.coordinate_names, poses)
+
+    hand = data.oMf[talos.hand("right").grasp_frame_id]
+    in_hand = ball_at(hand.translation + 0.05 * hand.rotation[:, 2])
+    touched = {c.first for c in talos_skill.checker(in_hand).report(state.q).contacts
+               if c.second == "ball"} | {c.second for c in talos_skill.checker(
+                   in_hand).report(state.q).contacts if c.first == "ball"}
+    assert touched  # the hand's links touch it
+    allowed = talos_skill.checker(in_hand, ignore=[("hand.right", "ball")])
+    assert not any("ball" in (c.first, c.second) for c in allowed.report(state.q).contacts)
+    assert allowed.exact_in_collision(state.q) == allowed.report(state.q).in_collision
+    one = sorted(touched)[0]
+    partly = talos_skill.checker(in_hand, ignore=[(one, "ball")])
+    assert {c.first if c.second == "ball" else c.second
+            for c in partly.report(state.q).contacts if "ball" in (c.first, c.second)} == (
+        touched - {one})
+    elbow = talos.model.getJointId("arm_right_4_joint")
+    at_elbow = ball_at(np.asarray(data.oMi[elbow].translation))
+    still = talos_skill.checker(at_elbow, ignore=[("hand.right", "ball")])
+    assert still.exact_in_collision(state.q) and still.in_collision(state.q)
+    with pytest.raises(SceneError, match="'teapot'"):
+        talos_skill.checker(state, ignore=[("hand.right", "teapot")])
+    with pytest.raises(SceneError, match="'hand.middle'"):
+        talos_skill.checker(state, ignore=[("hand.middle", "ball")])
+
+
 def test_pair_tables_only_certify_free_configurations(talos_skill: PinocchioCollision,
                                                       talos: Robot) -> None:
     assert talos_skill.tables, "TALOS has pairs two joints apart"

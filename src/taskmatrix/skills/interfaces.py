@@ -21,6 +21,7 @@ from taskmatrix.skills.types import (
     ClearanceReport,
     CollisionReport,
     CommandStatus,
+    Ignore,
     IKResult,
     Plan,
     PoseTarget,
@@ -110,7 +111,7 @@ class Collision(Protocol):
     """The collision skill: a checker for a world, optionally for one moving group."""
 
     def checker(
-        self, state: WorldState, group: str | None = None, ignore: Sequence[str] = ()
+        self, state: WorldState, group: str | None = None, ignore: Sequence[Ignore] = ()
     ) -> ConfigurationChecker:
         """A checker for ``state``'s scene and held objects.
 
@@ -133,7 +134,7 @@ class MotionPlanner(Protocol):
         planner: str = "RRTConnect",
         time_budget: float = 1.0,
         resolution: float = 0.01,
-        ignore: Sequence[str] = (),
+        ignore: Sequence[Ignore] = (),
         shortcut: bool = True,
     ) -> Plan:
         """A path of ``group`` from ``state.q`` to one of ``goals``, or why there is none."""

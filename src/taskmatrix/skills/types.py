@@ -14,6 +14,12 @@ import numpy as np
 from taskmatrix.failures import FailureKind
 from taskmatrix.world.pose import FloatArray, Pose
 
+Ignore = str | tuple[str, str]
+"""What a collision check leaves out: an object's name (the object, from every pair), or a
+pair of names, each an object, a link of the robot or ``hand.<side>`` (that hand's links:
+its fingers and the link it grasps with), allowed to touch each other as MoveIt's allowed
+collision matrix allows a pair (a held object and the table it is lifted off)."""
+
 
 class IKStatus(StrEnum):
     """How an inverse-kinematics request ended."""

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from taskmatrix.failures import FailureKind
-from taskmatrix.skills.types import CommandState, Plan, TimedTrajectory
+from taskmatrix.skills.types import CommandState, Ignore, Plan, TimedTrajectory
 from taskmatrix.tasks.base import Fail, TaskContext, TaskProgram
 from taskmatrix.world.pose import FloatArray
 from taskmatrix.world.state import WorldState
@@ -54,7 +54,7 @@ the checked path (the spline through a few far waypoints may cut a corner)."""
 
 
 def timed(ctx: TaskContext, plan: Plan, *, state: WorldState | None = None,
-          ignore: Sequence[str] = (), speed_factor: float | None = None
+          ignore: Sequence[Ignore] = (), speed_factor: float | None = None
           ) -> TimedTrajectory | Fail:
     """The planned path of ``plan`` in time, at the robot's limits, checked for collision
     (see :func:`timed_path`); ``state`` is the world it starts in (``ctx.state`` if None).
@@ -64,7 +64,7 @@ def timed(ctx: TaskContext, plan: Plan, *, state: WorldState | None = None,
 
 
 def timed_path(ctx: TaskContext, group: str, path: FloatArray, *, state: WorldState,
-               ignore: Sequence[str] = (), speed_factor: float | None = None
+               ignore: Sequence[Ignore] = (), speed_factor: float | None = None
                ) -> TimedTrajectory | Fail:
     """A joint-space path (shape (N, k)) of ``group`` in time, checked for collision.
 
@@ -98,7 +98,7 @@ def densify(waypoints: FloatArray, max_step: float) -> FloatArray:
 
 
 def collision_of(ctx: TaskContext, state: WorldState, trajectory: TimedTrajectory,
-                 ignore: Sequence[str] = ()) -> str | None:
+                 ignore: Sequence[Ignore] = ()) -> str | None:
     """The first pair in collision along ``trajectory``'s samples at time ``t``, or None."""
     group = None if "+" in trajectory.group else trajectory.group  # several: check all
     checker = ctx.skills.collision.checker(state, group=group, ignore=list(ignore))

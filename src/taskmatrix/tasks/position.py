@@ -10,7 +10,7 @@ import numpy as np
 from taskmatrix.conditions.geometry import box_gap, object_box
 from taskmatrix.failures import FailureKind
 from taskmatrix.skills.interfaces import ConfigurationChecker
-from taskmatrix.skills.types import Contact, PoseTarget, TimedTrajectory
+from taskmatrix.skills.types import Contact, Ignore, PoseTarget, TimedTrajectory
 from taskmatrix.tasks.base import (
     Done,
     Fail,
@@ -218,18 +218,25 @@ class Position(TaskProgram):
                 and box_gap(box, object_box(ctx.state, o)) < 0.002]
 
     def _lift(self, ctx: TaskContext, supports: list[str]) -> Outcome:
-        """Lift the held object straight up off what it rests on (MTM-1: disengage)."""
+        """Lift the held object straight up off what it rests on (MTM-1: disengage).
+
+        The object and the hand holding it may touch what it rests on (it starts there);
+        the rest of the robot may not: an elbow is checked against the table as ever.
+        """
         T_hand = ctx.state.frames[f"hand.{self.side}"]
         up = Pose(T_hand.rotation, T_hand.translation + np.array([0.0, 0.0, LIFT]))
+        held = self._names()[0]
+        allowed: list[Ignore] = [pair for support in supports
+                                 for pair in ((held, support), (f"hand.{self.side}", support))]
         # straight up, the hand on a line, when the arm can follow it: a lift is a short move,
         # not a motion to wherever an inverse kinematics solution from a random start is
         straight = self._straight(ctx, self.group, PoseTarget(up, angle_tolerance=0.02), up,
-                                  ignore=supports)
+                                  ignore=allowed)
         if straight is not None:
             self.preliminary = True
             self.follower = Follower(ctx, self, [straight])
             return None
-        checker = ctx.skills.collision.checker(ctx.state, ignore=supports)
+        checker = ctx.skills.collision.checker(ctx.state, ignore=allowed)
         # the nearest solution first; others (an elbow clear of the clutter) when it collides
         clear, colliding, first = self._solutions(
             ctx, PoseTarget(up, angle_tolerance=0.02), self.group, checker, wanted=1)
@@ -237,12 +244,12 @@ class Position(TaskProgram):
             return Fail(_kind(first), f"cannot lift {self._names()[0]} off "
                         f"{', '.join(supports)}: {_reason(first)}")
         group = self.group
-        plan = ctx.skills.planner.plan(ctx.state, group, clear or colliding[:1], ignore=supports,
+        plan = ctx.skills.planner.plan(ctx.state, group, clear or colliding[:1], ignore=allowed,
                                        time_budget=self.params["time_budget"])
         if not plan.ok:
             return Fail(plan.status.kind, f"cannot lift {self._names()[0]} off "
                         f"{', '.join(supports)}: {plan.reason}")
-        trajectory = timed(ctx, plan, ignore=supports)
+        trajectory = timed(ctx, plan, ignore=allowed)
         if isinstance(trajectory, Fail):
             return trajectory
         self.preliminary = True
@@ -351,7 +358,7 @@ class Position(TaskProgram):
         return None
 
     def _straight(self, ctx: TaskContext, group: str, goal: PoseTarget,
-                  T_world_goal: Pose, ignore: list[str] | None = None
+                  T_world_goal: Pose, ignore: list[Ignore] | None = None
                   ) -> TimedTrajectory | None:
         """A short move (a lift) as a straight line of the hand, when it is clear: the hand
         pose interpolated in steps of :data:`STRAIGHT_STEP`, each solved from the one

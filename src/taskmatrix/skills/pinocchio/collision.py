@@ -70,7 +70,7 @@ from taskmatrix.skills.pinocchio.spheres import (
     geometry_spheres,
     shape_spheres,
 )
-from taskmatrix.skills.types import ClearanceReport, CollisionReport, Contact
+from taskmatrix.skills.types import ClearanceReport, CollisionReport, Contact, Ignore
 from taskmatrix.world.pose import FloatArray, Pose
 from taskmatrix.world.shapes import Box, Capsule, Cylinder, Mesh, Sphere
 from taskmatrix.world.state import WorldState
@@ -787,7 +787,7 @@ class PinocchioCollision:
         self.tables = robot_tables(robot, self.spheres, tolerance, use_cache) if tables else {}
 
     def checker(self, state: WorldState, group: str | None = None,
-                ignore: Sequence[str] = ()) -> PinocchioChecker:
+                ignore: Sequence[Ignore] = ()) -> PinocchioChecker:
         """A checker for ``state``'s world; with ``group``, only that group's joints move.
 
         Raises:
@@ -819,7 +819,7 @@ class PinocchioChecker:
     """
 
     def __init__(self, skill: PinocchioCollision, state: WorldState, group: str | None,
-                 ignore: Sequence[str]) -> None:
+                 ignore: Sequence[Ignore]) -> None:
         robot = skill.robot
         self.robot = robot
         self.model: pin.Model = robot.model
@@ -837,18 +837,73 @@ class PinocchioChecker:
         self.q0 = np.array(state.q, dtype=float)
         if self.q0.shape != (self.model.nq,):
             raise ValueError(f"state.q has shape {self.q0.shape}, expected ({self.model.nq},)")
-        self.ignore = set(ignore)
+        self.ignore = {e for e in ignore if isinstance(e, str)}
         known = set(state.object_poses) | set(state.scene.objects)
         unknown = sorted(self.ignore - known)
         if unknown:
             raise SceneError(f"cannot ignore {', '.join(repr(u) for u in unknown)}: not in "
                              f"scene '{state.scene.name}'; known: {', '.join(sorted(known))}")
         self.kin = BatchKinematics(self.model, moving, self.q0)
+        self._allowed = self._allowed_pairs([e for e in ignore if not isinstance(e, str)], known)
         self.objects_moved = 0  # times move_objects moved objects (a certifier's key)
         self._build_world(skill)
         self._build_exact()
         self._build_fast(skill.tables)
         self._check_static()
+
+    def _allowed_pairs(self, pairs: Sequence[Ignore], known: set[str]
+                       ) -> set[frozenset[str]]:
+        """The pairs of names (robot links, objects) allowed to touch, from ``ignore``'s
+        pairs: each end an object, a link with geometry, or ``hand.<side>`` (its links).
+        """
+        robot = self.robot
+        links = set(robot.geometry_links)
+        allowed: set[frozenset[str]] = set()
+        for pair in pairs:
+            if len(pair) != 2:
+                raise SceneError(f"an allowed contact is a pair of names, not {pair!r}")
+            ends = []
+            for name in pair:
+                if name in known or name in links:
+                    ends.append({name})
+                elif name.startswith("hand.") and name[5:] in robot.hands:
+                    ends.append(self._hand_links(name[5:]))
+                else:
+                    raise SceneError(
+                        f"cannot allow a contact of {name!r}: neither an object of scene "
+                        f"'{self.state.scene.name}', a link of {robot.name} with geometry, nor "
+                        f"one of {', '.join('hand.' + s for s in robot.hands)}")
+            allowed |= {frozenset((a, b)) for a in ends[0] for b in ends[1]}
+        return allowed
+
+    def _hand_links(self, side: str) -> set[str]:
+        """The links with geometry of hand ``side``: on its finger joints and below them, and
+        on the joint it grasps with.
+        """
+        joints = self._hand_joints(side)
+        return {self.robot.geometry_links[i]
+                for i, go in enumerate(self.robot.collision_model.geometryObjects)
+                if int(go.parentJoint) in joints}
+
+    def _hand_joints(self, side: str) -> set[int]:
+        """Hand ``side``'s joints: its finger joints and those below them, and the joint it
+        grasps with.
+        """
+        hand = self.robot.hand(side)
+        roots = {int(self.model.getJointId(n)) for n in hand.fingers.joints}
+        joints = {hand.parent_joint}
+        for j in range(1, self.model.njoints):
+            k = j
+            while k > 0:
+                if k in roots:
+                    joints.add(j)
+                    break
+                k = int(self.model.parents[k])
+        return joints
+
+    def _allows(self, a: str, b: str) -> bool:
+        """Whether names ``a`` and ``b`` (links, objects) are allowed to touch."""
+        return bool(self._allowed) and frozenset((a, b)) in self._allowed
 
     # ---------------------------------------------------------------------------------------
     # the world: bodies, scene parts, pairs
@@ -880,19 +935,8 @@ class PinocchioChecker:
         self.bodies = bodies
         self.held_objects = held_objects
         # the hand links a held object may touch: finger joints and below, the grasp joint
-        hand_joints: dict[str, set[int]] = {}
-        for held_name, side in held_objects.items():
-            hand = robot.hand(side)
-            roots = {int(self.model.getJointId(n)) for n in hand.fingers.joints}
-            joints = {hand.parent_joint}
-            for j in range(1, self.model.njoints):
-                k = j
-                while k > 0:
-                    if k in roots:
-                        joints.add(j)
-                        break
-                    k = int(self.model.parents[k])
-            hand_joints[held_name] = joints
+        hand_joints = {held_name: self._hand_joints(side)
+                       for held_name, side in held_objects.items()}
         # scene parts
         parts: list[tuple[str, str, Any, Pose]] = []
         for name in state.present_objects():
@@ -912,10 +956,11 @@ class PinocchioChecker:
             holder = bodies[a].held
             assert holder is not None
             for b in range(self.n_robot):
-                if bodies[b].joint not in hand_joints[holder]:
+                if (bodies[b].joint not in hand_joints[holder]
+                        and not self._allows(bodies[b].name, holder)):
                     pairs.append((b, a, "attached"))
             for b in range(self.n_robot, a):
-                if bodies[b].held != holder:
+                if bodies[b].held != holder and not self._allows(bodies[b].name, holder):
                     pairs.append((b, a, "attached"))
         self._body_pairs = pairs
 
@@ -1073,6 +1118,8 @@ class PinocchioChecker:
             for i, body in enumerate(self.bodies):
                 if np.isfinite(reach_r[i]) and dist[i] > reach_r[i] + 1e-6:
                     continue  # the body can never reach this part
+                if self._allows(body.name, part.object):
+                    continue  # allowed to touch
                 if fixed and i < self.n_robot and i in mount:
                     continue
                 parts_of_body[i].append(k)

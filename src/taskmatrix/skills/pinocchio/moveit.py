@@ -26,7 +26,7 @@ from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
 from taskmatrix.skills.pinocchio.placement import Standing
 from taskmatrix.skills.pinocchio.planning import PLANNERS
 from taskmatrix.skills.pinocchio.scene_check import check_layout
-from taskmatrix.skills.types import Plan, PlanStatus, PoseTarget
+from taskmatrix.skills.types import Ignore, Plan, PlanStatus, PoseTarget
 from taskmatrix.world.moveit import (
     WORLD_FRAMES,
     GoalSet,
@@ -403,7 +403,7 @@ def resolve_planner(name: str, where: object = None) -> str:
 
 def plan_goals(robot: Robot, skills: SkillSet, state: WorldState, group: str,
                goal_sets: Sequence[GoalSet], *, planner: str = "RRTConnect",
-               time_budget: float = DEFAULT_PLANNING_TIME, ignore: Sequence[str] = (),
+               time_budget: float = DEFAULT_PLANNING_TIME, ignore: Sequence[Ignore] = (),
                frames: dict[str, Pose] | None = None, seed: int = 0) -> Plan:
     """A path of ``group`` from ``state.q`` to any of the goal sets.
 

@@ -85,7 +85,7 @@ from ompl import util as ou
 from taskmatrix.errors import PlanningError
 from taskmatrix.robot.model import Group, Robot
 from taskmatrix.skills.pinocchio.certify import certifier
-from taskmatrix.skills.types import Plan, PlanStatus
+from taskmatrix.skills.types import Ignore, Plan, PlanStatus
 from taskmatrix.world.angles import joint_difference, unwrap_path, wrap_angle
 from taskmatrix.world.pose import FloatArray
 from taskmatrix.world.state import WorldState
@@ -698,7 +698,7 @@ class OmplPlanner:
         planner: str = "RRTConnect",
         time_budget: float = 1.0,
         resolution: float = 0.01,
-        ignore: Sequence[str] = (),
+        ignore: Sequence[Ignore] = (),
         shortcut: bool = True,
     ) -> Plan:
         """A collision-free path of ``group`` from ``state.q`` to one of ``goals``.
@@ -882,7 +882,7 @@ class OmplPlanner:
             out.extend(fixed[1:])
         return np.array(out), None
 
-    def _checker(self, state: WorldState, g: Group, named: bool, ignore: Sequence[str]
+    def _checker(self, state: WorldState, g: Group, named: bool, ignore: Sequence[Ignore]
                  ) -> tuple[object, CheckCosts]:
         """The collision checker for this world and group, and its checks' costs, reused
         while the world is the same.
@@ -897,7 +897,7 @@ class OmplPlanner:
         outside = np.delete(state.q, g.q_indices)
         key = (
             id(state.scene),  # the scene is kept with the checker: its id is not reused
-            g.name, tuple(sorted(ignore)), outside.tobytes(),
+            g.name, tuple(sorted(ignore, key=repr)), outside.tobytes(),
             tuple((n, p.translation.tobytes(), p.rotation.tobytes())
                   for n, p in sorted(state.object_poses.items())),
             tuple(sorted((s, a.object, a.T_hand_object.matrix().tobytes())
