@@ -571,3 +571,44 @@ def test_the_python_example_of_the_planning_guide_runs(monkeypatch):
     namespace: dict = {}
     exec(compile(code, "docs/planning.md", "exec"), namespace)  # noqa: S102
     assert namespace["result"].status is PlanStatus.SOLVED, namespace["result"].reason
+
+
+def test_an_allowance_for_some_links_lets_only_those_touch(tmp_path):
+    """The matrix allows the box to touch TIAGo's palm and index finger, not the rest: the
+    world's ``allowed`` holds those two pairs, a check with it takes the box at the palm as
+    free and the box at the elbow as a contact."""
+    import pinocchio as pin
+
+    from taskmatrix.runtime.api import World
+    from taskmatrix.world.pose import Pose
+
+    rows = ["[False, False, False, False, False]", "[False, False, False, True, True]",
+            "[False, False, False, False, False]", "[False, True, False, False, False]",
+            "[False, True, False, False, False]"]
+    matrix = ("allowed_collision_matrix:\n"
+              "  entry_names: [table, box, bottle, hand_palm_link, hand_index_link]\n"
+              "  entry_values:\n" + "".join(f"    - {{enabled: {r}}}\n" for r in rows))
+    original = SCENE.read_text()
+    start = original.index("allowed_collision_matrix:")
+    end = original.index("  default_entry_names:")
+    text = original[:start] + matrix + original[end:]
+    path = tmp_path / "scene.yaml"
+    path.write_text(text)
+    w = World.load("tiago", str(path))
+    assert set(w.allowed) == {("box", "hand_palm_link"), ("box", "hand_index_link")}
+    model, data = w.robot.model, w.robot.model.createData()
+    pin.framesForwardKinematics(model, data, w.state.q)
+
+    def box_at(frame: str, ignore: tuple) -> set[str]:
+        """The links the box touches, put at ``frame``."""
+        state = w.state.copy()
+        state.object_poses["box"] = Pose(np.eye(3), data.oMf[model.getFrameId(frame)].translation)
+        checker = w.skills.collision.checker(state, ignore=list(ignore))
+        return {c.first if c.second == "box" else c.second
+                for c in checker.report(state.q).contacts if "box" in (c.first, c.second)}
+
+    everything = box_at("hand_palm_link", ())
+    assert "hand_palm_link" in everything
+    assert box_at("hand_palm_link", w.allowed) == everything - {"hand_palm_link",
+                                                                "hand_index_link"}
+    assert box_at("arm_4_link", w.allowed)

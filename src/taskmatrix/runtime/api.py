@@ -14,7 +14,7 @@ from taskmatrix.bundled import example_names, file_or_example
 from taskmatrix.errors import SceneError
 from taskmatrix.runtime.executor import Executor, RunResult
 from taskmatrix.skills.interfaces import Backend, SkillSet
-from taskmatrix.skills.types import PathValidation, Plan
+from taskmatrix.skills.types import Ignore, PathValidation, Plan
 from taskmatrix.tasks.base import TaskProgram
 from taskmatrix.world.moveit import GoalSet, JointGoal, MotionRequest, PoseGoal, RobotStateSpec
 from taskmatrix.world.state import WorldState
@@ -43,9 +43,9 @@ class World:
     skills: SkillSet
     standing: Any = None
     robot: Any = None  # the Robot, when loaded by World.load
-    allowed: tuple[str, ...] = ()
-    """Objects a MoveIt scene's allowed collision matrix lets touch the whole robot: the
-    planner leaves them out."""
+    allowed: tuple[Ignore, ...] = ()
+    """What a MoveIt scene's allowed collision matrix lets touch the robot: objects allowed
+    to touch every link (left out of the checks) and (object, link) pairs."""
     frames: dict[str, Any] = field(default_factory=dict)
     """A MoveIt scene's ``fixed_frame_transforms``: ``T_world_frame`` by name, for goals."""
     backend: str = "kinematic"

@@ -187,15 +187,22 @@ def goal_frames(robot: Robot, state: WorldState, fixed: dict[str, Pose] | None =
     return frame_pose
 
 
-def allowed_objects(robot: Robot, moveit: MoveItScene) -> tuple[str, ...]:
-    """The objects the ``allowed_collision_matrix`` lets touch every link of the robot
-    that has geometry: the planner leaves them out. An allowance for some links only is
-    not applied (the object is checked against all: conservative).
+def allowed_objects(robot: Robot, moveit: MoveItScene) -> tuple[Ignore, ...]:
+    """What the ``allowed_collision_matrix`` lets touch the robot, as the collision
+    skill's ``ignore``: an object allowed to touch every link of the robot that has
+    geometry by its name (the planner leaves it out), and an allowance for some links only
+    as the pairs (object, link) (the object is checked against the other links).
     """
     links = sorted(set(robot.geometry_links))
     acm = moveit.collision_matrix
-    return tuple(name for name in moveit.objects
-                 if links and all(acm.allows(name, link) for link in links))
+    out: list[Ignore] = []
+    for name in moveit.objects:
+        touching = [link for link in links if acm.allows(name, link)]
+        if links and len(touching) == len(links):
+            out.append(name)
+        else:
+            out += [(name, link) for link in touching]
+    return tuple(out)
 
 
 # -- goals -----------------------------------------------------------------------------------
