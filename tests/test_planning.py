@@ -215,6 +215,13 @@ def test_a_query_plans_the_same_path_whatever_ran_before_it(living_room):
         planner.plan(state, "base", np.array(other), time_budget=5.0)
     again = planner.plan(state, "base", goal, time_budget=5.0)
     np.testing.assert_array_equal(again.path, first.path)
+    # another attempt, or the same query later in a run, draws other numbers
+    others = {planner.plan(state, "base", goal, time_budget=5.0, attempt=a).path.tobytes()
+              for a in (1, 2)}
+    later = state.copy()
+    later.time += 0.5
+    others.add(planner.plan(later, "base", goal, time_budget=5.0).path.tobytes())
+    assert len(others | {first.path.tobytes()}) >= 3  # at most one of them repeats a path
     paths = {OmplPlanner(robot, PinocchioCollision(robot), seed=s).plan(
         state, "base", goal, time_budget=5.0).path.tobytes() for s in (3, 4, 5)}
     assert len(paths | {first.path.tobytes()}) > 1  # the seed does matter

@@ -136,8 +136,14 @@ class MotionPlanner(Protocol):
         resolution: float = 0.01,
         ignore: Sequence[Ignore] = (),
         shortcut: bool = True,
+        attempt: int = 0,
     ) -> Plan:
-        """A path of ``group`` from ``state.q`` to one of ``goals``, or why there is none."""
+        """A path of ``group`` from ``state.q`` to one of ``goals``, or why there is none.
+
+        The same query (the world, its time, the group, the goals) plans the same path; a
+        later ``attempt`` of it another (the one before would not do: its timed form
+        collided, say).
+        """
         ...
 
 

@@ -124,8 +124,8 @@ def plan_timed(ctx: TaskContext, state: WorldState, group: str | Sequence[str], 
     the timed form collides, plan again, up to :data:`PLAN_TRIES` plans. The last plan (not
     ``ok`` when no path was found) and its trajectory, or why it could not be timed.
     """
-    for _ in range(PLAN_TRIES):
-        plan = ctx.skills.planner.plan(state, group, goals, time_budget=budget)
+    for attempt in range(PLAN_TRIES):
+        plan = ctx.skills.planner.plan(state, group, goals, time_budget=budget, attempt=attempt)
         if not plan.ok:
             return plan, Fail(plan.status.kind, plan.reason)
         trajectory = timed(ctx, plan, state=state)

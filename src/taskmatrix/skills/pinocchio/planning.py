@@ -137,12 +137,15 @@ ou.setLogLevel(ou.LOG_WARN)
 
 
 def query_seed(seed: int, group: str, planner: str, start: FloatArray,
-               goals: Sequence[FloatArray]) -> int:
+               goals: Sequence[FloatArray], when: float = 0.0, attempt: int = 0) -> int:
     """The seed of one query's random numbers: a digest of the planner's ``seed`` and the
-    query (group, planner, start and goals, to the bit), in [1, 2**31).
+    query (group, planner, start and goals, to the bit, the world's time ``when`` and the
+    ``attempt``), in [1, 2**31). A query asked again later in a run (a recovery that tries
+    again from where it failed) or as another attempt draws other numbers; the same query
+    at the same time, in this process or another, the same ones.
     """
     h = hashlib.blake2b(digest_size=8)
-    h.update(f"{seed}|{group}|{planner}|".encode())
+    h.update(f"{seed}|{group}|{planner}|{when!r}|{attempt}|".encode())
     for x in (start, *goals):
         h.update(np.ascontiguousarray(x, dtype=np.float64).tobytes())
     return 1 + int.from_bytes(h.digest(), "little") % (2**31 - 1)
@@ -700,11 +703,14 @@ class OmplPlanner:
         resolution: float = 0.01,
         ignore: Sequence[Ignore] = (),
         shortcut: bool = True,
+        attempt: int = 0,
     ) -> Plan:
         """A collision-free path of ``group`` from ``state.q`` to one of ``goals``.
 
         ``goals`` are configurations of the group (shape (k,) or several of them) or full
-        configurations (shape (nq,)), whose group entries are used.
+        configurations (shape (nq,)), whose group entries are used. The random numbers are
+        the query's own (:func:`query_seed`: the seed, the group, the start and goals, the
+        world's time and ``attempt``): a later attempt of a query plans another path.
         """
         t0 = time.perf_counter()
         b0 = budget_clock()
@@ -742,7 +748,8 @@ class OmplPlanner:
                           f"tried): {self._contacts(checker, query.full(goal_list[0]))}")
         # the random numbers from here on are the query's own: what ran before in this
         # process (another query, another test) changes nothing
-        _reseed_ompl(query_seed(self.seed, g.name, planner, start, goal_list))
+        _reseed_ompl(query_seed(self.seed, g.name, planner, start, goal_list,
+                                when=float(state.time), attempt=attempt))
         if self.floor_box:
             query.lower, query.upper = _sampling_box(g, checker, query.lower, query.upper,
                                                      [start, *free_goals])
