@@ -8,7 +8,7 @@ Configurations are numpy arrays of shape (nq,) in radians or metres; poses are
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -21,6 +21,7 @@ from taskmatrix.skills.types import (
     ClearanceReport,
     CollisionReport,
     CommandStatus,
+    Ignore,
     IKResult,
     Plan,
     PoseTarget,
@@ -96,12 +97,21 @@ class ConfigurationChecker(Protocol):
         """The smallest distance between the robot and itself or the scene at ``q``."""
         ...
 
+    def move_objects(self, poses: Mapping[str, Pose]) -> bool:
+        """Move scene objects to ``poses`` (``T_world_object`` by name) in this checker, as
+        a new checker of the moved world would have them, at a fraction of its cost.
+
+        False, with nothing changed, when the move would change which pairs it checks (then
+        make a new checker); an object the checker leaves out (ignored, held) is passed over.
+        """
+        ...
+
 
 class Collision(Protocol):
     """The collision skill: a checker for a world, optionally for one moving group."""
 
     def checker(
-        self, state: WorldState, group: str | None = None, ignore: Sequence[str] = ()
+        self, state: WorldState, group: str | None = None, ignore: Sequence[Ignore] = ()
     ) -> ConfigurationChecker:
         """A checker for ``state``'s scene and held objects.
 
@@ -124,10 +134,16 @@ class MotionPlanner(Protocol):
         planner: str = "RRTConnect",
         time_budget: float = 1.0,
         resolution: float = 0.01,
-        ignore: Sequence[str] = (),
+        ignore: Sequence[Ignore] = (),
         shortcut: bool = True,
+        attempt: int = 0,
     ) -> Plan:
-        """A path of ``group`` from ``state.q`` to one of ``goals``, or why there is none."""
+        """A path of ``group`` from ``state.q`` to one of ``goals``, or why there is none.
+
+        The same query (the world, its time, the group, the goals) plans the same path; a
+        later ``attempt`` of it another (the one before would not do: its timed form
+        collided, say).
+        """
         ...
 
 

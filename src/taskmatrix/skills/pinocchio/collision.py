@@ -52,7 +52,7 @@ checker keeps buffers between calls: use one per thread.
 from __future__ import annotations
 
 import weakref
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -70,7 +70,7 @@ from taskmatrix.skills.pinocchio.spheres import (
     geometry_spheres,
     shape_spheres,
 )
-from taskmatrix.skills.types import ClearanceReport, CollisionReport, Contact
+from taskmatrix.skills.types import ClearanceReport, CollisionReport, Contact, Ignore
 from taskmatrix.world.pose import FloatArray, Pose
 from taskmatrix.world.shapes import Box, Capsule, Cylinder, Mesh, Sphere
 from taskmatrix.world.state import WorldState
@@ -787,7 +787,7 @@ class PinocchioCollision:
         self.tables = robot_tables(robot, self.spheres, tolerance, use_cache) if tables else {}
 
     def checker(self, state: WorldState, group: str | None = None,
-                ignore: Sequence[str] = ()) -> PinocchioChecker:
+                ignore: Sequence[Ignore] = ()) -> PinocchioChecker:
         """A checker for ``state``'s world; with ``group``, only that group's joints move.
 
         Raises:
@@ -819,7 +819,7 @@ class PinocchioChecker:
     """
 
     def __init__(self, skill: PinocchioCollision, state: WorldState, group: str | None,
-                 ignore: Sequence[str]) -> None:
+                 ignore: Sequence[Ignore]) -> None:
         robot = skill.robot
         self.robot = robot
         self.model: pin.Model = robot.model
@@ -837,17 +837,73 @@ class PinocchioChecker:
         self.q0 = np.array(state.q, dtype=float)
         if self.q0.shape != (self.model.nq,):
             raise ValueError(f"state.q has shape {self.q0.shape}, expected ({self.model.nq},)")
-        self.ignore = set(ignore)
+        self.ignore = {e for e in ignore if isinstance(e, str)}
         known = set(state.object_poses) | set(state.scene.objects)
         unknown = sorted(self.ignore - known)
         if unknown:
             raise SceneError(f"cannot ignore {', '.join(repr(u) for u in unknown)}: not in "
                              f"scene '{state.scene.name}'; known: {', '.join(sorted(known))}")
         self.kin = BatchKinematics(self.model, moving, self.q0)
+        self._allowed = self._allowed_pairs([e for e in ignore if not isinstance(e, str)], known)
+        self.objects_moved = 0  # times move_objects moved objects (a certifier's key)
         self._build_world(skill)
         self._build_exact()
         self._build_fast(skill.tables)
         self._check_static()
+
+    def _allowed_pairs(self, pairs: Sequence[Ignore], known: set[str]
+                       ) -> set[frozenset[str]]:
+        """The pairs of names (robot links, objects) allowed to touch, from ``ignore``'s
+        pairs: each end an object, a link with geometry, or ``hand.<side>`` (its links).
+        """
+        robot = self.robot
+        links = set(robot.geometry_links)
+        allowed: set[frozenset[str]] = set()
+        for pair in pairs:
+            if len(pair) != 2:
+                raise SceneError(f"an allowed contact is a pair of names, not {pair!r}")
+            ends = []
+            for name in pair:
+                if name in known or name in links:
+                    ends.append({name})
+                elif name.startswith("hand.") and name[5:] in robot.hands:
+                    ends.append(self._hand_links(name[5:]))
+                else:
+                    raise SceneError(
+                        f"cannot allow a contact of {name!r}: neither an object of scene "
+                        f"'{self.state.scene.name}', a link of {robot.name} with geometry, nor "
+                        f"one of {', '.join('hand.' + s for s in robot.hands)}")
+            allowed |= {frozenset((a, b)) for a in ends[0] for b in ends[1]}
+        return allowed
+
+    def _hand_links(self, side: str) -> set[str]:
+        """The links with geometry of hand ``side``: on its finger joints and below them, and
+        on the joint it grasps with.
+        """
+        joints = self._hand_joints(side)
+        return {self.robot.geometry_links[i]
+                for i, go in enumerate(self.robot.collision_model.geometryObjects)
+                if int(go.parentJoint) in joints}
+
+    def _hand_joints(self, side: str) -> set[int]:
+        """Hand ``side``'s joints: its finger joints and those below them, and the joint it
+        grasps with.
+        """
+        hand = self.robot.hand(side)
+        roots = {int(self.model.getJointId(n)) for n in hand.fingers.joints}
+        joints = {hand.parent_joint}
+        for j in range(1, self.model.njoints):
+            k = j
+            while k > 0:
+                if k in roots:
+                    joints.add(j)
+                    break
+                k = int(self.model.parents[k])
+        return joints
+
+    def _allows(self, a: str, b: str) -> bool:
+        """Whether names ``a`` and ``b`` (links, objects) are allowed to touch."""
+        return bool(self._allowed) and frozenset((a, b)) in self._allowed
 
     # ---------------------------------------------------------------------------------------
     # the world: bodies, scene parts, pairs
@@ -879,19 +935,8 @@ class PinocchioChecker:
         self.bodies = bodies
         self.held_objects = held_objects
         # the hand links a held object may touch: finger joints and below, the grasp joint
-        hand_joints: dict[str, set[int]] = {}
-        for held_name, side in held_objects.items():
-            hand = robot.hand(side)
-            roots = {int(self.model.getJointId(n)) for n in hand.fingers.joints}
-            joints = {hand.parent_joint}
-            for j in range(1, self.model.njoints):
-                k = j
-                while k > 0:
-                    if k in roots:
-                        joints.add(j)
-                        break
-                    k = int(self.model.parents[k])
-            hand_joints[held_name] = joints
+        hand_joints = {held_name: self._hand_joints(side)
+                       for held_name, side in held_objects.items()}
         # scene parts
         parts: list[tuple[str, str, Any, Pose]] = []
         for name in state.present_objects():
@@ -911,10 +956,11 @@ class PinocchioChecker:
             holder = bodies[a].held
             assert holder is not None
             for b in range(self.n_robot):
-                if bodies[b].joint not in hand_joints[holder]:
+                if (bodies[b].joint not in hand_joints[holder]
+                        and not self._allows(bodies[b].name, holder)):
                     pairs.append((b, a, "attached"))
             for b in range(self.n_robot, a):
-                if bodies[b].held != holder:
+                if bodies[b].held != holder and not self._allows(bodies[b].name, holder):
                     pairs.append((b, a, "attached"))
         self._body_pairs = pairs
 
@@ -985,6 +1031,57 @@ class PinocchioChecker:
         grow = self.base_reach + MARGIN
         return (centres - half).min(0) - grow, (centres + half).max(0) + grow
 
+    def move_objects(self, poses: Mapping[str, Pose]) -> bool:
+        """Move scene objects of this checker to ``poses`` (``T_world_object`` by name), in
+        place: what a rebuild of the checker would give, at a fraction of its cost (a few
+        array rows and geometry placements against the whole set-up).
+
+        Only the objects' poses change: an object the checker leaves out (ignored, held,
+        removed) is no business of it and is passed over. False, with nothing changed, when
+        a move would change what the checker checks rather than where: a part that comes
+        within reach of a body it was not paired with (a group that cannot reach it), or one
+        paired with a body the group does not move (a static pair, checked once); then make
+        a new checker. An unknown name is a SceneError.
+        """
+        moved: dict[int, Pose] = {}
+        for name, T_world_object in poses.items():
+            if name not in self.state.scene.objects:
+                raise SceneError(f"no object '{name}' in scene '{self.state.scene.name}'")
+            for k, (obj, pname, _, _) in enumerate(self._scene_parts):
+                if obj == name:
+                    scene_part = self.state.scene.object(name).part(pname)
+                    moved[k] = T_world_object @ scene_part.T_object_part
+        if not moved:
+            return True
+        static = {k for _, k in self._static_scene}
+        if static & set(moved):
+            return False
+        new_parts = {k: replace(_fast_part(*self._scene_parts[k][:3], T), slot=0)
+                     for k, T in moved.items()}
+        finite = np.isfinite(self._reach_r)
+        for k, part in new_parts.items():
+            dist = self._point_part(self._reach_c, part)
+            for i in np.flatnonzero(finite & (dist <= self._reach_r + 1e-6)):
+                if k not in self._parts_of_body[i]:
+                    return False  # it comes within reach of a body it was not paired with
+        f32 = np.float32
+        for k, part in new_parts.items():
+            obj, pname, shape, _ = self._scene_parts[k]
+            self._scene_parts[k] = (obj, pname, shape, moved[k])
+            self._fast_parts[k] = part
+            self._part_R[k], self._part_t[k] = part.R, part.t
+            self._part_R9[k] = part.R.T.reshape(9).astype(f32)
+            self._part_T3[k] = part.t.astype(f32)
+            placement = _se3(moved[k])
+            g = self._scene_geoms[k]
+            self.exact_model.geometryObjects[g].placement = placement
+            self._bp_geometry.geometryObjects[g].placement = placement
+            for gm, _, _ in self._partial.values():
+                gm.geometryObjects[g].placement = placement
+            self._moved_geoms[g] = True  # its pairs are checked again, near a free one too
+        self.objects_moved += 1
+        return True
+
     def _build_exact(self) -> None:
         robot = self.robot
         gm: pin.GeometryModel = robot.collision_model.copy()
@@ -1021,6 +1118,8 @@ class PinocchioChecker:
             for i, body in enumerate(self.bodies):
                 if np.isfinite(reach_r[i]) and dist[i] > reach_r[i] + 1e-6:
                     continue  # the body can never reach this part
+                if self._allows(body.name, part.object):
+                    continue  # allowed to touch
                 if fixed and i < self.n_robot and i in mount:
                     continue
                 parts_of_body[i].append(k)
@@ -1254,6 +1353,8 @@ class PinocchioChecker:
         self._bp_pairs = np.array(kept, dtype=np.int64).reshape(-1, 2)
         self._moves_of_q: BoolArray | None = None  # made at the first check near a free one
         self._free_q: FloatArray | None = None
+        # geometries moved (move_objects) since the last configuration found free
+        self._moved_geoms = np.zeros(len(gm.geometryObjects), dtype=bool)
         self._partial: dict[bytes, Any] = {}
         self._partial_seen: set[bytes] = set()
 
@@ -1607,16 +1708,22 @@ class PinocchioChecker:
         manager = self._broadphase
         if self._free_q is not None:
             changed = qf != self._free_q
-            if not changed.any():
+            first, second = self._bp_pairs[:, 0], self._bp_pairs[:, 1]
+            moved = self._moved_geoms
+            if not changed.any() and not moved.any():
                 return False
-            moves = self._geometries_moved_by()[changed]  # (changed entries, geometries)
-            # a pair moves when a changed entry moves one of its geometries, not the other
-            affected = (moves[:, self._bp_pairs[:, 0]] != moves[:, self._bp_pairs[:, 1]]).any(0)
+            # a pair with a geometry move_objects moved is checked again
+            affected = moved[first] | moved[second]
+            if changed.any():
+                moves = self._geometries_moved_by()[changed]  # (changed entries, geometries)
+                # a pair moves when a changed entry moves one of its geometries, not the other
+                affected |= (moves[:, first] != moves[:, second]).any(0)
             if not affected.all():
                 manager = self._partial_manager(affected) or manager
         hit = bool(pin.computeCollisions(self.model, self._bp_model_data, manager, qf, True))
         if not hit:
             self._free_q = qf.copy()
+            self._moved_geoms[:] = False
         return hit
 
     def _geometries_moved_by(self) -> BoolArray:

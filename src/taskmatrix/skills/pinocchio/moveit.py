@@ -26,7 +26,7 @@ from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
 from taskmatrix.skills.pinocchio.placement import Standing
 from taskmatrix.skills.pinocchio.planning import PLANNERS
 from taskmatrix.skills.pinocchio.scene_check import check_layout
-from taskmatrix.skills.types import Plan, PlanStatus, PoseTarget
+from taskmatrix.skills.types import Ignore, Plan, PlanStatus, PoseTarget
 from taskmatrix.world.moveit import (
     WORLD_FRAMES,
     GoalSet,
@@ -187,15 +187,22 @@ def goal_frames(robot: Robot, state: WorldState, fixed: dict[str, Pose] | None =
     return frame_pose
 
 
-def allowed_objects(robot: Robot, moveit: MoveItScene) -> tuple[str, ...]:
-    """The objects the ``allowed_collision_matrix`` lets touch every link of the robot
-    that has geometry: the planner leaves them out. An allowance for some links only is
-    not applied (the object is checked against all: conservative).
+def allowed_objects(robot: Robot, moveit: MoveItScene) -> tuple[Ignore, ...]:
+    """What the ``allowed_collision_matrix`` lets touch the robot, as the collision
+    skill's ``ignore``: an object allowed to touch every link of the robot that has
+    geometry by its name (the planner leaves it out), and an allowance for some links only
+    as the pairs (object, link) (the object is checked against the other links).
     """
     links = sorted(set(robot.geometry_links))
     acm = moveit.collision_matrix
-    return tuple(name for name in moveit.objects
-                 if links and all(acm.allows(name, link) for link in links))
+    out: list[Ignore] = []
+    for name in moveit.objects:
+        touching = [link for link in links if acm.allows(name, link)]
+        if links and len(touching) == len(links):
+            out.append(name)
+        else:
+            out += [(name, link) for link in touching]
+    return tuple(out)
 
 
 # -- goals -----------------------------------------------------------------------------------
@@ -403,7 +410,7 @@ def resolve_planner(name: str, where: object = None) -> str:
 
 def plan_goals(robot: Robot, skills: SkillSet, state: WorldState, group: str,
                goal_sets: Sequence[GoalSet], *, planner: str = "RRTConnect",
-               time_budget: float = DEFAULT_PLANNING_TIME, ignore: Sequence[str] = (),
+               time_budget: float = DEFAULT_PLANNING_TIME, ignore: Sequence[Ignore] = (),
                frames: dict[str, Pose] | None = None, seed: int = 0) -> Plan:
     """A path of ``group`` from ``state.q`` to any of the goal sets.
 
