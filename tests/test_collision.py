@@ -610,3 +610,50 @@ def test_fast_check_is_conservative_for_the_arm_torso_group(name: str,
     fp = check_conservative(group, near_rest(robot, group.q0, idx, 1000, 23),
                             f"{name} {group.group} near rest")
     assert fp < 0.10  # a check that calls everything a collision is useless to a planner
+
+
+# -- the compiled kernels against the numpy descent they replaced ---------------------------
+
+
+def _verdicts(check, qs: np.ndarray, batch: int = 32) -> np.ndarray:
+    return np.concatenate([check(qs[i:i + batch]) for i in range(0, len(qs), batch)])
+
+
+@pytest.mark.parametrize("name", ["talos", "tiago"])
+def test_kernels_give_the_numpy_descents_verdicts(name: str, living_room: Scene) -> None:
+    """TALOS (pair tables, cylinders, meshes) and TIAGo (box pairs, capsules, many tables):
+    the same verdict as the numpy descent (batched, single precision) on 2,000 random
+    configurations per checker, whole robot and arm + torso, uniform in the limits and near
+    rest; a configuration checked alone gets its batch's verdict."""
+    from fast_check_numpy import NumpyFastCheck
+
+    robot, full, group = _robot_checkers(name, living_room)
+    for checker, idx, seed in ((full, driven(robot), 40), (group, group.q_indices, 42)):
+        qs = np.concatenate([uniform(robot, checker.q0, idx, 1000, seed),
+                             near_rest(robot, checker.q0, idx, 1000, seed + 1)])
+        ours = _verdicts(checker.in_collision_batch, qs)
+        numpy_ = _verdicts(NumpyFastCheck(checker).in_collision_batch, qs)
+        if checker is group or name == "talos":  # TIAGo's whole body: always "collision"
+            assert 0.05 < ours.mean() < 0.95, ours.mean()  # both verdicts are exercised
+        differ = np.flatnonzero(ours != numpy_)
+        assert not len(differ), (f"{name} {checker.group}: {len(differ)} verdicts differ, "
+                                 f"e.g. configuration {differ[0]}: ours {ours[differ[0]]}")
+        alone = np.array([checker.in_collision(q) for q in qs[::10]])
+        assert np.array_equal(alone, ours[::10])
+
+
+def test_kernels_give_the_numpy_descents_verdicts_holding_a_ball(
+        talos_skill: PinocchioCollision, talos: Robot, living_room: Scene) -> None:
+    """A held object: its part moves with the hand (a primitive placed per configuration)
+    and meets the scene and the robot's other links."""
+    from fast_check_numpy import NumpyFastCheck
+
+    held = state_for(talos, living_room, attachments={
+        "right": Attachment("ball", "right", Pose(np.eye(3), np.array([0.0, 0.0, 0.1])))})
+    checker = talos_skill.checker(held, "r_arm_torso")
+    assert (checker.part_slot > 0).any()
+    qs = np.concatenate([uniform(talos, checker.q0, checker.q_indices, 1000, 44),
+                         near_rest(talos, checker.q0, checker.q_indices, 500, 45, 0.5)])
+    ours = _verdicts(checker.in_collision_batch, qs)
+    assert 0.05 < ours.mean() < 0.95, ours.mean()
+    assert np.array_equal(ours, _verdicts(NumpyFastCheck(checker).in_collision_batch, qs))

@@ -62,6 +62,7 @@ from numpy.typing import NDArray
 
 from taskmatrix.errors import SceneError
 from taskmatrix.robot.model import BASE_COORDINATES, BASE_JOINT, MOUNT_JOINT, Robot
+from taskmatrix.skills.pinocchio.fast_kernels import fast_check
 from taskmatrix.skills.pinocchio.spheres import (
     DEFAULT_TOLERANCE,
     SphereSet,
@@ -80,8 +81,6 @@ MARGIN = 2e-5
 rounding at a few metres from the origin stays well below this."""
 TREE_ARITY = 4  # children per node of the bounding-ball trees
 SMALL_BATCH = 4  # batches up to this size get their kinematics from Pinocchio
-GRAND_STEPS = False  # batched descents: two tree levels a step instead of one
-DENSE_BATCH = 2  # batches up to this size place every ball, then descend two levels a step
 PARTIAL_MODELS = 16
 """Most exact-check models of the pairs some joints move (:meth:`PinocchioChecker.
 exact_in_collision`) a checker keeps; each is made the second time its joints are the ones
@@ -1077,42 +1076,13 @@ class PinocchioChecker:
             kid[:, :t.children.shape[1]] = np.where(t.children >= 0, t.children + off, -1)
             kids.append(kid)
         self.node_children = np.concatenate(kids) if kids else np.zeros((0, K), dtype=np.int64)
-        kid_ok = self.node_children >= 0
-        leaf_all = (np.concatenate([t.leaf for t in trees]) if trees
-                    else np.zeros(0, dtype=bool))
         f32 = np.float32
-        # children's centres (3, N, K) in their mover's frame and radii (N, K), -1: no child
-        self.node_kc = np.ascontiguousarray(np.where(
-            kid_ok[..., None], self.node_c[self.node_children], 0.0).transpose(2, 0, 1),
-            dtype=f32)
-        self.node_kr = np.where(kid_ok, self.node_r[self.node_children], -1e4).astype(f32)
-        self.node_r32 = self.node_r.astype(f32)
-        # for small batches: two levels per step (a leaf child stands for itself)
-        ch = self.node_children
-        sub = np.where(ch[..., None] >= 0, ch[np.maximum(ch, 0)], -1)  # (N, K, K)
-        itself = np.full_like(sub, -1)
-        itself[..., 0] = ch
-        grand = np.where(leaf_all[np.maximum(ch, 0)][..., None] & (ch[..., None] >= 0), itself,
-                         sub).reshape(len(ch), -1)
-        self.node_grand = grand
-        self.node_grand_r = np.where(grand >= 0, self.node_r[grand], -1e4).astype(f32)
-        self.node_gc = np.ascontiguousarray(np.where(
-            (grand >= 0)[..., None], self.node_c[grand], 0.0).transpose(2, 0, 1), dtype=f32)
-        self.grand_steps = GRAND_STEPS
         self.node_leaf = (np.concatenate([t.leaf for t in trees]) if trees
                           else np.zeros(0, dtype=bool))
         self.node_slot = np.concatenate([np.full(len(t), sl, dtype=np.int64)
                                          for t, sl in zip(trees, tree_slots, strict=True)])
         self.body_root = np.array(offsets, dtype=np.int64)
         self.body_slot = np.array(slot_of_body, dtype=np.int64)
-        # small batches place every node at once: static ones once and for all, then slot by
-        # slot (each a contiguous range of nodes)
-        bounds = np.searchsorted(self.node_slot, np.arange(self.kin.n_slots + 1))
-        self._slot_nodes = [(sl, int(bounds[sl]), int(bounds[sl + 1]),
-                             self.node_c[bounds[sl]:bounds[sl + 1]].astype(f32))
-                            for sl in range(1, self.kin.n_slots) if bounds[sl + 1] > bounds[sl]]
-        self._W = np.empty((DENSE_BATCH, len(self.node_r), 3), dtype=f32)
-        self._W[:, : bounds[1]] = self.node_c[: bounds[1]].astype(f32)
 
         self.n_leaves = int(self.node_leaf.sum())
         # dynamic pairs: bodies that move relative to each other
@@ -1178,28 +1148,22 @@ class PinocchioChecker:
         self.n_scene_pairs = len(sa)
         parts = self._fast_parts
         self.part_kind = np.array([p.kind for p in parts], dtype=np.int64)
-        self.part_box = self.part_kind == _BOX
-        self.part_params = np.array([p.params for p in parts], dtype=f32).reshape(-1, 3)
-        self.part_rounding = np.array([p.rounding for p in parts], dtype=f32)
+        self.part_params = np.array([p.params for p in parts], dtype=float).reshape(-1, 3)
+        self.part_rounding = np.array([p.rounding for p in parts], dtype=float)
         self.part_slot = np.array([p.slot for p in parts], dtype=np.int64)
         bound = np.array([p.bound for p in parts], dtype=float)
         self._part_pair_thresh = (self.node_r[self.body_root[self.scene_body]]
                                   + bound[self.scene_part] + MARGIN) ** 2
         self._part_R = np.array([p.R for p in parts], dtype=float).reshape(-1, 3, 3)
         self._part_t = np.array([p.t for p in parts], dtype=float).reshape(-1, 3)
-        self._moving_parts = np.flatnonzero(self.part_slot > 0)
         # R^T rows (9) and translations of every part; moving ones are overwritten per batch
         self._part_R9 = self._part_R.transpose(0, 2, 1).reshape(-1, 9).astype(f32)
         self._part_T3 = self._part_t.astype(f32)
         self._moving_bodies = np.flatnonzero(self.body_slot > 0)
-        self.root_c = np.ascontiguousarray(self.node_c[self.body_root].T)  # (3, n_bodies)
         # root test thresholds, and the joint-space table of each pair (-1: none)
         ra = self.node_r[self.body_root[self.pair_a]]
         rb = self.node_r[self.body_root[self.pair_b]]
         self.pair_thresh = (ra + rb + MARGIN) ** 2
-        self._pair_thresh32 = self.pair_thresh.astype(f32)
-        self._pair_root_a = self.body_root[self.pair_a]
-        self._pair_root_b = self.body_root[self.pair_b]
         self._tables: list[PairTable] = []
         tid = np.full(len(tt_a), -1, dtype=np.int64)
         for k, (a, b) in enumerate(zip(tt_a, tt_b, strict=True)):
@@ -1208,6 +1172,32 @@ class PinocchioChecker:
                 tid[k] = len(self._tables)
                 self._tables.append(tables[key])
         self.pair_tid = tid
+        self._pack_tables()
+
+    def _pack_tables(self) -> None:
+        """The pair tables as flat arrays for the kernel (:func:`.fast_kernels.fast_check`).
+
+        Per table: its configuration entries (-1 past a one-joint table's one), limits and
+        cells per joint, and where its cells start in one flat array of every table's.
+        """
+        n = len(self._tables)
+        self._tab_q = np.full((n, 2), -1, dtype=np.int64)
+        self._tab_lo = np.zeros((n, 2))
+        self._tab_hi = np.ones((n, 2))
+        self._tab_n = np.ones((n, 2), dtype=np.int64)
+        self._tab_off = np.zeros(n, dtype=np.int64)
+        flat: list[BoolArray] = []
+        offset = 0
+        for k, table in enumerate(self._tables):
+            d = len(table.q_indices)
+            self._tab_q[k, :d] = table.q_indices
+            self._tab_lo[k, :d] = table.lower
+            self._tab_hi[k, :d] = table.upper
+            self._tab_n[k, :d] = table.free.shape
+            self._tab_off[k] = offset
+            flat.append(np.ascontiguousarray(table.free, dtype=bool).ravel())
+            offset += table.free.size
+        self._tab_free = np.concatenate(flat) if flat else np.zeros(0, dtype=bool)
 
     def _check_static(self) -> None:
         """Check once, exactly, the pairs that the moving joints cannot change."""
@@ -1288,295 +1278,31 @@ class PinocchioChecker:
         return bool(self.in_collision_batch(np.asarray(q, dtype=float)[None])[0])
 
     def in_collision_batch(self, qs: FloatArray) -> BoolArray:
-        """The fast check (conservative) of configurations ``qs`` (B, nq) or (B, k): (B,) bool."""
+        """The fast check (conservative) of configurations ``qs`` (B, nq) or (B, k): (B,) bool.
+
+        The batch's kinematics (:class:`BatchKinematics`), then one compiled kernel
+        (:func:`.fast_kernels.fast_check`) that goes configuration by configuration and stops
+        at the first pair that may touch: pairs of boxes, body pairs (root balls, joint-space
+        tables, tree descents), bodies against parts. The scene parts' poses are read from
+        ``_part_R9`` / ``_part_T3`` at every call; the robot's and the held objects'
+        primitives are placed from their slot.
+        """
         q = self.full(np.atleast_2d(np.asarray(qs, dtype=float)))
         B = q.shape[0]
         if self._static_collision:
             return np.ones(B, dtype=bool)
-        if B == 0:
-            return np.zeros(0, dtype=bool)
-        R, t = self.kin.compute(q)
-        S = self.kin.n_slots
         hit = np.zeros(B, dtype=bool)
-        poses = self._part_poses(R, t)
-        if len(self._bb_a):
-            self._box_box(poses, B, hit)
-        if B <= DENSE_BATCH:
-            self._check_dense(q, R, t, poses, hit)
+        if B == 0:
             return hit
-        R9 = R.reshape(B * S, 9).astype(np.float32)  # row-major rotations
-        T3 = t.reshape(B * S, 3).astype(np.float32)
-        X = self._roots(R9, T3, S, B)
-        self._self_check(q, X, R9, T3, S, B, hit)
-        self._scene_check(X, R9, T3, S, B, poses, hit)
+        R, t = self.kin.compute(q)
+        fast_check(R, t, q, self.node_c, self.node_r, self.node_children, self.node_leaf,
+                   self.node_slot, self.body_root, self.pair_a, self.pair_b, self.pair_thresh,
+                   self.pair_tid, self._tab_q, self._tab_lo, self._tab_hi, self._tab_n,
+                   self._tab_off, self._tab_free, self.scene_body, self.scene_part,
+                   self._part_pair_thresh, self.part_kind, self.part_params,
+                   self.part_rounding, self.part_slot, self._part_R, self._part_t,
+                   self._part_R9, self._part_T3, self._bb_a, self._bb_b, MARGIN, hit)
         return hit
-
-    def _box_box(self, poses: tuple[F32Array, F32Array], B: int, hit: BoolArray) -> None:
-        """Pairs of boxes, by the separating-axis test (15 axes), half extents + MARGIN."""
-        P = len(self._fast_parts)
-        a = (np.arange(B)[:, None] * P + self._bb_a[None, :]).ravel()
-        b = (np.arange(B)[:, None] * P + self._bb_b[None, :]).ravel()
-        At = poses[0][a].reshape(-1, 3, 3).astype(float)  # rows: A's axes in the world
-        Bt = poses[0][b].reshape(-1, 3, 3).astype(float)
-        ha = self.part_params[np.tile(self._bb_a, B)].astype(float) + MARGIN
-        hb = self.part_params[np.tile(self._bb_b, B)].astype(float) + MARGIN
-        apart = ~boxes_overlap(At, poses[1][a].astype(float), ha, Bt,
-                               poses[1][b].astype(float), hb)
-        touching = ~apart.reshape(B, -1)
-        hit |= touching.any(1)
-
-    def _part_poses(self, R: FloatArray, t: FloatArray) -> tuple[F32Array, F32Array]:
-        """Every part's R^T rows (B * P, 9) and translation (B * P, 3) for a batch."""
-        B, P = R.shape[0], len(self._fast_parts)
-        R9 = np.repeat(self._part_R9[None], B, axis=0)
-        T3 = np.repeat(self._part_T3[None], B, axis=0)
-        m = self._moving_parts
-        if len(m):
-            Rs = R[:, self.part_slot[m]]  # (B, m, 3, 3)
-            Rw = Rs @ self._part_R[m]
-            tw = np.einsum("bmij,mj->bmi", Rs, self._part_t[m]) + t[:, self.part_slot[m]]
-            R9[:, m] = Rw.transpose(0, 1, 3, 2).reshape(B, len(m), 9)
-            T3[:, m] = tw
-        return R9.reshape(B * P, 9), T3.reshape(B * P, 3)
-
-    def _check_dense(self, q: FloatArray, R: FloatArray, t: FloatArray,
-                     poses: tuple[F32Array, F32Array], hit: BoolArray) -> None:
-        B = q.shape[0]
-        W = self._W[:B]
-        for b in range(B):
-            for sl, start, end, c in self._slot_nodes:
-                W[b, start:end] = c @ R[b, sl].T + t[b, sl]
-        if len(self.pair_a):
-            pa, pb = self._pair_root_a, self._pair_root_b
-            d = W[:, pa] - W[:, pb]
-            fb, p = np.nonzero(np.einsum("bpi,bpi->bp", d, d) <= self._pair_thresh32)
-            if self._tables and len(fb):
-                tid = self.pair_tid[p]
-                tabled = np.flatnonzero(tid >= 0)
-                if len(tabled):
-                    free = np.stack([tb.lookup(q) for tb in self._tables])
-                    keep = np.ones(len(fb), dtype=bool)
-                    keep[tabled[free[tid[tabled], fb[tabled]]]] = False
-                    fb, p = fb[keep], p[keep]
-            self._descend_dense(W, fb, pa[p], pb[p], hit)
-        if len(self.scene_body) and not hit.all():
-            sb = self.body_root[self.scene_body]
-            P = len(self._fast_parts)
-            pc = poses[1].reshape(B, P, 3)[:, self.scene_part]
-            d = W[:, sb] - pc
-            fb, k = np.nonzero(np.einsum("bpi,bpi->bp", d, d) <= self._part_pair_thresh)
-            keep = ~hit[fb]
-            fb, k = fb[keep], k[keep]
-            self._descend_scene_dense(W, fb, sb[k], self.scene_part[k], poses, hit)
-
-    def _descend_dense(self, W: F32Array, fb: IntArray, n1: IntArray, n2: IntArray,
-                       hit: BoolArray) -> None:
-        r, gr, leaf, grand = self.node_r32, self.node_grand_r, self.node_leaf, self.node_grand
-        margin = np.float32(MARGIN)
-        while len(fb):
-            l1, l2 = leaf[n1], leaf[n2]
-            both = l1 & l2
-            if both.any():
-                hit[fb[both]] = True
-                keep = ~hit[fb]
-                fb, n1, n2, l1, l2 = fb[keep], n1[keep], n2[keep], l1[keep], l2[keep]
-                if not len(fb):
-                    return
-            s1 = ~l1 & (l2 | (r[n1] >= r[n2]))
-            split = np.where(s1, n1, n2)
-            other = np.where(s1, n2, n1)
-            g = grand[split]
-            d = W[fb[:, None], g] - W[fb, other][:, None, :]
-            rr = gr[split] + (r[other] + margin)[:, None]
-            ok = (np.einsum("fgi,fgi->fg", d, d) <= rr * rr) & (rr > 0)
-            fi, gi = np.nonzero(ok)
-            fb = fb[fi]
-            n1 = g[fi, gi]
-            n2 = other[fi]
-
-    def _descend_scene_dense(self, W: F32Array, fb: IntArray, nodes: IntArray,
-                             parts: IntArray, poses: tuple[F32Array, F32Array],
-                             hit: BoolArray) -> None:
-        r, gr, leaf, grand = self.node_r32, self.node_grand_r, self.node_leaf, self.node_grand
-        margin = np.float32(MARGIN)
-        P = len(self._fast_parts)
-        c = W[fb, nodes]
-        ok = (self._part_distance(c[:, 0], c[:, 1], c[:, 2], parts, fb * P + parts, poses)
-              <= r[nodes] + margin)
-        fb, nodes, parts = fb[ok], nodes[ok], parts[ok]
-        while len(fb):
-            lf = leaf[nodes]
-            if lf.any():
-                hit[fb[lf]] = True
-                keep = ~hit[fb] & ~lf
-                fb, nodes, parts = fb[keep], nodes[keep], parts[keep]
-                if not len(fb):
-                    return
-            g = grand[nodes]
-            G = g.shape[1]
-            c = W[fb[:, None], g].reshape(-1, 3)
-            pf = np.repeat(parts, G)
-            pose = np.repeat(fb * P + parts, G)
-            rr = gr[nodes].ravel()
-            d = self._part_distance(c[:, 0], c[:, 1], c[:, 2], pf, pose, poses)
-            sel = np.flatnonzero((d <= rr + margin) & (rr > 0))
-            fi, gi = np.divmod(sel, G)
-            fb = fb[fi]
-            nodes = g[fi, gi]
-            parts = pf[sel]
-
-    def _roots(self, R9: F32Array, T3: F32Array, S: int, B: int) -> FloatArray:
-        """World centres (3, B, n_bodies) of every body's root ball, float64."""
-        idx = np.arange(B)[:, None] * S + self.body_slot[None, :]
-        Rg = R9[idx].astype(float)  # (B, n, 9)
-        tg = T3[idx].astype(float)
-        cx, cy, cz = self.root_c
-        return np.stack([Rg[..., 3 * i] * cx + Rg[..., 3 * i + 1] * cy + Rg[..., 3 * i + 2] * cz
-                         + tg[..., i] for i in range(3)])
-
-    def _children(self, R9: F32Array, T3: F32Array, S: int, fb: IntArray, nodes: IntArray,
-                  local: F32Array | None = None) -> tuple[F32Array, F32Array, F32Array]:
-        """World centres (three (F, K) arrays) of the children of ``nodes``.
-
-        ``local`` (3, N, K) gives other descendants instead (the grandchildren).
-        """
-        idx = fb * S + self.node_slot[nodes]
-        Rg = R9[idx]
-        tg = T3[idx]
-        kx, ky, kz = (self.node_kc if local is None else local)[:, nodes]
-        out = []
-        for i in range(3):
-            w = kx * Rg[:, 3 * i, None]
-            w += ky * Rg[:, 3 * i + 1, None]
-            w += kz * Rg[:, 3 * i + 2, None]
-            w += tg[:, i, None]
-            out.append(w)
-        return out[0], out[1], out[2]
-
-    def _self_check(self, q: FloatArray, X: FloatArray, R9: F32Array, T3: F32Array, S: int,
-                    B: int, hit: BoolArray) -> None:
-        if not len(self.pair_a):
-            return
-        pa, pb = self.pair_a, self.pair_b
-        d2 = ((X[0][:, pa] - X[0][:, pb]) ** 2 + (X[1][:, pa] - X[1][:, pb]) ** 2
-              + (X[2][:, pa] - X[2][:, pb]) ** 2)
-        fb, p = np.nonzero(d2 <= self.pair_thresh + 1e-9)
-        if self._tables and len(fb):
-            tid = self.pair_tid[p]
-            tabled = np.flatnonzero(tid >= 0)
-            if len(tabled):
-                free = np.stack([t.lookup(q) for t in self._tables])  # (T, B)
-                keep = np.ones(len(fb), dtype=bool)
-                keep[tabled[free[tid[tabled], fb[tabled]]]] = False
-                fb, p = fb[keep], p[keep]
-        a, b = pa[p], pb[p]
-        c1 = X[:, fb, a].astype(np.float32)
-        c2 = X[:, fb, b].astype(np.float32)
-        self._descend_self(R9, T3, S, fb, self.body_root[a], self.body_root[b], c1, c2, hit)
-
-    def _descend_self(self, R9: F32Array, T3: F32Array, S: int, fb: IntArray,
-                      n1: IntArray, n2: IntArray, c1: F32Array, c2: F32Array,
-                      hit: BoolArray) -> None:
-        """Descend the trees of pairs of nodes whose balls meet (all given ones do).
-
-        ``c1`` and ``c2`` (3, F) are the nodes' world centres.
-        """
-        r, leaf = self.node_r32, self.node_leaf
-        if self.grand_steps:
-            kr, kids_of, local = self.node_grand_r, self.node_grand, self.node_gc
-        else:
-            kr, kids_of, local = self.node_kr, self.node_children, self.node_kc
-        margin = np.float32(MARGIN)
-        while len(fb):
-            l1, l2 = leaf[n1], leaf[n2]
-            both = l1 & l2
-            if both.any():
-                hit[fb[both]] = True
-                keep = ~hit[fb]
-                fb, n1, n2, l1, l2 = fb[keep], n1[keep], n2[keep], l1[keep], l2[keep]
-                c1, c2 = c1[:, keep], c2[:, keep]
-                if not len(fb):
-                    return
-            # split the larger ball that has children; keep the other
-            s1 = ~l1 & (l2 | (r[n1] >= r[n2]))
-            split = np.where(s1, n1, n2)
-            other = np.where(s1, n2, n1)
-            co = np.where(s1, c2, c1)
-            wx, wy, wz = self._children(R9, T3, S, fb, split, local)
-            dx = wx - co[0][:, None]
-            dy = wy - co[1][:, None]
-            dz = wz - co[2][:, None]
-            rr = kr[split] + (r[other] + margin)[:, None]
-            ok = (dx * dx + dy * dy + dz * dz <= rr * rr) & (rr > 0)
-            fi, ki = np.nonzero(ok)
-            fb = fb[fi]
-            n1 = kids_of[split[fi], ki]
-            c1 = np.stack([wx[fi, ki], wy[fi, ki], wz[fi, ki]])
-            n2 = other[fi]
-            c2 = co[:, fi]
-
-    def _part_distance(self, x: F32Array, y: F32Array, z: F32Array, parts: IntArray,
-                       pose: IntArray, poses: tuple[F32Array, F32Array]) -> F32Array:
-        """Signed distances from world points (x, y, z) to parts ``parts`` at ``pose`` rows."""
-        Rt = poses[0][pose]  # rows of R^T
-        t = poses[1][pose]
-        dx, dy, dz = x - t[:, 0], y - t[:, 1], z - t[:, 2]
-        px = Rt[:, 0] * dx + Rt[:, 1] * dy + Rt[:, 2] * dz
-        py = Rt[:, 3] * dx + Rt[:, 4] * dy + Rt[:, 5] * dz
-        pz = np.abs(Rt[:, 6] * dx + Rt[:, 7] * dy + Rt[:, 8] * dz)
-        prm = self.part_params[parts]
-        box = self.part_box[parts]
-        radial = np.sqrt(px * px + py * py)
-        q0 = np.where(box, np.abs(px), radial) - prm[:, 0]
-        q1 = np.where(box, np.abs(py), pz) - prm[:, 1]
-        q2 = np.where(box, pz - prm[:, 2], -_BIG)
-        o0, o1, o2 = np.maximum(q0, 0), np.maximum(q1, 0), np.maximum(q2, 0)
-        inside = np.minimum(np.maximum(np.maximum(q0, q1), q2), 0)
-        return np.sqrt(o0 * o0 + o1 * o1 + o2 * o2) + inside - self.part_rounding[parts]
-
-    def _scene_check(self, X: FloatArray, R9: F32Array, T3: F32Array, S: int, B: int,
-                     poses: tuple[F32Array, F32Array], hit: BoolArray) -> None:
-        """Balls of bodies against parts: the scene's, and the primitives of the robot."""
-        if not len(self.scene_body):
-            return
-        sb, sp = self.scene_body, self.scene_part
-        P = len(self._fast_parts)
-        r, kr, leaf, kids_of = self.node_r32, self.node_kr, self.node_leaf, self.node_children
-        margin = np.float32(MARGIN)
-        # first the bodies' root balls against the parts' bounding balls
-        pc = poses[1].reshape(B, P, 3)[:, sp].astype(float)  # (B, n, 3)
-        d2 = ((X[0][:, sb] - pc[..., 0]) ** 2 + (X[1][:, sb] - pc[..., 1]) ** 2
-              + (X[2][:, sb] - pc[..., 2]) ** 2)
-        fb, k = np.nonzero(d2 <= self._part_pair_thresh)
-        keep = ~hit[fb]
-        fb, k = fb[keep], k[keep]
-        parts = sp[k]
-        x, y, z = (X[i][fb, sb[k]].astype(np.float32) for i in range(3))
-        d = self._part_distance(x, y, z, parts, fb * P + parts, poses)
-        sel = np.flatnonzero(d <= r[self.body_root[sb[k]]] + margin)
-        fb, parts = fb[sel], parts[sel]
-        nodes = self.body_root[sb[k[sel]]]
-        while len(fb):
-            lf = leaf[nodes]
-            if lf.any():
-                hit[fb[lf]] = True
-                keep = ~hit[fb]
-                fb, nodes, parts, lf = fb[keep], nodes[keep], parts[keep], lf[keep]
-            inner = ~lf
-            fb, nodes, parts = fb[inner], nodes[inner], parts[inner]
-            if not len(fb):
-                return
-            wx, wy, wz = self._children(R9, T3, S, fb, nodes)
-            K = wx.shape[1]
-            pf = np.repeat(parts, K)
-            d = self._part_distance(wx.ravel(), wy.ravel(), wz.ravel(), pf,
-                                    np.repeat(fb * P + parts, K), poses)
-            rr = kr[nodes].ravel()
-            sel = np.flatnonzero((d <= rr + margin) & (rr > 0))
-            fi, ki = np.divmod(sel, K)
-            fb = fb[fi]
-            parts = pf[sel]
-            nodes = kids_of[nodes[fi], ki]
 
     # ---------------------------------------------------------------------------------------
     # exact check

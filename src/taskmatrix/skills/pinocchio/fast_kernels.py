@@ -1,0 +1,333 @@
+"""Compiled kernels of the fast (sphere) collision check: plain loops, compiled by numba.
+
+:meth:`~taskmatrix.skills.pinocchio.collision.PinocchioChecker.in_collision_batch` hands
+:func:`fast_check` a batch's kinematics (every slot's world rotation and translation) and
+the checker's arrays; the kernel answers, per configuration, whether any pair *may* touch.
+It is the numpy descent it replaced, configuration by configuration, with an early exit:
+
+1. the moving parts' world poses (the robot's and the held objects' primitives), from their
+   slot's placement; the others' are the checker's ``_part_R9`` / ``_part_T3`` rows (R^T
+   rows and translation), read as they are at the call;
+2. pairs of boxes: the separating-axis test on 15 axes, half extents grown by the margin;
+3. body pairs (:attr:`pair_a`, :attr:`pair_b`): the root balls' distance against the
+   pair's threshold (the sum of the root radii and the margin, squared); a pair with a
+   joint-space table (:class:`~taskmatrix.skills.pinocchio.collision.PairTable`) that
+   certifies the configuration's cell free stops there; otherwise a depth-first descent of
+   the two bounding-ball trees: the larger ball that has children is split (the first of the
+   two on a tie, and a node is the first once it was split into), a child is kept when its
+   ball meets the other's grown by the margin; two leaves that meet are a collision;
+4. bodies against parts: the root ball against the part's bounding ball, then the signed
+   distance from the ball centres to the part (exact for a box, a cylinder, a capsule or a
+   sphere) against the radius grown by the margin, down the tree to a leaf.
+
+Every test is the numpy one's, in double precision (the numpy descent ran in single
+precision; the margin covers either's rounding), so the verdicts are the same up to
+rounding at the margin's edge. The traversal is depth first rather than breadth first: it
+reaches the same pairs of leaves, and stops at the first that meets.
+
+Compiled with ``cache=True``: the first process compiles (a few seconds) and writes the
+machine code beside this file (``__pycache__``, or ``NUMBA_CACHE_DIR``); later processes
+load it (tens of milliseconds). The argument types are fixed (C-contiguous arrays of the
+dtypes :class:`FastArrays` holds), so one compilation serves every checker.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+BOX, CYLINDER, CAPSULE = 0, 1, 2
+BIG = 1e9
+STACK = 256
+"""Entries a descent's stack starts with; it doubles when a descent needs more."""
+
+
+@njit(cache=True, nogil=True)
+def _world(R: np.ndarray, t: np.ndarray, b: int, s: int, c: np.ndarray, out: np.ndarray
+           ) -> None:
+    """``out`` = R[b, s] @ c + t[b, s]."""
+    for i in range(3):
+        out[i] = R[b, s, i, 0] * c[0] + R[b, s, i, 1] * c[1] + R[b, s, i, 2] * c[2] + t[b, s, i]
+
+
+@njit(cache=True, nogil=True)
+def _part_distance(x: float, y: float, z: float, kind: int, Rt: np.ndarray, T: np.ndarray,
+                   params: np.ndarray, rounding: float) -> float:
+    """Signed distance from (x, y, z) to a part: a box, a cylinder or a capsule along z.
+
+    ``Rt`` (9,) holds the rows of R^T (the part's axes), ``T`` (3,) its centre.
+    """
+    dx, dy, dz = x - T[0], y - T[1], z - T[2]
+    px = Rt[0] * dx + Rt[1] * dy + Rt[2] * dz
+    py = Rt[3] * dx + Rt[4] * dy + Rt[5] * dz
+    pz = abs(Rt[6] * dx + Rt[7] * dy + Rt[8] * dz)
+    if kind == BOX:
+        q0 = abs(px) - params[0]
+        q1 = abs(py) - params[1]
+        q2 = pz - params[2]
+    else:
+        q0 = math.sqrt(px * px + py * py) - params[0]
+        q1 = pz - params[1]
+        q2 = -BIG
+    o0, o1, o2 = max(q0, 0.0), max(q1, 0.0), max(q2, 0.0)
+    inside = min(max(max(q0, q1), q2), 0.0)
+    return math.sqrt(o0 * o0 + o1 * o1 + o2 * o2) + inside - rounding
+
+
+@njit(cache=True, nogil=True)
+def _boxes_overlap(Ra: np.ndarray, ta: np.ndarray, ha0: float, ha1: float, ha2: float,
+                   Rb: np.ndarray, tb: np.ndarray, hb0: float, hb1: float, hb2: float
+                   ) -> bool:
+    """The separating-axis test of two boxes (rows of R^T (9,), centre (3,), half extents).
+
+    The numpy ``boxes_overlap``'s arithmetic, with its 1e-9 allowance.
+    """
+    ha = (ha0, ha1, ha2)
+    hb = (hb0, hb1, hb2)
+    Rm = np.empty((3, 3))
+    Ab = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            v = (Ra[3 * i] * Rb[3 * j] + Ra[3 * i + 1] * Rb[3 * j + 1]
+                 + Ra[3 * i + 2] * Rb[3 * j + 2])
+            Rm[i, j] = v
+            Ab[i, j] = abs(v) + 1e-9
+    d0, d1, d2 = tb[0] - ta[0], tb[1] - ta[1], tb[2] - ta[2]
+    T = np.empty(3)
+    for i in range(3):
+        T[i] = Ra[3 * i] * d0 + Ra[3 * i + 1] * d1 + Ra[3 * i + 2] * d2
+    for i in range(3):
+        if abs(T[i]) > ha[i] + hb[0] * Ab[i, 0] + hb[1] * Ab[i, 1] + hb[2] * Ab[i, 2]:
+            return False
+    for j in range(3):
+        lhs = abs(T[0] * Rm[0, j] + T[1] * Rm[1, j] + T[2] * Rm[2, j])
+        if lhs > ha[0] * Ab[0, j] + ha[1] * Ab[1, j] + ha[2] * Ab[2, j] + hb[j]:
+            return False
+    for i in range(3):
+        i1, i2 = (i + 1) % 3, (i + 2) % 3
+        for j in range(3):
+            j1, j2 = (j + 1) % 3, (j + 2) % 3
+            lhs = abs(T[i2] * Rm[i1, j] - T[i1] * Rm[i2, j])
+            rhs = (ha[i1] * Ab[i2, j] + ha[i2] * Ab[i1, j] + hb[j1] * Ab[i, j2]
+                   + hb[j2] * Ab[i, j1])
+            if lhs > rhs:
+                return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _table_free(q: np.ndarray, b: int, k: int, tab_q: np.ndarray, tab_lo: np.ndarray,
+                tab_hi: np.ndarray, tab_n: np.ndarray, tab_off: np.ndarray,
+                tab_free: np.ndarray) -> bool:
+    """Whether table ``k`` certifies configuration ``q[b]`` free (``PairTable.lookup``)."""
+    flat = 0
+    for i in range(2):
+        qi = tab_q[k, i]
+        if qi < 0:
+            break
+        v, lo, hi, n = q[b, qi], tab_lo[k, i], tab_hi[k, i], tab_n[k, i]
+        if not (lo <= v <= hi):
+            return False
+        cell = int(math.floor((v - lo) / (hi - lo) * n))
+        cell = min(max(cell, 0), n - 1)
+        flat = flat * n + cell
+    return tab_free[tab_off[k] + flat]
+
+
+@njit(cache=True, nogil=True)
+def _grow(stack_n: np.ndarray, stack_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The stacks, twice as long (their entries copied)."""
+    m = stack_n.shape[0]
+    n2 = np.empty((2 * m, stack_n.shape[1]), dtype=stack_n.dtype)
+    c2 = np.empty((2 * m, stack_c.shape[1]))
+    n2[:m] = stack_n
+    c2[:m] = stack_c
+    return n2, c2
+
+
+@njit(cache=True, nogil=True)
+def _pair_meets(R: np.ndarray, t: np.ndarray, b: int, root1: int, root2: int,
+                c1: np.ndarray, c2: np.ndarray, node_c: np.ndarray, node_r: np.ndarray,
+                node_children: np.ndarray, node_leaf: np.ndarray, node_slot: np.ndarray,
+                margin: float, stack_n: np.ndarray, stack_c: np.ndarray
+                ) -> tuple[bool, np.ndarray, np.ndarray]:
+    """Descend two trees from their roots (world centres ``c1``, ``c2``).
+
+    Whether two leaves meet, and the stacks (grown when the descent needed more).
+    """
+    K = node_children.shape[1]
+    w = np.empty(3)
+    stack_n[0, 0], stack_n[0, 1] = root1, root2
+    stack_c[0, :3] = c1
+    stack_c[0, 3:] = c2
+    top = 1
+    while top:
+        top -= 1
+        n1, n2 = stack_n[top, 0], stack_n[top, 1]
+        l1, l2 = node_leaf[n1], node_leaf[n2]
+        if l1 and l2:
+            return True, stack_n, stack_c
+        s1 = (not l1) and (l2 or node_r[n1] >= node_r[n2])
+        if s1:
+            split, other, o = n1, n2, 3  # the other's centre is at columns 3..5
+        else:
+            split, other, o = n2, n1, 0
+        ox, oy, oz = stack_c[top, o], stack_c[top, o + 1], stack_c[top, o + 2]
+        ro = node_r[other] + margin
+        s = node_slot[split]
+        for k in range(K):
+            ch = node_children[split, k]
+            if ch < 0:
+                continue
+            _world(R, t, b, s, node_c[ch], w)
+            dx, dy, dz = w[0] - ox, w[1] - oy, w[2] - oz
+            rr = node_r[ch] + ro
+            if dx * dx + dy * dy + dz * dz <= rr * rr:
+                if top == stack_n.shape[0]:
+                    stack_n, stack_c = _grow(stack_n, stack_c)
+                stack_n[top, 0], stack_n[top, 1] = ch, other
+                stack_c[top, 0], stack_c[top, 1], stack_c[top, 2] = w[0], w[1], w[2]
+                stack_c[top, 3], stack_c[top, 4], stack_c[top, 5] = ox, oy, oz
+                top += 1
+    return False, stack_n, stack_c
+
+
+@njit(cache=True, nogil=True)
+def _part_meets(R: np.ndarray, t: np.ndarray, b: int, root: int, kind: int, Rt: np.ndarray,
+                T: np.ndarray, params: np.ndarray, rounding: float,
+                node_c: np.ndarray, node_r: np.ndarray, node_children: np.ndarray,
+                node_leaf: np.ndarray, node_slot: np.ndarray, margin: float,
+                stack_n: np.ndarray, stack_c: np.ndarray
+                ) -> tuple[bool, np.ndarray, np.ndarray]:
+    """Descend a tree from its root (whose ball meets the part) against a part.
+
+    Whether a leaf meets it, and the stacks (grown when the descent needed more).
+    """
+    K = node_children.shape[1]
+    w = np.empty(3)
+    stack_n[0, 0] = root
+    top = 1
+    while top:
+        top -= 1
+        n = stack_n[top, 0]
+        if node_leaf[n]:
+            return True, stack_n, stack_c
+        s = node_slot[n]
+        for k in range(K):
+            ch = node_children[n, k]
+            if ch < 0:
+                continue
+            _world(R, t, b, s, node_c[ch], w)
+            d = _part_distance(w[0], w[1], w[2], kind, Rt, T, params, rounding)
+            if d <= node_r[ch] + margin:
+                if top == stack_n.shape[0]:
+                    stack_n, stack_c = _grow(stack_n, stack_c)
+                stack_n[top, 0] = ch
+                top += 1
+    return False, stack_n, stack_c
+
+
+@njit(cache=True, nogil=True)
+def fast_check(R: np.ndarray, t: np.ndarray, q: np.ndarray,
+               node_c: np.ndarray, node_r: np.ndarray, node_children: np.ndarray,
+               node_leaf: np.ndarray, node_slot: np.ndarray, body_root: np.ndarray,
+               pair_a: np.ndarray, pair_b: np.ndarray, pair_thresh: np.ndarray,
+               pair_tid: np.ndarray, tab_q: np.ndarray, tab_lo: np.ndarray,
+               tab_hi: np.ndarray, tab_n: np.ndarray, tab_off: np.ndarray,
+               tab_free: np.ndarray, scene_body: np.ndarray, scene_part: np.ndarray,
+               scene_thresh: np.ndarray, part_kind: np.ndarray, part_params: np.ndarray,
+               part_rounding: np.ndarray, part_slot: np.ndarray, part_R: np.ndarray,
+               part_t: np.ndarray, part_R9: np.ndarray, part_T3: np.ndarray,
+               bb_a: np.ndarray, bb_b: np.ndarray, margin: float, hit: np.ndarray
+               ) -> None:
+    """The fast check of a batch: ``hit[b]`` set where configuration ``b`` may collide.
+
+    ``R`` (B, S, 3, 3) and ``t`` (B, S, 3) place every kinematic slot; ``q`` (B, nq) are the
+    configurations (for the tables). The other arguments are the checker's arrays (see
+    :meth:`~taskmatrix.skills.pinocchio.collision.PinocchioChecker.in_collision_batch`).
+    """
+    B = R.shape[0]
+    P = part_kind.shape[0]
+    Rt = np.empty((P, 9))
+    T = np.empty((P, 3))
+    for p in range(P):  # the fixed parts' poses: as the checker holds them
+        for i in range(9):
+            Rt[p, i] = part_R9[p, i]
+        for i in range(3):
+            T[p, i] = part_T3[p, i]
+    stack_n = np.empty((STACK, 2), dtype=np.int64)
+    stack_c = np.empty((STACK, 6))
+    nb = body_root.shape[0]
+    X = np.empty((nb, 3))
+    c1 = np.empty(3)
+    c2 = np.empty(3)
+    for b in range(B):
+        if hit[b]:
+            continue
+        # the moving parts' poses: R^T rows of R_slot @ R_part, and R_slot @ t_part + t_slot
+        for p in range(P):
+            s = part_slot[p]
+            if s == 0:
+                continue
+            for i in range(3):
+                for j in range(3):
+                    Rt[p, 3 * j + i] = (R[b, s, i, 0] * part_R[p, 0, j]
+                                        + R[b, s, i, 1] * part_R[p, 1, j]
+                                        + R[b, s, i, 2] * part_R[p, 2, j])
+                T[p, i] = (R[b, s, i, 0] * part_t[p, 0] + R[b, s, i, 1] * part_t[p, 1]
+                           + R[b, s, i, 2] * part_t[p, 2] + t[b, s, i])
+        found = False
+        for m in range(bb_a.shape[0]):
+            pa, pb = bb_a[m], bb_b[m]
+            if _boxes_overlap(Rt[pa], T[pa], part_params[pa, 0] + margin,
+                              part_params[pa, 1] + margin, part_params[pa, 2] + margin,
+                              Rt[pb], T[pb], part_params[pb, 0] + margin,
+                              part_params[pb, 1] + margin, part_params[pb, 2] + margin):
+                found = True
+                break
+        if found:
+            hit[b] = True
+            continue
+        # every body's root ball, in the world
+        for i in range(nb):
+            root = body_root[i]
+            _world(R, t, b, node_slot[root], node_c[root], X[i])
+        for m in range(pair_a.shape[0]):
+            a, c = pair_a[m], pair_b[m]
+            dx, dy, dz = X[a, 0] - X[c, 0], X[a, 1] - X[c, 1], X[a, 2] - X[c, 2]
+            if dx * dx + dy * dy + dz * dz > pair_thresh[m] + 1e-9:
+                continue
+            k = pair_tid[m]
+            if k >= 0 and _table_free(q, b, k, tab_q, tab_lo, tab_hi, tab_n, tab_off,
+                                      tab_free):
+                continue
+            c1[:] = X[a]
+            c2[:] = X[c]
+            found, stack_n, stack_c = _pair_meets(
+                R, t, b, body_root[a], body_root[c], c1, c2, node_c, node_r, node_children,
+                node_leaf, node_slot, margin, stack_n, stack_c)
+            if found:
+                break
+        if found:
+            hit[b] = True
+            continue
+        for m in range(scene_body.shape[0]):
+            i, p = scene_body[m], scene_part[m]
+            dx, dy, dz = X[i, 0] - T[p, 0], X[i, 1] - T[p, 1], X[i, 2] - T[p, 2]
+            if dx * dx + dy * dy + dz * dz > scene_thresh[m]:
+                continue
+            root = body_root[i]
+            kind, rounding = part_kind[p], part_rounding[p]
+            d = _part_distance(X[i, 0], X[i, 1], X[i, 2], kind, Rt[p], T[p], part_params[p],
+                               rounding)
+            if d > node_r[root] + margin:
+                continue
+            found, stack_n, stack_c = _part_meets(
+                R, t, b, root, kind, Rt[p], T[p], part_params[p], rounding, node_c,
+                node_r, node_children, node_leaf, node_slot, margin, stack_n, stack_c)
+            if found:
+                break
+        if found:
+            hit[b] = True
