@@ -2,9 +2,9 @@
 
 :class:`NumpyFastCheck` wraps a :class:`~taskmatrix.skills.pinocchio.collision.PinocchioChecker`
 and answers :meth:`in_collision_batch` by the breadth-first numpy descent that the checker
-used for batches of more than two configurations (kinematics, box pairs, body pairs with
+used for batches of more than two configurations (box pairs, body pairs with
 their joint-space tables, bodies against parts; single precision), copied from it unchanged
-but for reading the checker's arrays. ``tests/test_collision.py`` compares the compiled
+but for reading the checker's arrays and taking its kinematics. ``tests/test_collision.py`` compares the compiled
 kernels' verdicts with it. Not used by the library.
 """
 
@@ -42,7 +42,7 @@ class NumpyFastCheck:
         B = q.shape[0]
         if c.static_contacts:
             return np.ones(B, dtype=bool)
-        R, t = c.kin.compute_vectorized(q)
+        R, t = c.kin.compute(q)
         S = c.kin.n_slots
         hit = np.zeros(B, dtype=bool)
         poses = self._part_poses(R, t)

@@ -289,9 +289,9 @@ def test_batch_kinematics_matches_pinocchio(name: str) -> None:
     hi = np.minimum(robot.upper, 3.0)
     qs = rng.uniform(lo, hi, size=(25, model.nq))
     kin = BatchKinematics(model, range(1, model.njoints), robot.q_rest)
-    for compute in (kin.compute, kin.compute_vectorized):
-        R, t = compute(qs)
-        for b, q in enumerate(qs):
+    for batch in (qs[:1], qs[:2], qs):
+        R, t = kin.compute(batch)
+        for b, q in enumerate(batch):
             pin.forwardKinematics(model, data, q)
             for j in range(1, model.njoints):
                 s = kin.slot_of[j]
@@ -304,7 +304,7 @@ def test_batch_kinematics_matches_pinocchio(name: str) -> None:
     kin = BatchKinematics(model, joints, q0)
     full = np.repeat(q0[None], 10, axis=0)
     full[:, group.q_indices] = qs[1:11, group.q_indices]
-    R, t = kin.compute_vectorized(full)
+    R, t = kin.compute(full)
     for b, q in enumerate(full):
         pin.forwardKinematics(model, data, q)
         for j in joints:

@@ -62,7 +62,7 @@ from numpy.typing import NDArray
 
 from taskmatrix.errors import SceneError
 from taskmatrix.robot.model import BASE_COORDINATES, BASE_JOINT, MOUNT_JOINT, Robot
-from taskmatrix.skills.pinocchio.fast_kernels import fast_check
+from taskmatrix.skills.pinocchio.fast_kernels import chain_kinematics, fast_check
 from taskmatrix.skills.pinocchio.spheres import (
     DEFAULT_TOLERANCE,
     SphereSet,
@@ -80,7 +80,6 @@ MARGIN = 2e-5
 """Metres added to every sum of radii in the fast check: it runs in single precision, whose
 rounding at a few metres from the origin stays well below this."""
 TREE_ARITY = 4  # children per node of the bounding-ball trees
-SMALL_BATCH = 4  # batches up to this size get their kinematics from Pinocchio
 PARTIAL_MODELS = 16
 """Most exact-check models of the pairs some joints move (:meth:`PinocchioChecker.
 exact_in_collision`) a checker keeps; each is made the second time its joints are the ones
@@ -150,7 +149,7 @@ def _skew(a: FloatArray) -> FloatArray:
 
 
 class BatchKinematics:
-    """Vectorized forward kinematics of some joints of a model, the others held fixed.
+    """Batched forward kinematics of some joints of a model, the others held fixed.
 
     The joints in ``moving`` (model joint ids) move; every other joint keeps its value in
     ``q0``. For a batch of configurations, :meth:`compute` gives the world placement of every
@@ -171,7 +170,6 @@ class BatchKinematics:
         self.slot_of = {j: s + 1 for s, j in enumerate(self.joints)}
         self.n_slots = len(self.joints) + 1
         data = model.createData()
-        self._data = model.createData()
         pin.forwardKinematics(model, data, self.q0)
         self.oMi0 = [pin.SE3(data.oMi[j]) for j in range(model.njoints)]
         self.mover = self._movers()
@@ -193,6 +191,7 @@ class BatchKinematics:
                               R @ a, e.q_index))
                 R_prev, t_prev = np.eye(3), np.zeros(3)
             self._steps.append((self.slot_of[pm] if pm else 0, chain))
+        self._packed = self._pack()
 
     def _movers(self) -> list[int]:
         """For every joint, the nearest moving joint at or above it (0: none)."""
@@ -213,59 +212,30 @@ class BatchKinematics:
     def compute(self, qs: FloatArray) -> tuple[FloatArray, FloatArray]:
         """World rotations (B, S, 3, 3) and translations (B, S, 3) of the slots, for qs (B, nq).
 
-        ``qs`` must hold the held joints at ``q0`` (small batches are computed by Pinocchio on
-        the full configurations, larger ones by the vectorized chain).
+        ``qs`` must hold the held joints at ``q0``. Computed by a compiled kernel
+        (:func:`.fast_kernels.chain_kinematics`) along the chain of elementary motions.
         """
-        B = qs.shape[0]
-        if B <= SMALL_BATCH:
-            return self._compute_pinocchio(qs)
-        return self.compute_vectorized(qs)
+        return chain_kinematics(np.ascontiguousarray(qs, dtype=float), *self._packed)
 
-    def _compute_pinocchio(self, qs: FloatArray) -> tuple[FloatArray, FloatArray]:
-        B = qs.shape[0]
-        R = np.empty((B, self.n_slots, 3, 3))
-        t = np.empty((B, self.n_slots, 3))
-        R[:, 0] = np.eye(3)
-        t[:, 0] = 0.0
-        data, oMi = self._data, self._data.oMi
-        for b in range(B):
-            pin.forwardKinematics(self.model, data, qs[b])
-            for s, j in enumerate(self.joints, start=1):
-                M = oMi[j]
-                R[b, s] = M.rotation
-                t[b, s] = M.translation
-        return R, t
+    def _pack(self) -> tuple[NDArray[Any], ...]:
+        """The chain as flat arrays for :func:`.fast_kernels.chain_kinematics`."""
+        parent, first = [], [0]
+        elems: list[tuple[FloatArray, FloatArray, bool, FloatArray, FloatArray, FloatArray,
+                          int]] = []
+        for ps, chain in self._steps:
+            parent.append(ps)
+            elems.extend(chain)
+            first.append(len(elems))
 
-    def compute_vectorized(self, qs: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """:meth:`compute` by the vectorized chain, whatever the batch size."""
-        B = qs.shape[0]
-        R = np.empty((B, self.n_slots, 3, 3))
-        t = np.empty((B, self.n_slots, 3))
-        R[:, 0] = np.eye(3)
-        t[:, 0] = 0.0
-        for s, (ps, chain) in enumerate(self._steps, start=1):
-            Rp: FloatArray | None = None if ps == 0 else R[:, ps]
-            tp: FloatArray | None = None if ps == 0 else t[:, ps]
-            for (Rc, tc, revolute, RK, Raa, Ra, qi) in chain:
-                x = qs[:, qi]
-                if revolute:
-                    c = np.cos(x)[:, None, None]
-                    sn = np.sin(x)[:, None, None]
-                    N = c * (Rc - Raa) + sn * RK + Raa  # (B, 3, 3)
-                    tn = np.broadcast_to(tc, (B, 3))
-                else:
-                    N = np.broadcast_to(Rc, (B, 3, 3))
-                    tn = tc + x[:, None] * Ra
-                if Rp is None:
-                    Rn, tnew = N, tn
-                else:
-                    assert tp is not None
-                    Rn = Rp @ N
-                    tnew = np.einsum("bij,bj->bi", Rp, tn) + tp
-                Rp, tp = Rn, tnew
-            R[:, s] = Rp
-            t[:, s] = tp
-        return R, t
+        def stack(k: int, shape: tuple[int, ...]) -> FloatArray:
+            return np.ascontiguousarray(np.array([e[k] for e in elems], dtype=float)
+                                        .reshape((len(elems), *shape)))
+
+        return (np.array(parent, dtype=np.int64), np.array(first, dtype=np.int64),
+                stack(0, (3, 3)), stack(1, (3,)),
+                np.array([e[2] for e in elems], dtype=bool).reshape(-1),
+                stack(3, (3, 3)), stack(4, (3, 3)), stack(5, (3,)),
+                np.array([e[6] for e in elems], dtype=np.int64).reshape(-1))
 
 
 # -- joint-space tables for pairs two joints apart ------------------------------------------

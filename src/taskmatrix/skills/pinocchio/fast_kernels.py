@@ -45,6 +45,67 @@ STACK = 256
 
 
 @njit(cache=True, nogil=True)
+def chain_kinematics(qs: np.ndarray, slot_parent: np.ndarray, slot_first: np.ndarray,
+                     elem_R: np.ndarray, elem_t: np.ndarray, elem_revolute: np.ndarray,
+                     elem_RK: np.ndarray, elem_Raa: np.ndarray, elem_Ra: np.ndarray,
+                     elem_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World rotations (B, S, 3, 3) and translations (B, S, 3) of the slots, for qs (B, nq).
+
+    Slot 0 is the world; slot ``s`` >= 1 is its parent slot's placement (``slot_parent``)
+    times its elementary motions ``slot_first[s - 1]`` to ``slot_first[s] - 1``, each a
+    fixed placement (``elem_R``, ``elem_t``) times a rotation about, or a translation along,
+    its axis by ``q[elem_q]``: R (c I + s K + (1 - c) a a^T) = c (R - R a a^T) + s R K + R a a^T
+    (``elem_RK`` = R K, ``elem_Raa`` = R a a^T) for a revolute one, t + x R a (``elem_Ra``)
+    for a prismatic one.
+    """
+    B = qs.shape[0]
+    S = slot_parent.shape[0] + 1
+    R = np.empty((B, S, 3, 3))
+    t = np.empty((B, S, 3))
+    N = np.empty((3, 3))
+    n = np.empty(3)
+    P = np.empty((3, 3))
+    p = np.empty(3)
+    for b in range(B):
+        for i in range(3):
+            for j in range(3):
+                R[b, 0, i, j] = 1.0 if i == j else 0.0
+            t[b, 0, i] = 0.0
+        for s in range(1, S):
+            ps = slot_parent[s - 1]
+            for i in range(3):
+                for j in range(3):
+                    P[i, j] = R[b, ps, i, j]
+                p[i] = t[b, ps, i]
+            for e in range(slot_first[s - 1], slot_first[s]):
+                x = qs[b, elem_q[e]]
+                if elem_revolute[e]:
+                    c, sn = math.cos(x), math.sin(x)
+                    for i in range(3):
+                        for j in range(3):
+                            N[i, j] = (c * (elem_R[e, i, j] - elem_Raa[e, i, j])
+                                       + sn * elem_RK[e, i, j] + elem_Raa[e, i, j])
+                        n[i] = elem_t[e, i]
+                else:
+                    for i in range(3):
+                        for j in range(3):
+                            N[i, j] = elem_R[e, i, j]
+                        n[i] = elem_t[e, i] + x * elem_Ra[e, i]
+                # (P, p) <- (P N, P n + p)
+                for i in range(3):
+                    r0, r1, r2 = P[i, 0], P[i, 1], P[i, 2]
+                    p[i] = r0 * n[0] + r1 * n[1] + r2 * n[2] + p[i]
+                    for j in range(3):
+                        R[b, s, i, j] = r0 * N[0, j] + r1 * N[1, j] + r2 * N[2, j]
+                for i in range(3):
+                    for j in range(3):
+                        P[i, j] = R[b, s, i, j]
+            for i in range(3):
+                t[b, s, i] = p[i]
+    return R, t
+
+
+@njit(cache=True, nogil=True)
 def _world(R: np.ndarray, t: np.ndarray, b: int, s: int, c: np.ndarray, out: np.ndarray
            ) -> None:
     """``out`` = R[b, s] @ c + t[b, s]."""
