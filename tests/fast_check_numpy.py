@@ -2,10 +2,10 @@
 
 :class:`NumpyFastCheck` wraps a :class:`~taskmatrix.skills.pinocchio.collision.PinocchioChecker`
 and answers :meth:`in_collision_batch` by the breadth-first numpy descent that the checker
-used for batches of more than two configurations (box pairs, body pairs with
-their joint-space tables, bodies against parts; single precision), copied from it unchanged
-but for reading the checker's arrays and taking its kinematics. ``tests/test_collision.py`` compares the compiled
-kernels' verdicts with it. Not used by the library.
+used for batches of more than two configurations (box pairs, body pairs with their
+joint-space tables, bodies against parts; single precision), copied from it unchanged but
+for reading the checker's arrays and taking its kinematics. ``tests/test_collision.py``
+compares the compiled kernels' verdicts with it. Not used by the library.
 """
 
 from __future__ import annotations
