@@ -1055,6 +1055,13 @@ class PinocchioChecker:
         self.body_slot = np.array(slot_of_body, dtype=np.int64)
 
         self.n_leaves = int(self.node_leaf.sum())
+        # a descent's stack: at most (K - 1) waiting siblings a level of the two trees, + 1
+        depth, level = 0, self.body_root
+        while len(level):
+            kids = self.node_children[level].ravel()
+            level = kids[kids >= 0]
+            depth += len(level) > 0
+        self._stack_size = 2 * depth * K + 1
         # dynamic pairs: bodies that move relative to each other
         dyn_a, dyn_b = [], []
         self._static_pairs: list[tuple[int, int]] = []
@@ -1271,7 +1278,8 @@ class PinocchioChecker:
                    self._tab_off, self._tab_free, self.scene_body, self.scene_part,
                    self._part_pair_thresh, self.part_kind, self.part_params,
                    self.part_rounding, self.part_slot, self._part_R, self._part_t,
-                   self._part_R9, self._part_T3, self._bb_a, self._bb_b, MARGIN, hit)
+                   self._part_R9, self._part_T3, self._bb_a, self._bb_b, MARGIN,
+                   self._stack_size, hit)
         return hit
 
     # ---------------------------------------------------------------------------------------

@@ -40,8 +40,6 @@ from numba import njit
 
 BOX, CYLINDER, CAPSULE = 0, 1, 2
 BIG = 1e9
-STACK = 256
-"""Entries a descent's stack starts with; it doubles when a descent needs more."""
 
 
 @njit(cache=True, nogil=True)
@@ -106,11 +104,13 @@ def chain_kinematics(qs: np.ndarray, slot_parent: np.ndarray, slot_first: np.nda
 
 
 @njit(cache=True, nogil=True)
-def _world(R: np.ndarray, t: np.ndarray, b: int, s: int, c: np.ndarray, out: np.ndarray
-           ) -> None:
-    """``out`` = R[b, s] @ c + t[b, s]."""
-    for i in range(3):
-        out[i] = R[b, s, i, 0] * c[0] + R[b, s, i, 1] * c[1] + R[b, s, i, 2] * c[2] + t[b, s, i]
+def _world(R: np.ndarray, t: np.ndarray, b: int, s: int, node_c: np.ndarray, n: int
+           ) -> tuple[float, float, float]:
+    """R[b, s] @ node_c[n] + t[b, s]."""
+    x, y, z = node_c[n, 0], node_c[n, 1], node_c[n, 2]
+    return (R[b, s, 0, 0] * x + R[b, s, 0, 1] * y + R[b, s, 0, 2] * z + t[b, s, 0],
+            R[b, s, 1, 0] * x + R[b, s, 1, 1] * y + R[b, s, 1, 2] * z + t[b, s, 1],
+            R[b, s, 2, 0] * x + R[b, s, 2, 1] * y + R[b, s, 2, 2] * z + t[b, s, 2])
 
 
 @njit(cache=True, nogil=True)
@@ -198,40 +198,26 @@ def _table_free(q: np.ndarray, b: int, k: int, tab_q: np.ndarray, tab_lo: np.nda
 
 
 @njit(cache=True, nogil=True)
-def _grow(stack_n: np.ndarray, stack_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The stacks, twice as long (their entries copied)."""
-    m = stack_n.shape[0]
-    n2 = np.empty((2 * m, stack_n.shape[1]), dtype=stack_n.dtype)
-    c2 = np.empty((2 * m, stack_c.shape[1]))
-    n2[:m] = stack_n
-    c2[:m] = stack_c
-    return n2, c2
-
-
-@njit(cache=True, nogil=True)
 def _pair_meets(R: np.ndarray, t: np.ndarray, b: int, root1: int, root2: int,
                 c1: np.ndarray, c2: np.ndarray, node_c: np.ndarray, node_r: np.ndarray,
                 node_children: np.ndarray, node_leaf: np.ndarray, node_slot: np.ndarray,
-                margin: float, stack_n: np.ndarray, stack_c: np.ndarray
-                ) -> tuple[bool, np.ndarray, np.ndarray]:
-    """Descend two trees from their roots (world centres ``c1``, ``c2``).
-
-    Whether two leaves meet, and the stacks (grown when the descent needed more).
+                margin: float, stack_n: np.ndarray, stack_c: np.ndarray) -> bool:
+    """Descend two trees from their roots (world centres ``c1``, ``c2``): whether two leaves
+    meet. The stacks hold (depth of one tree + depth of the other) x children + 1 entries.
     """
     K = node_children.shape[1]
-    w = np.empty(3)
     stack_n[0, 0], stack_n[0, 1] = root1, root2
-    stack_c[0, :3] = c1
-    stack_c[0, 3:] = c2
+    for i in range(3):
+        stack_c[0, i] = c1[i]
+        stack_c[0, 3 + i] = c2[i]
     top = 1
     while top:
         top -= 1
         n1, n2 = stack_n[top, 0], stack_n[top, 1]
         l1, l2 = node_leaf[n1], node_leaf[n2]
         if l1 and l2:
-            return True, stack_n, stack_c
-        s1 = (not l1) and (l2 or node_r[n1] >= node_r[n2])
-        if s1:
+            return True
+        if (not l1) and (l2 or node_r[n1] >= node_r[n2]):
             split, other, o = n1, n2, 3  # the other's centre is at columns 3..5
         else:
             split, other, o = n2, n1, 0
@@ -242,17 +228,15 @@ def _pair_meets(R: np.ndarray, t: np.ndarray, b: int, root1: int, root2: int,
             ch = node_children[split, k]
             if ch < 0:
                 continue
-            _world(R, t, b, s, node_c[ch], w)
-            dx, dy, dz = w[0] - ox, w[1] - oy, w[2] - oz
+            wx, wy, wz = _world(R, t, b, s, node_c, ch)
+            dx, dy, dz = wx - ox, wy - oy, wz - oz
             rr = node_r[ch] + ro
             if dx * dx + dy * dy + dz * dz <= rr * rr:
-                if top == stack_n.shape[0]:
-                    stack_n, stack_c = _grow(stack_n, stack_c)
                 stack_n[top, 0], stack_n[top, 1] = ch, other
-                stack_c[top, 0], stack_c[top, 1], stack_c[top, 2] = w[0], w[1], w[2]
+                stack_c[top, 0], stack_c[top, 1], stack_c[top, 2] = wx, wy, wz
                 stack_c[top, 3], stack_c[top, 4], stack_c[top, 5] = ox, oy, oz
                 top += 1
-    return False, stack_n, stack_c
+    return False
 
 
 @njit(cache=True, nogil=True)
@@ -260,34 +244,29 @@ def _part_meets(R: np.ndarray, t: np.ndarray, b: int, root: int, kind: int, Rt: 
                 T: np.ndarray, params: np.ndarray, rounding: float,
                 node_c: np.ndarray, node_r: np.ndarray, node_children: np.ndarray,
                 node_leaf: np.ndarray, node_slot: np.ndarray, margin: float,
-                stack_n: np.ndarray, stack_c: np.ndarray
-                ) -> tuple[bool, np.ndarray, np.ndarray]:
-    """Descend a tree from its root (whose ball meets the part) against a part.
-
-    Whether a leaf meets it, and the stacks (grown when the descent needed more).
+                stack_n: np.ndarray) -> bool:
+    """Descend a tree from its root (whose ball meets the part) against a part: whether a
+    leaf meets it. The stack holds the tree's depth x children + 1 entries.
     """
     K = node_children.shape[1]
-    w = np.empty(3)
     stack_n[0, 0] = root
     top = 1
     while top:
         top -= 1
         n = stack_n[top, 0]
         if node_leaf[n]:
-            return True, stack_n, stack_c
+            return True
         s = node_slot[n]
         for k in range(K):
             ch = node_children[n, k]
             if ch < 0:
                 continue
-            _world(R, t, b, s, node_c[ch], w)
-            d = _part_distance(w[0], w[1], w[2], kind, Rt, T, params, rounding)
+            wx, wy, wz = _world(R, t, b, s, node_c, ch)
+            d = _part_distance(wx, wy, wz, kind, Rt, T, params, rounding)
             if d <= node_r[ch] + margin:
-                if top == stack_n.shape[0]:
-                    stack_n, stack_c = _grow(stack_n, stack_c)
                 stack_n[top, 0] = ch
                 top += 1
-    return False, stack_n, stack_c
+    return False
 
 
 @njit(cache=True, nogil=True)
@@ -301,12 +280,14 @@ def fast_check(R: np.ndarray, t: np.ndarray, q: np.ndarray,
                scene_thresh: np.ndarray, part_kind: np.ndarray, part_params: np.ndarray,
                part_rounding: np.ndarray, part_slot: np.ndarray, part_R: np.ndarray,
                part_t: np.ndarray, part_R9: np.ndarray, part_T3: np.ndarray,
-               bb_a: np.ndarray, bb_b: np.ndarray, margin: float, hit: np.ndarray
-               ) -> None:
+               bb_a: np.ndarray, bb_b: np.ndarray, margin: float, stack_size: int,
+               hit: np.ndarray) -> None:
     """The fast check of a batch: ``hit[b]`` set where configuration ``b`` may collide.
 
     ``R`` (B, S, 3, 3) and ``t`` (B, S, 3) place every kinematic slot; ``q`` (B, nq) are the
-    configurations (for the tables). The other arguments are the checker's arrays (see
+    configurations (for the tables); ``stack_size`` bounds a descent's stack (the sum of two
+    trees' depths times the children a node has, and one). The other arguments are the
+    checker's arrays (see
     :meth:`~taskmatrix.skills.pinocchio.collision.PinocchioChecker.in_collision_batch`).
     """
     B = R.shape[0]
@@ -318,12 +299,10 @@ def fast_check(R: np.ndarray, t: np.ndarray, q: np.ndarray,
             Rt[p, i] = part_R9[p, i]
         for i in range(3):
             T[p, i] = part_T3[p, i]
-    stack_n = np.empty((STACK, 2), dtype=np.int64)
-    stack_c = np.empty((STACK, 6))
+    stack_n = np.empty((stack_size, 2), dtype=np.int64)
+    stack_c = np.empty((stack_size, 6))
     nb = body_root.shape[0]
     X = np.empty((nb, 3))
-    c1 = np.empty(3)
-    c2 = np.empty(3)
     for b in range(B):
         if hit[b]:
             continue
@@ -354,7 +333,7 @@ def fast_check(R: np.ndarray, t: np.ndarray, q: np.ndarray,
         # every body's root ball, in the world
         for i in range(nb):
             root = body_root[i]
-            _world(R, t, b, node_slot[root], node_c[root], X[i])
+            X[i, 0], X[i, 1], X[i, 2] = _world(R, t, b, node_slot[root], node_c, root)
         for m in range(pair_a.shape[0]):
             a, c = pair_a[m], pair_b[m]
             dx, dy, dz = X[a, 0] - X[c, 0], X[a, 1] - X[c, 1], X[a, 2] - X[c, 2]
@@ -364,11 +343,9 @@ def fast_check(R: np.ndarray, t: np.ndarray, q: np.ndarray,
             if k >= 0 and _table_free(q, b, k, tab_q, tab_lo, tab_hi, tab_n, tab_off,
                                       tab_free):
                 continue
-            c1[:] = X[a]
-            c2[:] = X[c]
-            found, stack_n, stack_c = _pair_meets(
-                R, t, b, body_root[a], body_root[c], c1, c2, node_c, node_r, node_children,
-                node_leaf, node_slot, margin, stack_n, stack_c)
+            found = _pair_meets(R, t, b, body_root[a], body_root[c], X[a], X[c], node_c,
+                                node_r, node_children, node_leaf, node_slot, margin, stack_n,
+                                stack_c)
             if found:
                 break
         if found:
@@ -385,9 +362,9 @@ def fast_check(R: np.ndarray, t: np.ndarray, q: np.ndarray,
                                rounding)
             if d > node_r[root] + margin:
                 continue
-            found, stack_n, stack_c = _part_meets(
-                R, t, b, root, kind, Rt[p], T[p], part_params[p], rounding, node_c,
-                node_r, node_children, node_leaf, node_slot, margin, stack_n, stack_c)
+            found = _part_meets(R, t, b, root, kind, Rt[p], T[p], part_params[p], rounding,
+                                node_c, node_r, node_children, node_leaf, node_slot, margin,
+                                stack_n)
             if found:
                 break
         if found:
