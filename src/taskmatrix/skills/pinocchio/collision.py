@@ -17,11 +17,12 @@ Two checks, one answer each:
   the holding hand (the links of its finger joints and of the grasp frame's joint). This is
   the final word on any path that is returned.
 - **Fast** (:meth:`PinocchioChecker.in_collision`, :meth:`~PinocchioChecker.in_collision_batch`):
-  the same pairs, for a whole batch of configurations in a few vectorized numpy passes:
-  batched forward kinematics of the joints that move, then a breadth-first descent of
-  bounding-ball trees over conservative sphere sets (:mod:`.spheres`) for the pairs whose
-  root balls meet. Primitives (the robot's boxes, cylinders, spheres, the held objects'
-  shapes, the scene's parts) are not approximated where they meet balls: ball-to-box,
+  the same pairs, for a whole batch of configurations, in compiled kernels
+  (:mod:`.fast_kernels`, numba): forward kinematics of the joints that move, then,
+  configuration by configuration, a depth-first descent of bounding-ball trees over
+  conservative sphere sets (:mod:`.spheres`) for the pairs whose root balls meet, stopping
+  at the first pair that may touch. Primitives (the robot's boxes, cylinders, spheres, the
+  held objects' shapes, the scene's parts) are not approximated where they meet balls: ball-to-box,
   ball-to-cylinder, ball-to-capsule and ball-to-sphere distances are exact (a mesh part of
   the scene counts as its bounding box), and two boxes meet the separating-axis test. Pairs
   of robot bodies one or two joints apart are first looked up in a joint-space table
