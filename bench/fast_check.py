@@ -10,11 +10,19 @@ edge check asks them. It prints, per robot and batch size, the microseconds a ca
 configuration (the median over the worlds of each world's mean) and the share the check
 calls in collision; ``--json`` prints the figures as JSON. The first call of each checker
 is not timed (it is the set-up's).
+
+``python -m bench.fast_check --first-call`` measures instead what the compiled kernels cost
+a fresh process (processor time): importing numba and the kernels' module, and the first
+fast check of a checker (TALOS's arm and torso in the living room), twice, in two fresh
+processes sharing an empty numba cache directory: the first compiles the kernels and writes
+the cache, the second loads them from it.
 """
 
 from __future__ import annotations
 
 import json
+import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -100,6 +108,43 @@ def run(problems: int = 10) -> dict[str, Any]:
     return result
 
 
+FIRST_CALL = """
+import json, time
+c0 = time.process_time()
+import numba  # noqa: F401
+c1 = time.process_time()
+from taskmatrix.skills.pinocchio import fast_kernels  # noqa: F401
+from taskmatrix.robot.model import load_robot
+from taskmatrix.skills.pinocchio.collision import PinocchioCollision
+from taskmatrix.skills.pinocchio.world import initial_state
+from taskmatrix.world.scene import load_scene
+import taskmatrix, pathlib
+scene = pathlib.Path(taskmatrix.__file__).parent / "examples" / "scenes" / "living_room.yaml"
+robot = load_robot("talos")
+checker = PinocchioCollision(robot).checker(initial_state(robot, load_scene(scene)),
+                                            "r_arm_torso")
+c2 = time.process_time()
+checker.in_collision(checker.q0)
+c3 = time.process_time()
+checker.in_collision(checker.q0)
+c4 = time.process_time()
+print(json.dumps({"import_numba_s": round(c1 - c0, 3), "first_call_s": round(c3 - c2, 3),
+                  "second_call_ms": round(1e3 * (c4 - c3), 3)}))
+"""
+
+
+def first_call() -> dict[str, Any]:
+    """The first fast check in a fresh process, without and then with the on-disk cache."""
+    out: dict[str, Any] = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for label in ("no_cache", "cache"):
+            done = subprocess.run([sys.executable, "-c", FIRST_CALL], env=env, check=True,
+                                  capture_output=True, text=True)
+            out[label] = json.loads(done.stdout.strip().splitlines()[-1])
+    return out
+
+
 def format_table(result: dict[str, Any]) -> str:
     """The figures as a text table."""
     lines = ["robot   batch  us/call  us/config  in collision"]
@@ -112,9 +157,12 @@ def format_table(result: dict[str, Any]) -> str:
 
 
 def main(argv: list[str]) -> None:
-    """``python -m bench.fast_check [N] [--json]``."""
+    """``python -m bench.fast_check [N] [--json]`` or ``--first-call``."""
     as_json = "--json" in argv
-    args = [a for a in argv if a != "--json"]
+    args = [a for a in argv if a not in ("--json", "--first-call")]
+    if "--first-call" in argv:
+        print(json.dumps(first_call(), indent=1))
+        return
     result = run(int(args[0]) if args else 10)
     print(json.dumps(result, indent=1) if as_json else format_table(result))
 
