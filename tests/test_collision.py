@@ -626,7 +626,10 @@ def test_kernels_give_the_numpy_descents_verdicts(name: str, living_room: Scene)
     configurations per checker, whole robot and arm + torso, uniform in the limits and near
     rest; a configuration checked alone gets its batch's verdict."""
     from fast_check_numpy import NumpyFastCheck
+    from taskmatrix.skills.pinocchio import collision, fast_kernels
 
+    assert (fast_kernels.BOX, fast_kernels.CYLINDER, fast_kernels.CAPSULE) == (
+        collision._BOX, collision._CYLINDER, collision._CAPSULE)
     robot, full, group = _robot_checkers(name, living_room)
     for checker, idx, seed in ((full, driven(robot), 40), (group, group.q_indices, 42)):
         qs = np.concatenate([uniform(robot, checker.q0, idx, 1000, seed),

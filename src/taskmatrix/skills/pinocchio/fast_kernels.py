@@ -25,10 +25,18 @@ precision; the margin covers either's rounding), so the verdicts are the same up
 rounding at the margin's edge. The traversal is depth first rather than breadth first: it
 reaches the same pairs of leaves, and stops at the first that meets.
 
-Compiled with ``cache=True``: the first process compiles (a few seconds) and writes the
-machine code beside this file (``__pycache__``, or ``NUMBA_CACHE_DIR``); later processes
-load it (tens of milliseconds). The argument types are fixed (C-contiguous arrays of the
-dtypes :class:`FastArrays` holds), so one compilation serves every checker.
+A descent's stack is sized once a checker (``stack_size``): depth first, it never holds
+more than the two trees' depths times the children a node has, and one; nothing is
+allocated inside a descent and no array is returned (either costs more than the descent).
+:func:`chain_kinematics` places the slots (the joints that move) for a batch.
+
+Compiled with ``cache=True``: the first process compiles (about 4 s of processor time) and
+writes the machine code beside this file (``__pycache__``, or ``NUMBA_CACHE_DIR``); later
+processes load it (about 10 ms; importing numba itself takes about 0.3 s). The argument
+types do not change from one checker to another (C-contiguous arrays of the dtypes the
+checker builds), so one compilation serves them all. ``python -m
+taskmatrix.skills.pinocchio.warm`` (run by ``make test`` before the tests) compiles them.
+The part kinds are :mod:`.collision`'s (``BOX``, ``CYLINDER``, ``CAPSULE``).
 """
 
 from __future__ import annotations

@@ -3,8 +3,10 @@
 ``python -m taskmatrix.skills.pinocchio.warm [ROBOT ...]`` loads each robot (all bundled ones
 by default) into the living room and runs its fast collision check once for the whole robot
 and for each arm group, which fits its sphere trees and pair tables and caches them under
-``~/.cache/taskmatrix`` (``$TASKMATRIX_CACHE``). Then the test suite's parallel workers read
-the cache instead of fitting the same robots side by side. It prints one line per robot.
+``~/.cache/taskmatrix`` (``$TASKMATRIX_CACHE``), and compiles the fast check's kernels
+(:mod:`.fast_kernels`, into numba's cache). Then the test suite's parallel workers read the
+caches instead of fitting the same robots, and compiling the same kernels, side by side. It
+prints one line per robot.
 """
 
 from __future__ import annotations
