@@ -86,10 +86,10 @@ def run(problems: int = 10) -> dict[str, Any]:
             for family in FAMILIES:
                 directory = Path(tmp) / robot_name / family
                 generate(robot_name, family, problems, SEED, directory)
-                problems = moveit_problems(directory, robots, lambda r: None)
-                planner = bench.planner(problems[0].robot)
+                loaded = moveit_problems(directory, robots, lambda r: None)
+                planner = bench.planner(loaded[0].robot)
                 seen: set[int] = set()
-                for p in problems:
+                for p in loaded:
                     checker = planner._checker(p.state, p.robot.group(p.group), True,
                                                p.ignore)[0]
                     if id(checker) in seen:
