@@ -12,10 +12,10 @@ calls in collision; ``--json`` prints the figures as JSON. The first call of eac
 is not timed (it is the set-up's).
 
 ``python -m bench.fast_check --first-call`` measures instead what the compiled kernels cost
-a fresh process (processor time): importing numba and the kernels' module, and the first
-fast check of a checker (TALOS's arm and torso in the living room), twice, in two fresh
-processes sharing an empty numba cache directory: the first compiles the kernels and writes
-the cache, the second loads them from it.
+a fresh process (processor time): importing numba (numpy and scipy already imported), and
+the first fast check of a checker (TALOS's arm and torso in the living room), twice, in two
+fresh processes sharing an empty numba cache directory: the first compiles the kernels and
+writes the cache, the second loads them from it.
 """
 
 from __future__ import annotations
@@ -110,6 +110,7 @@ def run(problems: int = 10) -> dict[str, Any]:
 
 FIRST_CALL = """
 import json, time
+import numpy, scipy.spatial  # noqa: F401  (imported before numba by taskmatrix anyway)
 c0 = time.process_time()
 import numba  # noqa: F401
 c1 = time.process_time()
