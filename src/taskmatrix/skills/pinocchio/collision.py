@@ -1059,8 +1059,8 @@ class PinocchioChecker:
         # a descent's stack: at most (K - 1) waiting siblings a level of the two trees, + 1
         depth, level = 0, self.body_root
         while len(level):
-            kids = self.node_children[level].ravel()
-            level = kids[kids >= 0]
+            below = self.node_children[level].ravel()
+            level = below[below >= 0]
             depth += len(level) > 0
         self._stack_size = 2 * depth * K + 1
         # dynamic pairs: bodies that move relative to each other
