@@ -605,8 +605,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="run benchmarks, write bench/results/ and bench/REPORT.md")
     p.add_argument("names", nargs="*", metavar="NAME",
-                   help="ik, collision, planning, grasping, executor, trials, mtm_demos, viewer "
-                        "(default: all but viewer)")
+                   help="ik, collision, planning, walks, grasping, executor, trials, mtm_demos, "
+                        "viewer (default: all but viewer)")
     p.add_argument("--quick", action="store_true",
                    help="a short run (minutes), written to bench/results/quick/, never over "
                         "a full run's results")
