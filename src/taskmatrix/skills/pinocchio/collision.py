@@ -1049,6 +1049,7 @@ class PinocchioChecker:
             for gm, _, _ in self._partial.values():
                 gm.geometryObjects[g].placement = placement
             self._moved_geoms[g] = True  # its pairs are checked again, near a free one too
+            self._any_moved = True
         self.objects_moved += 1
         return True
 
@@ -1323,6 +1324,7 @@ class PinocchioChecker:
         self._free_q: FloatArray | None = None
         # geometries moved (move_objects) since the last configuration found free
         self._moved_geoms = np.zeros(len(gm.geometryObjects), dtype=bool)
+        self._any_moved = False  # whether any is (the exact check's hot path skips them)
         self._partial: dict[bytes, Any] = {}
         self._partial_seen: set[bytes] = set()
 
@@ -1413,13 +1415,14 @@ class PinocchioChecker:
         manager = self._broadphase
         if self._free_q is not None:
             changed = qf != self._free_q
-            first, second = self._bp_pairs[:, 0], self._bp_pairs[:, 1]
-            moved = self._moved_geoms
-            if not changed.any() and not moved.any():
+            any_changed = bool(changed.any())
+            if not any_changed and not self._any_moved:
                 return False
-            # a pair with a geometry move_objects moved is checked again
-            affected = moved[first] | moved[second]
-            if changed.any():
+            first, second = self._bp_pairs[:, 0], self._bp_pairs[:, 1]
+            affected = np.zeros(len(first), dtype=bool)
+            if self._any_moved:  # a pair with a geometry move_objects moved is checked again
+                affected |= self._moved_geoms[first] | self._moved_geoms[second]
+            if any_changed:
                 moves = self._geometries_moved_by()[changed]  # (changed entries, geometries)
                 # a pair moves when a changed entry moves one of its geometries, not the other
                 affected |= (moves[:, first] != moves[:, second]).any(0)
@@ -1428,7 +1431,9 @@ class PinocchioChecker:
         hit = bool(pin.computeCollisions(self.model, self._bp_model_data, manager, qf, True))
         if not hit:
             self._free_q = qf.copy()
-            self._moved_geoms[:] = False
+            if self._any_moved:
+                self._moved_geoms[:] = False
+                self._any_moved = False
         return hit
 
     def _geometries_moved_by(self) -> BoolArray:
