@@ -27,7 +27,7 @@ from conftest import EXAMPLES, HANG_S
 from taskmatrix.mdm import PROGRAMS_DIR, Machine, load_behaviour, single_program
 from taskmatrix.runtime.api import World, run
 
-ROBOTS = ["talos", "romeo", "g1", "tiago", "panda", "pr2"]
+ROBOTS = ["talos", "romeo", "g1", "tiago", "panda", "pr2", "alex", "baxter"]
 DEMOS = ["pick_up", "put_down", "vacuum", "greet", "tidy_up"]
 NOTHING_TO_LOOK_WITH = ("panda has nothing to look with: its profile names no head (a view "
                         "frame and the joints that aim it)")
@@ -41,8 +41,35 @@ LACKS = {
     ("tidy_up", "panda"): "move: element 0 (object=ball, place=shelf.slot_1) failed: carry: "
                           "panda cannot walk (a fixed base); standing: target 1 of 1 is out "
                           "of the right hand's reach",
+    # Alex is an upper body on a fixed base: the vacuum and the shelf are beyond its arms
+    ("vacuum", "alex"): "reach: alex cannot walk (a fixed base); standing: no reachable, "
+                        "collision-free grasp of vacuum: out of reach",
+    # the visitor paces behind Alex (146 to 157 degrees off its heading): its neck turns
+    # 90 degrees, its base not at all; greet's fixate gives up after 2 s out of reach
+    ("greet", "alex"): "face: visitor.head is 76 deg off the view for 2.0 s, the head 'neck' "
+                       "at a joint limit; alex cannot turn to it (a fixed base)",
+    ("tidy_up", "alex"): "move: element 0 (object=ball, place=shelf.slot_1) failed: carry: "
+                         "alex cannot walk (a fixed base); standing: target 1 of 1 is out of "
+                         "the right hand's reach",
+    # Baxter's grippers (this URDF's finger slot) open 5.7 cm: the ball is 6.6 cm across
+    ("pick_up", "baxter"): "reach: baxter cannot walk (a fixed base); standing: no grasp of "
+                           "ball: object 'ball' cannot be held by the hands tried: no "
+                           "placement of part 'part0' (6.6 cm across at its narrowest)",
+    ("put_down", "baxter"): "pick/reach: baxter cannot walk (a fixed base); standing: no "
+                            "grasp of ball: object 'ball' cannot be held by the hands tried",
+    ("tidy_up", "baxter"): "move: element 0 (object=ball, place=shelf.slot_1) failed: reach: "
+                           "baxter cannot walk (a fixed base); standing: no grasp of ball",
+    # it takes the vacuum's handle, but the debris is beyond its arms
+    ("vacuum", "baxter"): "clean: element 0 (debris_1) failed: sweep: baxter cannot walk (a "
+                          "fixed base); standing: target 1 of 1 is out of the left hand's reach",
+    # Not a part Baxter lacks but a limit of wave: raised beside the head, the elbow meets
+    # the 0.22 m collision sphere the URDF puts about Baxter's head, in every inverse
+    # kinematics solution tried (an open failure of ours, listed in the README's table)
+    ("greet", "baxter"): "wave: the right hand cannot be raised beside the head: the hand "
+                         "reaches the spot only in collision (collision_head_link_1 ~ right_",
 }
-"""The demos a robot lacks the parts for, and how each fails (the README's demo table)."""
+"""The demos a robot lacks the parts for, and how each fails (the README's demo table); and
+Baxter's greet, which fails on a limit of ours, said where it is."""
 FIXATED = np.radians(5.0)
 """Radians: the view axis this close to the person's head counts as fixating them."""
 

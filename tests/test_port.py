@@ -32,6 +32,8 @@ PR2_URDF = ROBOTS / "pr2_description/urdf/pr2.urdf"
 PR2_SRDF = ROBOTS / "pr2_description/srdf/pr2.srdf"
 ALEX_URDF = ROBOTS / "alex_description/urdf/alex_sake_hands.urdf"
 ALEX_SRDF = ROBOTS / "alex_description/srdf/alex_sake_hands.srdf"
+ALEX_PSYONIC_URDF = ROBOTS / "alex_description/urdf/alex_psyonic_hands.urdf"
+ALEX_PSYONIC_SRDF = ROBOTS / "alex_description/srdf/alex_psyonic_hands.srdf"
 
 # each bundled robot's URDF, and the SRDF a user has for it (TIAGo and G1 have none upstream:
 # theirs are the bundled ones, made by srdf_gen; porting from the URDF alone is tested on G1)
@@ -257,6 +259,75 @@ def test_port_of_baxter_warns_once_about_the_prefixed_srdf(capsys, tmp_path: Pat
     for part in ("group 'whole_body'", "group state 'neutral'", "baxter/left_s0",
                  "baxter/r_gripper_r_finger_joint", "without the prefix 'baxter/'"):
         assert part in line
+
+
+def bundled_edits(name: str) -> dict:
+    """What docs/porting.md has a user change in ``port``'s draft of a bundled robot: the
+    bundled profile's fields that are not the draft's (the rest posture and what it names,
+    the mounting height, fingers drafted the wrong way round)."""
+    bundled = read(BUNDLED_DIR / name / "profile.yaml")
+    return {k: bundled[k] for k in ("base", "postures", "rest", "hands", "head")
+            if k in bundled}
+
+
+def ported(capsys, tmp_path: Path, name: str, urdf: Path, srdf: Path) -> tuple[dict, Path]:
+    """``port``'s draft of a bundled robot in a fresh directory, and the profile a user makes
+    of it with the guide's edits (:func:`bundled_edits`), which ``check`` passes."""
+    out = tmp_path / f"{name}.yaml"
+    code, result, _ = port(capsys, urdf, out, "--srdf", str(srdf))
+    assert code == 0 and result["check"]["ok"], result["check"]["error"]
+    draft = read(out)
+    edited = {**draft, **bundled_edits(name)}
+    out.write_text(yaml.safe_dump(edited, sort_keys=False))
+    code, err = check(capsys, out)
+    assert code == 0, err
+    return draft, out
+
+
+@pytest.mark.slow
+def test_a_ported_alex_with_psyonic_hands_picks_the_ball_up(capsys, tmp_path: Path):
+    """Alex as a newcomer ports it: the draft's arms, hands, head, torso and base as the
+    bundled profile has them; the edits docs/porting.md lists (a rest posture clear of the
+    body, the mounting height of an upper body, the ring and little fingers' first joints,
+    which ``port`` drafts the wrong way round); then ``pick_up``, judged by the world."""
+    draft, out = ported(capsys, tmp_path, "alex", ALEX_PSYONIC_URDF, ALEX_PSYONIC_SRDF)
+    bundled = read(BUNDLED_DIR / "alex" / "profile.yaml")
+    assert draft["base"]["type"] == "fixed" and draft["torso"] == bundled["torso"] == "spine"
+    assert draft["head"]["group"] == "neck"
+    for side in ("left", "right"):
+        got, want = draft["hands"][side], bundled["hands"][side]
+        assert got["arm"] == want["arm"] and got["grasp_frame"] == want["grasp_frame"]
+        assert got["fingers"].keys() == want["fingers"].keys()
+        flipped = {j for j, v in got["fingers"].items() if v != want["fingers"][j]}
+        # what the guide says port gets wrong on this hand, and nothing else
+        assert flipped == {f"{side.title()}_{f}_q1" for f in ("ring", "pinky")}, flipped
+    code = main(["demo", "pick_up", "--robot", str(out), "--json"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    payload = json.loads(captured.out)
+    assert payload["status"] == "complete" and "ball" in payload["world"]["held"].values()
+    ball = load_scene(EXAMPLES / "scenes" / "living_room.yaml").objects["ball"]
+    rise = payload["world"]["objects"]["ball"][2] - float(ball.pose.translation[2])
+    assert rise > 0.12, f"the ball was lifted ({rise:.3f} m)"
+
+
+def test_a_ported_baxter_says_its_grippers_are_too_narrow_for_the_ball(capsys,
+                                                                       tmp_path: Path):
+    """Baxter as a newcomer ports it (its MoveIt SRDF, prefixed names and all) with the
+    guide's one edit, the untucked rest posture; ``pick_up`` then fails, as Baxter's
+    bundled profile does, for want of a hand that opens wide enough, saying both widths."""
+    draft, out = ported(capsys, tmp_path, "baxter", BAXTER_URDF, BAXTER_SRDF)
+    bundled = read(BUNDLED_DIR / "baxter" / "profile.yaml")
+    assert {k: v for k, v in draft.items() if k not in (
+        "name", "description", "postures", "rest", "srdf", "urdf")} == {
+        k: v for k, v in bundled.items() if k not in (
+            "name", "description", "postures", "rest", "srdf", "urdf")}
+    code = main(["demo", "pick_up", "--robot", str(out), "--json"])
+    captured = capsys.readouterr()
+    assert code == 1
+    payload = json.loads(captured.out)
+    assert payload["failed"]["kind"] == "no-grasp"
+    assert "(6.6 cm across at its narrowest)" in payload["failed"]["reason"]
 
 
 def test_pr2_draft_loads_with_its_continuous_joints_driven(capsys, tmp_path: Path):

@@ -271,6 +271,25 @@ def test_the_independent_check_sees_a_moving_object():
     assert any(t < 0.5 for t in times) and any(t > 0.5 for t in times)
 
 
+def test_a_fixation_out_of_the_heads_reach_fails_after_lost_after_if_asked():
+    """A point behind the robot, which does not turn its base: the head stops at its yaw
+    limit. Without ``lost_after`` fixate tracks as near as it can until its duration ends;
+    with it, it fails as out of reach once the target has been beyond the head that long."""
+    w = world("talos")
+    x, y = w.state.q[:2]
+    behind = [float(x) - 3.0, float(y) + 0.5, 1.5]
+    result = perform(w, Fixate(target=behind, duration=1.5, turn_base=False))
+    done = next(m for m in result.messages if m.kind == "task-complete")
+    assert result.ok and done.data["error_deg"] > 10.0
+    w = world("talos")
+    result = run(Fixate(target=behind, duration=1.5, turn_base=False, lost_after=0.5), w)
+    assert result.status == "failed" and result.kind == "unreachable"
+    failed = next(m for m in result.messages if m.kind == "task-failed")
+    assert 0.45 < failed.time < 1.0, failed.time  # the head's turn, then 0.5 s at its limit
+    assert "off the view for 0.5 s, the head 'head' at a joint limit; talos does not turn its " \
+           "base (turn_base: false)" in failed.reason, failed.reason
+
+
 # -- failures -----------------------------------------------------------------------------------
 @pytest.mark.parametrize("robot", ROBOTS)
 def test_grasp_whose_precondition_fails_names_graspable(robot):

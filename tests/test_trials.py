@@ -79,7 +79,9 @@ from taskmatrix.trials.spec import (
 ARM_ON_A_TABLE = Parts(walks=False, looks=False)
 """A body with a fixed base and no head (the Panda's: the slow suite checks that its worker
 draws its trials for these parts)."""
-PARTS = {"panda": ARM_ON_A_TABLE}
+FIXED_WITH_A_HEAD = Parts(walks=False)
+"""A body with a fixed base and a head (Alex's, an upper body; Baxter's, on its pedestal)."""
+PARTS = {"panda": ARM_ON_A_TABLE, "alex": FIXED_WITH_A_HEAD, "baxter": FIXED_WITH_A_HEAD}
 """The bundled robots that lack a part a trial may need, and their parts (the others have
 every one)."""
 

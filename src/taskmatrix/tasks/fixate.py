@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from taskmatrix.failures import FailureKind
 from taskmatrix.skills.interfaces import ConfigurationChecker
-from taskmatrix.tasks.base import Done, Outcome, Parameter, TaskContext, TaskProgram
+from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
 from taskmatrix.world.pose import FloatArray
 
 
@@ -47,6 +48,10 @@ turns."""
 RETURN_RATE = 2.0
 """1/s: how fast the head's redundant joints are drawn back to where they were when the
 fixation started (in the null space of the gaze)."""
+LOST = np.radians(10.0)
+"""Radians: a view error this large with the head at a joint limit and no base to turn
+(a fixed base, or ``turn_base: false``) is the target out of the head's reach
+(``lost_after``)."""
 NEAR = 0.6
 """Metres: objects farther than this from every robot frame the fixation moves (the head's
 view, the hands when the head is a waist; with a turning base every frame and the base on
@@ -86,7 +91,10 @@ class Fixate(TaskProgram):
 
     Runs until terminated, or for ``duration`` seconds, or until the target leaves the world
     (debris taken in by a vacuum: then the result says ``gone``); the result gives the final
-    view error in degrees.
+    view error in degrees. With ``lost_after``, it fails (``unreachable``) once the target
+    has been out of the head's reach that many seconds on end: the head at a joint limit,
+    the view more than :data:`LOST` off the target, and no base to turn (a fixed base, or
+    ``turn_base: false``); a fixed-base robot with a person behind it cannot face them.
     """
 
     task_name = "fixate"
@@ -97,6 +105,10 @@ class Fixate(TaskProgram):
         "duration": Parameter((float,), default=None, help="seconds; until terminated if absent"),
         "turn_base": Parameter((bool,), default=True, help="turn the base when needed"),
         "gain": Parameter((float,), default=20.0, help="1/s, how fast the error is closed"),
+        "lost_after": Parameter((float,), default=None,
+                                help="seconds the target may stay out of the head's reach "
+                                     "(no base to turn) before the task fails; absent: never",
+                                check=lambda t: None if t >= 0 else "is 0 or more"),
     }
 
     def check_world(self, ctx: TaskContext) -> str | None:
@@ -166,6 +178,7 @@ class Fixate(TaskProgram):
         self.at_limit = False  # the head at a joint limit after the last look
         self.error = 0.0  # radians, the view error after the last look
         self.blocked = False  # a step was not taken: it would have collided
+        self.lost = 0.0  # seconds on end the target has been out of the head's reach
         self._checkers: dict[bool, tuple[tuple, ConfigurationChecker]] = {}
         self._moved_frames(ctx)  # found when the resources were claimed
         return self._look(ctx)
@@ -223,7 +236,26 @@ class Fixate(TaskProgram):
         ctx.skills.kinematics.update(ctx.state)
         self.at_limit = limit
         self.error = view_error(ctx, point)
-        return None
+        return self._out_of_reach(ctx)
+
+    def _out_of_reach(self, ctx: TaskContext) -> Outcome:
+        """The failure once the target has been out of the head's reach ``lost_after``
+        seconds on end (see the class docstring), else None.
+        """
+        after = self.params["lost_after"]
+        turns = self.params["turn_base"] and ctx.body.base is not None
+        if after is None or turns or not (self.at_limit and self.error > LOST):
+            self.lost = 0.0
+            return None
+        self.lost += ctx.dt
+        if self.lost < after - 1e-9:
+            return None
+        cannot = ("cannot turn to it (a fixed base)" if ctx.body.base is None
+                  else "does not turn its base (turn_base: false)")
+        return Fail(FailureKind.UNREACHABLE,
+                    f"{self.params['target']} is {np.degrees(self.error):.0f} deg off the view "
+                    f"for {self.lost:.1f} s, the head '{ctx.body.head}' at a joint limit; "
+                    f"{ctx.body.name} {cannot}")
 
     def _yaw(self, ctx: TaskContext) -> int:
         assert ctx.body.base is not None

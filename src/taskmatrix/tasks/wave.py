@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from taskmatrix.failures import FailureKind
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
 from taskmatrix.tasks.base import Done, Fail, Outcome, Parameter, TaskContext, TaskProgram
 from taskmatrix.tasks.motion import PLAN_TRIES, Follower, timed, timed_path
@@ -16,6 +17,8 @@ SWING = 0.10
 """Metres: how far the hand swings to each side of the raised spot."""
 REGION = 0.08
 """Metres: the raised spot is a ball of this radius (arms differ in length)."""
+SOLVE_TRIES = 8
+"""Inverse kinematics tries for a collision-free configuration at each spot."""
 
 
 class Wave(TaskProgram):
@@ -70,13 +73,37 @@ class Wave(TaskProgram):
                + RAISE[2] * np.array([0.0, 0.0, 1.0]))
         return Pose(np.eye(3), xyz)
 
-    def _solve(self, ctx: TaskContext, q: FloatArray, swing: float,
-               radius: float) -> FloatArray | Fail:
+    def _solve(self, ctx: TaskContext, q: FloatArray, swing: float, radius: float,
+               starts: tuple[FloatArray, ...] = ()) -> FloatArray | Fail:
+        """A collision-free arm configuration with the hand at the spot ``swing`` metres to
+        the side of the raised one (within ``radius``): inverse kinematics from ``q``, then
+        from each of ``starts``, then with other random restarts (:data:`SOLVE_TRIES` in
+        all). Inverse kinematics alone knows nothing of collisions: near the body an arm's
+        solution may put its upper arm into the torso (as on Alex), and a swing there would
+        be refused only once timed.
+        """
         target = PoseTarget(self._spot(ctx, swing), position_only=True,
                             position_tolerance=radius)
-        res = ctx.skills.kinematics.solve(self.side, target, q, use_torso=False,
-                                          seed=len(self.spots))
-        return np.asarray(res.q) if res.ok else Fail(res.status.kind, res.reason)
+        checker = ctx.skills.collision.checker(ctx.state, group=ctx.body.hands[self.side].arm)
+        froms = [q, *starts]
+        first: Fail | None = None
+        touching: list[str] = []
+        for k in range(SOLVE_TRIES):
+            res = ctx.skills.kinematics.solve(self.side, target, froms[min(k, len(froms) - 1)],
+                                              use_torso=False, seed=len(self.spots) + k)
+            if not res.ok:
+                first = first or Fail(res.status.kind, res.reason)
+                continue
+            found = np.asarray(res.q)
+            if not (checker.in_collision(found) and checker.exact_in_collision(found)):
+                return found
+            touching.extend(f"{c.first} ~ {c.second}" for c in checker.report(found).contacts)
+        if touching:
+            pair = max(set(touching), key=touching.count)
+            return Fail(FailureKind.COLLISION, f"the hand reaches the spot only in collision "
+                        f"({pair}, {SOLVE_TRIES} tries)")
+        assert first is not None
+        return first
 
     def on_start(self, ctx: TaskContext) -> Outcome:
         """Plan the raise, the swings and the way back."""
@@ -112,7 +139,7 @@ class Wave(TaskProgram):
         q = raised
         for k in range(2 * self.params["times"]):
             sign = 1.0 if k % 2 == 0 else -1.0
-            found = self._solve(ctx, q, sign * SWING, 0.01)
+            found = self._solve(ctx, q, sign * SWING, 0.01, starts=(raised,))
             if isinstance(found, Fail):
                 return Fail(found.kind, f"the {self.side} hand cannot swing: {found.reason}")
             self.spots.append(found)

@@ -23,7 +23,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-ROBOTS = ("talos", "romeo", "g1", "tiago", "panda", "pr2")
+ROBOTS = ("talos", "romeo", "g1", "tiago", "panda", "pr2", "alex", "baxter")
 """The bundled robots trials run on: every one (``tests/test_trials.py`` checks it)."""
 
 TASKS = ("reach", "grasp", "position", "put_down", "pick_up")
