@@ -44,8 +44,8 @@ LACKS = {
     # Alex is an upper body on a fixed base: the vacuum and the shelf are beyond its arms
     ("vacuum", "alex"): "reach: alex cannot walk (a fixed base); standing: no reachable, "
                         "collision-free grasp of vacuum: out of reach",
-    # the visitor paces behind Alex (146 to 157 degrees off its heading): its neck turns
-    # 90 degrees, its base not at all; greet's fixate gives up after 2 s out of reach
+    # the visitor paces behind Alex and Baxter (146 to 157 degrees off their heading): their
+    # necks turn 90 degrees, their bases not at all; greet's fixate gives up after 2 s
     ("greet", "alex"): "face: visitor.head is 76 deg off the view for 2.0 s, the head 'neck' "
                        "at a joint limit; alex cannot turn to it (a fixed base)",
     ("tidy_up", "alex"): "move: element 0 (object=ball, place=shelf.slot_1) failed: carry: "
@@ -62,14 +62,10 @@ LACKS = {
     # it takes the vacuum's handle, but the debris is beyond its arms
     ("vacuum", "baxter"): "clean: element 0 (debris_1) failed: sweep: baxter cannot walk (a "
                           "fixed base); standing: target 1 of 1 is out of the left hand's reach",
-    # Not a part Baxter lacks but a limit of wave: raised beside the head, the elbow meets
-    # the 0.22 m collision sphere the URDF puts about Baxter's head, in every inverse
-    # kinematics solution tried (an open failure of ours, listed in the README's table)
-    ("greet", "baxter"): "wave: the right hand cannot be raised beside the head: the hand "
-                         "reaches the spot only in collision (collision_head_link_1 ~ right_",
+    ("greet", "baxter"): "face: visitor.head is 89 deg off the view for 2.0 s, the head "
+                         "'head' at a joint limit; baxter cannot turn to it (a fixed base)",
 }
-"""The demos a robot lacks the parts for, and how each fails (the README's demo table); and
-Baxter's greet, which fails on a limit of ours, said where it is."""
+"""The demos a robot lacks the parts for, and how each fails (the README's demo table)."""
 FIXATED = np.radians(5.0)
 """Radians: the view axis this close to the person's head counts as fixating them."""
 

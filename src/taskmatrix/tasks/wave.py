@@ -77,20 +77,30 @@ class Wave(TaskProgram):
                starts: tuple[FloatArray, ...] = ()) -> FloatArray | Fail:
         """A collision-free arm configuration with the hand at the spot ``swing`` metres to
         the side of the raised one (within ``radius``): inverse kinematics from ``q``, then
-        from each of ``starts``, then with other random restarts (:data:`SOLVE_TRIES` in
-        all). Inverse kinematics alone knows nothing of collisions: near the body an arm's
-        solution may put its upper arm into the torso (as on Alex), and a swing there would
-        be refused only once timed.
+        from each of ``starts``, then from arm configurations drawn within the joint limits
+        (:data:`SOLVE_TRIES` in all; seeded by the spot, so a run repeats). Inverse
+        kinematics alone knows nothing of collisions: near the body an arm's solution may
+        put its upper arm into the torso (as on Alex), and a swing there would be refused
+        only once timed; from one start it converges to one solution, so other solutions
+        need other starts (Baxter's arm, beside the collision spheres about its head).
         """
         target = PoseTarget(self._spot(ctx, swing), position_only=True,
                             position_tolerance=radius)
-        checker = ctx.skills.collision.checker(ctx.state, group=ctx.body.hands[self.side].arm)
+        arm = ctx.body.hands[self.side].arm
+        checker = ctx.skills.collision.checker(ctx.state, group=arm)
+        idx = ctx.body.group_indices(arm)
+        rng = np.random.default_rng(len(self.spots))
         froms = [q, *starts]
         first: Fail | None = None
         touching: list[str] = []
         for k in range(SOLVE_TRIES):
-            res = ctx.skills.kinematics.solve(self.side, target, froms[min(k, len(froms) - 1)],
-                                              use_torso=False, seed=len(self.spots) + k)
+            start = froms[k] if k < len(froms) else q.copy()
+            if k >= len(froms) and ctx.body.lower is not None and ctx.body.upper is not None:
+                lo, hi = ctx.body.lower[idx], ctx.body.upper[idx]  # a continuous joint: a turn
+                start[idx] = rng.uniform(np.where(np.isfinite(lo), lo, -np.pi),
+                                         np.where(np.isfinite(hi), hi, np.pi))
+            res = ctx.skills.kinematics.solve(self.side, target, start, use_torso=False,
+                                              seed=len(self.spots) + k)
             if not res.ok:
                 first = first or Fail(res.status.kind, res.reason)
                 continue
