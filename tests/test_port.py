@@ -287,9 +287,9 @@ def ported(capsys, tmp_path: Path, name: str, urdf: Path, srdf: Path) -> tuple[d
 @pytest.mark.slow
 def test_a_ported_alex_with_psyonic_hands_picks_the_ball_up(capsys, tmp_path: Path):
     """Alex as a newcomer ports it: the draft's arms, hands, head, torso and base as the
-    bundled profile has them; the edits docs/porting.md lists (a rest posture clear of the
-    body, the mounting height of an upper body, the ring and little fingers' first joints,
-    which ``port`` drafts the wrong way round); then ``pick_up``, judged by the world."""
+    bundled profile has them, its ten finger joints a hand closing as they do; the edits
+    docs/porting.md lists (a rest posture clear of the body, the mounting height of an upper
+    body); then ``pick_up``, judged by the world."""
     draft, out = ported(capsys, tmp_path, "alex", ALEX_PSYONIC_URDF, ALEX_PSYONIC_SRDF)
     bundled = read(BUNDLED_DIR / "alex" / "profile.yaml")
     assert draft["base"]["type"] == "fixed" and draft["torso"] == bundled["torso"] == "spine"
@@ -297,10 +297,9 @@ def test_a_ported_alex_with_psyonic_hands_picks_the_ball_up(capsys, tmp_path: Pa
     for side in ("left", "right"):
         got, want = draft["hands"][side], bundled["hands"][side]
         assert got["arm"] == want["arm"] and got["grasp_frame"] == want["grasp_frame"]
-        assert got["fingers"].keys() == want["fingers"].keys()
-        flipped = {j for j, v in got["fingers"].items() if v != want["fingers"][j]}
-        # what the guide says port gets wrong on this hand, and nothing else
-        assert flipped == {f"{side.title()}_{f}_q1" for f in ("ring", "pinky")}, flipped
+        # every finger closes as the bundled profile has it, the ring and little fingers too
+        # (alone, curling them moves them from the others more than it nears the wrist)
+        assert got["fingers"] == want["fingers"]
     code = main(["demo", "pick_up", "--robot", str(out), "--json"])
     captured = capsys.readouterr()
     assert code == 0, captured.err

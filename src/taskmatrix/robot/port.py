@@ -25,7 +25,8 @@ The rules, in order:
 4. **Fingers open and closed.** Each finger joint alone is moved to each of its limits; the
    limit at which the hand's finger geometry spreads more (its distances to the wrist, and
    between fingers) is *open*, the other *closed*. A joint that hardly changes the spread is
-   reported.
+   reported. Then each joint's closed end is judged again with the other fingers closed:
+   the end at which that fist is the smaller (:func:`_close_together`).
 5. **Grasp frame.** The point between the fingers is the mean of the fingers' geometry
    centres, the fingers half closed. A frame of the URDF on the hand named like a grasp or
    tool frame (:data:`GRASP_WORDS`) near that point is used; otherwise a frame at that point,
@@ -456,11 +457,57 @@ def _fingers_open_closed(mdl: _Model, hand: _Hand, guesses: list[Guess], field_:
     for b in hand.branches:
         b[:] = [k for k in b if k not in hand.still]
     hand.branches[:] = [b for b in hand.branches if b]
+    _close_together(mdl, hand)
     _open_without_collision(mdl, hand, guesses, field_)
     if unclear:
         guesses.append(Guess(field_, f"{', '.join(unclear)}: open at one limit, closed at the "
                              "other", "moving them hardly opens or closes the hand",
                              "their open and closed values (look at the hand)"))
+
+
+def _fist_size(mdl: _Model, hand: _Hand, values: dict[int, float]) -> float:
+    """Metres: the mean distance of the hand's finger geometry centres from their centroid,
+    the finger joints at ``values`` (the others at the neutral posture).
+    """
+    q = mdl.q0.copy()
+    for j, v in values.items():
+        q[mdl.model.idx_qs[j]] = v
+    mdl.update(q)
+    pts = mdl.centres([i for b in hand.branches for k in b for i in mdl.geoms_of[k]])
+    if len(pts) == 0:
+        return 0.0
+    return float(np.linalg.norm(pts - pts.mean(axis=0), axis=1).mean())
+
+
+FIST = 1e-3
+"""Metres: a finger joint whose closed end makes the closed hand this much smaller than its
+open end would is closed there (:func:`_close_together`)."""
+
+
+def _close_together(mdl: _Model, hand: _Hand) -> None:
+    """Each finger joint's closed end, judged with the other fingers closed: the end at which
+    the closed hand is the smaller (:func:`_fist_size`), the guess of each joint alone kept
+    where it makes little difference (:data:`FIST`). Alone, a finger of a five-finger hand
+    that curls in may move away from the others more than it nears the wrist (a ring or
+    little finger, beside an extended index and thumb); with the others closed, it sticks
+    out of the fist unless it curls too. A few rounds, until nothing changes.
+    """
+    for _ in range(3):
+        changed = False
+        for j in hand.fingers:
+            lim = mdl.limits(j)
+            if lim is None:
+                continue
+            sizes = [_fist_size(mdl, hand, {**hand.closed, j: value}) for value in lim]
+            if abs(sizes[0] - sizes[1]) < FIST:
+                continue
+            k = int(np.argmin(sizes))
+            if hand.closed[j] != lim[k]:
+                hand.open[j], hand.closed[j] = lim[1 - k], lim[k]
+                changed = True
+        if not changed:
+            break
+    mdl.update(mdl.q0)
 
 
 def _open_without_collision(mdl: _Model, hand: _Hand, guesses: list[Guess], field_: str
