@@ -60,9 +60,9 @@ def test_bundled_examples_are_found_by_name_and_only_by_name():
 def test_check_and_run_take_bundled_names(capsys):
     from taskmatrix.cli import main
 
-    assert main(["check", "living_room", "pick_up", "grasp_ball", "--json"]) == 0
+    assert main(["check", "living_room", "pick_up", "grasp_ball", "alex", "--json"]) == 0
     files = json.loads(capsys.readouterr().out)["files"]
-    assert [f["kind"] for f in files] == ["scene", "behaviour", "behaviour"]
+    assert [f["kind"] for f in files] == ["scene", "behaviour", "behaviour", "robot profile"]
     assert main(["check", "nowhere"]) == 2
     assert capsys.readouterr().err == "taskmatrix check: nowhere: no such file\n"
     assert main(["run", "pick_upp", "--robot", "talos", "--scene", "living_room"]) == 2

@@ -142,15 +142,19 @@ def _check_one(path: Path) -> tuple[str, str]:
 
 def checked_path(name_or_path: str) -> Path:
     """A file to check: a path, or the name of a bundled scene, program or task file
-    (``living_room``); a name that is none of them is read as a path (no such file).
+    (``living_room``) or of a bundled robot (``talos``: its profile); a name that is none of
+    them is read as a path (no such file).
     """
     from taskmatrix.bundled import find_example
+    from taskmatrix.robot.model import BUNDLED_DIR, bundled_robots
 
     path = Path(name_or_path)
     if path.exists():
         return path
     found = {kind: p for kind in ("scenes", "programs", "tasks")
              if (p := find_example(kind, name_or_path)) is not None}
+    if name_or_path in bundled_robots():
+        found["robots"] = BUNDLED_DIR / name_or_path / "profile.yaml"
     if len(found) > 1:
         kinds = " and a bundled ".join(kind.removesuffix("s") for kind in found)
         raise UsageError(f"'{name_or_path}' names a bundled {kinds}; give the file's path",
@@ -568,7 +572,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("check", help="validate scene, behaviour and robot profile files")
     p.add_argument("files", nargs="+", metavar="FILE",
-                   help="a file, or a bundled scene, program or task's name (living_room)")
+                   help="a file, or a bundled scene, program, task or robot's name "
+                        "(living_room, talos)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_check)
 
