@@ -126,7 +126,10 @@ body of the scene near the hand (its last step is bisected to within ``step / 32
 joints distal to it go on until they touch too or reach their closed values. (Closed on its
 own, a parallel linkage's fingertip would turn its pad outward, off what the finger touched:
 PR2's gripper held no ball 7 cm across that way, though its fingertips open 12.6 cm apart.)
-A joint that touches at the start does not move (``blocked``). When the closing so ended
+A joint that reaches its closed value touching the palm, in a pair the robot's SRDF checks
+and apart in the open hand (a finger that missed the object, curled into the palm), is put
+back to where it last clears it. A joint that touches at the start
+does not move (``blocked``). When the closing so ended
 does not hold the object (below), it goes on: a joint that stopped at a contact its distal
 joints then took away (a fingertip that touched first and curled on, off
 the part) closes on, as an underactuated finger does, up to :data:`RESUMPTIONS` times, and
@@ -410,6 +413,9 @@ class _HandModel:
     # fingertip), each with its ratio (its change per unit change of this one); empty for a
     # joint that follows another or has none
     leader: list[int] = field(default_factory=list)  # per finger joint: the one it moves with
+    self_pairs: list[list[tuple[int, int]]] = field(default_factory=list)
+    # per finger joint: the robot's checked pairs (a geometry it moves, one of the palm's)
+    # apart in the open hand: a finger that curls into the palm stops there
 
 
 class PinocchioGrasping:
@@ -544,8 +550,37 @@ class PinocchioGrasping:
             [(f, float((hand.closed[f] - hand.open[f]) / (hand.closed[k] - hand.open[k])))
              for f in range(len(joint_ids)) if f != k and model_hand.leader[f] == k]
             for k in range(len(joint_ids))]
+        model_hand.self_pairs = self._self_pairs(moved, palm, q_open)
         self._hands[side] = model_hand
         return model_hand
+
+    def _self_pairs(self, moved: list[list[int]], palm: list[int],
+                    q_open: FloatArray) -> list[list[tuple[int, int]]]:
+        """Per finger joint, the pairs of the robot's collision model (those its SRDF leaves
+        checked) between a geometry the joint moves and one of the palm's, apart in the open
+        hand (pairs touching there are not counted, as ever). Pairs of finger links are left
+        out: the links of one finger mechanism (TALOS's gripper linkage) may pass through
+        each other in their meshes as they close, which an SRDF that keeps them checked does
+        not say.
+        """
+        checked = {(int(p.first), int(p.second)) for p in self.geometry_model.collisionPairs}
+        checked |= {(b, a) for a, b in checked}
+        request = coal.CollisionRequest()
+        pin.forwardKinematics(self.model, self.data, q_open)
+        parents, placements = self._geometry_frames()
+
+        def touching(a: int, b: int) -> bool:
+            ta = _transform(self.data.oMi[parents[a]] * placements[a])
+            tb = _transform(self.data.oMi[parents[b]] * placements[b])
+            return bool(coal.collide(self._geometry(a), ta, self._geometry(b), tb, request,
+                                     coal.CollisionResult()))
+
+        out = []
+        for mine in moved:
+            others = [b for b in palm if b not in mine]
+            out.append([(a, b) for a in mine for b in others
+                        if (a, b) in checked and not touching(a, b)])
+        return out
 
     def _moved_reach(self, joint: int, geometries: list[int]) -> float:
         """Metres: a radius about joint ``joint``'s origin that holds the geometries it moves
@@ -894,6 +929,25 @@ class PinocchioGrasping:
         origin = self.data.oMi[hand.joint_ids[k]].translation
         return self._touches(hand.moved[k], bodies, request, (origin, hand.moved_reach[k]))
 
+    def _self_touches(self, hand: _HandModel, k: int, request: coal.CollisionRequest) -> bool:
+        """Whether a geometry finger joint ``k`` moves touches another part of the hand, in
+        a pair the robot checks (placed by the last FK; :attr:`_HandModel.self_pairs`).
+        """
+        if not hand.self_pairs or not hand.self_pairs[k]:
+            return False
+        oMi = self.data.oMi
+        parents, placements = self._geometry_frames()
+        radius = self._query_radius
+        for a, b in hand.self_pairs[k]:
+            Ma = oMi[parents[a]] * placements[a]
+            Mb = oMi[parents[b]] * placements[b]
+            if np.linalg.norm(Ma.translation - Mb.translation) > radius[a] + radius[b]:
+                continue  # bounding spheres about their origins apart
+            if coal.collide(self._geometry(a), _transform(Ma), self._geometry(b),
+                            _transform(Mb), request, coal.CollisionResult()):
+                return True
+        return False
+
     def _geometry_frames(self) -> tuple[list[int], list[pin.SE3]]:
         """Per robot geometry: its parent joint and its placement on it (read once)."""
         if self._frames is None:
@@ -981,6 +1035,7 @@ class PinocchioGrasping:
         q_idx = hand.hand.fingers.q_indices
         closed = hand.hand.closed
         active = list(active)
+        begun = {k: float(q[int(q_idx[k])]) for k in active}
         while active:
             for k in list(active):
                 i = int(q_idx[k])
@@ -1004,8 +1059,34 @@ class PinocchioGrasping:
                     stopped[k] = "contact"
                     active.remove(k)
                 elif nxt == target:
-                    stopped[k] = "limit"
+                    if self._self_touches(hand, k, request):
+                        self._back_off(hand, q, k, begun[k], request)
+                        stopped[k] = "contact"
+                    else:
+                        stopped[k] = "limit"
                     active.remove(k)
+
+    def _back_off(self, hand: _HandModel, q: FloatArray, k: int, begun: float,
+                  request: coal.CollisionRequest) -> None:
+        """Finger joint ``k``, at its closed value and touching another part of the hand
+        there (a finger that missed the object, curled into the palm), put back to where it
+        last clears it between ``begun`` (where its closing began) and there (bisection;
+        ``q`` in place). Checked at the end of the closing only: the touch comes as the
+        finger ends its curl, and checking every step would cost the search its speed.
+        """
+        i = int(hand.hand.fingers.q_indices[k])
+        base = q.copy()
+        free, hit = begun, float(q[i])
+        for _ in range(BISECTIONS):
+            middle = 0.5 * (free + hit)
+            self._set_joint(hand, q, k, middle, base)
+            pin.forwardKinematics(self.model, self.data, q)
+            if self._self_touches(hand, k, request):
+                hit = middle
+            else:
+                free = middle
+        self._set_joint(hand, q, k, free, base)
+        pin.forwardKinematics(self.model, self.data, q)
 
     def _loose_joints(self, hand: _HandModel, q: FloatArray, stopped: list[str],
                       bodies: Sequence[_Body], step: float, request: coal.CollisionRequest
