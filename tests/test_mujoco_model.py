@@ -16,14 +16,14 @@ import pytest
 
 from taskmatrix.backends.mujoco import MujocoModel, build
 from taskmatrix.backends.mujoco.model import FLOOR
-from taskmatrix.robot.model import MOUNT_COORDINATES, Robot, load_robot
+from taskmatrix.robot.model import MOUNT_COORDINATES, Robot, bundled_robots, load_robot
 from taskmatrix.runtime.api import scene_path
 from taskmatrix.skills.pinocchio.world import place
 from taskmatrix.world.pose import Pose
 from taskmatrix.world.scene import Scene, load_scene
 from taskmatrix.world.state import WorldState
 
-ROBOTS = ("talos", "romeo", "g1", "tiago", "panda", "pr2")
+ROBOTS = tuple(bundled_robots())  # every one: a bundled robot that fails to build fails
 TABLE_TOP = 0.75  # metres: the living room's table surface
 
 
@@ -306,3 +306,25 @@ def test_meshes_scripted_and_removed_objects(tmp_path: Path) -> None:
     m.set_object_pose(data, "drone", scene.object("drone").pose_at(2.0))
     mujoco.mj_forward(m.model, data)
     assert np.allclose(m.object_pose(data, "drone").translation, [-1.5, 1.0, 1.0])
+
+
+def test_a_flat_piece_of_mesh_is_hulled_as_a_thin_slab_mujoco_compiles(tmp_path: Path
+                                                                       ) -> None:
+    """A mesh piece whose vertices are coplanar (one of Baxter's, cut from its gripper's
+    mesh) has no volume: MuJoCo refuses it. It is hulled as a slab THIN thick instead."""
+    from taskmatrix.backends.mujoco.meshes import THIN, hull_file
+
+    square = np.array([[0, 0, 0], [0.05, 0, 0], [0.05, 0.03, 0], [0, 0.03, 0],
+                       [0.02, 0.01, 0]], dtype=float)
+    path, written = hull_file(square, tmp_path)
+    assert written
+    spec = mujoco.MjSpec()
+    spec.add_mesh(name="flat", file=str(path))
+    geom = spec.worldbody.add_geom(name="flat")
+    geom.type = mujoco.mjtGeom.mjGEOM_MESH
+    geom.meshname = "flat"
+    model = spec.compile()
+    vertices = model.mesh_vert[model.mesh_vertadr[0]:model.mesh_vertadr[0]
+                               + model.mesh_vertnum[0]]
+    # (MuJoCo turns a mesh to its principal axes: its extents, in any order)
+    assert sorted(np.ptp(vertices, axis=0)) == pytest.approx([THIN, 0.03, 0.05], rel=1e-5)

@@ -38,13 +38,35 @@ def cache_dir() -> Path:
     return base / "mujoco"
 
 
+THIN = 1e-3
+"""Metres: points that span less than this across (a flat piece of a mesh: Baxter's) are
+hulled as a slab this thick, half on either side: MuJoCo refuses a mesh of coplanar
+vertices, and a hull joggled to 1e-11 of a width is one."""
+
+
+def thickened(points: FloatArray, least: float = THIN) -> FloatArray:
+    """``points`` (N, 3), with copies moved ``least / 2`` either way along each of their
+    principal axes across which they span less than ``least`` (none when they span a
+    volume: the points themselves).
+    """
+    centred = points - points.mean(axis=0)
+    _, _, axes = np.linalg.svd(centred, full_matrices=False)
+    spans = np.ptp(centred @ axes.T, axis=0)
+    out = points
+    for axis, span in zip(axes, spans, strict=True):
+        if span < least:
+            out = np.vstack([out + 0.5 * least * axis, out - 0.5 * least * axis])
+    return out
+
+
 def hull(vertices: FloatArray) -> tuple[FloatArray, np.ndarray]:
     """The convex hull of points (N, 3): its vertices (V, 3) and outward triangles (T, 3).
 
-    Points that span no volume (a flat or a degenerate mesh) are hulled after a joggle of
-    about 1e-11 relative (qhull's ``QJ``), which gives a thin closed hull.
+    Points that span less than :data:`THIN` across are hulled as a slab that thick
+    (:func:`thickened`); points qhull still finds degenerate are hulled after a joggle of
+    about 1e-11 relative (qhull's ``QJ``).
     """
-    points = np.asarray(vertices, dtype=float).reshape(-1, 3)
+    points = thickened(np.asarray(vertices, dtype=float).reshape(-1, 3))
     try:
         h = ConvexHull(points)
     except QhullError:
@@ -136,13 +158,15 @@ def hull_files(vertices: FloatArray, triangles: Callable[[], np.ndarray],
     """The cached STLs of the hulls of a mesh's convex :func:`pieces`, and how many were
     written now (0: the cache had them).
 
-    The mesh is keyed by its vertices (float64 bytes), ``tolerance`` and ``depth``;
+    The mesh is keyed by its vertices (float64 bytes), ``tolerance``, ``depth`` and
+    :data:`THIN`;
     ``triangles`` (a function giving the (T, 3) indices, slow to read from coal) is called
     only when the cache lacks the mesh. Its pieces are the files ``piece_<i>.stl`` of one
     directory, which appears whole (written under a temporary name, then renamed).
     """
     points = np.ascontiguousarray(vertices, dtype="<f8").reshape(-1, 3)
-    key = hashlib.sha256(points.tobytes() + f"/{tolerance!r}/{depth}".encode()).hexdigest()
+    key = hashlib.sha256(points.tobytes() + f"/{tolerance!r}/{depth}/{THIN!r}".encode()
+                         ).hexdigest()
     root = directory or cache_dir()
     folder = root / f"mesh_{key[:32]}"
     written = 0
@@ -171,7 +195,7 @@ def hull_file(vertices: FloatArray, directory: Path | None = None) -> tuple[Path
     written now (False: it was in the cache already).
     """
     points = np.ascontiguousarray(vertices, dtype="<f8").reshape(-1, 3)
-    key = hashlib.sha256(points.tobytes()).hexdigest()[:32]
+    key = hashlib.sha256(points.tobytes() + f"/{THIN!r}".encode()).hexdigest()[:32]
     path = (directory or cache_dir()) / f"hull_{key}.stl"
     if path.exists():
         return path, False
