@@ -8,11 +8,18 @@ place) on a cabinet 2.3-2.4 m high, in a closed glass case, or inside a solid bl
 must end in ``task-failed``, in the expected state, with the expected kind of failure (its
 reason naming the case, the block or the target where it must), within their processor budget.
 
+The object of a feasible trial is of a family (:mod:`taskmatrix.trials.families`: upright
+things, tools lying flat, phones and books lying flat, bottles with a neck, things by a wall
+or under a shelf, tables of other heights and depths), in turn with the seed; an infeasible
+trial may also put the object just beyond reach on a counter that spans the room.
+
 Figures per robot and task (``trials``): ``feasible_success_rate`` (target >= 98 %, over the
 trials whose set-up succeeded), ``plan_p50_ms``/``plan_p95_ms`` (processor time in the
 deliberating skills), ``exec_p50_s``/``exec_p95_s`` (the robot's time), and
 ``infeasible_clean_failure_rate`` (target 100 %) with the time to fail
-(``fail_p50_ms``/``fail_p95_ms``/``fail_max_ms``). ``outcomes`` holds every trial.
+(``fail_p50_ms``/``fail_p95_ms``/``fail_max_ms``). Per family of object (``families``): the
+feasible success over every robot and task, per robot and per task (target >= 98 % too), and
+the kinds a robot's hands were measured not to take. ``outcomes`` holds every trial.
 
 The trial set: per robot and task, the feasible trials have seeds ``N, N+1, ...`` and the
 infeasible ones ``N, N+1, ...`` too (a trial's key says which it is); a quick run has one of
@@ -166,6 +173,7 @@ def run(quick: bool = False, *, workers: int | None = None, ray: str | None = No
                    "tasks": list(tasks), "workers": n_workers, "backend": "ray" if ray
                    else "local", "trials": len(suite), "wall_s": round(wall, 1),
                    "code": code},
+        "families": summary["families"],
         "failures": summary["failures"],
         "outcomes": outcomes,
     }
@@ -181,7 +189,8 @@ def _ms(x: float | None) -> str:
 
 def format_table(result: dict[str, Any]) -> str:
     """One row per robot and task: success, planning and execution time, clean failures
-    (of the infeasible trials, and of those the robot lacks a part for: ``lacking``).
+    (of the infeasible trials, and of those the robot lacks a part for: ``lacking``); the
+    first seed above, the figures per family of object below (:func:`format_families`).
     """
     head = ["robot", "task", "feasible", "success", "plan p50 ms", "plan p95 ms",
             "exec p50 s", "infeasible", "clean", "fail p50 ms", "fail max ms", "lacking",
@@ -198,6 +207,29 @@ def format_table(result: dict[str, Any]) -> str:
                          _ms(c["fail_p50_ms"]), _ms(c["fail_max_ms"]),
                          str(c.get("lacking_trials", 0)),
                          _rate(c.get("lacking_clean_failure_rate"))])
+    widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
+    table = "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True))
+                      for r in rows)
+    seed = result.get("config", {}).get("first_seed")
+    first = f"first seed {seed}\n" if seed is not None else ""
+    return first + table + ("\n\n" + format_families(result) if result.get("families") else "")
+
+
+def format_families(result: dict[str, Any]) -> str:
+    """One row per family of object: its feasible success over every robot and task, then
+    per robot (``passed/tested``), and the kinds a robot's hands were measured not to take
+    (not drawn for it).
+    """
+    families = result.get("families", {})
+    robots = list(result["trials"])
+    head = ["family", "success", *robots, "not drawn"]
+    rows = [head]
+    for name, f in families.items():
+        cells = [f"{c['passed']}/{c['trials']}" if (c := f["robots"].get(r)) else "—"
+                 for r in robots]
+        missing = "; ".join(f"{r}: {', '.join(k)}" for r, k in f.get("not_drawn_for", {}).items())
+        rows.append([name, f"{_rate(f['feasible_success_rate'])} ({f['passed']}/{f['trials']})",
+                     *cells, missing or "—"])
     widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
     return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True))
                      for r in rows)

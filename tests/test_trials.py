@@ -48,12 +48,14 @@ from taskmatrix.trials import (
     ROBOTS,
     TASKS,
     TrialKey,
+    families,
     generate,
     keys,
     summarize,
 )
 from taskmatrix.trials.execute import Outcome, judge, run_trial
 from taskmatrix.trials.generator import (
+    BEYOND,
     CABINET_TOP,
     EXPECTED_LACKS,
     SIDE_TABLE,
@@ -61,11 +63,13 @@ from taskmatrix.trials.generator import (
     STANDING_DEPTH,
     STANDING_SIDE,
     TABLE_EDGE,
+    family_of,
     kind_of,
 )
 from taskmatrix.trials.pool import chunks, run_trials
 from taskmatrix.trials.scenes import WALL
 from taskmatrix.trials.spec import (
+    BEYOND_REACH,
     ENCLOSED,
     FEASIBLE,
     INSIDE_OBSTACLE,
@@ -99,12 +103,12 @@ def box_of(obj):
     """(min, max) of a generated object (its turn about the vertical as the worst case) or
     of a fixture made of box parts, metres.
     """
-    from taskmatrix.trials.scenes import half_extents
+    from taskmatrix.trials.scenes import bounds
 
     xyz = np.array(obj["pose"]["xyz"], dtype=float)
-    if "shape" in obj:
-        h = np.array(half_extents(obj))
-        return xyz - h, xyz + h
+    if "shape" in obj or obj.get("graspable"):
+        lo, hi = bounds(obj)
+        return xyz + lo, xyz + hi
     lows, highs = [], []
     for part in obj["parts"]:
         c = xyz + np.array(part["pose"]["xyz"], dtype=float)
@@ -137,7 +141,8 @@ def test_kinds_cycle_with_the_seed_and_every_one_expects_its_kind_of_failure():
                 for kind in INFEASIBLE_KINDS["put_down"]}
     assert place_in == {OUT_OF_REACH: (("unreachable",), ()),
                         ENCLOSED: (("collision",), ("case",)),
-                        INSIDE_OBSTACLE: (("collision",), ("block",))}
+                        INSIDE_OBSTACLE: (("collision",), ("block",)),
+                        BEYOND_REACH: (("unreachable",), ())}
 
 
 def test_every_bundled_robot_is_in_the_trials():
@@ -159,7 +164,7 @@ def test_feasible_objects_lie_on_the_table_near_its_edge():
         for other in trial.scene["objects"][1:]:
             o_lo, o_hi = box_of(other)
             assert np.hypot(*(((o_lo + o_hi) / 2 - (lo + hi) / 2)[:2])) >= 0.15, "clutter away"
-        assert trial.tags["shape"] in ("ball", "cup", "carton")
+        assert trial.tags["shape"] in families.KINDS[trial.tags["family"]]
 
 
 def test_side_tables_are_as_high_as_the_robot_can_put_an_object():
@@ -202,8 +207,8 @@ def test_romeo_holds_an_object_taken_from_the_side_no_lower_than_its_least_side_
 
     robot = load_robot("romeo")
     skills = make_skills(robot)
-    trial = generate(TrialKey("romeo", "put_down", 47, True))
-    assert trial.tags["shape"] == "cup"
+    trial = generate(TrialKey("romeo", "put_down", 72, True))
+    assert trial.tags["shape"] == "cup" and trial.tags["family"] == families.UPRIGHT
     path = Path(tempfile.mkdtemp()) / "trial.yaml"
     path.write_text(yaml.safe_dump(trial.scene))
     state = initial_state(robot, load_scene(path))
@@ -259,6 +264,16 @@ def test_infeasible_trials_have_what_makes_them_so():
                 lo = hi = place_point(trial)
             assert np.all(lo[:2] > c_lo[:2]) and np.all(hi < c_hi)
             assert lo[2] >= c_lo[2] - WALL - 1e-3, "on the case's floor (the table) or over it"
+        elif trial.kind == BEYOND_REACH:
+            counter = by_name(trial, "counter")
+            c_lo, c_hi = box_of(counter)
+            assert c_lo[1] <= -2.5 + 0.002 and c_hi[1] >= 2.5 - 0.002, "wall to wall"
+            assert c_hi[0] >= 3.0 - 0.002 and abs(c_lo[2]) < 1e-3, "to the far wall, solid"
+            centre = (lo + hi) / 2 if not place_kind else place_point(trial)
+            assert abs(lo[2] - c_hi[2]) < 1e-3, "the object rests on the counter"
+            assert BEYOND[0] - 1e-3 <= centre[0] - c_lo[0] <= BEYOND[1] + 1e-3, "far in"
+            if place_kind:
+                assert 0.035 <= lo[0] - c_lo[0] <= 0.15 + 1e-3, "the object near its front"
         elif trial.kind == INSIDE_OBSTACLE:
             block = by_name(trial, "block")
             b = np.array(block["pose"]["xyz"])
@@ -304,7 +319,7 @@ def test_a_robot_that_cannot_walk_gets_trials_within_reach_of_where_it_stands():
         assert target != "side_table", "a side table is beside the table: a walk"
         if key.task == "position" and isinstance(target, dict):
             point = np.array(target["xyz"])
-            centre = (lo + hi) / 2
+            centre = np.array(by_name(trial, "target")["pose"]["xyz"])  # what position moves
             assert np.all(np.abs(point[:2] - centre[:2]) <= [0.05 + 1e-3, 0.1 + 1e-3])
             assert 0.08 - 1e-3 <= point[2] - centre[2] <= 0.2 + 1e-3
     wider = [abs(by_name(generate(k), "target")["pose"]["xyz"][1]) for k in
@@ -443,11 +458,11 @@ def test_verdicts(monkeypatch):
 
 
 def outcome(robot, task, feasible, passed, status, plan=0.0, wall=0.0, kind=FEASIBLE,
-            shape="ball"):
+            shape="ball", extra=None):
     return {"label": f"{robot}/{task}/{plan}", "robot": robot, "task": task,
             "feasible": feasible, "passed": passed, "status": status, "plan_ms": plan,
             "wall_ms": wall, "total_ms": wall, "exec_s": 1.0, "kind": kind, "verdict": "",
-            "description": "", "extra": {"shape": shape}}
+            "description": "", "extra": extra or {"shape": shape}}
 
 
 def test_summary_figures():
@@ -467,7 +482,33 @@ def test_summary_figures():
                                       "cup": {"trials": 1, "passed": 0}}
     assert c["infeasible_by_kind"][ENCLOSED] == {"trials": 1, "clean": 1}
     assert len(s["failures"]) == 3
+    assert c["feasible_by_family"] == {"upright": {"trials": 5, "passed": 4}}, "of old runs"
     assert c["lacking_trials"] == 0 and c["lacking_clean_failure_rate"] is None
+
+
+def test_summary_figures_per_family():
+    """Per family over every robot and task, and per robot and per task within it."""
+    def of(robot, task, passed, family, shape, status="complete"):
+        return outcome(robot, task, True, passed, status, extra={"family": family,
+                                                                  "shape": shape})
+
+    items = [of("g1", "reach", True, "tool", "hammer"), of("g1", "grasp", False, "tool",
+                                                           "screwdriver", "failed"),
+             of("talos", "reach", True, "tool", "hammer"), of("talos", "reach", True, "flat",
+                                                              "phone"),
+             of("talos", "grasp", False, "flat", "phone", "setup-failed"),
+             outcome("talos", "reach", False, True, "failed", kind=ENCLOSED)]
+    s = summarize(items)
+    tool, flat = s["families"]["tool"], s["families"]["flat"]
+    assert (tool["trials"], tool["passed"]) == (3, 2)
+    assert tool["feasible_success_rate"] == pytest.approx(2 / 3)
+    assert tool["robots"]["g1"] == {"trials": 2, "passed": 1, "feasible_success_rate": 0.5}
+    assert tool["tasks"]["reach"]["feasible_success_rate"] == 1.0
+    assert tool["kinds"] == {"hammer": 2, "screwdriver": 1}
+    assert (flat["trials"], flat["passed"]) == (1, 1), "a set-up that failed tested nothing"
+    assert set(s["families"]) == {"tool", "flat"}, "infeasible trials have no family"
+    assert s["trials"]["talos"]["reach"]["feasible_by_family"] == {
+        "tool": {"trials": 1, "passed": 1}, "flat": {"trials": 1, "passed": 1}}
 
 
 def test_trials_the_robot_lacks_a_part_for_count_apart():
@@ -898,3 +939,165 @@ def test_a_run_of_part_of_the_trials_writes_its_own_file(tmp_path, monkeypatch, 
     assert o["label"] == "panda/grasp/0/infeasible" and o["passed"], o["verdict"]
     assert o["extra"]["standing"] is True, "drawn for the Panda's body: it cannot walk"
     assert json.loads(capsys.readouterr().out)["config"]["filter"] == "panda-grasp"
+
+
+# -- families of object -----------------------------------------------------------------------
+def test_families_cycle_with_the_seed():
+    """A feasible trial's family is the seed's turn through the families drawn for the task:
+    every family in as many seeds as there are; under a shelf only for reach and grasp."""
+    for task in TASKS:
+        drawn = families.drawable(None, task)
+        assert (families.UNDER_SHELF in drawn) == (task in ("reach", "grasp"))
+        assert len(drawn) == len(families.FAMILIES) - (task not in ("reach", "grasp"))
+        for robot in ROBOTS:
+            seen = [generate(TrialKey(robot, task, s, True), parts_of(robot)).tags["family"]
+                    for s in range(100, 100 + len(drawn))]
+            assert sorted(seen) == sorted(drawn), (robot, task)
+            assert seen == [family_of(TrialKey(robot, task, s, True)) for s in
+                            range(100, 100 + len(drawn))]
+        for s in range(5):  # an infeasible trial's object is a ball, upright
+            trial = generate(TrialKey("talos", task, s, False))
+            assert trial.tags["family"] == families.UPRIGHT and trial.tags["shape"] == "ball"
+
+
+def test_upright_trials_are_drawn_as_they_always_were():
+    """The upright family uses the draw the trials always had: a seed whose turn is the
+    upright family draws the scene it drew before there were families (a digest of seed 0's
+    and seed 42's scenes for TALOS's reach, as drawn at main's 51e8ed6)."""
+    import hashlib
+
+    for seed, digest in ((0, "462ab4b1e6b265bf"), (42, "ebe04f1b3bbea40e")):
+        trial = generate(TrialKey("talos", "reach", seed, True))
+        assert trial.tags["family"] == families.UPRIGHT
+        text = json.dumps(trial.scene, sort_keys=True)
+        assert hashlib.sha256(text.encode()).hexdigest()[:16] == digest, seed
+
+
+def test_every_family_is_drawn_as_it_says_and_passes_the_scene_check(tmp_path):
+    """Every family, on every bundled robot and task: the scene passes the scene check
+    (nothing overlaps, nothing floats, all inside the bounds), the object rests on the top of
+    its table, 4 cm to 14 cm in from its edge, its kind of its family, and what the family
+    adds is there: a board 1 cm to 3 cm from the object, a shelf's board 5 cm to 8 cm over
+    it, a table of another height and depth."""
+    from taskmatrix.skills.pinocchio.scene_check import layout_problems
+    from taskmatrix.trials.generator import SHELF_CLEARANCE, TABLE_DEPTHS, TABLE_HEIGHTS, WALL_GAP
+    from taskmatrix.world.scene import load_scene
+
+    path = tmp_path / "trial.yaml"
+    seen = set()
+    for key in keys(ROBOTS, TASKS, len(families.FAMILIES), 0, first_seed=700):
+        trial = generate(key, parts_of(key.robot))
+        family = trial.tags["family"]
+        seen.add(family)
+        path.write_text(yaml.safe_dump(trial.scene, sort_keys=False))
+        assert [e.message for e in layout_problems(load_scene(path))] == [], key.label
+        table = by_name(trial, "table")
+        t_lo, t_hi = box_of(table)
+        lo, hi = box_of(by_name(trial, "target"))
+        assert abs(lo[2] - t_hi[2]) < 1e-3, (key.label, "resting on the top")
+        assert 0.035 <= lo[0] - t_lo[0] <= 0.15 + 1e-3, key.label
+        assert trial.tags["shape"] in families.KINDS[family]
+        depth, height = t_hi[0] - t_lo[0], t_hi[2]
+        if family == families.TABLES:
+            assert TABLE_DEPTHS[0] - 1e-3 <= depth <= TABLE_DEPTHS[1] + 1e-3
+            assert TABLE_HEIGHTS[0] - 1e-3 <= height <= TABLE_HEIGHTS[1] + 1e-3
+        else:
+            assert 0.7 - 1e-3 <= depth <= 0.9 + 1e-3 and 0.73 - 1e-3 <= height <= 0.77 + 1e-3
+        if family == families.BY_WALL:
+            board = by_name(trial, "panel")  # a box, not turned
+            p_lo = np.array(board["pose"]["xyz"]) - np.array(board["shape"]["box"]) / 2
+            p_hi = np.array(board["pose"]["xyz"]) + np.array(board["shape"]["box"]) / 2
+            gap = max(p_lo[0] - hi[0], p_lo[1] - hi[1], lo[1] - p_hi[1])
+            assert WALL_GAP[0] - 1e-3 <= gap <= WALL_GAP[1] + 1e-3, key.label
+        if family == families.UNDER_SHELF:
+            s_lo, s_hi = box_of(by_name(trial, "shelf"))
+            board = s_hi[2] - 0.02
+            assert SHELF_CLEARANCE[0] - 1e-3 <= board - hi[2] <= SHELF_CLEARANCE[1] + 1e-3
+            assert s_lo[0] <= lo[0] and hi[0] <= s_hi[0], "the board is over it all"
+        if family == families.TOOL:
+            target = by_name(trial, "target")
+            assert target["graspable_parts"] == ["handle"]
+    assert seen == set(families.FAMILIES)
+
+
+def test_a_kind_no_hand_takes_is_not_drawn():
+    """A body whose hands were measured not to take a phone or a book draws no flat
+    family; one that takes phones and not books draws phones only; the trials say which
+    kinds were not drawn, and the summary lists them per family."""
+    every = frozenset(k for kinds in families.KINDS.values() for k in kinds)
+    no_flat = Parts(takes=every - {"phone", "book"})
+    no_book = Parts(takes=every - {"book"})
+    assert families.FLAT not in families.drawable(no_flat.takes, "reach")
+    outcomes = []
+    for key in keys(["g1"], TASKS, 14, 0):
+        trial = generate(key, no_flat)
+        assert trial.tags["family"] != families.FLAT
+        assert trial.tags["not_taken"] == ["book", "phone"]
+        phones = generate(key, no_book)
+        if phones.tags["family"] == families.FLAT:
+            assert phones.tags["shape"] == "phone"
+            outcomes.append(outcome("g1", key.task, True, True, "complete",
+                                    extra={"family": "flat", "shape": "phone",
+                                           "not_taken": ["book"]}))
+    assert outcomes
+    assert summarize(outcomes)["families"]["flat"]["not_drawn_for"] == {"g1": ["book"]}
+
+
+class _Hand:
+    """A grasp skill's placements, as :func:`families.measure` asks for them: none for a box
+    lying flat (a hand whose fingers meet the table first) nor for a thick handle."""
+
+    robot = SimpleNamespace(hands={"left": None, "right": None})
+
+    def rest_placements(self, side, shape, rest):
+        from taskmatrix.world.shapes import Box
+
+        if isinstance(shape, Box):
+            return []
+        return ["placement"] if side == "left" and shape.radius < 0.016 else []
+
+    def placements(self, side, shape):
+        return ["placement"]
+
+
+def test_what_a_hand_takes_is_measured_at_both_ends_of_the_sizes():
+    taken = families.measure(_Hand())
+    assert "phone" not in taken and "book" not in taken
+    assert "hammer" not in taken and "screwdriver" not in taken, "its largest handle"
+    assert {"bottle", "ball", "cup", "carton"} <= taken
+    assert families.measure(SimpleNamespace()) >= taken, "a skill that cannot say: all"
+
+
+def test_beyond_reach_is_beyond_every_bundled_robot_by_construction():
+    """The object of a beyond_reach trial (its nearest point) is farther from the counter's
+    front than any part of any bundled robot reaches from its base's origin across the floor:
+    the joints' distances along each chain added up (the root's children by their horizontal
+    offset), and each collision geometry's farthest corner from its joint. The counter
+    runs wall to wall, so the base's origin stays behind its front."""
+    import pinocchio as pin
+
+    from taskmatrix.robot.model import load_robot
+
+    ball = 0.036  # the largest ball's radius
+    for name in ROBOTS:
+        robot = load_robot(name)
+        model = robot.model
+        length = np.zeros(model.njoints)
+        for j in range(2, model.njoints):
+            offset = np.asarray(model.jointPlacements[j].translation)
+            parent = model.parents[j]
+            length[j] = length[parent] + float(np.linalg.norm(offset if parent > 1
+                                                               else offset[:2]))
+        farthest = 0.0
+        for g in robot.collision_model.geometryObjects:
+            g.geometry.computeLocalAABB()
+            box = g.geometry.aabb_local
+            corners = np.array([[x, y, z] for x in (box.min_[0], box.max_[0])
+                                for y in (box.min_[1], box.max_[1])
+                                for z in (box.min_[2], box.max_[2])])
+            placed = corners @ np.asarray(g.placement.rotation).T + np.asarray(
+                g.placement.translation)
+            farthest = max(farthest, length[g.parentJoint]
+                           + float(np.max(np.linalg.norm(placed, axis=1))))
+        assert isinstance(model.joints[1], pin.JointModelComposite) or model.njoints > 1
+        assert farthest < BEYOND[0] - ball, (name, farthest)

@@ -216,8 +216,8 @@ class Reach(TaskProgram):
                 q = ctx.state.q.copy()
                 q[base_idx] = base
                 if checker.in_collision(q) and checker.exact_in_collision(q):
-                    last = Fail(FailureKind.COLLISION, "every place to stand near it is in "
-                                                       "collision") if not tried else last
+                    last = Fail(FailureKind.COLLISION, f"every place to stand near {target} "
+                                                       "is in collision") if not tried else last
                     continue
                 found = walk_to(ctx, [base], self.params["time_budget"])
                 tried += 1

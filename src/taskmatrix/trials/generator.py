@@ -51,8 +51,10 @@ from typing import Any
 import numpy as np
 
 from taskmatrix.failures import FailureKind
-from taskmatrix.trials import scenes
+from taskmatrix.trials import families, scenes
+from taskmatrix.trials.families import BY_WALL, SIZES, TABLES, UNDER_SHELF, UPRIGHT
 from taskmatrix.trials.spec import (
+    BEYOND_REACH,
     ENCLOSED,
     FEASIBLE,
     INFEASIBLE_KINDS,
@@ -100,6 +102,25 @@ the table's middle for one that walks)."""
 STANDING_DEPTH = 0.10
 """Metres: how far in from the table's edge, at the most, the object of a robot that cannot
 walk is drawn (0.14 m for one that walks)."""
+BEYOND = (1.40, 1.50)
+"""Metres: how far in from the front of the counter of a ``beyond_reach`` trial the object
+(or the place) is, its centre: past 1.34 m, the farthest any bundled robot's body reaches
+from its base's origin across the floor (TIAGo's: its joints' distances along each chain
+added up, and its collision geometry's farthest corner from its joint; no arm stretches
+farther, however it turns), by the ball's radius and a few centimetres
+(``tests/test_trials.py`` measures every bundled robot). The counter is solid and runs from
+wall to wall (to the far wall too), so that no base's origin comes nearer than its front,
+nor stands behind it."""
+TABLE_HEIGHTS = (0.66, 0.92)
+"""Metres: the range of the top's height of the ``table`` family's table (a low desk to a
+kitchen counter; the other families': 0.73 m to 0.77 m)."""
+TABLE_DEPTHS = (0.5, 1.0)
+"""Metres: the range of the ``table`` family's table's depth (the others': 0.7 m to 0.9 m)."""
+WALL_GAP = (0.01, 0.03)
+"""Metres: how far the ``by_wall`` family's object stands from the board beside or behind it
+(its bounding box, turned the worst way: a carton turned less is farther)."""
+SHELF_CLEARANCE = (0.05, 0.08)
+"""Metres: how far over the ``under_shelf`` family's object's top the shelf's board is."""
 POSTURE_SPREAD = 0.12
 """Radians: the standard deviation of the start posture's perturbation of each arm joint."""
 
@@ -117,11 +138,16 @@ _NOT_AT_IT = ((FailureKind.PRECONDITION,), ("graspable", "target"))
 _BEYOND = ((FailureKind.UNREACHABLE,), ())
 _INTO_CASE = ((FailureKind.COLLISION,), ("case",))
 _INTO_BLOCK = ((FailureKind.COLLISION,), ("block",))
+_NO_STAND = ((FailureKind.NO_GRASP, FailureKind.COLLISION), ("target",))
 EXPECTED_FAILURES: dict[tuple[str, str], tuple[str, tuple[FailureKind, ...], tuple[str, ...]]] = {
     # (task, kind of trial): (failing state, kinds of failure, names its reason must name)
     ("reach", OUT_OF_REACH): ("reach", *_NO_GRASP),
     ("reach", ENCLOSED): ("reach", *_NO_GRASP),
     ("reach", INSIDE_OBSTACLE): ("reach", *_NO_GRASP),
+    ("reach", BEYOND_REACH): ("reach", *_NO_STAND),
+    ("position", BEYOND_REACH): ("position", *_BEYOND),
+    ("put_down", BEYOND_REACH): ("put_down/place", *_BEYOND),
+    ("pick_up", BEYOND_REACH): ("pick_up/reach", *_NO_STAND),
     ("grasp", OUT_OF_REACH): ("grasp", *_NOT_AT_IT),
     ("grasp", ENCLOSED): ("grasp", *_NOT_AT_IT),
     ("position", OUT_OF_REACH): ("position", *_BEYOND),
@@ -139,8 +165,11 @@ its instance name), the kinds of failure it may fail with
 word, whatever its case). A place in a case or a block must be refused for a collision
 (``collision``) naming the case or the block; a place on the tall cabinet as out of reach
 (``unreachable``); a grasp with the hand away from the object by its precondition
-``graspable(target…)`` (``precondition``). ``reach`` (and the reach of ``pick_up``) says
-only that the grasp skill has no reachable, collision-free grasp of the target
+``graspable(target…)`` (``precondition``). An object on the counter beyond reach is
+refused as one on the cabinet (``no-grasp``) or, when the reach looks for a place to stand
+nearer it, for every such place is inside the counter (``collision``), naming the target; a
+place there is refused as one on the cabinet (``unreachable``). ``reach`` (and the reach of
+``pick_up``) says only that the grasp skill has no reachable, collision-free grasp of the target
 (``no-grasp``), whatever the cause (out of reach, in a case, in a block): it does not ask
 the skill which it was."""
 
@@ -205,6 +234,7 @@ class _Layout:
             "table", self.edge + self.depth / 2, self.table_y, self.depth, self.width,
             self.height)]
         self.objects: list[dict[str, Any]] = []
+        self.kinds: dict[str, str] = {}  # the kind of each object drawn, by name
         self.taken: list[tuple[float, float, float]] = []  # (x, y, radius) on the table top
         side = 1.0 if rng.uniform() < 0.5 else -1.0
         self.beside_y = self.table_y + side * (self.width / 2 + float(rng.uniform(0.35, 0.6)))
@@ -212,12 +242,16 @@ class _Layout:
 
     def draw_object(self, name: str, x: float, y: float, z: float, shape: str | None = None
                     ) -> dict[str, Any]:
-        """A ball, a cup or a carton (``shape``, else drawn) of a drawn size, resting at
+        """A ball, a cup or a carton (``shape``, else drawn), or an object of another kind of
+        :data:`~taskmatrix.trials.families.KINDS` (``shape``), of a drawn size, resting at
         (x, y) on height ``z``.
         """
         rng = self.rng
         drawn = str(rng.choice(["ball", "cup", "carton"]))
         shape = shape or drawn
+        self.kinds[name] = shape
+        if shape in SIZES:
+            return self._draw_kind(name, x, y, z, shape)
         if shape == "ball":
             return scenes.ball(name, x, y, z, float(rng.uniform(0.03, 0.036)))
         if shape == "cup":
@@ -226,6 +260,84 @@ class _Layout:
         size = (float(rng.uniform(0.045, 0.06)), float(rng.uniform(0.045, 0.06)),
                 float(rng.uniform(0.08, 0.10)))
         return scenes.carton(name, x, y, z, size, float(rng.uniform(-0.4, 0.4)))
+
+    def _draw_kind(self, name: str, x: float, y: float, z: float, kind: str
+                   ) -> dict[str, Any]:
+        """An object of a kind of :data:`~taskmatrix.trials.families.SIZES`, its sizes
+        drawn from their ranges, resting at (x, y) on height ``z``.
+        """
+        rng = self.rng
+        size = {k: float(rng.uniform(*v)) for k, v in SIZES[kind].items()}
+        if kind == "hammer":
+            return scenes.tool(name, x, y, z, float(rng.uniform(-np.pi, np.pi)),
+                               (size["radius"], size["length"]),
+                               head=(size["head_x"], size["head_y"], 2 * size["radius"]))
+        if kind == "screwdriver":
+            return scenes.tool(name, x, y, z, float(rng.uniform(-np.pi, np.pi)),
+                               (size["radius"], size["length"]), shaft=(0.003, size["shaft"]),
+                               color="#d4a017")
+        if kind == "bottle":
+            return scenes.bottle(name, x, y, z, (size["radius"], size["length"]),
+                                 (size["neck_radius"], size["neck_length"]))
+        obj = scenes.carton(name, x, y, z, (size["x"], size["y"], size["z"]),
+                            float(rng.uniform(-np.pi / 2, np.pi / 2)),
+                            "#1f1f24" if kind == "phone" else "#7d2e2e")
+        obj["mass"] = 0.18 if kind == "phone" else 0.4
+        return obj
+
+    def retable(self, depth: float, height: float) -> None:
+        """The table made ``depth`` deep and its top ``height`` high (its near edge, width and
+        place as drawn).
+        """
+        self.depth, self.height = depth, height
+        self.fixtures[-1] = scenes.table("table", self.edge + depth / 2, self.table_y, depth,
+                                         self.width, height)
+
+    def make_counter(self, far: float) -> None:
+        """The table made a solid counter from one side wall to the other, as high, its
+        front where the table's near edge was, with a frame ``far`` in from its front.
+        """
+        (_, y0), (x1, y1) = scenes.ROOM["min"], scenes.ROOM["max"]
+        self.depth = x1 - self.edge - 0.001  # to the far wall
+        self.width, self.table_y = y1 - y0 - 0.002, (y0 + y1) / 2
+        self.fixtures[-1] = scenes.counter(self.edge, self.depth, self.height, far)
+
+    def wall_by(self, obj: dict[str, Any]) -> str:
+        """A board standing on the table beside the object (left or right) or behind it,
+        :data:`WALL_GAP` from it; where it is.
+        """
+        rng = self.rng
+        where = str(rng.choice(["left", "right", "behind"]))
+        gap = float(rng.uniform(*WALL_GAP))
+        length, height = float(rng.uniform(0.3, 0.4)), float(rng.uniform(0.25, 0.45))
+        lo, hi = scenes.bounds(obj)
+        ox, oy = obj["pose"]["xyz"][0], obj["pose"]["xyz"][1]
+        t = 0.02
+        if where == "behind":
+            x, y, size = ox + hi[0] + gap + t / 2, oy, (t, length, height)
+        else:
+            x = self.edge + 0.01 + length / 2
+            y = oy + hi[1] + gap + t / 2 if where == "left" else oy + lo[1] - gap - t / 2
+            size = (length, t, height)
+        self.fixtures.append(scenes.panel(x, y, self.height, size))
+        self.taken.append((x, y, length / 2 + 0.05))
+        return f"{100 * gap:.0f} cm from a board {where} it"
+
+    def shelf_over(self, obj: dict[str, Any]) -> str:
+        """A shelf standing on the table over the object, its board :data:`SHELF_CLEARANCE`
+        over the object's top; what it is.
+        """
+        rng = self.rng
+        lo, hi = scenes.bounds(obj)
+        ox, oy, oz = obj["pose"]["xyz"]
+        clear = float(oz + hi[2] - self.height + rng.uniform(*SHELF_CLEARANCE))
+        depth = float(rng.uniform(0.25, 0.35))
+        half = float(max(hi[1], -lo[1]))
+        inner = 2 * half + 2 * float(rng.uniform(0.08, 0.14))
+        x = self.edge + float(rng.uniform(0.0, 0.03)) + depth / 2
+        self.fixtures.append(scenes.shelf(x, oy, self.height, depth, inner, clear))
+        self.taken.append((x, oy, max(depth, inner) / 2 + 0.05))
+        return f"under a shelf's board {100 * (clear - (oz + hi[2] - self.height)):.0f} cm over it"
 
     def target_on_table(self, shape: str | None) -> dict[str, Any]:
         """The object, 4 cm to 14 cm in from the near edge, up to 0.3 m to either side (for
@@ -239,11 +351,12 @@ class _Layout:
             y = self.rng.uniform(-0.3, 0.3)
         y = float(np.clip(y, self.table_y - half, self.table_y + half))
         obj = self.draw_object(TARGET, 0.0, y, self.height, shape)
-        hx, _, _ = scenes.half_extents(obj)
+        lo, _ = scenes.bounds(obj)
         x = self.edge + float(self.rng.uniform(0.04, STANDING_DEPTH if self.standing
-                                               else 0.14)) + hx
+                                               else 0.14)) - float(lo[0])
         obj["pose"]["xyz"][0] = scenes.r(x)
-        self.taken.append((x, y, 0.15))
+        lo, hi = scenes.bounds(obj)
+        self.taken.append((x, y, max(0.15, float(np.hypot(*(hi - lo)[:2])) / 2 + 0.06)))
         return obj
 
     def free_spot(self, radius: float, *, target: tuple[float, float] | None = None,
@@ -330,21 +443,37 @@ def generate(key: TrialKey, parts: Parts | None = None) -> Trial:
     kind = kind_of(key) if lacking is None else FEASIBLE
     drawn_feasible = kind == FEASIBLE
     lay = _Layout(key, rng, standing=not parts.walks)
+    place_kind = key.task in ("position", "put_down")  # infeasible by where it goes
     # an infeasible trial's object is a ball, which every bundled hand can take from a
     # table: without what makes the trial infeasible, it would be feasible
-    obj = lay.target_on_table(None if drawn_feasible else "ball")
+    family = family_of(key, parts) if drawn_feasible else UPRIGHT
+    kind_drawn: str | None = None if drawn_feasible else "ball"
+    if family not in (UPRIGHT, TABLES):  # (the upright draw is the one the trials always had)
+        kind_drawn = str(rng.choice(families.kinds_taken(family, parts.takes)))
+    if family == TABLES:
+        lay.retable(float(rng.uniform(*TABLE_DEPTHS)), float(rng.uniform(*TABLE_HEIGHTS)))
+    far = float(rng.uniform(*BEYOND)) if kind == BEYOND_REACH else 0.0
+    if kind == BEYOND_REACH:
+        lay.make_counter(far)
+    obj = lay.target_on_table(kind_drawn)
     ox, oy = obj["pose"]["xyz"][0], obj["pose"]["xyz"][1]
-    hx, hy, hz = scenes.half_extents(obj)
-    place_kind = key.task in ("position", "put_down")  # infeasible by where it goes
+    hx, hy, hz = scenes.half_extents(obj) if "shape" in obj else (0.0, 0.0, 0.0)
     expect = Expectation()
-    what = f"{_shape(obj)} {100 * (ox - lay.edge - hx):.0f} cm in from the table's edge"
+    what = (f"{lay.kinds[TARGET]} {100 * (ox + scenes.bounds(obj)[0][0] - lay.edge):.0f} cm in "
+            f"from the table's edge")
+    if family == TABLES:
+        what += f", on a table {lay.height:.2f} m high and {lay.depth:.2f} m deep"
+    elif family == BY_WALL:
+        what += ", " + lay.wall_by(obj)
+    elif family == UNDER_SHELF:
+        what += ", " + lay.shelf_over(obj)
 
     if kind == OUT_OF_REACH:
         top = float(rng.uniform(*CABINET_TOP))
         lay.fixtures.append(scenes.cabinet(lay.beside_x, lay.beside_y, top))
         if not place_kind:  # the object stands on the cabinet
             obj = lay.draw_object(TARGET, lay.beside_x, lay.beside_y, top, "ball")
-            what = f"{_shape(obj)} on a cabinet {top:.2f} m high"
+            what = f"{lay.kinds[TARGET]} on a cabinet {top:.2f} m high"
         else:
             what += f", to go on a cabinet {top:.2f} m high"
     elif kind == ENCLOSED:
@@ -358,6 +487,16 @@ def generate(key: TrialKey, parts: Parts | None = None) -> Trial:
             side = PLACE_SIZE[0]
             lay.fixtures.append(scenes.case(cx, cy, cz, (side, side, side)))
             what += ", to go into a closed glass case"
+    elif kind == BEYOND_REACH:
+        where = f"on a counter that spans the room, {100 * far:.0f} cm in from its front"
+        if not place_kind:  # the object is far in on the counter
+            lay.taken.clear()
+            y = float(lay.robot_xy[1] + rng.uniform(-STANDING_SIDE, STANDING_SIDE))
+            obj = lay.draw_object(TARGET, lay.edge + far, y, lay.height, "ball")
+            lay.taken.append((lay.edge + far, y, 0.15))
+            what = f"{lay.kinds[TARGET]} {where}"
+        else:
+            what = what.replace("table's edge", "counter's front") + f", to go {where}"
     elif kind == INSIDE_OBSTACLE:
         if not place_kind:  # the object is embedded in a solid block
             pad = rng.uniform(0.02, 0.05, 3)
@@ -422,7 +561,9 @@ def generate(key: TrialKey, parts: Parts | None = None) -> Trial:
                  "where it stands")
     clutter = len(lay.objects) - 1
     crates = sum(f["name"].startswith("crate") for f in lay.fixtures)
-    tags = {"shape": _shape(obj), "clutter": clutter, "crates": crates}
+    tags = {"family": family, "shape": lay.kinds[TARGET], "clutter": clutter, "crates": crates}
+    if parts.takes is not None and not set(families.MEASURED) <= parts.takes:
+        tags["not_taken"] = sorted(set(families.MEASURED) - parts.takes)
     if lay.standing:
         tags["standing"] = True
     return Trial(
@@ -435,9 +576,12 @@ def generate(key: TrialKey, parts: Parts | None = None) -> Trial:
     )
 
 
-def _shape(obj: dict[str, Any]) -> str:
-    shape = obj["shape"]
-    return "ball" if "sphere" in shape else "cup" if "cylinder" in shape else "carton"
+def family_of(key: TrialKey, parts: Parts | None = None) -> str:
+    """The family of a feasible trial's object: the families drawn for the body's hands and
+    the task (:func:`~taskmatrix.trials.families.drawable`), in turn with the seed.
+    """
+    drawn = families.drawable((parts or Parts()).takes, key.task)
+    return drawn[key.seed % len(drawn)]
 
 
 def _position_target(lay: _Layout, rng: np.random.Generator, obj: dict[str, Any],
@@ -449,6 +593,11 @@ def _position_target(lay: _Layout, rng: np.random.Generator, obj: dict[str, Any]
         top = 2 * cab["pose"]["xyz"][2]
         return {"xyz": [cab["pose"]["xyz"][0], cab["pose"]["xyz"][1], scenes.r(top + 0.1)],
                 "tolerance": 0.03}
+    if kind == BEYOND_REACH:  # over the counter's far frame
+        counter = fixtures["counter"]
+        x = counter["pose"]["xyz"][0] + counter["frames"]["far"]["xyz"][0]
+        z = obj["pose"]["xyz"][2] - lay.height + counter["frames"]["far"]["xyz"][2]
+        return {"xyz": [scenes.r(x), 0.0, scenes.r(z + 0.01)], "tolerance": 0.03}
     if kind in (ENCLOSED, INSIDE_OBSTACLE):  # where the object would rest, in the case
         f = fixtures["case" if kind == ENCLOSED else "block"]
         z = obj["pose"]["xyz"][2]
@@ -475,6 +624,8 @@ def _put_down_target(lay: _Layout, rng: np.random.Generator, kind: str) -> str:
         return "case.inside"
     if kind == INSIDE_OBSTACLE:
         return "block.inside"
+    if kind == BEYOND_REACH:
+        return "counter.far"
     if rng.uniform() < 0.5 or lay.standing:  # the side table is beside the table: a walk
         return "table"
     height = float(rng.uniform(SIDE_TABLE_LOW.get(lay.robot, SIDE_TABLE[0]), SIDE_TABLE[1]))

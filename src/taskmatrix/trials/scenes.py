@@ -158,3 +158,135 @@ def half_extents(obj: Mapping) -> tuple[float, float, float]:
     sx, sy, sz = (float(v) for v in shape["box"])
     d = (sx * sx + sy * sy) ** 0.5 / 2
     return d, d, sz / 2
+
+
+def tool(name: str, x: float, y: float, z: float, yaw: float, handle: tuple[float, float],
+         head: tuple[float, float, float] | None = None,
+         shaft: tuple[float, float] | None = None, color: str = "#8b4513") -> Mapping:
+    """A tool lying flat on a surface at height ``z``: a handle (a cylinder of ``handle`` =
+    (radius, length) along the object's x, its middle over the frame) and at its +x end a
+    head (a box ``head`` = (x, y, z) sizes, resting on the surface: its z size is the
+    handle's diameter, as a hammer's) or a shaft (a thin cylinder ``shaft`` = (radius,
+    length) on the handle's axis, clear of the surface, as a screwdriver's). The frame is on
+    the surface under the handle's middle, turned ``yaw``; a hand takes it by the handle
+    (``graspable_parts``).
+    """
+    radius, length = handle
+    parts: list[Mapping] = [{"name": "handle",
+                             "cylinder": {"radius": r(radius), "length": r(length)},
+                             "pose": {"xyz": [0.0, 0.0, r(radius)], "rpy": [0.0, 1.5708, 0.0]}}]
+    if head is not None:
+        parts.append({"name": "head", "box": [r(s) for s in head],
+                      "pose": {"xyz": [r(length / 2 + head[0] / 2), 0.0, r(head[2] / 2)]}})
+    if shaft is not None:
+        parts.append({"name": "shaft", "cylinder": {"radius": r(shaft[0]), "length": r(shaft[1])},
+                      "pose": {"xyz": [r(length / 2 + shaft[1] / 2), 0.0, r(radius)],
+                               "rpy": [0.0, 1.5708, 0.0]}})
+    return {"name": name, "pose": {"xyz": [r(x), r(y), r(z)], "rpy": [0.0, 0.0, r(yaw)]},
+            "parts": parts, "graspable": True, "graspable_parts": ["handle"],
+            "mass": 0.5 if head is not None else 0.15, "color": color}
+
+
+def bottle(name: str, x: float, y: float, z: float, body: tuple[float, float],
+           neck: tuple[float, float], color: str = "#3c8c50") -> Mapping:
+    """An upright bottle standing on a surface at height ``z``: a body (``body`` = (radius,
+    length)) and a neck on it (``neck`` = (radius, length)); the frame at the bottom's centre;
+    a hand takes it by the body.
+    """
+    (br, bl), (nr, nl) = body, neck
+    return {"name": name, "pose": {"xyz": [r(x), r(y), r(z)]},
+            "parts": [{"name": "body", "cylinder": {"radius": r(br), "length": r(bl)},
+                       "pose": {"xyz": [0.0, 0.0, r(bl / 2)]}},
+                      {"name": "neck", "cylinder": {"radius": r(nr), "length": r(nl)},
+                       "pose": {"xyz": [0.0, 0.0, r(bl + nl / 2)]}}],
+            "graspable": True, "graspable_parts": ["body"], "mass": 0.8, "color": color}
+
+
+def panel(x: float, y: float, z: float, size: tuple[float, float, float]) -> Mapping:
+    """A board standing upright on a surface at height ``z`` (a partition, a cabinet's side),
+    centred on (x, y): what an object stands near, as near a wall.
+    """
+    sx, sy, sz = size
+    return {"name": "panel", "shape": {"box": [r(sx), r(sy), r(sz)]},
+            "pose": {"xyz": [r(x), r(y), r(z + sz / 2)]}, "mass": 5.0, "color": "#c8b08a"}
+
+
+def shelf(x: float, y: float, z: float, depth: float, inner: float, clear: float) -> Mapping:
+    """A shelf standing on a surface at height ``z`` (a hutch): a 2 cm board ``clear`` over
+    the surface on two 2 cm side boards ``inner`` apart, ``depth`` along x, centred on
+    (x, y).
+    """
+    t = 0.02
+    return {"name": "shelf", "pose": {"xyz": [r(x), r(y), r(z)]},
+            "parts": [{"name": "board", "box": [r(depth), r(inner + 2 * t), t],
+                       "pose": {"xyz": [0.0, 0.0, r(clear + t / 2)]}},
+                      {"name": "side_left", "box": [r(depth), t, r(clear)],
+                       "pose": {"xyz": [0.0, r((inner + t) / 2), r(clear / 2)]}},
+                      {"name": "side_right", "box": [r(depth), t, r(clear)],
+                       "pose": {"xyz": [0.0, r(-(inner + t) / 2), r(clear / 2)]}}],
+            "mass": 6.0, "color": "#c8b08a"}
+
+
+def counter(edge: float, depth: float, height: float, far: float) -> Mapping:
+    """A solid counter from the floor to ``height``, its front at x = ``edge``, ``depth``
+    deep (to the room's far wall), from one side wall of the room to the other (nothing walks
+    round it); frames
+    ``surface`` (its top's centre) and ``far`` (on its top, ``far`` in from its front, at
+    y = 0).
+    """
+    (_, y0), (_, y1) = ROOM["min"], ROOM["max"]
+    width = y1 - y0 - 0.002
+    return {"name": "counter", "pose": {"xyz": [r(edge + depth / 2), r((y0 + y1) / 2), 0.0]},
+            "parts": [{"name": "top", "box": [r(depth), r(width), r(height)],
+                       "pose": {"xyz": [0.0, 0.0, r(height / 2)]}}],
+            "frames": {"surface": {"xyz": [0.0, 0.0, r(height)]},
+                       "far": {"xyz": [r(far - depth / 2), 0.0, r(height)]}},
+            "mass": 200.0, "color": "#a1887f"}
+
+
+def _rot(rpy: list[float] | tuple[float, ...]) -> Any:
+    import numpy as np
+
+    a, b, c = (float(v) for v in rpy)
+    rx = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+    ry = np.array([[np.cos(b), 0, np.sin(b)], [0, 1, 0], [-np.sin(b), 0, np.cos(b)]])
+    rz = np.array([[np.cos(c), -np.sin(c), 0], [np.sin(c), np.cos(c), 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def _corners(part: Mapping) -> Any:
+    """The corners of a shape's bounding box in its own frame (a box, a cylinder along z, a
+    sphere).
+    """
+    import numpy as np
+
+    if "box" in part:
+        h = np.asarray(part["box"], dtype=float) / 2
+    elif "cylinder" in part:
+        c = part["cylinder"]
+        h = np.array([c["radius"], c["radius"], c["length"] / 2], dtype=float)
+    else:
+        h = np.full(3, float(part["sphere"]))
+    return np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * h
+
+
+def bounds(obj: Mapping) -> tuple[Any, Any]:
+    """(low, high), shape (3,) each: an object's world-aligned bounding box, less its
+    position (``pose.xyz``). An object of one shape made by :func:`ball`, :func:`cup` or
+    :func:`carton`: ± :func:`half_extents` (its turn as the worst case); one of parts: the
+    box of its parts' boxes, turned as they are.
+    """
+    import numpy as np
+
+    if "shape" in obj:
+        h = np.asarray(half_extents(obj))
+        return -h, h
+    R = _rot(obj["pose"].get("rpy", (0.0, 0.0, 0.0)))
+    points = []
+    for part in obj["parts"]:
+        pose = part.get("pose", {})
+        local = _corners(part) @ _rot(pose.get("rpy", (0.0, 0.0, 0.0))).T + np.asarray(
+            pose.get("xyz", (0.0, 0.0, 0.0)), dtype=float)
+        points.append(local @ R.T)
+    every = np.vstack(points)
+    return every.min(axis=0), every.max(axis=0)

@@ -33,13 +33,14 @@ FEASIBLE = "feasible"
 OUT_OF_REACH = "out_of_reach"
 ENCLOSED = "enclosed"
 INSIDE_OBSTACLE = "inside_obstacle"
+BEYOND_REACH = "beyond_reach"
 
 INFEASIBLE_KINDS: dict[str, tuple[str, ...]] = {
-    "reach": (OUT_OF_REACH, ENCLOSED, INSIDE_OBSTACLE),
+    "reach": (OUT_OF_REACH, ENCLOSED, INSIDE_OBSTACLE, BEYOND_REACH),
     "grasp": (OUT_OF_REACH, ENCLOSED),
-    "position": (OUT_OF_REACH, ENCLOSED, INSIDE_OBSTACLE),
-    "put_down": (OUT_OF_REACH, ENCLOSED, INSIDE_OBSTACLE),
-    "pick_up": (OUT_OF_REACH, ENCLOSED),
+    "position": (OUT_OF_REACH, ENCLOSED, INSIDE_OBSTACLE, BEYOND_REACH),
+    "put_down": (OUT_OF_REACH, ENCLOSED, INSIDE_OBSTACLE, BEYOND_REACH),
+    "pick_up": (OUT_OF_REACH, ENCLOSED, BEYOND_REACH),
 }
 """Ways a trial of each task is made infeasible:
 
@@ -49,7 +50,13 @@ INFEASIBLE_KINDS: dict[str, tuple[str, ...]] = {
 - ``enclosed``: the object (or, for ``position`` and ``put_down``, the place) is inside a
   closed glass case;
 - ``inside_obstacle``: the object is embedded in a solid block (``reach``), or the place is
-  inside one (``position``, ``put_down``).
+  inside one (``position``, ``put_down``);
+- ``beyond_reach``: the hard one. The table is a solid counter from one side wall of the room
+  to the other (nothing walks round it, nothing stands under it), and the object (or the
+  place) is on it just beyond the reach of the longest bundled arm: farther in from its front
+  than the whole chain from a robot's base to its grasp frame is long
+  (:data:`~taskmatrix.trials.generator.BEYOND`; ``tests/test_trials.py`` measures every
+  bundled robot's chain). Nothing else stands in the way.
 """
 
 
@@ -87,18 +94,25 @@ class Parts:
             it stands can be walked to.
         looks: a head: a view frame and the joints that aim it.
         grasps: a hand with fingers.
+        takes: the kinds of object (:data:`taskmatrix.trials.families.KINDS`) its hands
+            take, as measured on them with its grasp skill
+            (:func:`taskmatrix.trials.families.measure`); None: every kind.
     """
 
     walks: bool = True
     looks: bool = True
     grasps: bool = True
+    takes: frozenset[str] | None = None
 
     @staticmethod
-    def of(body: Any) -> Parts:
-        """The parts of ``body`` (a :class:`~taskmatrix.skills.body.Body`)."""
+    def of(body: Any, takes: frozenset[str] | None = None) -> Parts:
+        """The parts of ``body`` (a :class:`~taskmatrix.skills.body.Body`), its hands taking
+        the kinds ``takes`` (None: every kind).
+        """
         return Parts(walks=body.base is not None,
                      looks=body.head is not None and body.view_axis is not None,
-                     grasps=any(h.has_fingers for h in body.hands.values()))
+                     grasps=any(h.has_fingers for h in body.hands.values()),
+                     takes=takes)
 
     def lacking(self, task: str) -> str | None:
         """The kind (:data:`LACKING_KINDS`) of a trial of ``task`` for want of a part, or
@@ -179,7 +193,9 @@ class Trial:
         setup: programs run first, not measured (a reach and a grasp before a ``position``).
         program: the program under test.
         expect: what must come out of it.
-        tags: what was drawn, for breakdowns: ``shape`` (ball, cup, carton), ``clutter``
+        tags: what was drawn, for breakdowns: ``family`` (the object's family,
+            :data:`taskmatrix.trials.families.FAMILIES`), ``shape`` (its kind: ball, cup,
+            carton, hammer, screwdriver, phone, book, bottle), ``clutter``
             (objects on the table besides the object), ``crates`` (on the floor),
             ``standing`` (True: drawn within reach of where the robot stands, for it cannot
             walk).

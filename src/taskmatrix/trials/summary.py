@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from taskmatrix.trials.families import KINDS
 from taskmatrix.trials.spec import FEASIBLE, LACKING_KINDS
 
 
@@ -26,6 +27,50 @@ def _fail_ms(o: dict[str, Any]) -> float:
     (outcomes of earlier runs have only the wall time).
     """
     return float(o.get("cpu_ms") or o["wall_ms"] or o["total_ms"])
+
+
+def _family(o: dict[str, Any]) -> str:
+    """A feasible trial's object's family (``upright`` for outcomes of runs before there were
+    families: their objects were all upright).
+    """
+    return str(o.get("extra", {}).get("family", "upright"))
+
+
+def by_family(outcomes: Iterable[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Per family of object, over the feasible trials that tested the task (their set-up
+    succeeded): ``trials``, ``passed``, ``feasible_success_rate``, and the same per robot
+    (``robots``) and per task (``tasks``); ``kinds`` counts the trials per kind of object;
+    ``not_drawn_for`` lists, per robot, the family's kinds its hands were measured not to take
+    (none drawn; see :mod:`taskmatrix.trials.families`).
+    """
+    out: dict[str, dict[str, Any]] = {}
+    not_taken: dict[str, set[str]] = {}
+    for o in outcomes:
+        extra = o.get("extra", {})
+        if extra.get("not_taken"):
+            not_taken.setdefault(o["robot"], set()).update(extra["not_taken"])
+        if o["kind"] != FEASIBLE or o["status"] == "setup-failed":
+            continue
+        f = out.setdefault(_family(o), {"trials": 0, "passed": 0, "robots": {}, "tasks": {},
+                                        "kinds": {}})
+        f["trials"] += 1
+        f["passed"] += int(o["passed"])
+        for axis, name in (("robots", o["robot"]), ("tasks", o["task"])):
+            cell = f[axis].setdefault(name, {"trials": 0, "passed": 0})
+            cell["trials"] += 1
+            cell["passed"] += int(o["passed"])
+        shape = str(extra.get("shape", "?"))
+        f["kinds"][shape] = f["kinds"].get(shape, 0) + 1
+    for f in out.values():
+        f["feasible_success_rate"] = f["passed"] / f["trials"]
+        for axis in ("robots", "tasks"):
+            for cell in f[axis].values():
+                cell["feasible_success_rate"] = cell["passed"] / cell["trials"]
+    for name, f in out.items():
+        missing = {robot: sorted(kinds & set(KINDS.get(name, ())))
+                   for robot, kinds in sorted(not_taken.items())}
+        f["not_drawn_for"] = {robot: kinds for robot, kinds in missing.items() if kinds}
+    return out
 
 
 def lacking(outcome: dict[str, Any]) -> bool:
@@ -55,6 +100,11 @@ def _cell(outcomes: list[dict[str, Any]]) -> dict[str, Any]:
         k["trials"] += 1
         k["clean"] += int(o["passed"])
     by_shape: dict[str, dict[str, int]] = {}
+    by_family: dict[str, dict[str, int]] = {}
+    for o in tested:
+        k = by_family.setdefault(_family(o), {"trials": 0, "passed": 0})
+        k["trials"] += 1
+        k["passed"] += int(o["passed"])
     for o in tested:
         k = by_shape.setdefault(o.get("extra", {}).get("shape", "?"), {"trials": 0, "passed": 0})
         k["trials"] += 1
@@ -72,6 +122,7 @@ def _cell(outcomes: list[dict[str, Any]]) -> dict[str, Any]:
         "exec_p95_s": _percentile(execution, 95),
         "wall_p50_ms": _percentile([o["wall_ms"] for o in ok], 50),
         "feasible_by_shape": by_shape,
+        "feasible_by_family": by_family,
         "infeasible_trials": len(infeasible),
         "infeasible_clean_failure_rate": (sum(o["passed"] for o in infeasible) / len(infeasible)
                                           if infeasible else None),
@@ -90,7 +141,8 @@ def _cell(outcomes: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def summarize(outcomes: Iterable[dict[str, Any]]) -> dict[str, Any]:
-    """``{"trials": {robot: {task: figures}}, "overall": figures, "failures": [...]}``.
+    """``{"trials": {robot: {task: figures}}, "overall": figures, "families": {family:
+    figures}, "failures": [...]}``.
 
     Figures: ``feasible_success_rate`` over the feasible trials whose set-up (the reach
     before a ``grasp``, the reach and grasp before a ``position``) succeeded — those that
@@ -98,7 +150,9 @@ def summarize(outcomes: Iterable[dict[str, Any]]) -> dict[str, Any]:
     set-up ran, counted in that task's own trials too); planning time (processor)
     ``plan_p50_ms``/``plan_p95_ms`` and execution (robot) time ``exec_p50_s``/``exec_p95_s``
     over the feasible trials that succeeded; ``feasible_by_shape`` the successes by the
-    object's shape; ``infeasible_clean_failure_rate`` and the time to fail
+    object's kind, ``feasible_by_family`` by its family; ``families`` the figures per
+    family of object over every robot and task (:func:`by_family`);
+    ``infeasible_clean_failure_rate`` and the time to fail
     (``fail_p50_ms``/``fail_p95_ms``/``fail_max_ms``, processor) over the infeasible ones.
     ``failures`` lists every trial that did not pass, with its verdict and the kind of its
     first failure (``failed_kind``, empty when nothing failed).
@@ -121,4 +175,5 @@ def summarize(outcomes: Iterable[dict[str, Any]]) -> dict[str, Any]:
                  "failed_kind": o.get("failed_kind", ""), "verdict": o["verdict"],
                  "description": o["description"]}
                 for o in items if not o["passed"] and o["status"] != "not-run"]
-    return {"trials": table, "overall": _cell(items) if items else {}, "failures": failures}
+    return {"trials": table, "overall": _cell(items) if items else {},
+            "families": by_family(items), "failures": failures}

@@ -2,7 +2,8 @@
 
 It reads one JSON object on standard input, ``{"robot": NAME, "keys": [[robot, task, seed,
 feasible], ...]}``, loads the robot and its skill set once, then runs each trial (drawn for
-the :class:`~taskmatrix.trials.spec.Parts` its body has) in a child
+the :class:`~taskmatrix.trials.spec.Parts` its body has, and the kinds of object its hands
+take: :func:`~taskmatrix.trials.families.measure`) in a child
 forked from that state (:func:`~taskmatrix.trials.isolation.run_forked`) and writes each
 outcome as one JSON line on standard output as soon as it has it. Anything else the libraries
 print goes to standard error (standard output is moved there while the worker runs, so that
@@ -22,6 +23,7 @@ import warnings
 from typing import IO, Any
 
 from taskmatrix.trials.execute import Outcome
+from taskmatrix.trials.families import measure
 from taskmatrix.trials.generator import generate
 from taskmatrix.trials.isolation import run_forked
 from taskmatrix.trials.spec import Parts, TrialKey
@@ -45,7 +47,9 @@ def serve(request: dict[str, Any], out: IO[str]) -> None:
             out.write(json.dumps(outcome.to_dict()) + "\n")
             out.flush()
         return
-    parts = Parts.of(skills.body)  # what the body has: the trials are drawn for it
+    # what the body has, and the kinds of object its hands take (measured on them): the
+    # trials are drawn for it
+    parts = Parts.of(skills.body, takes=measure(skills.grasping))
     for key in keys:
         outcome = run_forked(generate(key, parts), robot, skills)
         out.write(json.dumps(outcome.to_dict()) + "\n")
