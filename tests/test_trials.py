@@ -93,6 +93,19 @@ def parts_of(robot):
     return PARTS.get(robot, Parts())
 
 
+def drawn_for(outcome):
+    """The trial of ``outcome`` as its worker drew it: for the body's parts and the kinds of
+    object its hands were measured to take (every kind but those the outcome says were not
+    drawn)."""
+    from dataclasses import replace
+
+    every = frozenset(k for kinds in families.KINDS.values() for k in kinds)
+    parts = replace(parts_of(outcome["robot"]),
+                    takes=every - set(outcome.get("extra", {}).get("not_taken", ())))
+    return generate(TrialKey(outcome["robot"], outcome["task"], outcome["seed"],
+                             outcome["feasible"]), parts)
+
+
 # -- the generator ----------------------------------------------------------------------------
 def by_name(trial, name):
     items = trial.scene["fixtures"] + trial.scene["objects"]
@@ -677,16 +690,16 @@ DISTRIBUTED = [TrialKey("g1", "reach", 0, True), TrialKey("g1", "position", 1, F
                TrialKey("g1", "pick_up", 0, False)]
 MENDED = {
     TrialKey("g1", "put_down", 0, True): "fixate chased the ball in G1's hand with the waist",
-    TrialKey("g1", "put_down", 13, True): "the waist left twisted by the reach, arm alone",
     TrialKey("tiago", "put_down", 44, True): "the nearest lift put the elbow in the clutter",
-    TrialKey("tiago", "put_down", 6, True): "the walk's arm, as it was, hit the table there",
     TrialKey("romeo", "put_down", 28, True): "the walk to the grasp, arms as they were, ended "
                                              "with the reaching arm in the table",
-    TrialKey("romeo", "put_down", 46, True): "the same, the fingers in the table",
     TrialKey("talos", "put_down", 18, True): "bent over the side table, the other gripper "
                                              "in the leg, at every place to stand",
 }
-"""Feasible trials that failed at an earlier commit, and why (each mended since)."""
+"""Feasible trials that failed at an earlier commit, and why (each mended since). Each is of
+the upright family, drawn as it was then (the test checks it). G1's put_down 13, TIAGo's 6 and
+Romeo's 46 were here too; since there are families of object their seeds draw other families
+(each a carton by a board), not the trials that failed."""
 
 
 LIMIT = re.compile(r"\d+(\.\d+)?\s*(m|cm|mm|s|rad|deg|°|%)\b|\blimits?\b")
@@ -715,8 +728,7 @@ def unnamed_cause(outcome) -> str | None:
     """
     if outcome["status"] not in ("failed", "timeout"):
         return None
-    trial = generate(TrialKey(outcome["robot"], outcome["task"], outcome["seed"],
-                              outcome["feasible"]), parts_of(outcome["robot"]))
+    trial = drawn_for(outcome)
     objects = {x["name"] for x in trial.scene["fixtures"] + trial.scene["objects"]}
     known = objects | body_names(outcome["robot"])
     if trial.kind in LACKING_KINDS:
@@ -756,8 +768,7 @@ def test_every_trial_ends_and_no_infeasible_one_reports_success(suite_outcomes):
     for label, o in suite_outcomes.items():
         assert o["status"] not in ("error", "crashed", "killed"), f"{label}: {o['verdict']}"
         assert unnamed_cause(o) is None, f"{label}: {unnamed_cause(o)}"
-        key = TrialKey(o["robot"], o["task"], o["seed"], o["feasible"])
-        drawn = generate(key, parts_of(o["robot"]))  # the worker drew it for the body's parts
+        drawn = drawn_for(o)  # the worker drew it for the body's parts and hands
         assert (o["kind"], o["description"]) == (drawn.kind, drawn.description), label
         if o["kind"] in LACKING_KINDS:
             assert o["status"] == "failed" and o["passed"], f"{label}: {o['verdict']}"
@@ -788,6 +799,7 @@ def test_infeasible_trials_fail_with_the_kind_of_failure_they_expect(trial_outco
 def test_trials_that_failed_for_a_mended_cause_pass(trial_outcomes):
     for key, cause in MENDED.items():
         o = trial_outcomes[f"{key.robot}/{key.task}/{key.seed}/feasible"]
+        assert o["extra"]["family"] == families.UPRIGHT, "the trial that failed, drawn again"
         assert o["passed"], f"{o['label']} (once: {cause}): {o['verdict']}"
         assert unnamed_cause(o) is None, f"{o['label']}: {unnamed_cause(o)}"
 
@@ -980,7 +992,13 @@ def test_every_family_is_drawn_as_it_says_and_passes_the_scene_check(tmp_path):
     adds is there: a board 1 cm to 3 cm from the object, a shelf's board 5 cm to 8 cm over
     it, a table of another height and depth."""
     from taskmatrix.skills.pinocchio.scene_check import layout_problems
-    from taskmatrix.trials.generator import SHELF_CLEARANCE, TABLE_DEPTHS, TABLE_HEIGHTS, WALL_GAP
+    from taskmatrix.trials.generator import (
+        PANEL_CLEARANCE,
+        SHELF_CLEARANCE,
+        TABLE_DEPTHS,
+        TABLE_HEIGHTS,
+        WALL_GAP,
+    )
     from taskmatrix.world.scene import load_scene
 
     path = tmp_path / "trial.yaml"
@@ -1009,6 +1027,12 @@ def test_every_family_is_drawn_as_it_says_and_passes_the_scene_check(tmp_path):
             p_hi = np.array(board["pose"]["xyz"]) + np.array(board["shape"]["box"]) / 2
             gap = max(p_lo[0] - hi[0], p_lo[1] - hi[1], lo[1] - p_hi[1])
             assert WALL_GAP[0] - 1e-3 <= gap <= WALL_GAP[1] + 1e-3, key.label
+            target = trial.program.args.get("target")
+            if key.task == "position" and isinstance(target, dict):  # moved clear of it
+                at = np.array(target["xyz"]) - np.array(by_name(trial, "target")["pose"]["xyz"])
+                t_lo, t_hi = lo + at, hi + at
+                assert np.any(t_hi <= p_lo - PANEL_CLEARANCE + 1e-6) or np.any(
+                    t_lo >= p_hi + PANEL_CLEARANCE - 1e-6), key.label
         if family == families.UNDER_SHELF:
             s_lo, s_hi = box_of(by_name(trial, "shelf"))
             board = s_hi[2] - 0.02

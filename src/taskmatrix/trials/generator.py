@@ -3,8 +3,14 @@
 Every trial stands the robot in a room (the living room's walls and extents) facing a
 table, at the living room's spot for that robot give or take a few centimetres and a turn of
 up to 0.1 rad; the table's near edge is 0.37 m to 0.43 m ahead, its top 0.73 m to 0.77 m
-high. On the table, 4 cm to 14 cm in from its near edge and up to 0.3 m to either side, lies
-the object: a ball, a cup or a small carton, its size drawn too. Clutter: up to three other
+high. On the table, 4 cm to 14 cm in from its near edge (its nearest point) and up to 0.3 m
+to either side, lies the object, of the family (:mod:`taskmatrix.trials.families`) that is
+the seed's turn (:func:`family_of`): a ball, a cup or a small carton upright (``upright``), a
+tool lying flat, a phone or a book lying flat, a bottle with a neck, a cup or a carton by a
+board or under a shelf, or a ball, a cup or a carton on a table of another height and depth
+(``table``: :data:`TABLE_HEIGHTS`, :data:`TABLE_DEPTHS`), its size drawn too; a kind of
+object the body's hands were measured not to take is not drawn (``tags["not_taken"]``
+says which). Clutter: up to three other
 objects on the table (never between the robot and the object, never within 15 cm of it) and
 up to two crates on the floor, at least a metre from the robot and 0.6 m from each other
 (:data:`CRATE_SPACING`: they never overlap). The arms start from the rest posture perturbed
@@ -33,14 +39,19 @@ A trial whose task needs a part the robot lacks
 without a head) is drawn as a feasible one, and must fail as :data:`EXPECTED_LACKS` says,
 whether its key says feasible or not: it cannot be otherwise.
 
-The object of an infeasible trial is always a ball (which every bundled hand takes from a
-table), so that the trial would be feasible but for what makes it not. (The PR2's hand is
+The object of an infeasible trial is always a ball, upright (which every bundled hand takes
+from a table), so that the trial would be feasible but for what makes it not. (The PR2's hand is
 the exception, by its grasp skill, which finds no placement in it for a ball 7 cm or more
 across, as the draw, 6 cm to 7.2 cm, sometimes is: see ``docs/robustness.md``.)
 
 Infeasible trials (the kind cycles with the seed through the task's
 :data:`~taskmatrix.trials.spec.INFEASIBLE_KINDS`) add what makes them so, and say which
 state must fail, with what kind of failure and naming what (:data:`EXPECTED_FAILURES`).
+The hard one, ``beyond_reach``, makes the table a solid counter from wall to wall and puts
+the object (or the place) on it just beyond any bundled robot's reach (:data:`BEYOND`).
+
+The draws of the ``upright`` family are those the trials always had: a seed whose turn it is
+draws the trial it drew before there were families.
 """
 
 from __future__ import annotations
@@ -119,6 +130,11 @@ TABLE_DEPTHS = (0.5, 1.0)
 WALL_GAP = (0.01, 0.03)
 """Metres: how far the ``by_wall`` family's object stands from the board beside or behind it
 (its bounding box, turned the worst way: a carton turned less is farther)."""
+PANEL_CLEARANCE = 0.05
+"""Metres: how far a ``position`` point target of the ``by_wall`` family keeps the object (its
+bounding box there) from the board: the hand holding it needs room too (the first of the
+drawn points that does, else the table; an object by a board may be moved up and away, not
+into it)."""
 SHELF_CLEARANCE = (0.05, 0.08)
 """Metres: how far over the ``under_shelf`` family's object's top the shelf's board is."""
 POSTURE_SPREAD = 0.12
@@ -606,12 +622,27 @@ def _position_target(lay: _Layout, rng: np.random.Generator, obj: dict[str, Any]
     if rng.uniform() < 0.3:
         return "table"
     x, y, z = obj["pose"]["xyz"]
-    if lay.standing:  # within reach of where it stands
-        return {"xyz": [scenes.r(x + rng.uniform(-0.05, 0.05)),
-                        scenes.r(y + rng.uniform(-0.1, 0.1)),
-                        scenes.r(z + rng.uniform(0.08, 0.2))], "tolerance": 0.03}
-    return {"xyz": [scenes.r(x + rng.uniform(-0.05, 0.1)), scenes.r(y + rng.uniform(-0.15, 0.15)),
-                    scenes.r(z + rng.uniform(0.08, 0.25))], "tolerance": 0.03}
+    lo, hi = scenes.bounds(obj)
+    for _ in range(50):  # the first point where the object is clear of a board on the table
+        if lay.standing:  # within reach of where it stands
+            point = [scenes.r(x + rng.uniform(-0.05, 0.05)), scenes.r(y + rng.uniform(-0.1, 0.1)),
+                     scenes.r(z + rng.uniform(0.08, 0.2))]
+        else:
+            point = [scenes.r(x + rng.uniform(-0.05, 0.1)), scenes.r(y + rng.uniform(-0.15, 0.15)),
+                     scenes.r(z + rng.uniform(0.08, 0.25))]
+        if "panel" not in fixtures or _clear(fixtures["panel"], np.asarray(point) + lo,
+                                             np.asarray(point) + hi, PANEL_CLEARANCE):
+            return {"xyz": point, "tolerance": 0.03}
+    return "table"  # no point drawn clear of the board: put it back on the table
+
+
+def _clear(fixture: dict[str, Any], lo: Any, hi: Any, margin: float) -> bool:
+    """Whether a box (``lo``, ``hi``) is at least ``margin`` from a fixture of one box, not
+    turned.
+    """
+    centre = np.asarray(fixture["pose"]["xyz"], dtype=float)
+    half = np.asarray(fixture["shape"]["box"], dtype=float) / 2 + margin
+    return bool(np.any(hi <= centre - half) or np.any(lo >= centre + half))
 
 
 def _put_down_target(lay: _Layout, rng: np.random.Generator, kind: str) -> str:
