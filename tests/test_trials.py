@@ -1125,3 +1125,19 @@ def test_beyond_reach_is_beyond_every_bundled_robot_by_construction():
                            + float(np.max(np.linalg.norm(placed, axis=1))))
         assert isinstance(model.joints[1], pin.JointModelComposite) or model.njoints > 1
         assert farthest < BEYOND[0] - ball, (name, farthest)
+
+
+@pytest.mark.slow
+def test_talos_hands_are_measured_to_take_phones_and_tools_not_books():
+    """The measurement on a real hand: TALOS's gripper takes a phone lying flat and a handle
+    lying on a surface at both ends of their sizes; a book's largest, 17 cm wide, is wider
+    than the gripper opens, and the grasp skill says so."""
+    from taskmatrix.robot.model import load_robot
+    from taskmatrix.skills.pinocchio import make_skills
+
+    grasping = make_skills(load_robot("talos")).grasping
+    taken = families.measure(grasping)
+    assert {"phone", "hammer", "screwdriver", "bottle"} <= taken and "book" not in taken
+    shape, down = families.probes("book")[1]
+    assert grasping.rest_note("left", shape, down).startswith(
+        "too wide for the hand's opening: 17.0 cm across as it lies")
