@@ -155,7 +155,7 @@ def test_kinds_cycle_with_the_seed_and_every_one_expects_its_kind_of_failure():
     assert place_in == {OUT_OF_REACH: (("unreachable",), ()),
                         ENCLOSED: (("collision",), ("case",)),
                         INSIDE_OBSTACLE: (("collision",), ("block",)),
-                        BEYOND_REACH: (("unreachable",), ())}
+                        BEYOND_REACH: (("unreachable", "collision"), ())}
 
 
 def test_every_bundled_robot_is_in_the_trials():

@@ -155,14 +155,15 @@ _BEYOND = ((FailureKind.UNREACHABLE,), ())
 _INTO_CASE = ((FailureKind.COLLISION,), ("case",))
 _INTO_BLOCK = ((FailureKind.COLLISION,), ("block",))
 _NO_STAND = ((FailureKind.NO_GRASP, FailureKind.COLLISION), ("target",))
+_FAR_PLACE = ((FailureKind.UNREACHABLE, FailureKind.COLLISION), ())
 EXPECTED_FAILURES: dict[tuple[str, str], tuple[str, tuple[FailureKind, ...], tuple[str, ...]]] = {
     # (task, kind of trial): (failing state, kinds of failure, names its reason must name)
     ("reach", OUT_OF_REACH): ("reach", *_NO_GRASP),
     ("reach", ENCLOSED): ("reach", *_NO_GRASP),
     ("reach", INSIDE_OBSTACLE): ("reach", *_NO_GRASP),
     ("reach", BEYOND_REACH): ("reach", *_NO_STAND),
-    ("position", BEYOND_REACH): ("position", *_BEYOND),
-    ("put_down", BEYOND_REACH): ("put_down/place", *_BEYOND),
+    ("position", BEYOND_REACH): ("position", *_FAR_PLACE),
+    ("put_down", BEYOND_REACH): ("put_down/place", *_FAR_PLACE),
     ("pick_up", BEYOND_REACH): ("pick_up/reach", *_NO_STAND),
     ("grasp", OUT_OF_REACH): ("grasp", *_NOT_AT_IT),
     ("grasp", ENCLOSED): ("grasp", *_NOT_AT_IT),
@@ -184,7 +185,9 @@ word, whatever its case). A place in a case or a block must be refused for a col
 ``graspable(target…)`` (``precondition``). An object on the counter beyond reach is
 refused as one on the cabinet (``no-grasp``) or, when the reach looks for a place to stand
 nearer it, for every such place is inside the counter (``collision``), naming the target; a
-place there is refused as one on the cabinet (``unreachable``). ``reach`` (and the reach of
+place there as out of reach (``unreachable``) or, when every place to stand from which the
+arm would reach it is inside the counter, as that collision (``collision``: the kind is that
+of what walking found, as for a place in a case). ``reach`` (and the reach of
 ``pick_up``) says only that the grasp skill has no reachable, collision-free grasp of the target
 (``no-grasp``), whatever the cause (out of reach, in a case, in a block): it does not ask
 the skill which it was."""
