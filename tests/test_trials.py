@@ -368,6 +368,7 @@ def test_a_trial_the_robot_lacks_a_part_for_is_a_class_of_its_own():
         assert (trial.expect.failing, trial.expect.kinds, trial.expect.names) == (
             failing, tuple(str(k) for k in kinds), names)
         assert trial.program.args["target"] == "table", "drawn as a feasible one"
+        assert trial.tags["family"] == families.UPRIGHT, "drawn as the trials always drew"
         assert not any(f["name"] in ("cabinet", "case", "block")
                        for f in trial.scene["fixtures"])
     fingerless = Parts(grasps=False)
@@ -962,6 +963,8 @@ def test_families_cycle_with_the_seed():
         assert (families.UNDER_SHELF in drawn) == (task in ("reach", "grasp"))
         assert len(drawn) == len(families.FAMILIES) - (task not in ("reach", "grasp"))
         for robot in ROBOTS:
+            if parts_of(robot).lacking(task):
+                continue  # a trial the robot lacks a part for is upright: see below
             seen = [generate(TrialKey(robot, task, s, True), parts_of(robot)).tags["family"]
                     for s in range(100, 100 + len(drawn))]
             assert sorted(seen) == sorted(drawn), (robot, task)

@@ -36,8 +36,9 @@ place on the table itself (never the side table, beside the table, which needs w
 
 A trial whose task needs a part the robot lacks
 (:data:`~taskmatrix.trials.spec.LACKING_KINDS`; a ``put_down``, which looks, on a robot
-without a head) is drawn as a feasible one, and must fail as :data:`EXPECTED_LACKS` says,
-whether its key says feasible or not: it cannot be otherwise.
+without a head) is drawn as a feasible one of the ``upright`` family (as such trials always
+were: what it lacks is all that stands in its way), and must fail as :data:`EXPECTED_LACKS`
+says, whether its key says feasible or not: it cannot be otherwise.
 
 The object of an infeasible trial is always a ball, upright (which every bundled hand takes
 from a table), so that the trial would be feasible but for what makes it not. (The PR2's hand is
@@ -465,7 +466,9 @@ def generate(key: TrialKey, parts: Parts | None = None) -> Trial:
     place_kind = key.task in ("position", "put_down")  # infeasible by where it goes
     # an infeasible trial's object is a ball, which every bundled hand can take from a
     # table: without what makes the trial infeasible, it would be feasible
-    family = family_of(key, parts) if drawn_feasible else UPRIGHT
+    # a trial the robot lacks a part for is drawn as the trials always drew them (upright):
+    # what it lacks is then all that stands in its way
+    family = family_of(key, parts) if drawn_feasible and lacking is None else UPRIGHT
     kind_drawn: str | None = None if drawn_feasible else "ball"
     if family not in (UPRIGHT, TABLES):  # (the upright draw is the one the trials always had)
         kind_drawn = str(rng.choice(families.kinds_taken(family, parts.takes)))
