@@ -1144,3 +1144,21 @@ def test_talos_hands_are_measured_to_take_phones_and_tools_not_books():
     shape, down = families.probes("book")[1]
     assert grasping.rest_note("left", shape, down).startswith(
         "too wide for the hand's opening: 17.0 cm across as it lies")
+
+
+def test_the_bench_table_states_the_first_seed_and_the_figures_per_family():
+    from bench.trials import format_table
+
+    items = [outcome("g1", "reach", True, True, "complete",
+                     extra={"family": "tool", "shape": "hammer", "not_taken": ["phone"]}),
+             outcome("g1", "reach", True, False, "failed",
+                     extra={"family": "flat", "shape": "book", "not_taken": ["phone"]})]
+    s = summarize(items)
+    text = format_table({"trials": s["trials"], "families": s["families"],
+                         "config": {"first_seed": 12000}})
+    lines = text.splitlines()
+    assert lines[0] == "first seed 12000"
+    tool = next(line for line in lines if line.startswith("tool "))
+    flat = next(line for line in lines if line.startswith("flat "))
+    assert "100% (1/1)" in tool and "1/1" in tool
+    assert "0% (0/1)" in flat and "g1: phone" in flat, "the kinds not drawn, per robot"
