@@ -58,7 +58,8 @@ class Outcome:
             (its process died) or ``not-run`` (the robot lacks a part every trial task needs).
         passed: a feasible trial succeeded (checked); an infeasible one failed cleanly.
         verdict: why it passed or not, one line.
-        reason: the run's reason (the outermost failure's), empty when it completed.
+        reason: the run's reason (the outermost failure's), empty when it completed; for a
+            set-up that failed, the set-up run's (the verdict says which step it was).
         failed_state: the instance that failed first, ``failed_reason`` its reason and
             ``failed_kind`` the kind of its failure (a
             :class:`~taskmatrix.failures.FailureKind` value).
@@ -278,8 +279,8 @@ def _run(trial: Trial, robot: Any, skills: Any, outcome: Outcome) -> None:
         outcome.setup_s += result.simulated_time
         if not result.ok:
             outcome.status = "setup-failed"
-            outcome.reason = f"set-up {step.describe()}: {result.status}: {result.reason}"
-            outcome.verdict = outcome.reason
+            outcome.reason = result.reason  # the set-up run's headline, as it gave it
+            outcome.verdict = f"set-up {step.describe()}: {result.status}: {result.reason}"
             return
         world.state.time = 0.0
     start = {n: p.translation.copy() for n, p in world.state.object_poses.items()}
