@@ -176,11 +176,14 @@ def test_contacts_on_opposite_faces_of_a_box_held_by_its_end_oppose(grasping):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name, seeds", [("talos", (1, 16, 19)), ("tiago", (1, 4, 19))])
+@pytest.mark.parametrize("name, seeds", [("talos", (7, 21, 28)), ("tiago", (0, 14, 21))])
 def test_a_cup_and_a_carton_low_on_a_table_have_valid_candidates(name, seeds, tmp_path):
     """Before the hand stood out past a short part's end and took cups from above, neither
     TALOS's gripper nor TIAGo's Hey5 hand found a grasp of a cup or a carton on a table
-    whose open hand cleared the table (these trials among them)."""
+    whose open hand cleared the table (trials 1, 16 and 19 of TALOS's reach, 1, 4 and 19 of
+    TIAGo's among them; since trials draw families of object, those seeds draw other
+    families, and these are seeds of the upright family, its cups and cartons drawn as they
+    always were)."""
     import yaml
 
     from taskmatrix.skills.pinocchio import make_skills
@@ -193,7 +196,7 @@ def test_a_cup_and_a_carton_low_on_a_table_have_valid_candidates(name, seeds, tm
         path = tmp_path / f"scene_{seed}.yaml"
         path.write_text(yaml.safe_dump(trial.scene, sort_keys=False))
         state = initial_state(robot, load_scene(path))
-        assert trial.tags["shape"] in ("cup", "carton")
+        assert trial.tags["shape"] in ("cup", "carton") and trial.tags["family"] == "upright"
         found = skills.grasping.candidates(state, "target", use_base=True)
         assert found and all(c.valid for c in found), (seed, trial.description)
         closure = skills.grasping.close(_at(state, found[0]), found[0].side, "target")

@@ -419,7 +419,7 @@ def test_the_trial_generators_scenes_pass(tmp_path: Path) -> None:
     crates_once_overlapped = [TrialKey("talos", "reach", 10, True),
                               TrialKey("tiago", "position", 16, True)]
     # every robot's feasible scenes, and every infeasible kind (they cycle with the seed)
-    every_kind = [*keys(ROBOTS, TASKS, 1, 0), *keys(("g1",), TASKS, 0, 3)]
+    every_kind = [*keys(ROBOTS, TASKS, 1, 0), *keys(("g1",), TASKS, 0, 4)]
     path = tmp_path / "trial.yaml"
     for key in [*every_kind, *crates_once_overlapped]:
         trial = generate(key)
