@@ -55,6 +55,7 @@ from taskmatrix.trials import (
 )
 from taskmatrix.trials.execute import Outcome, judge, run_trial
 from taskmatrix.trials.generator import (
+    BASE_X,
     BEYOND,
     CABINET_TOP,
     EXPECTED_LACKS,
@@ -1102,7 +1103,8 @@ def test_beyond_reach_is_beyond_every_bundled_robot_by_construction():
     front than any part of any bundled robot reaches from its base's origin across the floor:
     the joints' distances along each chain added up (the root's children by their horizontal
     offset), and each collision geometry's farthest corner from its joint. The counter
-    runs wall to wall, so the base's origin stays behind its front."""
+    runs wall to wall, so the base's origin stays behind its front; a fixed base stays where
+    it is stood (Baxter's arms reach 1.69 m by this bound, from 0.34 m behind the front)."""
     import pinocchio as pin
 
     from taskmatrix.robot.model import load_robot
@@ -1129,7 +1131,11 @@ def test_beyond_reach_is_beyond_every_bundled_robot_by_construction():
             farthest = max(farthest, length[g.parentJoint]
                            + float(np.max(np.linalg.norm(placed, axis=1))))
         assert isinstance(model.joints[1], pin.JointModelComposite) or model.njoints > 1
-        assert farthest < BEYOND[0] - ball, (name, farthest)
+        # a robot that cannot walk stands where the generator stands it: behind the front
+        # by the table's least distance less the most its spot is drawn forward
+        behind = 0.0 if parts_of(name).walks else (TABLE_EDGE - 0.03) - (
+            BASE_X.get(name, 0.0) + 0.03)
+        assert farthest < BEYOND[0] - ball + behind, (name, farthest, behind)
 
 
 @pytest.mark.slow

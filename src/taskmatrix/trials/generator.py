@@ -116,10 +116,12 @@ STANDING_DEPTH = 0.10
 walk is drawn (0.14 m for one that walks)."""
 BEYOND = (1.40, 1.50)
 """Metres: how far in from the front of the counter of a ``beyond_reach`` trial the object
-(or the place) is, its centre: past 1.34 m, the farthest any bundled robot's body reaches
-from its base's origin across the floor (TIAGo's: its joints' distances along each chain
-added up, and its collision geometry's farthest corner from its joint; no arm stretches
-farther, however it turns), by the ball's radius and a few centimetres
+(or the place) is, its centre: past 1.34 m, the farthest any bundled robot that walks
+reaches from its base's origin across the floor (TIAGo's: its joints' distances along each
+chain added up, and its collision geometry's farthest corner from its joint; no arm
+stretches farther, however it turns), by the ball's radius and a few centimetres; a robot
+that cannot walk stands where it is put, its base's origin 0.34 m at least from the front,
+and reaches no farther than that and 1.36 m (Baxter's 1.69 m in all; Alex's 1.37 m)
 (``tests/test_trials.py`` measures every bundled robot). The counter is solid and runs from
 wall to wall (to the far wall too), so that no base's origin comes nearer than its front,
 nor stands behind it."""
