@@ -1170,3 +1170,20 @@ def test_the_bench_table_states_the_first_seed_and_the_figures_per_family():
     flat = next(line for line in lines if line.startswith("flat "))
     assert "100% (1/1)" in tool and "1/1" in tool
     assert "0% (0/1)" in flat and "g1: phone" in flat, "the kinds not drawn, per robot"
+
+
+def test_hands_that_take_no_upright_kind_get_trials_of_what_they_take():
+    """Baxter's grippers open 5.7 cm: no ball, cup or carton of the trials' sizes fits (its
+    opening is measured, never its name). Its feasible trials draw the tools it takes, and
+    its infeasible ones the first kind it takes, so that each would be feasible but for what
+    makes it not; a body that takes every upright kind draws as the trials always drew."""
+    from taskmatrix.trials.families import KINDS, UPRIGHT_SIZES, upright_width
+
+    assert [upright_width(k) for k in UPRIGHT_SIZES] == pytest.approx([0.072, 0.084, 0.06])
+    tools = Parts(walks=False, takes=frozenset({"hammer", "screwdriver"}))
+    drawn = {generate(key, tools).tags["shape"] for key in keys(("baxter",), TASKS, 8, 8)}
+    assert drawn == {"hammer", "screwdriver"}, drawn
+    every = frozenset(k for kinds in KINDS.values() for k in kinds)
+    for key in keys(("alex",), TASKS, 6, 6):
+        assert generate(key, Parts(walks=False)).to_dict() == generate(
+            key, Parts(walks=False, takes=every)).to_dict()

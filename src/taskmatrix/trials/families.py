@@ -24,7 +24,11 @@ phone lying flat is too thin for fingers that meet the table first, a book wider
 hand opens. Each such kind (:data:`MEASURED`) is measured on the body's own hands with the
 grasp skill (its placements of the part a hand takes, resting on a surface as the trial lays
 it, or standing upright), at the kind's smallest and at its largest size: the kind is drawn
-for the body when one hand has a placement at both. A kind no hand takes is not drawn (the
+for the body when one hand has a placement at both. The upright kinds, which every hand
+with the width takes, are measured by the hand's opening alone: drawn when a hand opens
+wider than the kind is across at its largest (Baxter's grippers, 5.7 cm open, take no ball,
+cup or carton so, and its trials draw the tools it takes; an infeasible trial's object is a
+ball where a hand takes balls, else the first kind it takes). A kind no hand takes is not drawn (the
 family draws its other kinds; a family none of whose kinds a hand takes is not drawn: the
 seed cycles through the others), and the trials' records say what was measured
 (:class:`~taskmatrix.trials.spec.Parts` ``takes``). The measurement reads the hand, never the
@@ -82,9 +86,28 @@ handle as thick, 9 cm to 12 cm long, its shaft 8 cm to 15 cm; a phone 14 cm to 1
 17 cm, 1.5 cm to 3.5 cm thick; a bottle 6 cm to 8 cm across, its body 16 cm to 26 cm tall, a
 neck 2.4 cm to 3 cm across and 5 cm to 8 cm tall."""
 
+UPRIGHT_SIZES: dict[str, dict[str, tuple[float, float]]] = {
+    "ball": {"radius": (0.03, 0.036)},
+    "cup": {"radius": (0.035, 0.042), "length": (0.09, 0.11)},
+    "carton": {"x": (0.045, 0.06), "y": (0.045, 0.06), "z": (0.08, 0.10)},
+}
+"""Metres: the ranges of the sizes of the kinds the trials always drew, standing upright: a
+ball 6 cm to 7.2 cm across, a cup 7 cm to 8.4 cm across and 9 cm to 11 cm tall, a carton 4.5
+cm to 6 cm by as much, 8 cm to 10 cm tall."""
+
 MEASURED = ("hammer", "screwdriver", "phone", "book", "bottle")
-"""The kinds whose take by a hand is measured (:func:`measure`); the others every bundled
-hand takes (the trials always drew them)."""
+"""The kinds whose take by a hand is measured by its placements (:func:`measure`); the
+upright kinds by its opening alone (:func:`upright_width`)."""
+
+
+def upright_width(kind: str) -> float:
+    """Metres: how wide an upright kind of :data:`UPRIGHT_SIZES` is across its narrowest, at
+    its largest size (a carton across its narrower side).
+    """
+    u = UPRIGHT_SIZES[kind]
+    if kind in ("ball", "cup"):
+        return 2.0 * u["radius"][1]
+    return min(u["x"][1], u["y"][1])
 
 _SIDEWAYS = np.array([1.0, 0.0, 0.0])  # from a lying cylinder's axis down to the surface
 _DOWN = np.array([0.0, 0.0, -1.0])  # from a flat box down to the surface
@@ -95,8 +118,8 @@ def probes(kind: str) -> list[tuple[Shape, Any]]:
     direction (the part's frame) to the surface it rests on (None: upright, taken as it
     stands).
     """
-    s = SIZES[kind]
     ends = (0, 1)
+    s = SIZES[kind]
     if kind in ("hammer", "screwdriver"):
         return [(Cylinder(s["radius"][i], s["length"][i]), _SIDEWAYS) for i in ends]
     if kind == "bottle":
@@ -114,7 +137,12 @@ def measure(grasping: Any) -> frozenset[str]:
     hands = sorted(getattr(getattr(grasping, "robot", None), "hands", {}) or {})
     if rest is None or upright is None or not hands:
         return frozenset(every)
-    taken = set(every) - set(MEASURED)
+    taken = set(every) - set(MEASURED) - set(UPRIGHT_SIZES)
+    # the upright kinds every hand took as the trials always drew them, but one narrower than
+    # them (Baxter's grippers, 5.7 cm open): by the opening, no search (seconds a kind)
+    openings = [grasping.hand_axes(side)[3] for side in hands] if hasattr(
+        grasping, "hand_axes") else [float("inf")]
+    taken |= {k for k in UPRIGHT_SIZES if max(openings) > upright_width(k)}
     for kind in MEASURED:
         for side in hands:
             if all((upright(side, shape) if down is None else rest(side, shape, down))

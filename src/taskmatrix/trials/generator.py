@@ -274,13 +274,14 @@ class _Layout:
         self.kinds[name] = shape
         if shape in SIZES:
             return self._draw_kind(name, x, y, z, shape)
+        u = families.UPRIGHT_SIZES
         if shape == "ball":
-            return scenes.ball(name, x, y, z, float(rng.uniform(0.03, 0.036)))
+            return scenes.ball(name, x, y, z, float(rng.uniform(*u["ball"]["radius"])))
         if shape == "cup":
-            return scenes.cup(name, x, y, z, float(rng.uniform(0.035, 0.042)),
-                              float(rng.uniform(0.09, 0.11)))
-        size = (float(rng.uniform(0.045, 0.06)), float(rng.uniform(0.045, 0.06)),
-                float(rng.uniform(0.08, 0.10)))
+            return scenes.cup(name, x, y, z, float(rng.uniform(*u["cup"]["radius"])),
+                              float(rng.uniform(*u["cup"]["length"])))
+        size = (float(rng.uniform(*u["carton"]["x"])), float(rng.uniform(*u["carton"]["y"])),
+                float(rng.uniform(*u["carton"]["z"])))
         return scenes.carton(name, x, y, z, size, float(rng.uniform(-0.4, 0.4)))
 
     def _draw_kind(self, name: str, x: float, y: float, z: float, kind: str
@@ -471,9 +472,14 @@ def generate(key: TrialKey, parts: Parts | None = None) -> Trial:
     # a trial the robot lacks a part for is drawn as the trials always drew them (upright):
     # what it lacks is then all that stands in its way
     family = family_of(key, parts) if drawn_feasible and lacking is None else UPRIGHT
-    kind_drawn: str | None = None if drawn_feasible else "ball"
+    upright = families.kinds_taken(UPRIGHT, parts.takes)
+    kind_drawn: str | None = None if drawn_feasible else _infeasible_kind(parts)
     if family not in (UPRIGHT, TABLES):  # (the upright draw is the one the trials always had)
         kind_drawn = str(rng.choice(families.kinds_taken(family, parts.takes)))
+    elif drawn_feasible and len(upright) < len(families.KINDS[UPRIGHT]):
+        # hands that take some upright kinds only (Baxter's, none): those (a body that
+        # takes them all draws as the trials always drew)
+        kind_drawn = str(rng.choice(upright)) if upright else _infeasible_kind(parts)
     if family == TABLES:
         lay.retable(float(rng.uniform(*TABLE_DEPTHS)), float(rng.uniform(*TABLE_HEIGHTS)))
     far = float(rng.uniform(*BEYOND)) if kind == BEYOND_REACH else 0.0
@@ -496,7 +502,8 @@ def generate(key: TrialKey, parts: Parts | None = None) -> Trial:
         top = float(rng.uniform(*CABINET_TOP))
         lay.fixtures.append(scenes.cabinet(lay.beside_x, lay.beside_y, top))
         if not place_kind:  # the object stands on the cabinet
-            obj = lay.draw_object(TARGET, lay.beside_x, lay.beside_y, top, "ball")
+            obj = lay.draw_object(TARGET, lay.beside_x, lay.beside_y, top,
+                                  _infeasible_kind(parts))
             what = f"{lay.kinds[TARGET]} on a cabinet {top:.2f} m high"
         else:
             what += f", to go on a cabinet {top:.2f} m high"
@@ -516,7 +523,7 @@ def generate(key: TrialKey, parts: Parts | None = None) -> Trial:
         if not place_kind:  # the object is far in on the counter
             lay.taken.clear()
             y = float(lay.robot_xy[1] + rng.uniform(-STANDING_SIDE, STANDING_SIDE))
-            obj = lay.draw_object(TARGET, lay.edge + far, y, lay.height, "ball")
+            obj = lay.draw_object(TARGET, lay.edge + far, y, lay.height, _infeasible_kind(parts))
             lay.taken.append((lay.edge + far, y, 0.15))
             what = f"{lay.kinds[TARGET]} {where}"
         else:
@@ -586,8 +593,9 @@ def generate(key: TrialKey, parts: Parts | None = None) -> Trial:
     clutter = len(lay.objects) - 1
     crates = sum(f["name"].startswith("crate") for f in lay.fixtures)
     tags = {"family": family, "shape": lay.kinds[TARGET], "clutter": clutter, "crates": crates}
-    if parts.takes is not None and not set(families.MEASURED) <= parts.takes:
-        tags["not_taken"] = sorted(set(families.MEASURED) - parts.takes)
+    measured = set(families.MEASURED) | set(families.UPRIGHT_SIZES)
+    if parts.takes is not None and not measured <= parts.takes:
+        tags["not_taken"] = sorted(measured - parts.takes)
     if lay.standing:
         tags["standing"] = True
     return Trial(
@@ -598,6 +606,19 @@ def generate(key: TrialKey, parts: Parts | None = None) -> Trial:
         description=f"{key.task} on {key.robot}: {what}; {clutter} clutter object(s) on the "
                     f"table, {crates} crate(s) on the floor",
     )
+
+
+def _infeasible_kind(parts: Parts) -> str:
+    """The object of an infeasible trial (or of an upright draw for hands that take no
+    upright kind): a ball, which every bundled hand but Baxter's takes from a table; else the
+    first upright kind the body's hands take; else the first kind of any family they take
+    (Baxter's: a hammer), so that the trial would be feasible but for what makes it not.
+    """
+    taken = families.kinds_taken(UPRIGHT, parts.takes)
+    if taken:
+        return "ball" if "ball" in taken else taken[0]
+    every = [k for f in families.FAMILIES for k in families.kinds_taken(f, parts.takes)]
+    return every[0] if every else "ball"
 
 
 def family_of(key: TrialKey, parts: Parts | None = None) -> str:
