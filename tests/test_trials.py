@@ -77,6 +77,7 @@ from taskmatrix.trials.spec import (
     LACKING_KINDS,
     LACKS_FINGERS,
     LACKS_HEAD,
+    LACKS_UPRIGHT,
     OUT_OF_REACH,
     Parts,
 )
@@ -1181,8 +1182,14 @@ def test_hands_that_take_no_upright_kind_get_trials_of_what_they_take():
 
     assert [upright_width(k) for k in UPRIGHT_SIZES] == pytest.approx([0.072, 0.084, 0.06])
     tools = Parts(walks=False, takes=frozenset({"hammer", "screwdriver"}))
-    drawn = {generate(key, tools).tags["shape"] for key in keys(("baxter",), TASKS, 8, 8)}
+    drawn = {generate(key, tools).tags["shape"] for key in keys(("baxter",), TASKS, 8, 0)}
     assert drawn == {"hammer", "screwdriver"}, drawn
+    # an infeasible trial is built about a ball (a case, a block, a cabinet for it): with no
+    # upright kind to take, it is of a class of its own, not run
+    for key in keys(("baxter",), TASKS, 0, 4):
+        trial = generate(key, tools)
+        assert trial.kind == LACKS_UPRIGHT and not trial.expect.failing, key
+        assert run_trial(trial, None, None).status == "not-run"
     every = frozenset(k for kinds in KINDS.values() for k in kinds)
     for key in keys(("alex",), TASKS, 6, 6):
         assert generate(key, Parts(walks=False)).to_dict() == generate(

@@ -73,6 +73,7 @@ from taskmatrix.trials.spec import (
     INSIDE_OBSTACLE,
     LACKING_KINDS,
     LACKS_HEAD,
+    LACKS_UPRIGHT,
     OUT_OF_REACH,
     ROBOTS,
     TASKS,
@@ -462,6 +463,9 @@ def generate(key: TrialKey, parts: Parts | None = None) -> Trial:
     parts = parts or Parts()
     rng = trial_rng(key)
     lacking = parts.lacking(key.task)
+    if (lacking is None and not key.feasible and parts.takes is not None
+            and not families.kinds_taken(UPRIGHT, parts.takes)):
+        lacking = LACKS_UPRIGHT  # no object to build the infeasible kinds about
     # a trial the robot lacks a part for is drawn as a feasible one: that part is all it lacks
     kind = kind_of(key) if lacking is None else FEASIBLE
     drawn_feasible = kind == FEASIBLE
@@ -609,16 +613,17 @@ def generate(key: TrialKey, parts: Parts | None = None) -> Trial:
 
 
 def _infeasible_kind(parts: Parts) -> str:
-    """The object of an infeasible trial (or of an upright draw for hands that take no
-    upright kind): a ball, which every bundled hand but Baxter's takes from a table; else the
-    first upright kind the body's hands take; else the first kind of any family they take
-    (Baxter's: a hammer), so that the trial would be feasible but for what makes it not.
+    """The object of an infeasible trial: a ball, which every bundled hand but Baxter's
+    takes from a table, else the first upright kind the body's hands take, so that the trial
+    would be feasible but for what makes it not. For hands that take no upright kind (whose
+    infeasible trials are ``lacks_upright``, not run), the object of an upright draw: the
+    first kind of any family they take (Baxter's: a hammer).
     """
     taken = families.kinds_taken(UPRIGHT, parts.takes)
     if taken:
         return "ball" if "ball" in taken else taken[0]
     every = [k for f in families.FAMILIES for k in families.kinds_taken(f, parts.takes)]
-    return every[0] if every else "ball"
+    return every[0] if every else "ball"  # (its infeasible trials are lacks_upright)
 
 
 def family_of(key: TrialKey, parts: Parts | None = None) -> str:

@@ -62,9 +62,12 @@ INFEASIBLE_KINDS: dict[str, tuple[str, ...]] = {
 
 LACKS_HEAD = "lacks_head"
 LACKS_FINGERS = "lacks_fingers"
+LACKS_UPRIGHT = "lacks_upright"
 LACKING_KINDS: dict[str, str] = {
     LACKS_HEAD: "a head (the view frame and the joints that aim it)",
     LACKS_FINGERS: "a hand with fingers",
+    LACKS_UPRIGHT: "a hand that takes a ball, a cup or a carton (what an infeasible trial's "
+                   "case, block and cabinet are made about)",
 }
 """Kinds of trial that the robot cannot do by construction, for want of a part of its body,
 and the part:
@@ -74,7 +77,11 @@ and the part:
   with;
 - ``lacks_fingers``: every trial task is a reach to a grasp, judged by a closing of the
   fingers: a robot without a hand with fingers can do none; its trials are not run (status
-  ``not-run``).
+  ``not-run``);
+- ``lacks_upright``: an infeasible trial is built about an object every hand with the width
+  takes (a ball), so that it would be feasible but for what makes it not; a body whose hands
+  take no ball, cup or carton (Baxter's grippers, 5.7 cm open, as measured) has no such
+  object, and its infeasible trials are not run.
 """
 NEEDS: dict[str, tuple[str, ...]] = {
     "reach": (LACKS_FINGERS,), "grasp": (LACKS_FINGERS,), "position": (LACKS_FINGERS,),
