@@ -310,6 +310,24 @@ def test_a_ported_alex_with_psyonic_hands_picks_the_ball_up(capsys, tmp_path: Pa
     assert rise > 0.12, f"the ball was lifted ({rise:.3f} m)"
 
 
+@pytest.mark.slow
+def test_a_ported_pr2_picks_the_ball_up(capsys, tmp_path: Path):
+    """The PR2 as a newcomer ports it (its MoveIt SRDF), with the guide's one edit, a rest
+    posture clear of the table (docs/porting.md's table); then ``pick_up``, judged by the
+    world."""
+    draft, out = ported(capsys, tmp_path, "pr2", PR2_URDF, PR2_SRDF)
+    bundled = read(BUNDLED_DIR / "pr2" / "profile.yaml")
+    assert draft["hands"] == bundled["hands"] and draft["base"] == bundled["base"]
+    code = main(["demo", "pick_up", "--robot", str(out), "--json"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    payload = json.loads(captured.out)
+    assert payload["status"] == "complete" and "ball" in payload["world"]["held"].values()
+    ball = load_scene(EXAMPLES / "scenes" / "living_room.yaml").objects["ball"]
+    rise = payload["world"]["objects"]["ball"][2] - float(ball.pose.translation[2])
+    assert rise > 0.12, f"the ball was lifted ({rise:.3f} m)"
+
+
 def test_a_ported_baxter_says_its_grippers_are_too_narrow_for_the_ball(capsys,
                                                                        tmp_path: Path):
     """Baxter as a newcomer ports it (its MoveIt SRDF, prefixed names and all) with the
