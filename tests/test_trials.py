@@ -775,7 +775,9 @@ def test_every_trial_ends_and_no_infeasible_one_reports_success(suite_outcomes):
         assert unnamed_cause(o) is None, f"{label}: {unnamed_cause(o)}"
         drawn = drawn_for(o)  # the worker drew it for the body's parts and hands
         assert (o["kind"], o["description"]) == (drawn.kind, drawn.description), label
-        if o["kind"] in LACKING_KINDS:
+        if o["kind"] in LACKING_KINDS and not drawn.expect.failing:  # not run, by design
+            assert o["status"] == "not-run" and not o["passed"], f"{label}: {o['verdict']}"
+        elif o["kind"] in LACKING_KINDS:
             assert o["status"] == "failed" and o["passed"], f"{label}: {o['verdict']}"
         elif not o["feasible"]:
             # (one past its processor budget is 'killed', refused above)
