@@ -284,6 +284,18 @@ def ported(capsys, tmp_path: Path, name: str, urdf: Path, srdf: Path) -> tuple[d
     return draft, out
 
 
+def picks_the_ball_up(capsys, profile: Path) -> None:
+    """``taskmatrix demo pick_up`` on ``profile`` completes with the ball held, lifted."""
+    code = main(["demo", "pick_up", "--robot", str(profile), "--json"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    payload = json.loads(captured.out)
+    assert payload["status"] == "complete" and "ball" in payload["world"]["held"].values()
+    ball = load_scene(EXAMPLES / "scenes" / "living_room.yaml").objects["ball"]
+    rise = payload["world"]["objects"]["ball"][2] - float(ball.pose.translation[2])
+    assert rise > 0.12, f"the ball was lifted ({rise:.3f} m)"
+
+
 @pytest.mark.slow
 def test_a_ported_alex_with_psyonic_hands_picks_the_ball_up(capsys, tmp_path: Path):
     """Alex as a newcomer ports it: the draft's arms, hands, head, torso and base as the
@@ -300,14 +312,7 @@ def test_a_ported_alex_with_psyonic_hands_picks_the_ball_up(capsys, tmp_path: Pa
         # every finger closes as the bundled profile has it, the ring and little fingers too
         # (alone, curling them moves them from the others more than it nears the wrist)
         assert got["fingers"] == want["fingers"]
-    code = main(["demo", "pick_up", "--robot", str(out), "--json"])
-    captured = capsys.readouterr()
-    assert code == 0, captured.err
-    payload = json.loads(captured.out)
-    assert payload["status"] == "complete" and "ball" in payload["world"]["held"].values()
-    ball = load_scene(EXAMPLES / "scenes" / "living_room.yaml").objects["ball"]
-    rise = payload["world"]["objects"]["ball"][2] - float(ball.pose.translation[2])
-    assert rise > 0.12, f"the ball was lifted ({rise:.3f} m)"
+    picks_the_ball_up(capsys, out)
 
 
 @pytest.mark.slow
@@ -318,14 +323,7 @@ def test_a_ported_pr2_picks_the_ball_up(capsys, tmp_path: Path):
     draft, out = ported(capsys, tmp_path, "pr2", PR2_URDF, PR2_SRDF)
     bundled = read(BUNDLED_DIR / "pr2" / "profile.yaml")
     assert draft["hands"] == bundled["hands"] and draft["base"] == bundled["base"]
-    code = main(["demo", "pick_up", "--robot", str(out), "--json"])
-    captured = capsys.readouterr()
-    assert code == 0, captured.err
-    payload = json.loads(captured.out)
-    assert payload["status"] == "complete" and "ball" in payload["world"]["held"].values()
-    ball = load_scene(EXAMPLES / "scenes" / "living_room.yaml").objects["ball"]
-    rise = payload["world"]["objects"]["ball"][2] - float(ball.pose.translation[2])
-    assert rise > 0.12, f"the ball was lifted ({rise:.3f} m)"
+    picks_the_ball_up(capsys, out)
 
 
 def test_a_ported_baxter_says_its_grippers_are_too_narrow_for_the_ball(capsys,
