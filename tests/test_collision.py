@@ -15,10 +15,12 @@ from taskmatrix.skills.pinocchio.collision import (
     BatchKinematics,
     PinocchioChecker,
     PinocchioCollision,
+    _say_when_fitting,
     boxes_overlap,
     part_distance,
     robot_spheres,
 )
+from taskmatrix.skills.pinocchio.warm import warm
 from taskmatrix.world.pose import Pose
 from taskmatrix.world.scene import Scene, load_scene
 from taskmatrix.world.state import Attachment, WorldState
@@ -209,6 +211,7 @@ def test_a_cached_tree_is_the_tree_built_bit_for_bit_and_a_bad_entry_is_rebuilt(
     robot = load_robot("panda")
     sets = [s for s in robot_spheres(robot) if len(s) > 8][:3]
     monkeypatch.setenv("TASKMATRIX_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setattr(sp, "_read_shipped", False)  # the panda's trees are shipped
     folder = tmp_path / "cache" / "spheres" / "trees"
 
     def same(a: sp.SphereTree, b: sp.SphereTree) -> bool:
@@ -237,6 +240,48 @@ def test_a_cached_tree_is_the_tree_built_bit_for_bit_and_a_bad_entry_is_rebuilt(
     with np.load(key) as data:
         assert np.array_equal(data["radii"], built[0].radii), "the bad entry is replaced"
     assert same(sp.cached_tree(sets[0], 4, use_cache=False), built[0])
+
+
+def test_a_bundled_robot_loads_with_nothing_fitted_anew(tmp_path: Path,
+                                                        monkeypatch: pytest.MonkeyPatch
+                                                        ) -> None:
+    """Every bundled robot's sphere sets, trees and pair tables (those the living room's
+    checks use) come from the package's shipped copy: a new user's first load fits nothing.
+
+    When this fails, the fitting or a bundled robot's meshes changed since the copy was
+    written: ``python -m taskmatrix.skills.pinocchio.warm --ship`` writes it afresh.
+    """
+    monkeypatch.setenv("TASKMATRIX_CACHE", str(tmp_path))
+    assert sp.SHIPPED.is_dir(), f"no shipped copy at {sp.SHIPPED}"
+    for name in bundled_robots():
+        fresh = load_robot(name, cache=False)  # no fit held in memory from an earlier test
+        monkeypatch.setattr("taskmatrix.skills.pinocchio.warm.load_robot",
+                            lambda _name, fresh=fresh: fresh)
+        warm([name])
+        fitted = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*.npz"))
+        assert not fitted, (f"{name}: {len(fitted)} files fitted anew (the shipped copy is "
+                            f"stale; run python -m taskmatrix.skills.pinocchio.warm --ship): "
+                            f"{fitted[:3]}")
+
+
+def test_a_robot_whose_meshes_are_not_fitted_yet_says_it_will_fit_them(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    """The once-only wait of a new robot's first load is announced (the command line shows
+    the ``taskmatrix`` logger's notes on standard error); a robot already fitted says
+    nothing."""
+    robot = load_robot("panda")
+    caplog.set_level("INFO", logger="taskmatrix")
+    monkeypatch.setenv("TASKMATRIX_CACHE", str(tmp_path))
+    _say_when_fitting(robot, sp.DEFAULT_TOLERANCE)  # the shipped fits are there
+    assert not caplog.records
+    monkeypatch.setattr(sp, "_read_shipped", False)
+    _say_when_fitting(robot, sp.DEFAULT_TOLERANCE)
+    (record,) = caplog.records
+    meshes = sum(sp.is_mesh(g.geometry) for g in robot.collision_model.geometryObjects)
+    assert record.getMessage().startswith(
+        f"panda: fitting collision balls to {meshes} of its {meshes} meshes")
+    assert str(tmp_path) in record.getMessage()
 
 
 def test_the_exact_check_near_a_free_configuration_gives_every_pairs_answer(

@@ -143,6 +143,10 @@ def test_the_wheel_holds_the_bundled_examples(installed):
                        for p in (ROOT / "src" / "taskmatrix" / "examples" / kind).glob(
                            f"*.{suffix}")}
         assert in_checkout and shipped == in_checkout, kind
+    fitted = ROOT / "src" / "taskmatrix" / "skills" / "pinocchio" / "fitted"
+    in_checkout = {f"taskmatrix/skills/pinocchio/fitted/{p.relative_to(fitted)}"
+                   for p in fitted.rglob("*.npz")}
+    assert in_checkout and {n for n in names if "/fitted/" in n} == in_checkout, "fitted"
     metadata = zipfile.ZipFile(installed["wheel"]).read(
         "taskmatrix-0.1.0.dist-info/METADATA").decode()
     assert "License-Expression: BSD-3-Clause" in metadata
@@ -172,9 +176,15 @@ def test_the_installed_package_is_the_one_imported(installed):
     ["run", "pick_up", "--robot", "talos", "--scene", "living_room", "--json", "--record",
      "rec"],
 ], ids=["demo", "run-by-name"])
-def test_a_bundled_program_runs_by_name(installed, args):
-    out = taskmatrix(installed, *args)
+def test_a_bundled_program_runs_by_name(installed, args, tmp_path):
+    """... and a new user's first run fits nothing: the bundled robot's collision balls and
+    pair tables come with the wheel (the user's cache, empty here, stays empty)."""
+    cache = tmp_path / "cache"
+    out = _run([str(installed["venv"] / "bin" / "taskmatrix"), *args], cwd=installed["work"],
+               env={**installed["env"], "TASKMATRIX_CACHE": str(cache)})
     assert out.returncode == 0, out.stderr
+    assert "fitting" not in out.stderr, out.stderr
+    assert not list(cache.glob("spheres/**/*.npz")), "fitted anew: the shipped fits unused"
     payload = json.loads(out.stdout)
     assert payload["status"] == "complete"
     program, scene = Path(payload["program"]), Path(payload["scene"])

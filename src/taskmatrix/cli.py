@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import os
 import sys
 import tempfile
@@ -643,12 +644,25 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_notes() -> None:
+    """Show the library's notes (the ``taskmatrix`` logger at INFO: a robot's first load
+    fitting its meshes) on standard error, a line each, as ``taskmatrix: ...``.
+    """
+    log = logging.getLogger("taskmatrix")
+    if not log.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("taskmatrix: %(message)s"))
+        log.addHandler(handler)
+        log.setLevel(logging.INFO)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``taskmatrix`` console command."""
     parser = build_parser()
     args = parser.parse_args(argv)
     func: Callable[[argparse.Namespace], int] = args.func
     warnings.simplefilter("ignore", UserWarning)  # Pinocchio's parser warnings, not ours
+    _show_notes()
     try:
         return func(args)
     except InputError as exc:  # one line each (a scene's layout may have several problems)

@@ -52,6 +52,7 @@ checker keeps buffers between calls: use one per thread.
 
 from __future__ import annotations
 
+import logging
 import weakref
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
@@ -68,8 +69,12 @@ from taskmatrix.skills.pinocchio.spheres import (
     DEFAULT_TOLERANCE,
     SphereSet,
     SphereTree,
+    cache_dir,
+    cached_files,
     cached_tree,
     geometry_spheres,
+    is_mesh,
+    mesh_cache_name,
     shape_spheres,
 )
 from taskmatrix.skills.types import ClearanceReport, CollisionReport, Contact, Ignore
@@ -80,6 +85,7 @@ from taskmatrix.world.state import WorldState
 MARGIN = 2e-5
 """Metres added to every sum of radii in the fast check: it runs in single precision, whose
 rounding at a few metres from the origin stays well below this."""
+LOG = logging.getLogger("taskmatrix")
 TREE_ARITY = 4  # children per node of the bounding-ball trees
 PARTIAL_MODELS = 16
 """Most exact-check models of the pairs some joints move (:meth:`PinocchioChecker.
@@ -346,8 +352,6 @@ def build_pair_table(robot: Robot, a: int, b: int, spheres: list[SphereSet],
     """
     import coal
 
-    from taskmatrix.skills.pinocchio.spheres import cache_dir
-
     model, cm = robot.model, robot.collision_model
     ga, gb = cm.geometryObjects[a], cm.geometryObjects[b]
     joints = _path_joints(model, int(ga.parentJoint), int(gb.parentJoint))
@@ -366,10 +370,11 @@ def build_pair_table(robot: Robot, a: int, b: int, spheres: list[SphereSet],
     upper = np.array(model.upperPositionLimit[qidx], dtype=float)
     if np.any(upper <= lower):
         return None
-    path = cache_dir() / "pairs" / f"{_table_key(robot, a, b, joints, spheres)}.npz"
-    if use_cache and path.exists():
+    name = f"pairs/{_table_key(robot, a, b, joints, spheres)}.npz"
+    path = cache_dir() / name
+    for found in cached_files(name) if use_cache else []:
         try:
-            with np.load(path) as data:
+            with np.load(found) as data:
                 free = np.asarray(data["free"], dtype=bool)
             if free.shape == (_TABLE_TOP << _TABLE_DEPTH,) * len(joints):
                 return PairTable(a, b, qidx, lower, upper, free)
@@ -667,10 +672,26 @@ def robot_spheres(robot: Robot, tolerance: float = DEFAULT_TOLERANCE,
     """The sphere set of every geometry of ``robot.collision_model``, in geometry frames."""
     per_robot = _FIT_CACHE.setdefault(robot, {})
     if tolerance not in per_robot:
+        if use_cache:
+            _say_when_fitting(robot, tolerance)
         per_robot[tolerance] = [
             geometry_spheres(g.geometry, geometry_tolerance(g.geometry, tolerance), use_cache)
             for g in robot.collision_model.geometryObjects]
     return per_robot[tolerance]
+
+
+def _say_when_fitting(robot: Robot, tolerance: float) -> None:
+    """Log (``taskmatrix`` logger, INFO: the command line shows it) that a robot's meshes
+    are about to be fitted: the once-only wait a robot's first load costs (seconds to
+    minutes), which would otherwise pass in silence.
+    """
+    geoms = [g.geometry for g in robot.collision_model.geometryObjects if is_mesh(g.geometry)]
+    todo = sum(1 for g in geoms
+               if not cached_files(mesh_cache_name(g, geometry_tolerance(g, tolerance))))
+    if todo:
+        LOG.info("%s: fitting collision balls to %d of its %d meshes, and tabulating its "
+                 "closest pairs: once, a minute or two (cached in %s)", robot.name, todo,
+                 len(geoms), cache_dir())
 
 
 SMALL_FRACTION = 0.1

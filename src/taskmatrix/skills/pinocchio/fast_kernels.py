@@ -278,6 +278,50 @@ def _part_meets(R: np.ndarray, t: np.ndarray, b: int, root: int, kind: int, Rt: 
 
 
 @njit(cache=True, nogil=True)
+def enclosing_ball(centers: np.ndarray, radii: np.ndarray, iterations: int
+                   ) -> tuple[np.ndarray, float]:
+    """:func:`~taskmatrix.skills.pinocchio.spheres.enclosing_ball`, compiled: the same
+    arithmetic in the same order, so the same ball to the bit (a tree's every inner node is
+    one, and the trees are cached and compared bit for bit).
+    """
+    n = centers.shape[0]
+    c = np.empty(3)
+    for i in range(3):
+        lo, hi = np.inf, -np.inf
+        for k in range(n):
+            lo = min(lo, centers[k, i] - radii[k])
+            hi = max(hi, centers[k, i] + radii[k])
+        c[i] = (lo + hi) / 2.0
+    dist = np.empty(n)
+
+    def reach(c: np.ndarray) -> tuple[float, int]:
+        best, far = -np.inf, 0
+        for k in range(n):
+            dx, dy, dz = centers[k, 0] - c[0], centers[k, 1] - c[1], centers[k, 2] - c[2]
+            dist[k] = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if dist[k] + radii[k] > best:
+                best, far = dist[k] + radii[k], k
+        return best, far
+
+    best_c = c.copy()
+    best_r, far = reach(c)
+    if n > 1:
+        for k in range(1, iterations + 1):
+            if dist[far] < 1e-12:
+                break
+            scale = dist[far] + radii[far]
+            step = np.empty(3)
+            for i in range(3):
+                outer = c[i] + (centers[far, i] - c[i]) * scale / dist[far]
+                step[i] = c[i] + (outer - c[i]) / (k + 1)
+            c = step
+            r, far = reach(c)
+            if r < best_r:
+                best_c, best_r = c.copy(), r
+    return best_c, best_r
+
+
+@njit(cache=True, nogil=True)
 def fast_check(R: np.ndarray, t: np.ndarray, q: np.ndarray,
                node_c: np.ndarray, node_r: np.ndarray, node_children: np.ndarray,
                node_leaf: np.ndarray, node_slot: np.ndarray, body_root: np.ndarray,

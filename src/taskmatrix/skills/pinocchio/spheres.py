@@ -56,6 +56,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from taskmatrix.skills.pinocchio.fast_kernels import enclosing_ball as _enclosing_ball
 from taskmatrix.world.pose import FloatArray
 from taskmatrix.world.shapes import Box, Capsule, Cylinder, Mesh, Sphere
 
@@ -551,6 +552,32 @@ def cache_dir() -> Path:
     return base / "spheres"
 
 
+SHIPPED = Path(__file__).with_name("fitted")
+"""The bundled robots' fitted sphere sets, trees and pair tables, shipped with the package
+(laid out as :func:`cache_dir`): fitting them takes 10 s to 2 min a robot, which a user
+would otherwise wait through at a bundled robot's first load. Read, never written; a file
+is used only when its key (a hash of the mesh, the tolerance and the algorithm's version)
+matches, so a changed mesh or algorithm is fitted anew into the user's cache.
+``python -m taskmatrix.skills.pinocchio.warm --ship`` writes it afresh."""
+
+_read_shipped = True
+
+
+def read_shipped(on: bool) -> None:
+    """Whether the cache reads :data:`SHIPPED` too (off while it is written afresh)."""
+    global _read_shipped
+    _read_shipped = on
+
+
+def cached_files(name: str) -> list[Path]:
+    """The existing cached copies of ``name`` (a path under :func:`cache_dir`): the user's,
+    then the package's shipped one. A copy that fails its check is passed over for the next;
+    a file fitted anew is always written to the user's cache.
+    """
+    places = [cache_dir()] + ([SHIPPED] if _read_shipped else [])
+    return [path for path in (place / name for place in places) if path.exists()]
+
+
 def _mesh_arrays(geometry: Any) -> tuple[FloatArray, NDArray[np.int64]]:
     v = np.asarray(geometry.vertices(), dtype=float).reshape(-1, 3)
     tris = []
@@ -589,6 +616,17 @@ def _store_cached(path: Path, spheres: SphereSet) -> None:
         pass  # a read-only or missing cache directory only costs time
 
 
+def is_mesh(geometry: Any) -> bool:
+    """Whether a coal geometry is a triangle mesh (its balls are fitted, and cached)."""
+    return hasattr(geometry, "tri_indices") and hasattr(geometry, "vertices")
+
+
+def mesh_cache_name(geometry: Any, tolerance: float) -> str:
+    """The cache file name of a mesh's balls at ``tolerance``."""
+    vertices = np.asarray(geometry.vertices(), dtype=float).reshape(-1, 3)
+    return f"{_cache_key(vertices, int(geometry.num_tris), tolerance)}.npz"
+
+
 def geometry_spheres(geometry: Any, tolerance: float = DEFAULT_TOLERANCE,
                      use_cache: bool = True) -> SphereSet:
     """Balls covering a coal geometry (mesh, box, cylinder, capsule, sphere), in its frame.
@@ -605,12 +643,11 @@ def geometry_spheres(geometry: Any, tolerance: float = DEFAULT_TOLERANCE,
         return capsule_spheres(geometry.radius, 2.0 * geometry.halfLength, tolerance)
     if isinstance(geometry, coal.Cylinder):
         return cylinder_spheres(geometry.radius, 2.0 * geometry.halfLength, tolerance)
-    if hasattr(geometry, "tri_indices") and hasattr(geometry, "vertices"):
+    if is_mesh(geometry):
         vertices = np.asarray(geometry.vertices(), dtype=float).reshape(-1, 3)
-        key = _cache_key(vertices, int(geometry.num_tris), tolerance)
-        path = cache_dir() / f"{key}.npz"
-        if use_cache and path.exists():
-            cached = _load_cached(path, vertices)
+        path = cache_dir() / mesh_cache_name(geometry, tolerance)
+        for found in cached_files(path.name) if use_cache else []:
+            cached = _load_cached(found, vertices)
             if cached is not None:
                 return cached
         v, f = _mesh_arrays(geometry)
@@ -666,26 +703,13 @@ def enclosing_ball(centers: FloatArray, radii: FloatArray, iterations: int = 64
 
     Starts from the centre of their bounding box and moves towards the ball reaching
     farthest, in shrinking steps (Badoiu-Clarkson); the radius returned contains every ball
-    exactly, whatever the centre found.
+    exactly, whatever the centre found. Compiled (:func:`.fast_kernels.enclosing_ball`): a
+    tree's inner nodes are thousands of these.
     """
-    lo = (centers - radii[:, None]).min(0)
-    hi = (centers + radii[:, None]).max(0)
-    c = (lo + hi) / 2.0
-    best_c = c
-    best_r = float(np.max(np.linalg.norm(centers - c, axis=1) + radii))
-    if len(radii) > 1:
-        for k in range(1, iterations + 1):
-            d = centers - c
-            dist = np.linalg.norm(d, axis=1)
-            far = int(np.argmax(dist + radii))
-            if dist[far] < 1e-12:
-                break
-            outer = c + d[far] * (dist[far] + radii[far]) / dist[far]
-            c = c + (outer - c) / (k + 1)
-            r = float(np.max(np.linalg.norm(centers - c, axis=1) + radii))
-            if r < best_r:
-                best_c, best_r = c, r
-    return best_c, best_r
+    c, r = _enclosing_ball(np.ascontiguousarray(centers, dtype=np.float64).reshape(-1, 3),
+                           np.ascontiguousarray(radii, dtype=np.float64).reshape(-1),
+                           int(iterations))
+    return c, float(r)
 
 
 @dataclass(frozen=True, eq=False)
@@ -855,9 +879,10 @@ def cached_tree(spheres: SphereSet, arity: int, use_cache: bool = True) -> Spher
     """
     if not use_cache:
         return SphereTree.build(spheres, arity)
-    path = cache_dir() / "trees" / f"{_tree_key(spheres, arity)}.npz"
-    if path.exists():
-        cached = _load_tree(path, spheres, arity)
+    name = f"trees/{_tree_key(spheres, arity)}.npz"
+    path = cache_dir() / name
+    for found in cached_files(name):
+        cached = _load_tree(found, spheres, arity)
         if cached is not None:
             return cached
     tree = SphereTree.build(spheres, arity)
