@@ -691,8 +691,10 @@ SUITE = keys(ROBOTS, TASKS, 1, 1)
 (on the Panda, whose body has no head, both of put_down's are lacks_head)."""
 EXTRA = [TrialKey("g1", "position", 1, False), TrialKey("g1", "put_down", 2, False)]
 """And an enclosed and an inside-obstacle one."""
-DISTRIBUTED = [TrialKey("g1", "reach", 0, True), TrialKey("g1", "position", 1, False),
-               TrialKey("g1", "pick_up", 0, False)]
+DISTRIBUTED = [TrialKey("panda", "reach", 0, True), TrialKey("panda", "position", 0, False),
+               TrialKey("panda", "pick_up", 0, True)]
+"""Run on Ray too, in two chunks (locally, in one): the Panda's, whose worker starts in
+seconds (a G1 worker measures its hands for over a minute first, in each chunk)."""
 MENDED = {
     TrialKey("g1", "put_down", 0, True): "fixate chased the ball in G1's hand with the waist",
     TrialKey("tiago", "put_down", 44, True): "the nearest lift put the elbow in the clutter",

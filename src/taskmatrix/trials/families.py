@@ -132,7 +132,8 @@ def measure(grasping: Any) -> frozenset[str]:
     ends of their sizes (see the module's docstring), and every other kind.
     """
     every = {k for kinds in KINDS.values() for k in kinds}
-    rest = getattr(grasping, "rest_placements", None)
+    rest = getattr(grasping, "holds_resting", None) or getattr(grasping, "rest_placements",
+                                                                None)
     upright = getattr(grasping, "placements", None)
     hands = sorted(getattr(getattr(grasping, "robot", None), "hands", {}) or {})
     if rest is None or upright is None or not hands:

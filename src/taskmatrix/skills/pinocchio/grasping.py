@@ -1491,6 +1491,25 @@ class PinocchioGrasping:
                                 -p.opposition))
         return out
 
+    def holds_resting(self, side: str, shape: Shape, rest: FloatArray) -> bool:
+        """Whether :meth:`rest_placements` has a placement for these arguments, found with
+        less of its search: the first closing that holds the part ends it (the trials'
+        measure of what a hand takes asks only this).
+        """
+        hand = self._hand_model(side)
+        for family, R, d, width in self._rest_families(hand, shape, rest):
+            key = (side, *_shape_key(shape), family, *self._settings())
+            if key in self._rest_placements:
+                if self._rest_placements[key]:
+                    return True
+                continue
+            if width >= hand.opening:
+                continue
+            if any(self._rest_search(hand, shape, family, R, d, fraction, first=True)[0]
+                   for fraction in PRESHAPES):
+                return True
+        return False
+
     def rest_note(self, side: str, shape: Shape, rest: FloatArray) -> str:
         """Why :meth:`rest_placements` found nothing for these arguments ('' when it found
         placements): too wide for the hand's opening (every approach direction), too thin to
@@ -1572,8 +1591,8 @@ class PinocchioGrasping:
         return out
 
     def _rest_search(self, hand: _HandModel, shape: Shape, family: str,
-                     R_grasp_part: FloatArray, d: FloatArray, preshape: float = 0.0
-                     ) -> tuple[list[HandPlacement], int, int]:
+                     R_grasp_part: FloatArray, d: FloatArray, preshape: float = 0.0,
+                     first: bool = False) -> tuple[list[HandPlacement], int, int]:
         """The search for a part resting on a surface beyond it along ``d`` (grasp frame),
         the hand shaped to ``preshape`` of its closing.
 
@@ -1583,7 +1602,8 @@ class PinocchioGrasping:
         A position is skipped where the open hand touches the part or the surface, or where
         the part, moved along ``d`` out of the hand (the hand's way in, seen from the
         hand), touches the open hand; at the others the fingers are closed on the part with
-        the surface there.
+        the surface there. With ``first``, the search ends at the first closing that holds
+        the part (the placements then rank it alone: a test of whether there is one).
         """
         h = self.placement_step
         a, e = hand.axes[:, 0], hand.axes[:, 2]
@@ -1638,6 +1658,8 @@ class PinocchioGrasping:
             tried += 1
             if not held.grasped and any(b == "__surface__" for _, b in held.contacts):
                 surface_first += 1
+            if first and held.grasped:
+                break
         ranked: list[tuple[tuple[float, int, int, float], tuple[int, int], HandPlacement]] = []
         for (k, j), closure in grid.items():
             if closure is None or not closure.grasped:
