@@ -32,3 +32,21 @@ def test_subcommands_made_with_the_parser_class_do_the_same(capsys):
     assert exc.value.code == EXIT_BAD_INPUT
     assert capsys.readouterr().err == (
         "taskmatrix: argument --speed: invalid float value: 'fast'\n")
+
+
+def test_the_notes_go_to_standard_error_as_it_is_when_they_come(capsys, monkeypatch):
+    """The library's notes (the ``taskmatrix`` logger's INFO lines: a robot's first fit)
+    are shown on the standard error of the moment, once each, however often ``main`` runs
+    in one process and whatever standard error was when it first ran."""
+    import io
+    import logging
+
+    from taskmatrix.cli import main
+
+    monkeypatch.setattr(sys, "stderr", io.StringIO())  # main's first run: another stderr
+    assert main(["check", "kitchen"]) == 0
+    monkeypatch.undo()
+    assert main(["check", "kitchen"]) == 0
+    capsys.readouterr()
+    logging.getLogger("taskmatrix").info("a note")
+    assert capsys.readouterr().err == "taskmatrix: a note\n"

@@ -644,13 +644,28 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Notes(logging.StreamHandler):  # type: ignore[type-arg]
+    """A handler writing to whatever ``sys.stderr`` is when a note comes (not when it was
+    made: ``main`` may run again in the same process with standard error replaced).
+    """
+
+    @property  # type: ignore[override]
+    def stream(self) -> Any:
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value: Any) -> None:
+        pass
+
+
 def _show_notes() -> None:
     """Show the library's notes (the ``taskmatrix`` logger at INFO: a robot's first load
-    fitting its meshes) on standard error, a line each, as ``taskmatrix: ...``.
+    fitting its meshes) on standard error, a line each, as ``taskmatrix: ...``; once a
+    process.
     """
     log = logging.getLogger("taskmatrix")
-    if not log.handlers:
-        handler = logging.StreamHandler(sys.stderr)
+    if not any(isinstance(h, _Notes) for h in log.handlers):
+        handler = _Notes()
         handler.setFormatter(logging.Formatter("taskmatrix: %(message)s"))
         log.addHandler(handler)
         log.setLevel(logging.INFO)
