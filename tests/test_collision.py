@@ -17,6 +17,7 @@ from taskmatrix.skills.pinocchio.collision import (
     PinocchioCollision,
     _say_when_fitting,
     boxes_overlap,
+    geometry_tolerance,
     part_distance,
     robot_spheres,
 )
@@ -271,12 +272,14 @@ def test_a_robot_whose_meshes_are_not_fitted_yet_says_it_will_fit_them(
     the ``taskmatrix`` logger's notes on standard error); a robot already fitted says
     nothing."""
     robot = load_robot("panda")
+    each = [(g.geometry, geometry_tolerance(g.geometry, sp.DEFAULT_TOLERANCE))
+            for g in robot.collision_model.geometryObjects]
     caplog.set_level("INFO", logger="taskmatrix")
     monkeypatch.setenv("TASKMATRIX_CACHE", str(tmp_path))
-    _say_when_fitting(robot, sp.DEFAULT_TOLERANCE)  # the shipped fits are there
+    _say_when_fitting("panda", each)  # the shipped fits are there
     assert not caplog.records
     monkeypatch.setattr(sp, "_read_shipped", False)
-    _say_when_fitting(robot, sp.DEFAULT_TOLERANCE)
+    _say_when_fitting("panda", each)
     (record,) = caplog.records
     meshes = sum(sp.is_mesh(g.geometry) for g in robot.collision_model.geometryObjects)
     assert record.getMessage().startswith(

@@ -672,26 +672,25 @@ def robot_spheres(robot: Robot, tolerance: float = DEFAULT_TOLERANCE,
     """The sphere set of every geometry of ``robot.collision_model``, in geometry frames."""
     per_robot = _FIT_CACHE.setdefault(robot, {})
     if tolerance not in per_robot:
+        each = [(g.geometry, geometry_tolerance(g.geometry, tolerance))
+                for g in robot.collision_model.geometryObjects]
         if use_cache:
-            _say_when_fitting(robot, tolerance)
-        per_robot[tolerance] = [
-            geometry_spheres(g.geometry, geometry_tolerance(g.geometry, tolerance), use_cache)
-            for g in robot.collision_model.geometryObjects]
+            _say_when_fitting(robot.name, each)
+        per_robot[tolerance] = [geometry_spheres(g, tol, use_cache) for g, tol in each]
     return per_robot[tolerance]
 
 
-def _say_when_fitting(robot: Robot, tolerance: float) -> None:
-    """Log (``taskmatrix`` logger, INFO: the command line shows it) that a robot's meshes
-    are about to be fitted: the once-only wait a robot's first load costs (seconds to
-    minutes), which would otherwise pass in silence.
+def _say_when_fitting(robot: str, each: Sequence[tuple[Any, float]]) -> None:
+    """Log (``taskmatrix`` logger, INFO: the command line shows it) that ``robot``'s meshes
+    (of ``each`` geometry and its tolerance) are about to be fitted: the once-only wait a
+    robot's first load costs (seconds to minutes), which would otherwise pass in silence.
     """
-    geoms = [g.geometry for g in robot.collision_model.geometryObjects if is_mesh(g.geometry)]
-    todo = sum(1 for g in geoms
-               if not cached_files(mesh_cache_name(g, geometry_tolerance(g, tolerance))))
+    meshes = [(g, tol) for g, tol in each if is_mesh(g)]
+    todo = sum(1 for g, tol in meshes if not cached_files(mesh_cache_name(g, tol)))
     if todo:
         LOG.info("%s: fitting collision balls to %d of its %d meshes, and tabulating its "
-                 "closest pairs: once, a minute or two (cached in %s)", robot.name, todo,
-                 len(geoms), cache_dir())
+                 "closest pairs: once, a minute or two (cached in %s)", robot, todo,
+                 len(meshes), cache_dir())
 
 
 SMALL_FRACTION = 0.1

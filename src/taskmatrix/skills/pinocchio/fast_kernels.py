@@ -310,11 +310,9 @@ def enclosing_ball(centers: np.ndarray, radii: np.ndarray, iterations: int
             if dist[far] < 1e-12:
                 break
             scale = dist[far] + radii[far]
-            step = np.empty(3)
-            for i in range(3):
+            for i in range(3):  # each coordinate from its own old value: in place
                 outer = c[i] + (centers[far, i] - c[i]) * scale / dist[far]
-                step[i] = c[i] + (outer - c[i]) / (k + 1)
-            c = step
+                c[i] = c[i] + (outer - c[i]) / (k + 1)
             r, far = reach(c)
             if r < best_r:
                 best_c, best_r = c.copy(), r

@@ -1468,18 +1468,12 @@ class PinocchioGrasping:
         for family, R, d, width in self._rest_families(hand, shape, rest):
             key = (side, *_shape_key(shape), family, *self._settings())
             if key not in self._rest_placements:
+                found, tried, surface_first = self._rest_family(hand, shape, family, R, d,
+                                                                width)
+                self._rest_placements[key] = found
                 if width >= hand.opening:
-                    self._rest_placements[key] = []
                     self._rest_notes[key] = ("wide", width, 0)
                 else:
-                    found: list[HandPlacement] = []
-                    tried = surface_first = 0
-                    for fraction in PRESHAPES:
-                        found, n, m = self._rest_search(hand, shape, family, R, d, fraction)
-                        tried, surface_first = tried + n, surface_first + m
-                        if found:
-                            break
-                    self._rest_placements[key] = found
                     # the fingers met the surface first in most closings: too thin to pinch
                     thin = tried > 0 and surface_first * 2 >= tried
                     self._rest_notes[key] = ("thin" if thin else "none",
@@ -1499,16 +1493,29 @@ class PinocchioGrasping:
         hand = self._hand_model(side)
         for family, R, d, width in self._rest_families(hand, shape, rest):
             key = (side, *_shape_key(shape), family, *self._settings())
-            if key in self._rest_placements:
-                if self._rest_placements[key]:
-                    return True
-                continue
-            if width >= hand.opening:
-                continue
-            if any(self._rest_search(hand, shape, family, R, d, fraction, first=True)[0]
-                   for fraction in PRESHAPES):
+            found = (self._rest_placements[key] if key in self._rest_placements
+                     else self._rest_family(hand, shape, family, R, d, width, first=True)[0])
+            if found:
                 return True
         return False
+
+    def _rest_family(self, hand: _HandModel, shape: Shape, family: str, R: FloatArray,
+                     d: FloatArray, width: float, first: bool = False
+                     ) -> tuple[list[HandPlacement], int, int]:
+        """One approach family's search (:meth:`_rest_search`), preshape by preshape
+        (:data:`PRESHAPES`) until one finds placements: (placements, closings tried, closings
+        in which the fingers met the surface first); none when the part is too wide.
+        """
+        found: list[HandPlacement] = []
+        tried = surface_first = 0
+        if width >= hand.opening:
+            return found, tried, surface_first
+        for fraction in PRESHAPES:
+            found, n, m = self._rest_search(hand, shape, family, R, d, fraction, first)
+            tried, surface_first = tried + n, surface_first + m
+            if found:
+                break
+        return found, tried, surface_first
 
     def rest_note(self, side: str, shape: Shape, rest: FloatArray) -> str:
         """Why :meth:`rest_placements` found nothing for these arguments ('' when it found
