@@ -283,3 +283,18 @@ def test_bench_walks_plans_each_walk_with_both_boxes_and_reports_both(results):
     assert written["robots"]["g1"]["queries"] == 3
     table = walks.format_table(written)
     assert len(table.splitlines()) == 1 + len(walks.SCENES) + 1
+
+
+def test_bench_first_load_times_both_variants_in_fresh_processes(results):
+    """``bench first_load`` on the Panda: each variant's first load ran (in its own process,
+    an empty cache) and is timed; the result names the robots and the variants."""
+    from bench import first_load
+
+    runner.run(["first_load"], robots=["panda"], report=False)
+    written = json.loads((results / "filtered" / "first_load-panda.json").read_text())
+    assert written["config"]["variants"] == list(first_load.VARIANTS)
+    figures = written["robots"]["panda"]
+    for variant in first_load.VARIANTS:
+        assert figures[f"{variant}_cpu_s"] > 0 and figures[f"{variant}_wall_s"] > 0
+    with pytest.raises(RuntimeError, match="first load of no_such_robot"):
+        first_load.load_once("no_such_robot", "shipped")

@@ -554,8 +554,9 @@ def cache_dir() -> Path:
 
 SHIPPED = Path(__file__).with_name("fitted")
 """The bundled robots' fitted sphere sets, trees and pair tables, shipped with the package
-(laid out as :func:`cache_dir`): fitting them takes 10 s to 2 min a robot, which a user
-would otherwise wait through at a bundled robot's first load. Read, never written; a file
+(laid out as :func:`cache_dir`): fitting them takes 9 s (the Panda) to 97 s (Alex) of
+processor time (``taskmatrix bench first_load``), which a user would otherwise wait through
+at a bundled robot's first load. Read, never written; a file
 is used only when its key (a hash of the mesh, the tolerance and the algorithm's version)
 matches, so a changed mesh or algorithm is fitted anew into the user's cache.
 ``python -m taskmatrix.skills.pinocchio.warm --ship`` writes it afresh."""
