@@ -50,11 +50,11 @@ PLOTS_DIR = BENCH_DIR / "plots"
 
 DEFAULT = ("ik", "collision", "planning", "walks", "grasping", "executor", "trials",
            "mtm_demos")
-"""What ``taskmatrix bench`` runs without a name (``viewer`` and ``first_load`` run by
-name only)."""
-ORDER = (*DEFAULT, "viewer", "first_load")
+"""What ``taskmatrix bench`` runs without a name (``viewer``, ``first_load`` and
+``closing`` run by name only)."""
+ORDER = (*DEFAULT, "viewer", "first_load", "closing")
 REPORT_ORDER = ("trials", "planning", "walks", "ik", "collision", "grasping", "executor",
-                "mtm_demos", "viewer", "first_load")
+                "mtm_demos", "viewer", "first_load", "closing")
 """The sections of the report, in order."""
 __all__ = ["DEFAULT", "ORDER", "REPORT", "RESULTS_DIR", "run", "write", "write_report"]
 

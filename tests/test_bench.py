@@ -298,3 +298,20 @@ def test_bench_first_load_times_both_variants_in_fresh_processes(results):
         assert figures[f"{variant}_cpu_s"] > 0 and figures[f"{variant}_wall_s"] > 0
     with pytest.raises(RuntimeError, match="first load of no_such_robot"):
         first_load.load_once("no_such_robot", "shipped")
+
+
+def test_bench_closing_times_both_variants_and_compares_their_closings(results):
+    """``bench closing`` on the Panda: both variants ran the searches on a fresh robot, and
+    their closings are the same to the bit; the skip is back on afterwards."""
+    from bench import closing
+
+    import taskmatrix.skills.pinocchio.grasping as grasping_module
+
+    runner.run(["closing"], robots=["panda"], report=False)
+    written = json.loads((results / "filtered" / "closing-panda.json").read_text())
+    assert written["config"]["variants"] == list(closing.VARIANTS)
+    figures = written["robots"]["panda"]
+    for variant in closing.VARIANTS:
+        assert figures[f"{variant}_cpu_s"] > 0 and figures[f"{variant}_closings"] > 0
+    assert figures["same_closings"] is True
+    assert grasping_module.SKIP_HELD_STEPS is True

@@ -409,6 +409,49 @@ def test_a_joint_that_stopped_would_touch_with_one_more_step(talos, grasping, cl
         assert again.stopped[k] == "blocked"
 
 
+@pytest.mark.parametrize("name", ["tiago", "g1", "romeo"])
+def test_steps_taken_without_kinematics_change_no_closing(name, monkeypatch):
+    """The closing takes a joint's steps without forward kinematics while a ball that holds
+    what it moves clears every body (``SKIP_HELD_STEPS``): every closing of a ball placement
+    search is the same to the bit as with each step checked, and fewer kinematics are run.
+    Hands with joints below joints (TIAGo's five fingers, G1's, Romeo's)."""
+    import taskmatrix.skills.pinocchio.grasping as grasping_module
+
+    def closings(skip: bool) -> tuple[list[tuple], int]:
+        monkeypatch.setattr(grasping_module, "SKIP_HELD_STEPS", skip)
+        robot = load_robot(name, cache=False)  # its own placement caches (per robot)
+        grasping = PinocchioGrasping(robot, PinocchioKinematics(robot),
+                                     PinocchioCollision(robot))
+        seen: list[tuple] = []
+        closure, kinematics = PinocchioGrasping._closure, grasping_module.pin.forwardKinematics
+        calls = [0]
+
+        def recorded(self, *args, **kwargs):
+            out = closure(self, *args, **kwargs)
+            seen.append((out.q_fingers.tobytes(), out.stopped, out.contacts, out.opposition))
+            return out
+
+        def counted(*args):
+            calls[0] += 1
+            return kinematics(*args)
+
+        monkeypatch.setattr(PinocchioGrasping, "_closure", recorded)
+        monkeypatch.setattr(grasping_module.pin, "forwardKinematics", counted)
+        try:
+            for side in sorted(robot.hands):
+                grasping.placements(side, Sphere(0.035))
+        finally:
+            monkeypatch.setattr(PinocchioGrasping, "_closure", closure)
+            monkeypatch.setattr(grasping_module.pin, "forwardKinematics", kinematics)
+        return seen, calls[0]
+
+    checked, checked_calls = closings(False)
+    skipped, skipped_calls = closings(True)
+    assert len(checked) >= 20 and any(contacts for _, _, contacts, _ in checked)
+    assert skipped == checked
+    assert skipped_calls < 0.8 * checked_calls, (skipped_calls, checked_calls)
+
+
 def test_closing_in_the_air_reaches_the_closed_values(talos, grasping, state):
     closure = grasping.close(state, "right", "ball")  # the ball is on the table, far away
     hand = talos.hands["right"]

@@ -1,4 +1,5 @@
-"""Compiled kernels of the fast (sphere) collision check: plain loops, compiled by numba.
+"""Compiled kernels of the fast (sphere) collision check, and of the finger closing's
+broad phase (:func:`near_bodies`): plain loops, compiled by numba.
 
 :meth:`~taskmatrix.skills.pinocchio.collision.PinocchioChecker.in_collision_batch` hands
 :func:`fast_check` a batch's kinematics (every slot's world rotation and translation) and
@@ -275,6 +276,47 @@ def _part_meets(R: np.ndarray, t: np.ndarray, b: int, root: int, kind: int, Rt: 
                 stack_n[top, 0] = ch
                 top += 1
     return False
+
+
+BALL_BODY, SEGMENT_BODY, BOX_BODY = 0, 1, 2
+"""Kinds of a row of :func:`near_bodies`' bodies (:class:`.grasping._BodySet`)."""
+
+
+@njit(cache=True, nogil=True)
+def near_bodies(point: np.ndarray, radius: float, bodies: np.ndarray, hits: np.ndarray
+                ) -> int:
+    """The bodies a ball (``point`` (3,), ``radius``) may meet: their row indices written
+    into ``hits``, and how many.
+
+    A row of ``bodies`` is ``kind, centre (3), radius, axis (3), half length, the box's axes
+    (three columns of its rotation, 9), its half size (3)``; the gap is
+    :meth:`.grasping._Body.gap`'s, in the same operations in the same order (so the same
+    doubles): to a box itself, to a segment's capsule, to a ball. A body is kept when the
+    gap is not positive.
+    """
+    n = 0
+    px, py, pz = point[0], point[1], point[2]
+    for b in range(bodies.shape[0]):
+        dx, dy, dz = px - bodies[b, 1], py - bodies[b, 2], pz - bodies[b, 3]
+        kind = bodies[b, 0]
+        if kind == BOX_BODY:
+            out = 0.0
+            for a in range(3):
+                excess = abs(dx * bodies[b, 9 + 3 * a] + dy * bodies[b, 10 + 3 * a]
+                             + dz * bodies[b, 11 + 3 * a]) - bodies[b, 18 + a]
+                if excess > 0.0:
+                    out += excess * excess
+            gap = math.sqrt(out) - radius
+        else:
+            if kind == SEGMENT_BODY:
+                ux, uy, uz, half = bodies[b, 5], bodies[b, 6], bodies[b, 7], bodies[b, 8]
+                along = max(-half, min(half, dx * ux + dy * uy + dz * uz))
+                dx, dy, dz = dx - along * ux, dy - along * uy, dz - along * uz
+            gap = math.sqrt(dx * dx + dy * dy + dz * dz) - radius - bodies[b, 4]
+        if gap <= 0.0:
+            hits[n] = b
+            n += 1
+    return n
 
 
 @njit(cache=True, nogil=True)

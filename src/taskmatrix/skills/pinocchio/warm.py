@@ -3,10 +3,10 @@
 ``python -m taskmatrix.skills.pinocchio.warm [ROBOT ...]`` loads each robot (all bundled ones
 by default) into the living room and runs its fast collision check once for the whole robot
 and for each arm group, which fits its sphere trees and pair tables and caches them under
-``~/.cache/taskmatrix`` (``$TASKMATRIX_CACHE``), and compiles the fast check's kernels
-(:mod:`.fast_kernels`, into numba's cache). Then the test suite's parallel workers read the
-caches instead of fitting the same robots, and compiling the same kernels, side by side. It
-prints one line per robot.
+``~/.cache/taskmatrix`` (``$TASKMATRIX_CACHE``), and compiles the fast check's kernels and
+the finger closing's (:mod:`.fast_kernels`, into numba's cache). Then the test suite's
+parallel workers read the caches instead of fitting the same robots, and compiling the same
+kernels, side by side. It prints one line per robot.
 
 ``--ship`` fits the robots afresh, into the package's shipped copy
 (:data:`~taskmatrix.skills.pinocchio.spheres.SHIPPED`), which it replaces: run it after a
@@ -25,9 +25,12 @@ import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from taskmatrix.bundled import examples_dir
 from taskmatrix.robot.model import bundled_robots, load_robot
 from taskmatrix.skills.pinocchio import make_skills
+from taskmatrix.skills.pinocchio.fast_kernels import near_bodies
 from taskmatrix.skills.pinocchio.spheres import SHIPPED, read_shipped
 from taskmatrix.skills.pinocchio.world import initial_state
 from taskmatrix.world.scene import load_scene
@@ -48,6 +51,7 @@ def warm(robots: Sequence[str]) -> None:
             skills.collision.checker(state, group=group).in_collision(state.q)
         print(f"{name}: collision caches ready in {time.perf_counter() - t0:.1f} s",
               flush=True)
+    near_bodies(np.zeros(3), 0.0, np.zeros((1, 21)), np.zeros(1, dtype=np.int64))
 
 
 def ship(robots: Sequence[str]) -> None:
