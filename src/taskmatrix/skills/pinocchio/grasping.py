@@ -142,8 +142,8 @@ Hand geometry is taken as the convex hull of each collision mesh: fast, and a li
 conservative (a finger stops a fraction of a millimetre early at a concave spot). A step's
 check asks coal only about the bodies near what the joint moves: those the ball about the
 joint's origin that holds its geometries at any values of the joints below
-(:attr:`_HandModel.moved_reach`) may meet, then those each geometry's bounding ball may meet
-(compiled: :func:`.fast_kernels.near_bodies`). While that ball, about a joint that has not
+(:attr:`_HandModel.moved_reach`) may meet, then those each geometry's bounding ball (about
+the centre of its bounding box) may meet (compiled: :func:`.fast_kernels.near_bodies`). While that ball, about a joint that has not
 moved since (nor any joint above it), clears every body, neither it nor a joint below it can
 touch one: their steps are taken without forward kinematics (:data:`SKIP_HELD_STEPS`). The
 closings are the same, to the bit, as with every step checked; the searches are 1.3-2.7x
@@ -519,7 +519,9 @@ class PinocchioGrasping:
         self.lift_check = LIFT_CHECK
         self._hands: dict[str, _HandModel] = {}
         self._query_geometry: dict[int, Any] = {}  # robot geometry index -> coal geometry
-        self._query_radius: dict[int, float] = {}
+        self._query_radius: dict[int, float] = {}  # about the geometry's frame origin
+        self._query_ball: dict[int, tuple[FloatArray, float]] = {}  # a tighter one: centre
+        # (its frame) and radius about it
         # the placement searches' results, shared by the grasp skills of one robot in a
         # process (they depend on the robot, the shape and the search's settings only)
         shared = _SHARED.setdefault(id(robot), (robot, {}, {}, {}))
@@ -914,6 +916,9 @@ class PinocchioGrasping:
                 points = _local_points(geometry)
             self._query_geometry[index] = query
             self._query_radius[index] = float(np.max(np.linalg.norm(points, axis=1)))
+            centre = (points.max(axis=0) + points.min(axis=0)) / 2.0
+            self._query_ball[index] = (centre, float(np.max(np.linalg.norm(points - centre,
+                                                                           axis=1))))
         return self._query_geometry[index]
 
     # ---------------------------------------------------------------------------------------
@@ -986,8 +991,8 @@ class PinocchioGrasping:
         for i in indices:
             M = oMi[parents[i]] * placements[i]
             geometry = self._geometry(i)
-            n = near_bodies(np.asarray(M.translation, dtype=float), self._query_radius[i],
-                            rows, hits)
+            centre, radius = self._query_ball[i]
+            n = near_bodies(np.asarray(M.act(centre), dtype=float), radius, rows, hits)
             if n == 0:
                 continue
             tf = _transform(M)
