@@ -236,6 +236,25 @@ def test_postural_compares_modulo_two_pi(arm):
     assert not result.value and "roll is 0.1000" in result.reason
 
 
+def test_starts_drawn_for_inverse_kinematics_keep_within_the_limits(arm):
+    """``Body.drawn``: the entries asked for drawn within their limits, a continuous joint's
+    in [-pi, pi); the others as they were; the same generator state, the same draw."""
+    body = make_body(arm)
+    idx = body.group_indices(body.hands["right"].arm)
+    q = np.full(arm.nq, 0.123)
+    draws = np.array([body.drawn(q, idx, np.random.default_rng(s)) for s in range(200)])
+    rest = np.setdiff1d(np.arange(arm.nq), idx)
+    assert np.all(draws[:, rest] == 0.123)
+    lower, upper = body.lower[idx], body.upper[idx]
+    bounded = np.isfinite(lower)
+    assert np.all(draws[:, idx][:, bounded] >= lower[bounded])
+    assert np.all(draws[:, idx][:, bounded] <= upper[bounded])
+    assert (~bounded).any(), "the arm's roll is continuous"
+    free = draws[:, idx][:, ~bounded]
+    assert np.all((free >= -math.pi) & (free < math.pi)) and free.std() > 1.0
+    np.testing.assert_array_equal(body.drawn(q, idx, np.random.default_rng(7)), draws[7])
+
+
 # -------------------------------------------------------------------------------------------
 # PR2
 @pytest.fixture(scope="module")

@@ -708,6 +708,15 @@ the upright family, drawn as it was then (the test checks it). G1's put_down 13,
 Romeo's 46 were here too; since there are families of object their seeds draw other families
 (each a carton by a board), not the trials that failed."""
 
+MENDED_TOOLS = {
+    TrialKey("baxter", "put_down", 17001, True): "the straight way out of the grasp put the "
+                                                 "elbow in the spheres about the head",
+    TrialKey("baxter", "pick_up", 17007, True): "the same, the other arm",
+}
+"""Feasible trials of the tool family that failed at an earlier commit (``7a52289``), and
+why: an approach now also backs out of other arm configurations at the grasp
+(``tasks/approach.py``)."""
+
 
 LIMIT = re.compile(r"\d+(\.\d+)?\s*(m|cm|mm|s|rad|deg|°|%)\b|\blimits?\b")
 """A limit named in a reason: a figure with its unit (the distance missing, the time
@@ -760,7 +769,7 @@ def trial_outcomes():
     """The outcomes of the suite, the extra, the mended and the infeasible sample's trials,
     by label, from one pool: each robot is loaded once (a key in two lists runs once: a
     trial is a function of its key)."""
-    ran = list(dict.fromkeys([*SUITE, *EXTRA, *MENDED, *INFEASIBLE_SAMPLE]))
+    ran = list(dict.fromkeys([*SUITE, *EXTRA, *MENDED, *MENDED_TOOLS, *INFEASIBLE_SAMPLE]))
     return {o["label"]: o for o in run_trials(ran, workers=2)}
 
 
@@ -811,6 +820,14 @@ def test_trials_that_failed_for_a_mended_cause_pass(trial_outcomes):
         assert o["extra"]["family"] == families.UPRIGHT, "the trial that failed, drawn again"
         assert o["passed"], f"{o['label']} (once: {cause}): {o['verdict']}"
         assert unnamed_cause(o) is None, f"{o['label']}: {unnamed_cause(o)}"
+
+
+@pytest.mark.slow
+def test_tool_trials_that_failed_for_a_mended_cause_pass(trial_outcomes):
+    for key, cause in MENDED_TOOLS.items():
+        o = trial_outcomes[f"{key.robot}/{key.task}/{key.seed}/feasible"]
+        assert o["extra"]["family"] == families.TOOL, "the trial that failed, drawn again"
+        assert o["passed"], f"{o['label']} (once: {cause}): {o['verdict']}"
 
 
 def free_port() -> int:

@@ -90,6 +90,21 @@ class Body:
             mask = mask[indices]
         return joint_difference(a, b, mask)
 
+    def drawn(self, q: FloatArray, indices: np.ndarray, rng: np.random.Generator
+              ) -> FloatArray:
+        """A copy of ``q`` with the entries ``indices`` drawn uniformly within the joint
+        limits (a continuous joint's in [-pi, pi)): a start for inverse kinematics, which
+        from one start converges to one solution (a redundant arm's others need others).
+        ``q`` unchanged when the limits are unknown.
+        """
+        out = np.array(q, dtype=float)
+        if self.lower is None or self.upper is None:
+            return out
+        low, high = self.lower[indices], self.upper[indices]
+        out[indices] = rng.uniform(np.where(np.isinf(low), -np.pi, low),
+                                   np.where(np.isinf(high), np.pi, high))
+        return out
+
     def heading(self, q: FloatArray) -> float:
         """Radians: the yaw of the robot's front at ``q`` (0 when :attr:`root` is None)."""
         return 0.0 if self.root is None else float(np.asarray(q)[self.root[2]])

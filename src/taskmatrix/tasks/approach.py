@@ -13,7 +13,12 @@ collision skills:
 2. failing that, from pre-grasp configurations that inverse kinematics finds from the
    candidate's configuration (the arm alone, then with the torso; :data:`PREGRASP_SEEDS`
    seeds of :data:`PREGRASP_RESTARTS` random restarts each), moving the hand straight in
-   from each, the arm alone first.
+   from each, the arm alone first;
+3. failing that, backing out of other arm configurations with the hand at the grasp pose:
+   inverse kinematics from :data:`GRASP_STARTS` arm configurations drawn within the joint
+   limits (from one start it converges to one solution; a redundant arm's others put the
+   elbow elsewhere: Baxter's, out of the collision spheres about its head that the first
+   one's way out passed through).
 
 A line is kept when every waypoint moves no joint by more than :data:`MAX_JOINT_STEP`
 (the line is continuous in joint space), the pre-grasp configuration is free of collision
@@ -47,6 +52,11 @@ PREGRASP_SEEDS = 4
 """Seeds of inverse kinematics tried for a pre-grasp configuration."""
 PREGRASP_RESTARTS = 10
 """Random restarts of inverse kinematics per seed."""
+GRASP_STARTS = 8
+"""Arm configurations drawn within the limits to start inverse kinematics at the grasp pose
+from, when no line from the candidate's configuration or a pre-grasp is clear."""
+GRASP_RESTARTS = 2
+"""Random restarts of inverse kinematics per drawn start."""
 
 
 @dataclass(frozen=True)
@@ -210,4 +220,28 @@ def find_approach(ctx: TaskContext, state: WorldState, group: str, candidate: Gr
                                      f"{', moving the torso' if use_torso else ''}")
                 if found is not None:
                     return found
+    # other arm configurations at the grasp: inverse kinematics converges to one solution
+    # from one start, so a redundant arm's others (its elbow elsewhere: clear of a head
+    # that the first one's way out passes through) need starts of their own
+    arm = ctx.body.hands[side].arm
+    arm_idx = ctx.body.group_indices(arm)
+    rng = np.random.default_rng(0)
+    grasp_target = PoseTarget(candidate.T_world_grasp)
+    for k in range(GRASP_STARTS):
+        start = ctx.body.drawn(q_grasp, arm_idx, rng)
+        res = ctx.skills.kinematics.solve(side, grasp_target, start, use_torso=False,
+                                          seed=k, max_restarts=GRASP_RESTARTS)
+        if not res.ok:
+            continue
+        q_other = np.array(q_grasp, dtype=float)
+        q_other[arm_idx] = np.asarray(res.q)[arm_idx]
+        if any(float(np.max(np.abs(q_other - q))) < 1e-6 for q in [q_grasp, *tried]):
+            continue
+        tried.append(q_other)
+        back = hand_line(ctx, side, candidate.T_world_grasp, candidate.T_world_pregrasp,
+                         q_other, use_torso=False)
+        found = accept(back[::-1] if back is not None else None,
+                       f"backing out of another arm configuration (start {k})")
+        if found is not None:
+            return found
     return "; ".join(dict.fromkeys(reasons)) or "no straight approach"

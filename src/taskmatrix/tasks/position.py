@@ -625,12 +625,8 @@ class Position(TaskProgram):
             if len(clear) >= wanted or (attempt >= IK_STARTS and not clear
                                            and not colliding):
                 break
-            q_start = np.array(ctx.state.q, dtype=float)
-            if attempt and ctx.body.lower is not None and ctx.body.upper is not None:
-                # a continuous joint (infinite limits): its angle in [-pi, pi)
-                low, high = ctx.body.lower[idx], ctx.body.upper[idx]
-                q_start[idx] = rng.uniform(np.where(np.isinf(low), -np.pi, low),
-                                           np.where(np.isinf(high), np.pi, high))
+            q_start = (ctx.body.drawn(ctx.state.q, idx, rng) if attempt
+                       else np.array(ctx.state.q, dtype=float))
             # the arm alone first (a torso that moves moves the other arm too), then with it
             res = ctx.skills.kinematics.solve(self.side, goal, q_start,
                                               use_torso=not arm_only and attempt % 2 == 1)

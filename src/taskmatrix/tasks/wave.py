@@ -94,11 +94,7 @@ class Wave(TaskProgram):
         first: Fail | None = None
         touching: list[str] = []
         for k in range(SOLVE_TRIES):
-            start = froms[k] if k < len(froms) else q.copy()
-            if k >= len(froms) and ctx.body.lower is not None and ctx.body.upper is not None:
-                lo, hi = ctx.body.lower[idx], ctx.body.upper[idx]  # a continuous joint: a turn
-                start[idx] = rng.uniform(np.where(np.isfinite(lo), lo, -np.pi),
-                                         np.where(np.isfinite(hi), hi, np.pi))
+            start = froms[k] if k < len(froms) else ctx.body.drawn(q, idx, rng)
             res = ctx.skills.kinematics.solve(self.side, target, start, use_torso=False,
                                               seed=len(self.spots) + k)
             if not res.ok:
