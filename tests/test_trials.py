@@ -814,20 +814,14 @@ def test_infeasible_trials_fail_with_the_kind_of_failure_they_expect(trial_outco
 
 
 @pytest.mark.slow
-def test_trials_that_failed_for_a_mended_cause_pass(trial_outcomes):
-    for key, cause in MENDED.items():
+@pytest.mark.parametrize("mended, family", [(MENDED, families.UPRIGHT),
+                                            (MENDED_TOOLS, families.TOOL)])
+def test_trials_that_failed_for_a_mended_cause_pass(trial_outcomes, mended, family):
+    for key, cause in mended.items():
         o = trial_outcomes[f"{key.robot}/{key.task}/{key.seed}/feasible"]
-        assert o["extra"]["family"] == families.UPRIGHT, "the trial that failed, drawn again"
+        assert o["extra"]["family"] == family, "the trial that failed, drawn again"
         assert o["passed"], f"{o['label']} (once: {cause}): {o['verdict']}"
         assert unnamed_cause(o) is None, f"{o['label']}: {unnamed_cause(o)}"
-
-
-@pytest.mark.slow
-def test_tool_trials_that_failed_for_a_mended_cause_pass(trial_outcomes):
-    for key, cause in MENDED_TOOLS.items():
-        o = trial_outcomes[f"{key.robot}/{key.task}/{key.seed}/feasible"]
-        assert o["extra"]["family"] == families.TOOL, "the trial that failed, drawn again"
-        assert o["passed"], f"{o['label']} (once: {cause}): {o['verdict']}"
 
 
 def free_port() -> int:

@@ -189,11 +189,15 @@ def find_approach(ctx: TaskContext, state: WorldState, group: str, candidate: Gr
         path = np.array([q[idx] for q in line])
         return Approach(candidate.object, group, path, line[0], line[-1])
 
+    def back_out(q: FloatArray, how: str, use_torso: bool) -> Approach | None:
+        """The hand backed straight out of the grasp from ``q``, as an approach in."""
+        back = hand_line(ctx, side, candidate.T_world_grasp, candidate.T_world_pregrasp, q,
+                         use_torso=use_torso)
+        return accept(back[::-1] if back is not None else None, how)
+
     for use_torso in (False, True):
-        back = hand_line(ctx, side, candidate.T_world_grasp, candidate.T_world_pregrasp,
-                         q_grasp, use_torso=use_torso)
-        found = accept(back[::-1] if back is not None else None,
-                       f"backing out{' with the torso' if use_torso else ''}")
+        found = back_out(q_grasp, f"backing out{' with the torso' if use_torso else ''}",
+                         use_torso)
         if found is not None:
             return found
     target = PoseTarget(candidate.T_world_pregrasp)
@@ -238,10 +242,8 @@ def find_approach(ctx: TaskContext, state: WorldState, group: str, candidate: Gr
         if any(float(np.max(np.abs(q_other - q))) < 1e-6 for q in [q_grasp, *tried]):
             continue
         tried.append(q_other)
-        back = hand_line(ctx, side, candidate.T_world_grasp, candidate.T_world_pregrasp,
-                         q_other, use_torso=False)
-        found = accept(back[::-1] if back is not None else None,
-                       f"backing out of another arm configuration (start {k})")
+        found = back_out(q_other, f"backing out of another arm configuration (start {k})",
+                         False)
         if found is not None:
             return found
     return "; ".join(dict.fromkeys(reasons)) or "no straight approach"

@@ -143,13 +143,13 @@ conservative (a finger stops a fraction of a millimetre early at a concave spot)
 check asks coal only about the bodies near what the joint moves: those the ball about the
 joint's origin that holds its geometries at any values of the joints below
 (:attr:`_HandModel.moved_reach`) may meet, then those each geometry's bounding ball (about
-the centre of its bounding box) may meet (compiled: :func:`.fast_kernels.near_bodies`). While that ball, about a joint that has not
-moved since (nor any joint above it), clears every body, neither it nor a joint below it can
-touch one: their steps are taken without forward kinematics (:data:`SKIP_HELD_STEPS`). The
-closings are the same, to the bit, as with every step checked; the searches take 1.6-2.3
-times less processor time on the many-jointed hands (G1, Romeo, TIAGo), 1.2 on Alex's (whose
-closings are mostly coal queries near contact), none on two-finger grippers (``taskmatrix
-bench closing``).
+the centre of its bounding box) may meet (compiled: :func:`.fast_kernels.near_bodies`).
+While that ball, about a joint that has not moved since (nor any joint above it), clears
+every body, neither it nor a joint below it can touch one: their steps are taken without
+forward kinematics (:data:`SKIP_HELD_STEPS`). The closings are the same, to the bit, as with
+every step checked; the searches take 1.6-2.3 times less processor time on the many-jointed
+hands (G1, Romeo, TIAGo), 1.2 on Alex's (whose closings are mostly coal queries near
+contact), none on two-finger grippers (``taskmatrix bench closing``).
 
 **Held** (``grasped``): at least two of the hand's links touch the object, and two of the
 contacts are on opposing sides of it: the angle between their directions from the held part's
