@@ -251,3 +251,10 @@ def per_robot(names: Iterable[str], measure: Callable[..., Any], *args: Any) -> 
     measured) raises: a benchmark never leaves a robot out in silence.
     """
     return {name: measure(name, *args) for name in names}
+
+
+def per_variant(variants: Iterable[str], measure: Callable[[str], dict[str, Any]]
+                ) -> dict[str, Any]:
+    """``measure(variant)``'s figures for each variant, flat: ``{variant}_{figure}``."""
+    return {f"{variant}_{key}": value for variant in variants
+            for key, value in measure(variant).items()}

@@ -26,7 +26,7 @@ import tempfile
 import time
 from typing import Any
 
-from bench.common import per_robot
+from bench.common import per_robot, per_variant
 from taskmatrix.robot.model import bundled_robots
 
 QUICK_ROBOTS = ("panda", "baxter")
@@ -54,11 +54,7 @@ def load_once(robot: str, variant: str) -> dict[str, float]:
 
 def bench_robot(robot: str) -> dict[str, Any]:
     """Both variants' figures for one robot, and the baseline's over ours (processor time)."""
-    out: dict[str, Any] = {}
-    for variant in VARIANTS:
-        figures = load_once(robot, variant)
-        out[f"{variant}_wall_s"] = figures["wall_s"]
-        out[f"{variant}_cpu_s"] = figures["cpu_s"]
+    out = per_variant(VARIANTS, lambda variant: load_once(robot, variant))
     out["fitted/shipped_cpu"] = out["fitted_cpu_s"] / out["shipped_cpu_s"]
     return out
 

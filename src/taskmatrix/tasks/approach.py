@@ -231,6 +231,7 @@ def find_approach(ctx: TaskContext, state: WorldState, group: str, candidate: Gr
     arm_idx = ctx.body.group_indices(arm)
     rng = np.random.default_rng(0)
     grasp_target = PoseTarget(candidate.T_world_grasp)
+    others: list[FloatArray] = [q_grasp]
     for k in range(GRASP_STARTS):
         start = ctx.body.drawn(q_grasp, arm_idx, rng)
         res = ctx.skills.kinematics.solve(side, grasp_target, start, use_torso=False,
@@ -239,9 +240,9 @@ def find_approach(ctx: TaskContext, state: WorldState, group: str, candidate: Gr
             continue
         q_other = np.array(q_grasp, dtype=float)
         q_other[arm_idx] = np.asarray(res.q)[arm_idx]
-        if any(float(np.max(np.abs(q_other - q))) < 1e-6 for q in [q_grasp, *tried]):
-            continue
-        tried.append(q_other)
+        if any(float(np.max(np.abs(q_other - q))) < 1e-6 for q in others):
+            continue  # a solution backed out of already
+        others.append(q_other)
         found = back_out(q_other, f"backing out of another arm configuration (start {k})",
                          False)
         if found is not None:

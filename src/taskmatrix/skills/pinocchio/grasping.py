@@ -1517,8 +1517,9 @@ class PinocchioGrasping:
             T_world_part = T_world_grasp @ T_grasp_part
             body = _make_body("__placement__", "part0", shape, geometry, T_world_part)
             pin.forwardKinematics(self.model, self.data, q_ref)
-            if (self._touches(hand.palm_geometries, [body], request)
-                    or self._touches(hand.finger_geometries, [body], request)):
+            alone = _BodySet([body])
+            if (self._touches(hand.palm_geometries, alone, request)
+                    or self._touches(hand.finger_geometries, alone, request)):
                 grid[it, js] = None
                 continue
             grid[it, js] = self._closure(hand, obj, T_world_part, q_ref, [body], self.step,
