@@ -147,9 +147,10 @@ the centre of its bounding box) may meet (compiled: :func:`.fast_kernels.near_bo
 While that ball, about a joint that has not moved since (nor any joint above it), clears
 every body, neither it nor a joint below it can touch one: their steps are taken without
 forward kinematics (:data:`SKIP_HELD_STEPS`). The closings are the same, to the bit, as with
-every step checked; the searches take 1.6-2.3 times less processor time on the many-jointed
-hands (G1, Romeo, TIAGo), 1.2 on Alex's (whose closings are mostly coal queries near
-contact), none on two-finger grippers (``taskmatrix bench closing``).
+every step checked; the searches take 1.5-2.3 times less processor time on the many-jointed
+hands (G1, Romeo, TIAGo; 1.5-1.9 on shapes written after the change), 1.2 on Alex's (whose
+closings are mostly coal queries near contact), 1.0-1.4 on two-finger grippers
+(``taskmatrix bench closing``).
 
 **Held** (``grasped``): at least two of the hand's links touch the object, and two of the
 contacts are on opposing sides of it: the angle between their directions from the held part's
@@ -184,7 +185,12 @@ from taskmatrix.skills.grasp_types import (
     why_no_grasp,
 )
 from taskmatrix.skills.pinocchio.collision import PinocchioCollision
-from taskmatrix.skills.pinocchio.fast_kernels import BOX_BODY, SEGMENT_BODY, near_bodies
+from taskmatrix.skills.pinocchio.fast_kernels import (
+    BALL_BODY,
+    BOX_BODY,
+    SEGMENT_BODY,
+    near_bodies,
+)
 from taskmatrix.skills.pinocchio.kinematics import PinocchioKinematics
 from taskmatrix.skills.pinocchio.timing import ToppraTiming
 from taskmatrix.skills.types import PoseTarget, TimedTrajectory
@@ -398,6 +404,7 @@ class _BodySet(tuple[_Body, ...]):
         for row, body in zip(rows, self, strict=True):
             row[1:4] = body._centre
             row[4] = body.radius
+            row[0] = BALL_BODY
             if body._box is not None:
                 row[0] = BOX_BODY
                 row[9:18] = [v for column in body._box[:3] for v in column]
